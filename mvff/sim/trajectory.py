@@ -1,0 +1,90 @@
+"""The recorded facts of a batch of runs: what every oracle, metric, store and report reads.
+
+Arrays are indexed (scenario, step) for own ship and (scenario, target, step) for targets, one
+step per guidance (outer-loop) sample, t_min[0] = 0 being the initial state. Targets are padded to
+the largest count in the batch; `target_present` says which slots are real.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from mvff.scenario import Scenario
+
+
+class GuidanceMode(IntEnum):
+    """What produced psi_d at a step (stored as int8; names are written at the edges)."""
+
+    TRACK_KEEPING = 0
+    ESCAPE = 1
+    COLLISION_AVOIDANCE = 2
+    FINISHED = 3
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    scenarios: tuple[Scenario, ...]
+    t_min: np.ndarray                   # (T,)
+    own_north_nm: np.ndarray            # (N, T)
+    own_east_nm: np.ndarray             # (N, T)
+    own_heading_deg: np.ndarray         # (N, T) compass degrees [0, 360)
+    own_surge_kn: np.ndarray            # (N, T) u, body-fixed forward speed
+    own_sway_kn: np.ndarray             # (N, T) v, body-fixed starboard speed
+    own_yaw_rate_deg_per_min: np.ndarray  # (N, T)
+    rudder_deg: np.ndarray              # (N, T) positive = starboard
+    psi_tk_deg: np.ndarray              # (N, T) track-keeping heading command, compass
+    psi_ca_deg: np.ndarray              # (N, T) collision-avoidance offset, + = starboard
+    psi_d_deg: np.ndarray               # (N, T) desired heading, compass
+    mode: np.ndarray                    # (N, T) int8 GuidanceMode
+    leg_index: np.ndarray               # (N, T) int16 index of the active route leg
+    cross_track_nm: np.ndarray          # (N, T) signed distance to the active leg, + = starboard of it
+    target_north_nm: np.ndarray         # (N, M, T)
+    target_east_nm: np.ndarray          # (N, M, T)
+    target_course_deg: np.ndarray       # (N, M, T) compass degrees (0 for static)
+    target_speed_kn: np.ndarray         # (N, M, T)
+    target_present: np.ndarray          # (N, M) bool
+    goal_reached: np.ndarray            # (N,) bool
+    goal_time_min: np.ndarray           # (N,) NaN where not reached
+
+    @property
+    def n_scenarios(self) -> int:
+        return self.own_north_nm.shape[0]
+
+    @property
+    def n_steps(self) -> int:
+        return self.t_min.shape[0]
+
+    @property
+    def max_targets(self) -> int:
+        return self.target_present.shape[1]
+
+    def active(self) -> np.ndarray:
+        """(N, T) bool: steps up to and including the one where the goal was reached."""
+        return self.t_min[None, :] <= np.where(np.isnan(self.goal_time_min), np.inf, self.goal_time_min)[:, None]
+
+    def target_distance_nm(self) -> np.ndarray:
+        """(N, M, T) range from own ship to each target; NaN for padding slots."""
+        dn = self.target_north_nm - self.own_north_nm[:, None, :]
+        de = self.target_east_nm - self.own_east_nm[:, None, :]
+        dist = np.hypot(dn, de)
+        return np.where(self.target_present[:, :, None], dist, np.nan)
+
+    def select(self, index) -> "Trajectory":
+        """The sub-batch of the given scenario indices (a slice or an index array)."""
+        idx = np.arange(self.n_scenarios)[index]
+        fields = {}
+        for name, value in self.__dict__.items():
+            if name == "scenarios":
+                fields[name] = tuple(self.scenarios[i] for i in idx)
+            elif name == "t_min":
+                fields[name] = value
+            else:
+                fields[name] = value[idx]
+        return Trajectory(**fields)
