@@ -1,0 +1,418 @@
+"""RunDataset: a Hive-partitioned Parquet store of runs, their steps and their target steps.
+
+Layout under the root directory (one directory per table, Hive partitions inside):
+
+    runs/campaign=<name>/encounter=<type>/<part_id>.parquet
+    steps/campaign=<name>/encounter=<type>/<part_id>.parquet
+    target_steps/campaign=<name>/encounter=<type>/<part_id>.parquet
+
+`encounter` is the run's primary encounter type (supplied by the caller). One `write_batch` call
+writes one part per table and partition, holding many runs; `part_id` (the caller's part name
+plus a random writer token and a sequence number) is the same in the three tables and is also
+stored as a column.
+
+Nothing lost, nothing doubled:
+- Each file is written under a temporary name and renamed (see `parts`), so no reader ever sees
+  a partial file.
+- A batch writes its `steps` and `target_steps` parts first and its `runs` parts last: a runs
+  row is the commit record of that run's rows. If a write is interrupted, the runs it had not
+  committed are absent from `runs` and from `existing_run_ids`, and their orphaned step rows are
+  ignored by the readers, so a rerun that skips `existing_run_ids(campaign)` stores them again.
+- A run id stored twice (a part written twice, two campaigns racing on the same runs) is read
+  once: the views in `query` keep, for each run_id, the copy in the smallest part_id and only
+  the step rows of that same part. Copies are equal by construction: a run id names the run's
+  full identity (scenario, navigator config, seed).
+- Concurrent writers never touch the same file: part names carry a per-writer random token.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pyarrow as pa
+
+from mvff.errors import InputError
+from mvff.sim.trajectory import GuidanceMode, Trajectory
+
+from harness.storage.cpa import cpa_from_states
+from harness.storage.parts import list_parts, read_part, write_part, check_parts
+from harness.storage.schema import (
+    RUN_PROVENANCE_KEYS,
+    RUN_DERIVED_KEYS,
+    RunColumns,
+    Table,
+    check_path_token,
+    oracle_as_dict,
+    oracle_token,
+    run_columns_all,
+    runs_schema,
+    steps_schema,
+    target_steps_schema,
+)
+
+SOURCE = "RunDataset.write_batch"
+TARGET_EXTRA_KEYS = ("encounter", "dcpa_nm", "tcpa_min")
+
+
+@dataclass(frozen=True)
+class BatchWritten:
+    part_id: str
+    run_ids: tuple[str, ...]
+    skipped_run_ids: tuple[str, ...]
+    files: tuple[Path, ...]
+    n_step_rows: int
+    n_target_step_rows: int
+
+
+class RunDataset:
+    """Writer and reader of a run dataset rooted at `root`.
+
+    run_columns: the run-level metric and oracle columns. If None, they are inferred from the
+    first batch this object writes and then held fixed for its later batches; pass them
+    explicitly when several processes write one campaign so every part has the same schema.
+    writer_token: makes part names unique per writer; a random one by default.
+    """
+
+    def __init__(self, root: str | Path, *, run_columns: RunColumns | None = None,
+                 writer_token: str | None = None):
+        self.root = Path(root)
+        self._run_columns = run_columns
+        self.writer_token = check_path_token(writer_token or uuid.uuid4().hex[:12], "RunDataset", "writer_token")
+        self._seq = itertools.count()
+
+    @property
+    def run_columns(self) -> RunColumns | None:
+        return self._run_columns
+
+    def table_dir(self, table: Table | str) -> Path:
+        return self.root / Table(table).value
+
+    def part_files(self, table: Table | str, campaign: str | None = None) -> list[Path]:
+        base = self.table_dir(table)
+        if campaign is not None:
+            base = base / f"campaign={check_path_token(campaign, 'RunDataset', 'campaign')}"
+        return list_parts(base)
+
+    # ----------------------------------------------------------------------------- reading
+
+    def existing_run_ids(self, campaign: str) -> set[str]:
+        """Run ids committed to `campaign` (read from the runs table only: see module doc)."""
+        ids: set[str] = set()
+        for path in self.part_files(Table.RUNS, campaign):
+            ids.update(read_part(path, ["run_id"]).column("run_id").to_pylist())
+        return ids
+
+    def read(self, table: Table | str, *, campaign: str | None = None):
+        """A table as a pandas DataFrame, deduplicated by run_id (via the query views)."""
+        from harness.storage.query import query
+
+        sql = f"SELECT * FROM {Table(table).value}"
+        if campaign is not None:
+            check_path_token(campaign, "RunDataset.read", "campaign")
+            sql += f" WHERE campaign = '{campaign}'"
+        order = "run_id" if Table(table) is Table.RUNS else (
+            "run_id, step" if Table(table) is Table.STEPS else "run_id, target_id, step")
+        return query(self.root, f"{sql} ORDER BY {order}")
+
+    def verify(self, *, full: bool = True) -> None:
+        """Raise InputError naming the first unreadable part file (full=True reads all pages)."""
+        for table in Table:
+            for err in check_parts(self.part_files(table), full=full):
+                raise err
+
+    # ----------------------------------------------------------------------------- writing
+
+    def write_batch(
+        self,
+        trajectory: Trajectory,
+        run_rows: Sequence[Mapping[str, Any]],
+        *,
+        campaign: str,
+        encounter_by_run: Sequence[str],
+        target_rows_extra: Mapping[str, np.ndarray] | None = None,
+        part_name: str = "batch",
+        skip_existing: bool = False,
+    ) -> BatchWritten:
+        """Store a batch of runs (only the active steps of each).
+
+        run_rows[k] describes trajectory.scenarios[k]: run_id, navigator_config_hash,
+        rule_base_hash, code_version, scalar metrics, and "oracles": a list of results (dicts,
+        dataclasses or pydantic models with at least name and passed; margin and t_min optional).
+        scenario_id, scenario_json, navigator, seed and n_targets come from the scenario.
+        target_rows_extra: optional "encounter" (N, M) or (N, M, T) per-target encounter types
+        (None for unknown), "dcpa_nm" and "tcpa_min" (N, M, T); CPA is computed when absent.
+        skip_existing: leave out runs whose run_id is already committed to this campaign.
+        """
+        check_path_token(campaign, SOURCE, "campaign")
+        check_path_token(part_name, SOURCE, "part_name")
+        n = trajectory.n_scenarios
+        if len(run_rows) != n:
+            raise InputError(SOURCE, "run_rows", f"one row per scenario ({n})", len(run_rows))
+        encounters = [check_path_token(e, SOURCE, "encounter_by_run") for e in encounter_by_run]
+        if len(encounters) != n:
+            raise InputError(SOURCE, "encounter_by_run", f"one encounter type per scenario ({n})", len(encounters))
+        extra = _check_extra(target_rows_extra or {}, trajectory)
+        run_ids = [_run_id(row, k) for k, row in enumerate(run_rows)]
+        if len(set(run_ids)) != len(run_ids):
+            dup = sorted({r for r in run_ids if run_ids.count(r) > 1})
+            raise InputError(SOURCE, "run_rows.run_id", "unique run ids within a batch", dup[:5])
+
+        keep = np.ones(n, dtype=bool)
+        if skip_existing:
+            stored = self.existing_run_ids(campaign)
+            keep = np.array([r not in stored for r in run_ids], dtype=bool)
+        skipped = tuple(r for r, k in zip(run_ids, keep) if not k)
+        idx = np.flatnonzero(keep)
+        if idx.size == 0:
+            return BatchWritten("", (), skipped, (), 0, 0)
+        if idx.size < n:
+            trajectory = trajectory.select(idx)
+            run_rows = [run_rows[i] for i in idx]
+            run_ids = [run_ids[i] for i in idx]
+            encounters = [encounters[i] for i in idx]
+            extra = {k: v[idx] for k, v in extra.items()}
+
+        if self._run_columns is None:
+            self._run_columns = RunColumns.from_rows(run_rows)
+        part_id = f"{part_name}-{self.writer_token}-{next(self._seq):04d}"
+
+        steps, step_run = _steps_table(trajectory, run_ids, part_id)
+        tsteps, tstep_run = _target_steps_table(trajectory, run_ids, part_id, extra)
+        runs = _runs_table(trajectory, run_rows, run_ids, part_id, self._run_columns)
+
+        enc = np.array(encounters, dtype=object)
+        files: list[Path] = []
+        # Steps first, runs last: a runs row commits its run (module docstring).
+        for table, data, row_run in ((Table.STEPS, steps, step_run),
+                                     (Table.TARGET_STEPS, tsteps, tstep_run),
+                                     (Table.RUNS, runs, np.arange(len(run_ids)))):
+            row_enc = enc[row_run] if len(row_run) else np.array([], dtype=object)
+            for e in sorted(set(encounters)):
+                sel = row_enc == e
+                if not sel.any():
+                    continue
+                path = self.table_dir(table) / f"campaign={campaign}" / f"encounter={e}" / f"{part_id}.parquet"
+                write_part(path, data.filter(pa.array(sel)))
+                files.append(path)
+        return BatchWritten(part_id, tuple(run_ids), skipped, tuple(files), steps.num_rows, tsteps.num_rows)
+
+
+# --------------------------------------------------------------------------------- builders
+
+
+def _run_id(row: Mapping[str, Any], k: int) -> str:
+    run_id = row.get("run_id")
+    if not isinstance(run_id, str) or not run_id:
+        raise InputError(SOURCE, f"run_rows[{k}].run_id", "a non-empty string", run_id)
+    return run_id
+
+
+def _check_extra(extra: Mapping[str, np.ndarray], traj: Trajectory) -> dict[str, np.ndarray]:
+    n, m, t = traj.n_scenarios, traj.max_targets, traj.n_steps
+    out: dict[str, np.ndarray] = {}
+    for key, value in extra.items():
+        if key not in TARGET_EXTRA_KEYS:
+            raise InputError(SOURCE, "target_rows_extra", f"keys among {TARGET_EXTRA_KEYS}", key)
+        arr = np.asarray(value)
+        if key == "encounter":
+            if arr.shape == (n, m):
+                arr = np.broadcast_to(arr[:, :, None], (n, m, t))
+            if arr.shape != (n, m, t):
+                raise InputError(SOURCE, "target_rows_extra.encounter", f"shape {(n, m)} or {(n, m, t)}", arr.shape)
+            out[key] = arr.astype(object)
+        else:
+            if arr.shape != (n, m, t):
+                raise InputError(SOURCE, f"target_rows_extra.{key}", f"shape {(n, m, t)}", arr.shape)
+            out[key] = arr.astype(float)
+    return out
+
+
+def _category(values: Sequence[Any], indices: np.ndarray, mask: np.ndarray | None = None) -> pa.DictionaryArray:
+    return pa.DictionaryArray.from_arrays(
+        pa.array(indices.astype(np.int32), mask=mask), pa.array(list(values), type=pa.string()))
+
+
+def _f32(x: np.ndarray) -> pa.Array:
+    return pa.array(np.ascontiguousarray(x, dtype=np.float32))
+
+
+def _mode_labels() -> list[str]:
+    labels = [""] * (max(m.value for m in GuidanceMode) + 1)
+    for m in GuidanceMode:
+        labels[m.value] = m.label
+    return labels
+
+
+def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str) -> tuple[pa.Table, np.ndarray]:
+    n_idx, t_idx = np.nonzero(traj.active())
+    mode = traj.mode[n_idx, t_idx].astype(np.int64)
+    labels = _mode_labels()
+    if mode.size and (mode.min() < 0 or mode.max() >= len(labels)):
+        raise InputError(SOURCE, "trajectory.mode", f"GuidanceMode values 0..{len(labels) - 1}",
+                         sorted(set(mode.tolist()) - set(range(len(labels)))))
+    at = lambda a: a[n_idx, t_idx]  # noqa: E731
+    arrays = [
+        _category([part_id], np.zeros(n_idx.size)),
+        _category(run_ids, n_idx),
+        pa.array(t_idx.astype(np.int32)),
+        _f32(traj.t_min[t_idx]),
+        _f32(at(traj.own_north_nm)),
+        _f32(at(traj.own_east_nm)),
+        _f32(at(traj.own_heading_deg)),
+        _f32(at(traj.own_surge_kn)),
+        _f32(at(traj.own_sway_kn)),
+        _f32(at(traj.own_yaw_rate_deg_per_min)),
+        _f32(at(traj.psi_tk_deg)),
+        _f32(at(traj.psi_ca_deg)),
+        _f32(at(traj.psi_d_deg)),
+        _f32(at(traj.rudder_deg)),
+        _category(labels, mode),
+        pa.array(at(traj.leg_index).astype(np.int16)),
+        _f32(at(traj.cross_track_nm)),
+    ]
+    return pa.Table.from_arrays(arrays, schema=steps_schema()), n_idx
+
+
+def _target_ids(traj: Trajectory) -> np.ndarray:
+    ids = np.full((traj.n_scenarios, traj.max_targets), "", dtype=object)
+    for k, sc in enumerate(traj.scenarios):
+        # Target slot m holds the scenario's m-th obstacle (the Trajectory contract pads after).
+        for m, ob in enumerate(sc.obstacles[: traj.max_targets]):
+            ids[k, m] = ob.id
+    return ids
+
+
+def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
+                        extra: Mapping[str, np.ndarray]) -> tuple[pa.Table, np.ndarray]:
+    mask = traj.target_present[:, :, None] & traj.active()[:, None, :]
+    n_idx, m_idx, t_idx = np.nonzero(mask)           # ordered by run, target, step
+    at3 = lambda a: a[n_idx, m_idx, t_idx]  # noqa: E731
+    at2 = lambda a: a[n_idx, t_idx]  # noqa: E731
+    tn, te = at3(traj.target_north_nm), at3(traj.target_east_nm)
+    tc, ts = at3(traj.target_course_deg), at3(traj.target_speed_kn)
+    on, oe = at2(traj.own_north_nm), at2(traj.own_east_nm)
+    dist = np.hypot(tn - on, te - oe)
+    if "dcpa_nm" in extra and "tcpa_min" in extra:
+        dcpa, tcpa = at3(extra["dcpa_nm"]), at3(extra["tcpa_min"])
+    else:
+        dcpa, tcpa = cpa_from_states(on, oe, at2(traj.own_heading_deg), at2(traj.own_surge_kn),
+                                     at2(traj.own_sway_kn), tn, te, tc, ts)
+        dcpa = at3(extra["dcpa_nm"]) if "dcpa_nm" in extra else dcpa
+        tcpa = at3(extra["tcpa_min"]) if "tcpa_min" in extra else tcpa
+
+    ids = _target_ids(traj)
+    id_values, id_inv = np.unique(ids.astype(str), return_inverse=True)
+    id_inv = id_inv.reshape(ids.shape)
+    if "encounter" in extra:
+        enc = at3(extra["encounter"])
+        is_null = np.array([e is None for e in enc], dtype=bool)
+        enc_values, enc_inv = np.unique(np.where(is_null, "", enc).astype(str), return_inverse=True)
+        encounter = _category(enc_values, enc_inv, mask=is_null)
+    else:
+        encounter = _category([], np.zeros(n_idx.size), mask=np.ones(n_idx.size, dtype=bool))
+
+    arrays = [
+        _category([part_id], np.zeros(n_idx.size)),
+        _category(run_ids, n_idx),
+        _category(id_values, id_inv[n_idx, m_idx]),
+        pa.array(t_idx.astype(np.int32)),
+        _f32(traj.t_min[t_idx]),
+        _f32(tn), _f32(te), _f32(tc), _f32(ts),
+        _f32(dist), _f32(dcpa), _f32(tcpa),
+        encounter,
+    ]
+    return pa.Table.from_arrays(arrays, schema=target_steps_schema()), n_idx
+
+
+def _json_safe(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if hasattr(value, "item") and np.ndim(value) == 0:      # numpy scalar
+        return _json_safe(value.item())
+    if hasattr(value, "value") and not isinstance(value, (str, int, float, bool)):   # enum
+        return value.value
+    return value
+
+
+def _scalar(value: Any) -> Any:
+    """A metric value for Arrow: numpy scalars unwrapped, NaN stored as null (SQL-friendly)."""
+    if value is None:
+        return None
+    if hasattr(value, "item") and np.ndim(value) == 0:
+        value = value.item()
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: list[str], part_id: str,
+                spec: RunColumns) -> pa.Table:
+    columns = run_columns_all(spec)
+    data: dict[str, list[Any]] = {c.name: [] for c in columns}
+    metric_names = {name for name, _ in spec.metrics}
+    oracle_tokens = {oracle_token(o): o for o in spec.oracles}
+    allowed = set(RUN_PROVENANCE_KEYS) | set(RUN_DERIVED_KEYS) | metric_names | {"oracles"}
+    for k, (sc, row) in enumerate(zip(traj.scenarios, rows)):
+        unknown = set(row) - allowed
+        if unknown:
+            raise InputError(SOURCE, f"run_rows[{k}]", "only columns declared in RunColumns "
+                             f"({sorted(metric_names)})", sorted(unknown))
+        derived = {
+            "scenario_id": sc.id,
+            "scenario_json": sc.canonical_json(),
+            "navigator": sc.own_ship.navigator.kind.value,
+            "seed": sc.seed,
+            "n_targets": len(sc.obstacles),
+        }
+        for key, value in derived.items():
+            if key in row and row[key] != value:
+                raise InputError(SOURCE, f"run_rows[{k}].{key}", f"the scenario's value {value!r}", row[key])
+        record: dict[str, Any] = {"part_id": part_id, **derived}
+        for key in RUN_PROVENANCE_KEYS:
+            value = row.get(key)
+            if not isinstance(value, str):
+                raise InputError(SOURCE, f"run_rows[{k}].{key}", "a string", value)
+            record[key] = value
+        for name in metric_names:
+            record[name] = _scalar(row.get(name))
+        results = [_json_safe(oracle_as_dict(o)) for o in row.get("oracles") or ()]
+        for res in results:
+            if "name" not in res or "passed" not in res:
+                raise InputError(SOURCE, f"run_rows[{k}].oracles", "results with 'name' and 'passed'", res)
+            tok = oracle_token(str(res["name"]))
+            if tok not in oracle_tokens:
+                raise InputError(SOURCE, f"run_rows[{k}].oracles", f"oracles declared in RunColumns "
+                                 f"({list(spec.oracles)})", res["name"])
+            record[f"oracle_{tok}_passed"] = bool(res["passed"])
+            record[f"oracle_{tok}_margin"] = _scalar(res.get("margin"))
+            record[f"oracle_{tok}_t_min"] = _scalar(res.get("t_min"))
+        record["oracles_json"] = json.dumps(results, sort_keys=True, allow_nan=False)
+        for c in columns:
+            data[c.name].append(record.get(c.name))
+
+    schema = runs_schema(spec)
+    arrays = []
+    for field in schema:
+        values = data[field.name]
+        try:
+            if pa.types.is_dictionary(field.type):
+                uniq = sorted(set(values))
+                arrays.append(_category(uniq, np.array([uniq.index(v) for v in values])))
+            else:
+                arrays.append(pa.array(values, type=field.type))
+        except (pa.ArrowException, TypeError, ValueError) as exc:
+            bad = next((r for r, v in zip(run_ids, values) if v is not None), "?")
+            raise InputError(SOURCE, f"run_rows.{field.name}", f"values of type {field.type}",
+                             f"{exc} (e.g. run {bad})") from None
+    return pa.Table.from_arrays(arrays, schema=schema)

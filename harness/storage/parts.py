@@ -1,0 +1,117 @@
+"""Part files on disk: atomic writes, listing that skips temporaries, reads that name the file.
+
+A part file is written under a hidden temporary name (".<name>.tmp-<random>") in its final
+directory, flushed to disk and renamed with os.replace, so a reader sees either the whole file
+or nothing. Readers list only "*.parquet" names that start with neither '.' nor '_' (the same
+rule pyarrow's datasets use), so temporaries and foreign bookkeeping files are never read.
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from mvff.errors import InputError
+
+from harness.storage.schema import categorical_columns, float_columns
+
+PART_SUFFIX = ".parquet"
+# zstd level 3 is the library default: the REFERENCE.md section 6 sizes were measured with it.
+ZSTD_LEVEL = 3
+
+
+def is_visible(name: str) -> bool:
+    return not name.startswith((".", "_"))
+
+
+def list_parts(table_dir: Path) -> list[Path]:
+    """Every committed part file under a table directory, in a stable order."""
+    if not table_dir.is_dir():
+        return []
+    found: list[Path] = []
+    for dirpath, dirnames, filenames in os.walk(table_dir):
+        dirnames[:] = sorted(d for d in dirnames if is_visible(d))
+        found.extend(Path(dirpath) / f for f in sorted(filenames) if is_visible(f) and f.endswith(PART_SUFFIX))
+    return found
+
+
+def atomic_write_bytes(path: Path, write: Callable[[object], None]) -> None:
+    """Call write(fileobj) on a temporary file beside `path`, fsync it and rename it to `path`."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:12]}")
+    try:
+        with open(tmp, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+def _fsync_dir(directory: Path) -> None:
+    # Makes the rename itself durable; not possible on every platform, harmless to skip there.
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_part(path: Path, table: pa.Table) -> None:
+    """Write one part: zstd, dictionary encoding only on categorical columns, BYTE_STREAM_SPLIT
+    on floats, page checksums so corruption is detected on read."""
+    schema = table.schema
+
+    def write(fh) -> None:
+        pq.write_table(
+            table,
+            fh,
+            compression="zstd",
+            compression_level=ZSTD_LEVEL,
+            use_dictionary=categorical_columns(schema),
+            column_encoding={name: "BYTE_STREAM_SPLIT" for name in float_columns(schema)},
+            write_page_checksum=True,
+            write_statistics=True,
+        )
+
+    if path.exists():
+        # Part names carry a random writer token; a clash means a caller reused a token.
+        raise InputError(str(path), "<file>", "a new part name (part files are never overwritten)", "an existing file")
+    atomic_write_bytes(path, write)
+
+
+def corrupt(path: Path, exc: BaseException) -> InputError:
+    return InputError(str(path), "<file>", "a complete, readable Parquet part file", f"{type(exc).__name__}: {exc}")
+
+
+def read_part(path: Path, columns: list[str] | None = None) -> pa.Table:
+    """Read a part file, raising InputError naming it when it is truncated or corrupted."""
+    try:
+        return pq.read_table(path, columns=columns, page_checksum_verification=True)
+    except (OSError, pa.ArrowException, ValueError) as exc:
+        raise corrupt(path, exc) from None
+
+
+def check_parts(paths: list[Path], *, full: bool = False) -> Iterator[InputError]:
+    """Yield an InputError for every unreadable part (footer only unless full=True)."""
+    for path in paths:
+        try:
+            if full:
+                pq.read_table(path, page_checksum_verification=True)
+            else:
+                pq.read_metadata(path)
+        except (OSError, pa.ArrowException, ValueError) as exc:
+            yield corrupt(path, exc)

@@ -1,0 +1,154 @@
+"""SQL over a run dataset with embedded DuckDB (checked against DuckDB 2.0's Python API).
+
+Views (one fresh in-memory connection per call, so a query always sees the files committed
+when it starts):
+
+- `runs_all`, `steps_all`, `target_steps_all`: every committed part file as stored, with the
+  Hive partition columns `campaign` and `encounter` (always VARCHAR: no type guessing).
+- `runs`: one row per (campaign, run_id): the copy in the smallest part_id. A run stored twice
+  in one campaign (a part written twice, or two writers racing) is read once; the same run in
+  two campaigns belongs to both.
+- `steps`, `target_steps`: only the rows of the part that `runs` kept for that run, so neither
+  duplicates nor the orphaned rows of an interrupted batch (steps written, runs not) show up.
+
+Parquet part files are listed in Python (temporaries and '.'/'_' names skipped) and passed to
+`read_parquet` as a list with `union_by_name`, so campaigns with different metric columns can
+share one directory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import duckdb
+import pandas as pd
+import pyarrow as pa
+
+from mvff.errors import InputError
+
+from harness.storage.parts import check_parts, corrupt, list_parts
+from harness.storage.schema import (
+    PARTITION_KEYS,
+    RunColumns,
+    Table,
+    runs_schema,
+    steps_schema,
+    target_steps_schema,
+)
+
+# Worst 10 runs by the achieved minimum distance to any target (from the recorded steps, so it
+# needs no metric column).
+WORST_RUNS_BY_MIN_DISTANCE = """
+SELECT t.campaign, t.encounter, t.run_id, r.scenario_id,
+       min(t.distance_nm) AS min_distance_nm,
+       arg_min(t.target_id, t.distance_nm) AS closest_target_id,
+       arg_min(t.t_min, t.distance_nm) AS t_min_at_min_distance
+FROM target_steps AS t JOIN runs AS r USING (campaign, run_id)
+GROUP BY ALL
+ORDER BY min_distance_nm ASC, t.run_id
+LIMIT 10
+"""
+
+# Pass rate by the run's encounter type and oracle: unpivots every oracle_<name>_passed column
+# (NULL = the oracle did not report for that run, left out of the rate).
+PASS_RATE_BY_ENCOUNTER_AND_ORACLE = """
+SELECT encounter,
+       regexp_extract(oracle_column, '^oracle_(.*)_passed$', 1) AS oracle,
+       count(*) AS n_runs,
+       count_if(passed) AS n_passed,
+       avg(CASE WHEN passed THEN 1.0 ELSE 0.0 END) AS pass_rate
+FROM (UNPIVOT runs ON COLUMNS('^oracle_.*_passed$') INTO NAME oracle_column VALUE passed)
+GROUP BY ALL
+ORDER BY encounter, oracle
+"""
+
+EXAMPLE_QUERIES = {
+    "worst-runs-by-min-distance": WORST_RUNS_BY_MIN_DISTANCE,
+    "pass-rate-by-encounter-and-oracle": PASS_RATE_BY_ENCOUNTER_AND_ORACLE,
+}
+
+_EMPTY_SCHEMAS = {
+    Table.RUNS: lambda: runs_schema(RunColumns()),
+    Table.STEPS: steps_schema,
+    Table.TARGET_STEPS: target_steps_schema,
+}
+_SQL_ERRORS = (duckdb.ParserException, duckdb.BinderException, duckdb.CatalogException)
+
+
+def _sql_str(text: str) -> str:
+    return "'" + text.replace("'", "''") + "'"
+
+
+def _all_view(con: duckdb.DuckDBPyConnection, table: Table, files: list[Path]) -> None:
+    name = f"{table.value}_all"
+    if files:
+        listing = ", ".join(_sql_str(str(f)) for f in files)
+        con.execute(
+            f"CREATE VIEW {name} AS SELECT * FROM read_parquet([{listing}], hive_partitioning = true, "
+            f"hive_types_autocast = false, union_by_name = true)"
+        )
+        return
+    # No part yet: an empty relation with the fixed columns keeps every query valid.
+    schema = _EMPTY_SCHEMAS[table]()
+    for key in PARTITION_KEYS:
+        schema = schema.append(pa.field(key, pa.string()))
+    con.register(f"_{name}_empty", schema.empty_table())
+    con.execute(f"CREATE VIEW {name} AS SELECT * FROM _{name}_empty")
+
+
+def connect(dataset_dir: str | Path) -> tuple[duckdb.DuckDBPyConnection, list[Path]]:
+    """A new in-memory DuckDB connection with the views above, and the part files it reads.
+    The caller closes the connection."""
+    root = Path(dataset_dir)
+    con = duckdb.connect(":memory:")
+    files: list[Path] = []
+    try:
+        for table in Table:
+            parts = list_parts(root / table.value)
+            files.extend(parts)
+            _all_view(con, table, parts)
+        con.execute(
+            "CREATE VIEW runs AS SELECT * FROM runs_all "
+            "QUALIFY row_number() OVER (PARTITION BY campaign, run_id ORDER BY part_id) = 1"
+        )
+        for table in ("steps", "target_steps"):
+            con.execute(
+                f"CREATE VIEW {table} AS SELECT s.* FROM {table}_all AS s "
+                f"SEMI JOIN (SELECT run_id, part_id FROM runs) AS r "
+                f"ON s.run_id = r.run_id AND s.part_id = r.part_id"
+            )
+    except duckdb.Error as exc:
+        con.close()
+        _raise_translated(exc, files, "")
+    return con, files
+
+
+def query(dataset_dir: str | Path, sql: str) -> pd.DataFrame:
+    """Run `sql` against the deduplicated views of the dataset at `dataset_dir`.
+
+    Raises InputError naming the file when a part file is truncated or corrupted, and naming
+    the query when the SQL itself is invalid.
+    """
+    con, files = connect(dataset_dir)
+    try:
+        return con.execute(sql).df()
+    except duckdb.Error as exc:
+        _raise_translated(exc, files, sql)
+    finally:
+        con.close()
+    raise AssertionError("unreachable")
+
+
+def _raise_translated(exc: duckdb.Error, files: list[Path], sql: str) -> None:
+    message = str(exc)
+    for path in files:
+        if str(path) in message:
+            raise corrupt(path, exc) from None
+    if isinstance(exc, _SQL_ERRORS):
+        raise InputError("<sql>", "sql", "a valid DuckDB query over the views runs, steps, target_steps",
+                         f"{sql.strip()[:200]!r}: {message}") from None
+    # DuckDB did not say which file: find it (footers first, then every page).
+    for full in (False, True):
+        for err in check_parts(files, full=full):
+            raise err from None
+    raise exc
