@@ -65,9 +65,14 @@ class Trajectory:
     def max_targets(self) -> int:
         return self.target_present.shape[1]
 
+    def end_time_min(self) -> np.ndarray:
+        """(N,) the time a run ends: when its goal was reached, else its scenario's duration."""
+        duration = np.array([s.duration_min for s in self.scenarios], dtype=float)
+        return np.fmin(duration, self.goal_time_min)
+
     def active(self) -> np.ndarray:
-        """(N, T) bool: steps up to and including the one where the goal was reached."""
-        return self.t_min[None, :] <= np.where(np.isnan(self.goal_time_min), np.inf, self.goal_time_min)[:, None]
+        """(N, T) bool: the steps of each run, up to and including the one where it ended."""
+        return self.t_min[None, :] <= self.end_time_min()[:, None] + 1e-9
 
     def target_distance_nm(self) -> np.ndarray:
         """(N, M, T) range from own ship to each target; NaN for padding slots."""

@@ -1,0 +1,1 @@
+"""Reconstruction experiments: scripts that justify choices the paper left open."""

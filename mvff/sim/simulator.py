@@ -1,0 +1,254 @@
+"""The batch simulator: many independent scenarios advance at once as arrays.
+
+One scenario is a batch of one. Per guidance step (dt_min, the outer loop) every navigator kind
+present in the batch computes psi_d for its scenarios; then the course controller, the rudder
+actuator and the ship model advance `inner_steps` times (10 in the paper) at dt_min / inner_steps.
+There is no per-scenario Python loop in the stepping: only loops over time and over the (at most
+three) navigator kinds.
+
+A run ends when its final waypoint is reached or its duration has elapsed; from then on its state
+is frozen and its steps are marked `finished`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from mvff.control.course import CourseController, RudderLimits
+from mvff.fuzzy.rulebase import RuleBase, load_rule_base
+from mvff.guidance.navigators import NAVIGATORS, GuidanceInputs, NavigatorParams, take
+from mvff.guidance.route import advance_legs, leg_geometry
+from mvff.scenario import ControllerKind, NavigatorKind, Scenario
+from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params, rk4_step
+from mvff.sim.obstacles import ObstacleBatch, build_obstacles
+from mvff.sim.trajectory import GuidanceMode, Trajectory
+from mvff.units import kn_to_nm_per_min, nm_per_min_to_kn
+
+
+@dataclass(frozen=True)
+class SimContext:
+    """What a simulation needs besides the scenarios: the rule base (passed, never global)."""
+
+    rules: RuleBase
+
+    @staticmethod
+    def default() -> "SimContext":
+        return SimContext(rules=load_rule_base())
+
+
+@dataclass(frozen=True)
+class ScenarioBatch:
+    scenarios: tuple[Scenario, ...]
+    dt_min: float
+    inner_steps: int
+    n_steps: int
+    duration_min: np.ndarray          # (N,)
+    x0: np.ndarray                    # (6, N) initial state
+    ship: Lee2004Params
+    rudder: RudderLimits
+    controller: CourseController
+    nav: NavigatorParams
+    nav_kind: tuple[NavigatorKind, ...]  # (N,)
+    acceptance_nm: np.ndarray
+    waypoints: np.ndarray             # (N, W, 2)
+    n_waypoints: np.ndarray           # (N,)
+    obstacles: ObstacleBatch
+
+
+def _arr(values) -> np.ndarray:
+    return np.asarray(values, dtype=float)
+
+
+def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
+    """Arrays of shape (N, ...) from frozen specs. All scenarios must share dt_min and inner_steps
+    (`group_for_batching` splits a mixed list)."""
+    scenarios = tuple(scenarios)
+    if not scenarios:
+        raise ValueError("a batch needs at least one scenario")
+    dts = {s.dt_min for s in scenarios}
+    inner = {s.own_ship.controller.inner_steps for s in scenarios}
+    if len(dts) != 1 or len(inner) != 1:
+        raise ValueError(f"one batch needs one dt_min and inner_steps, got {sorted(dts)} and {sorted(inner)}")
+    dt = dts.pop()
+    own = [s.own_ship for s in scenarios]
+    model = [o.model for o in own]
+    speed = kn_to_nm_per_min(_arr([o.speed_kn for o in own]))
+    f = _arr([m.f_per_min for m in model])
+    ship = Lee2004Params(
+        a_per_min=_arr([m.a_per_min for m in model]),
+        b_min=_arr([m.b_min for m in model]),
+        c_per_min=_arr([m.c_per_min for m in model]),
+        f_per_min=f,
+        w_nm_per_rad2=_arr([m.w_nm_per_rad2 for m in model]),
+        thrust_nm_per_min2=Lee2004Params.thrust_for_speed(speed, f),
+        g1_nm_per_min=_arr([m.g1_nm_per_min for m in model]),
+        g2_min_per_nm2=_arr([m.g2 for m in model]),
+        sway_damping_per_min=_arr([m.f_per_min if m.sway_damping_per_min is None else m.sway_damping_per_min
+                                   for m in model]),
+    )
+    x0 = np.zeros((6, len(scenarios)))
+    x0[NORTH] = [o.north_nm for o in own]
+    x0[EAST] = [o.east_nm for o in own]
+    x0[PSI] = np.radians([o.heading_deg for o in own])
+    x0[SURGE] = speed
+    routes = []
+    for o in own:
+        pts = [(w.north_nm, w.east_nm) for w in o.waypoints]
+        # A single waypoint is reached along the track from the start position.
+        routes.append([(o.north_nm, o.east_nm)] + pts if len(pts) == 1 else pts)
+    n_wp = np.array([len(r) for r in routes])
+    waypoints = np.zeros((len(scenarios), n_wp.max(), 2))
+    for i, r in enumerate(routes):
+        waypoints[i, : len(r)] = r
+        waypoints[i, len(r):] = r[-1]
+    ctrl = [o.controller for o in own]
+    pid = np.array([c.kind is ControllerKind.PID for c in ctrl])
+    nav = [o.navigator for o in own]
+    durations = _arr([s.duration_min for s in scenarios])
+    return ScenarioBatch(
+        scenarios=scenarios,
+        dt_min=dt,
+        inner_steps=inner.pop(),
+        n_steps=int(round(durations.max() / dt)) + 1,
+        duration_min=durations,
+        x0=x0,
+        ship=ship,
+        rudder=RudderLimits(np.radians([m.rudder_limit_deg for m in model]),
+                            np.radians([m.rudder_rate_limit_deg_per_min for m in model])),
+        controller=CourseController(_arr([c.kp for c in ctrl]),
+                                    np.where(pid, [c.ki_per_min for c in ctrl], 0.0),
+                                    np.where(pid, [c.kd_min for c in ctrl], 0.0)),
+        nav=NavigatorParams(
+            mode_number=_arr([n.mode_number for n in nav]),
+            mode_max=_arr([n.mode_max for n in nav]),
+            safe_width_nm=_arr([n.safe_region_width_nm for n in nav]),
+            ca_radius_nm=_arr([n.ca_radius_nm for n in nav]),
+            vff_attraction=_arr([n.vff_attraction for n in nav]),
+            vff_repulsion=_arr([n.vff_repulsion for n in nav]),
+        ),
+        nav_kind=tuple(n.kind for n in nav),
+        acceptance_nm=_arr([n.acceptance_radius_nm for n in nav]),
+        waypoints=waypoints,
+        n_waypoints=n_wp,
+        obstacles=build_obstacles(list(scenarios)),
+    )
+
+
+def group_for_batching(scenarios: Sequence[Scenario], max_batch: int = 2048) -> list[list[int]]:
+    """Indices of `scenarios` grouped into batches that share dt_min and inner_steps."""
+    groups: dict[tuple[float, int], list[int]] = {}
+    for i, s in enumerate(scenarios):
+        groups.setdefault((s.dt_min, s.own_ship.controller.inner_steps), []).append(i)
+    return [idx[k:k + max_batch] for idx in groups.values() for k in range(0, len(idx), max_batch)]
+
+
+def _velocity_over_ground(x: np.ndarray) -> np.ndarray:
+    c, s = np.cos(x[PSI]), np.sin(x[PSI])
+    return np.stack([x[SURGE] * c - x[SWAY] * s, x[SURGE] * s + x[SWAY] * c], axis=1)
+
+
+def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> Trajectory:
+    """Run a batch to the end of its longest scenario and return every guidance-step sample."""
+    batch = scenarios if isinstance(scenarios, ScenarioBatch) else build_batch(scenarios)
+    n, n_steps = batch.x0.shape[1], batch.n_steps
+    m = batch.obstacles.present.shape[1]
+    dt_inner = batch.dt_min / batch.inner_steps
+    kinds = {kind: np.array([i for i, k in enumerate(batch.nav_kind) if k is kind], dtype=np.intp)
+             for kind in NavigatorKind}
+    kinds = {k: idx for k, idx in kinds.items() if idx.size}
+
+    rec = {name: np.zeros((n, n_steps)) for name in (
+        "north", "east", "psi", "u", "v", "r", "rudder", "psi_tk", "psi_ca", "psi_d", "cross")}
+    rec_mode = np.zeros((n, n_steps), dtype=np.int8)
+    rec_leg = np.zeros((n, n_steps), dtype=np.int16)
+    tgt_n = np.zeros((n, m, n_steps))
+    tgt_e = np.zeros((n, m, n_steps))
+    tgt_vn = np.zeros((n, m, n_steps))
+    tgt_ve = np.zeros((n, m, n_steps))
+
+    x = batch.x0.copy()
+    delta = np.zeros(n)
+    integral = np.zeros(n)
+    leg = np.zeros(n, dtype=np.intp)
+    finished = np.zeros(n, dtype=bool)
+    goal_time = np.full(n, np.nan)
+    psi_d = x[PSI].copy()
+    t_grid = np.arange(n_steps) * batch.dt_min
+
+    for k, t in enumerate(t_grid):
+        pos = np.stack([x[NORTH], x[EAST]], axis=1)
+        tgt_pos, tgt_vel = batch.obstacles.at(t)
+        leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
+        newly = reached & ~finished
+        goal_time[newly] = t
+        finished |= newly | (t >= batch.duration_min - 1e-9)
+        geom = leg_geometry(pos, batch.waypoints, leg)
+        inputs = GuidanceInputs(pos, x[PSI], _velocity_over_ground(x), geom, tgt_pos, tgt_vel,
+                                batch.obstacles.present)
+        psi_tk = np.zeros(n)
+        psi_ca = np.zeros(n)
+        mode = np.zeros(n, dtype=np.int8)
+        for kind, idx in kinds.items():
+            sub = inputs if idx.size == n else take(inputs, idx)
+            out = NAVIGATORS[kind].guide(sub, take(batch.nav, idx) if idx.size != n else batch.nav, ctx.rules)
+            psi_tk[idx], psi_ca[idx], psi_d[idx], mode[idx] = out.psi_tk_rad, out.psi_ca_rad, out.psi_d_rad, out.mode
+        mode[finished] = GuidanceMode.FINISHED
+
+        rec["north"][:, k], rec["east"][:, k], rec["psi"][:, k] = x[NORTH], x[EAST], x[PSI]
+        rec["u"][:, k], rec["v"][:, k], rec["r"][:, k] = x[SURGE], x[SWAY], x[YAW_RATE]
+        rec["rudder"][:, k], rec["psi_tk"][:, k], rec["psi_ca"][:, k] = delta, psi_tk, psi_ca
+        rec["psi_d"][:, k], rec["cross"][:, k] = psi_d, geom.cross_nm
+        rec_mode[:, k], rec_leg[:, k] = mode, leg
+        tgt_n[:, :, k], tgt_e[:, :, k] = tgt_pos[..., 0], tgt_pos[..., 1]
+        tgt_vn[:, :, k], tgt_ve[:, :, k] = tgt_vel[..., 0], tgt_vel[..., 1]
+
+        if finished.all():
+            # Every run has ended: own ships stay frozen, targets still move on the clock.
+            for j in range(k + 1, n_steps):
+                for name in rec:
+                    rec[name][:, j] = rec[name][:, k]
+                rec_mode[:, j], rec_leg[:, j] = GuidanceMode.FINISHED, leg
+                pos_j, vel_j = batch.obstacles.at(t_grid[j])
+                tgt_n[:, :, j], tgt_e[:, :, j] = pos_j[..., 0], pos_j[..., 1]
+                tgt_vn[:, :, j], tgt_ve[:, :, j] = vel_j[..., 0], vel_j[..., 1]
+            break
+        if k == n_steps - 1:
+            break
+        running = ~finished
+        for _ in range(batch.inner_steps):
+            error = (psi_d - x[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+            new_delta, new_integral = batch.controller.step(error, x[YAW_RATE], delta, integral,
+                                                            batch.rudder, dt_inner)
+            delta = np.where(running, new_delta, delta)
+            integral = np.where(running, new_integral, integral)
+            x = np.where(running, rk4_step(x, delta, batch.ship, dt_inner), x)
+        x[PSI] = (x[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+
+    speed = np.hypot(tgt_vn, tgt_ve)
+    return Trajectory(
+        scenarios=batch.scenarios,
+        t_min=t_grid,
+        own_north_nm=rec["north"],
+        own_east_nm=rec["east"],
+        own_heading_deg=np.degrees(rec["psi"]) % 360.0,
+        own_surge_kn=nm_per_min_to_kn(rec["u"]),
+        own_sway_kn=nm_per_min_to_kn(rec["v"]),
+        own_yaw_rate_deg_per_min=np.degrees(rec["r"]),
+        rudder_deg=np.degrees(rec["rudder"]),
+        psi_tk_deg=np.degrees(rec["psi_tk"]) % 360.0,
+        psi_ca_deg=np.degrees(rec["psi_ca"]),
+        psi_d_deg=np.degrees(rec["psi_d"]) % 360.0,
+        mode=rec_mode,
+        leg_index=rec_leg,
+        cross_track_nm=rec["cross"],
+        target_north_nm=tgt_n,
+        target_east_nm=tgt_e,
+        target_course_deg=np.where(speed > 0, np.degrees(np.arctan2(tgt_ve, tgt_vn)) % 360.0, 0.0),
+        target_speed_kn=nm_per_min_to_kn(speed),
+        target_present=batch.obstacles.present.copy(),
+        goal_reached=~np.isnan(goal_time),
+        goal_time_min=goal_time,
+    )
