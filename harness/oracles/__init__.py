@@ -1,0 +1,45 @@
+"""The surveyor's checks: COLREG and voyage oracles computed from a Trajectory alone.
+
+Each oracle has a `name` (OracleName), the `rule` it encodes and
+`evaluate(trajectory, encounters, config) -> list[OracleResult]`, vectorised over the batch.
+`encounters` is an (N, M) array of encounter-type strings (or enum members with those values):
+head-on, crossing-give-way, crossing-stand-on, overtaking-give-way, overtaking-stand-on, static,
+no-risk. Window and action definitions: harness.oracles.analysis.
+"""
+
+from harness.oracles.analysis import EncounterAnalysis, analyse
+from harness.oracles.base import Oracle
+from harness.oracles.config import ColregScoreConfig, OracleConfig
+from harness.oracles.evaluate import default_oracles, evaluate_all, run_passed
+from harness.oracles.give_way import EarlyAction, NoPortTurn, ReadilyApparent, StarboardFirstAction
+from harness.oracles.safety import MinPassingDistance, NoCollision
+from harness.oracles.stand_on import StandOnCourse, StandOnSpeed
+from harness.oracles.types import ENCOUNTER_TYPES, OracleName, OracleResult, normalise_encounters
+from harness.oracles.voyage import GoalReached, ReturnToTrack, RudderAngleLimit, RudderRateLimit
+
+__all__ = [
+    "ColregScoreConfig",
+    "ENCOUNTER_TYPES",
+    "EarlyAction",
+    "EncounterAnalysis",
+    "GoalReached",
+    "MinPassingDistance",
+    "NoCollision",
+    "NoPortTurn",
+    "Oracle",
+    "OracleConfig",
+    "OracleName",
+    "OracleResult",
+    "ReadilyApparent",
+    "ReturnToTrack",
+    "RudderAngleLimit",
+    "RudderRateLimit",
+    "StandOnCourse",
+    "StandOnSpeed",
+    "StarboardFirstAction",
+    "analyse",
+    "default_oracles",
+    "evaluate_all",
+    "normalise_encounters",
+    "run_passed",
+]
