@@ -4,12 +4,11 @@ from harness.interop.export import write_scenario_toml
 from harness.interop.maritime_schema import (
     SITUATION_ID_RE,
     ImportSettings,
-    SchemaForm,
-    detect_form,
     load_situation,
     situation_id_parts,
     situation_to_scenario,
 )
+from harness.interop.situation_forms import SchemaForm, detect_form
 
 __all__ = [
     "SITUATION_ID_RE",

@@ -1,11 +1,9 @@
 """Convert DNV maritime-schema TrafficSituation JSON (trafficgen's output) into mvff scenarios.
 
-Two forms are read (see `situation_models`): what trafficgen 0.9 writes (maritime-schema 0.2:
-positions {lat, lon}, speeds in `waypoints[i].leg.sog`) and the older PyPI `maritime-schema`
-0.0.7 (positions {latitude, longitude}, `initial.sog/cog/heading`, speeds in
-`waypoints[i].data.sog.value`). The form is told from the position keys, never guessed from
-numbers: trafficgen before 0.9 wrote {north, east} in metres next to latitude/longitude in
-*radians*, and those files are refused rather than misread as degrees.
+Two forms are read (`situation_forms`, `situation_models`): what trafficgen 0.9 writes
+(maritime-schema 0.2: positions {lat, lon}, speeds in `waypoints[i].leg.sog`) and the older PyPI
+`maritime-schema` 0.0.7 (positions {latitude, longitude}, `initial.sog/cog/heading`, speeds in
+`waypoints[i].data.sog.value`).
 
 Conversion:
 - The origin of the local frame is the own ship's start (first waypoint, else
@@ -17,12 +15,7 @@ Conversion:
 - Targets with two or more distinct waypoints become routed moving obstacles, one RoutePoint per
   waypoint, `speed_kn` the speed of the leg that starts there (None at the last point). A target
   with only a position, sog and cog (or heading) becomes a constant-velocity moving obstacle.
-- Which waypoint carries a leg's speed differs between the forms and follows each source's own
-  code: trafficgen 0.9 reads `waypoints[i].leg` as the leg *arriving* at waypoint i (RTZ
-  convention; `trafficgen.utils.calculate_position_along_track_using_waypoints`), while 0.0.7's
-  `waypoints[i].data` holds the value taken on *at* waypoint i (its DataPoint interpolates
-  "before the waypoint ... to the new value"), i.e. for the leg leaving i. trafficgen writes the
-  same sog on every waypoint of a ship, so for its files the two readings agree. A leg without a
+- Which waypoint carries a leg's speed in each form: see `situation_forms`. A leg without a
   speed keeps the previous leg's speed (the start speed for the first leg). Speed interpolation
   between legs (interpStart/interpEnd, mBeforeLegChange) is not modelled: speeds change at the
   waypoint.
@@ -36,14 +29,13 @@ import json
 import math
 import re
 from dataclasses import dataclass
-from enum import Enum
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
-from harness.interop.situation_models import MsShip, MsSituation, TgShip, TgSituation
+from harness.interop.situation_forms import Speed, Track, parse_situation, raise_validation
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.units import MINUTES_PER_HOUR, compass_deg, latlon_to_ne_nm
@@ -56,13 +48,6 @@ SITUATION_ID_HASH_LEN = 10
 _SLUG_MAX_LEN = 48
 # ms-<slug of the title>-<10 hex digits of the scenario content hash>
 SITUATION_ID_RE = re.compile(r"^ms-(?P<slug>[a-z0-9]+(?:-[a-z0-9]+)*)-(?P<hash>[0-9a-f]{10})$")
-
-
-class SchemaForm(str, Enum):
-    """The maritime-schema forms this module reads."""
-
-    V0_2 = "maritime-schema-0.2"  # trafficgen 0.9
-    V0_0_7 = "maritime-schema-0.0.7"
 
 
 @dataclass(frozen=True)
@@ -86,201 +71,6 @@ class ImportSettings:
     own_goal_horizon_min: float = 30.0
 
 
-@dataclass(frozen=True)
-class _Speed:
-    value_kn: float
-    path: str  # where in the JSON the value came from (for error messages)
-
-
-@dataclass(frozen=True)
-class _Track:
-    """One ship, independent of the schema form; angles in compass degrees, speeds in knots."""
-
-    path: str
-    ident: str | None
-    lat_deg: tuple[float, ...]
-    lon_deg: tuple[float, ...]
-    initial_position: tuple[float, float] | None
-    start_speed: _Speed | None
-    leg_speeds: tuple[_Speed | None, ...]  # one per leg between consecutive waypoints
-    leg_speed_paths: tuple[str, ...]
-    cog_deg: float | None
-    heading_deg: float | None
-
-
-# --- form detection ----------------------------------------------------------------------------
-
-
-def _position_dicts(data: dict[str, Any]):
-    ships: list[tuple[str, Any]] = [("ownShip", data.get("ownShip"))]
-    targets = data.get("targetShips")
-    if isinstance(targets, list):
-        ships += [(f"targetShips.{i}", t) for i, t in enumerate(targets)]
-    for path, ship in ships:
-        if not isinstance(ship, dict):
-            continue
-        initial = ship.get("initial")
-        if isinstance(initial, dict) and isinstance(initial.get("position"), dict):
-            yield f"{path}.initial.position", initial["position"]
-        waypoints = ship.get("waypoints")
-        if isinstance(waypoints, list):
-            for j, wp in enumerate(waypoints):
-                if isinstance(wp, dict) and isinstance(wp.get("position"), dict):
-                    yield f"{path}.waypoints.{j}.position", wp["position"]
-
-
-_FORM_KEYS = {SchemaForm.V0_2: ("lat", "lon"), SchemaForm.V0_0_7: ("latitude", "longitude")}
-_EXPECTED_FORM = (
-    "a maritime-schema TrafficSituation: positions as {lat, lon} (schema 0.2, trafficgen 0.9) "
-    "or {latitude, longitude} (maritime-schema 0.0.7)"
-)
-
-
-def detect_form(data: Any, source: str) -> SchemaForm:
-    """Tell the schema form from the position keys; raise InputError for anything else."""
-    if not isinstance(data, dict):
-        raise InputError(source, "<root>", "a JSON object (TrafficSituation)", type(data).__name__)
-    if "ownShip" not in data:
-        raise InputError(source, "ownShip", "an ownShip object (the own ship is required)", "nothing")
-    version = data.get("schemaVersion")
-    if version is not None and not (isinstance(version, str) and re.fullmatch(r"0\.2(\.\d+)*", version)):
-        raise InputError(source, "schemaVersion", "maritime-schema version 0.2.x (as trafficgen 0.9 writes)", version)
-    form: SchemaForm | None = SchemaForm.V0_2 if version is not None else None
-    for path, pos in _position_dicts(data):
-        if "north" in pos or "east" in pos:
-            raise InputError(
-                source, path,
-                "a WGS-84 position in degrees, {lat, lon} or {latitude, longitude} (trafficgen before "
-                "0.9 wrote north/east in metres and latitude/longitude in radians: not supported)",
-                sorted(pos),
-            )
-        votes = [f for f, keys in _FORM_KEYS.items() if any(k in pos for k in keys)]
-        if len(votes) != 1 or (form is not None and votes[0] is not form):
-            want = _FORM_KEYS[form] if form is not None else None
-            expected = (
-                f"a position with keys {{{', '.join(want)}}} like the rest of the file ({form.value})"
-                if want else _EXPECTED_FORM
-            )
-            raise InputError(source, path, expected, sorted(pos))
-        form = votes[0]
-    if form is None:
-        raise InputError(source, "<root>", _EXPECTED_FORM, "no position with lat/lon or latitude/longitude")
-    return form
-
-
-# --- parsing into tracks -------------------------------------------------------------------------
-
-
-_JSON_TYPES = {
-    "model_type": "a JSON object",
-    "dict_type": "a JSON object",
-    "list_type": "a JSON array",
-    "float_type": "a JSON number",
-    "string_type": "a JSON string",
-    "finite_number": "a finite number",
-}
-
-
-def _raise_validation(source: str, exc: ValidationError) -> None:
-    err = exc.errors(include_url=False)[0]
-    field = ".".join(str(p) for p in err["loc"]) or "<root>"
-    kind = err["type"]
-    if kind == "missing":
-        raise InputError(source, field, "a value (field is required)", "nothing") from None
-    expected = _JSON_TYPES.get(kind) or re.sub(r"^Input should be ", "", err["msg"])
-    raise InputError(source, field, expected, err.get("input")) from None
-
-
-def _validate(model: type[BaseModel], data: dict[str, Any], source: str) -> Any:
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        _raise_validation(source, exc)
-    raise AssertionError("unreachable")
-
-
-def _speed(value: float | None, path: str) -> _Speed | None:
-    return None if value is None else _Speed(value, path)
-
-
-def _ident(ship: TgShip | MsShip) -> str | None:
-    if ship.static is None or not ship.static.id:
-        return None
-    return ship.static.id
-
-
-def _tg_track(ship: TgShip, path: str) -> _Track:
-    wps = ship.waypoints or []
-    initial = ship.initial
-
-    def leg_speed(i: int) -> _Speed | None:
-        leg = wps[i].leg
-        if leg is None:
-            return None
-        if leg.sog is not None:
-            return _Speed(leg.sog, f"{path}.waypoints.{i}.leg.sog")
-        if leg.data is not None and leg.data.sog is not None:
-            return _speed(leg.data.sog.value, f"{path}.waypoints.{i}.leg.data.sog.value")
-        return None
-
-    start = _speed(initial.sog, f"{path}.initial.sog") if initial is not None else None
-    if start is None and wps:
-        start = leg_speed(0)
-    pos = initial.position if initial is not None else None
-    return _Track(
-        path=path,
-        ident=_ident(ship),
-        lat_deg=tuple(w.position.lat for w in wps),
-        lon_deg=tuple(w.position.lon for w in wps),
-        initial_position=(pos.lat, pos.lon) if pos is not None else None,
-        start_speed=start,
-        # RTZ convention, as trafficgen's own code reads it: waypoint i's leg arrives at i.
-        leg_speeds=tuple(leg_speed(i) for i in range(1, len(wps))),
-        leg_speed_paths=tuple(f"{path}.waypoints.{i}.leg.sog" for i in range(1, len(wps))),
-        cog_deg=initial.cog if initial is not None else None,
-        heading_deg=initial.heading if initial is not None else None,
-    )
-
-
-def _ms_track(ship: MsShip, path: str) -> _Track:
-    wps = ship.waypoints or []
-    initial = ship.initial
-
-    def leg_speed(i: int) -> _Speed | None:
-        data = wps[i].data
-        if data is None or data.sog is None:
-            return None
-        return _speed(data.sog.value, f"{path}.waypoints.{i}.data.sog.value")
-
-    pos = initial.position if initial is not None else None
-    return _Track(
-        path=path,
-        ident=_ident(ship),
-        lat_deg=tuple(w.position.latitude for w in wps),
-        lon_deg=tuple(w.position.longitude for w in wps),
-        initial_position=(pos.latitude, pos.longitude) if pos is not None else None,
-        start_speed=_speed(initial.sog, f"{path}.initial.sog") if initial is not None else None,
-        # The value at waypoint i holds on the leg leaving i.
-        leg_speeds=tuple(leg_speed(i) for i in range(len(wps) - 1)),
-        leg_speed_paths=tuple(f"{path}.waypoints.{i}.data.sog.value" for i in range(len(wps) - 1)),
-        cog_deg=initial.cog if initial is not None else None,
-        heading_deg=initial.heading if initial is not None else None,
-    )
-
-
-def _parse(data: dict[str, Any], source: str) -> tuple[SchemaForm, str, str, _Track, list[_Track]]:
-    form = detect_form(data, source)
-    if form is SchemaForm.V0_2:
-        sit = _validate(TgSituation, data, source)
-        to_track = _tg_track
-    else:
-        sit = _validate(MsSituation, data, source)
-        to_track = _ms_track
-    own = to_track(sit.ownShip, "ownShip")
-    targets = [to_track(t, f"targetShips.{i}") for i, t in enumerate(sit.targetShips or [])]
-    return form, sit.title or "", sit.description or "", own, targets
-
-
 # --- conversion to the local frame -------------------------------------------------------------
 
 
@@ -290,10 +80,10 @@ class _Route:
 
     north_nm: tuple[float, ...]
     east_nm: tuple[float, ...]
-    speeds: tuple[_Speed, ...]
+    speeds: tuple[Speed, ...]
 
 
-def _start_latlon(track: _Track, source: str) -> tuple[float, float]:
+def _start_latlon(track: Track, source: str) -> tuple[float, float]:
     if track.lat_deg:
         return track.lat_deg[0], track.lon_deg[0]
     if track.initial_position is not None:
@@ -304,7 +94,7 @@ def _start_latlon(track: _Track, source: str) -> tuple[float, float]:
     )
 
 
-def _route(track: _Track, origin: tuple[float, float], source: str) -> _Route:
+def _route(track: Track, origin: tuple[float, float], source: str) -> _Route:
     """Waypoints (or the initial position) in the local frame, duplicates merged, leg speeds set."""
     if track.lat_deg:
         north, east = latlon_to_ne_nm(np.array(track.lat_deg), np.array(track.lon_deg), *origin)
@@ -330,7 +120,7 @@ def _route(track: _Track, origin: tuple[float, float], source: str) -> _Route:
     return _Route(tuple(kept_n), tuple(kept_e), tuple(speeds))
 
 
-def _course_deg(track: _Track, source: str) -> float:
+def _course_deg(track: Track, source: str) -> float:
     course = track.cog_deg if track.cog_deg is not None else track.heading_deg
     if course is None:
         raise InputError(
@@ -345,7 +135,7 @@ def _bearing_deg(dn: float, de: float) -> float:
     return float(compass_deg(math.atan2(de, dn)))
 
 
-def _own_ship(track: _Track, origin: tuple[float, float], settings: ImportSettings, source: str):
+def _own_ship(track: Track, origin: tuple[float, float], settings: ImportSettings, source: str):
     route = _route(track, origin, source)
     if route.speeds:
         speed = route.speeds[0]
@@ -380,7 +170,7 @@ def _own_ship(track: _Track, origin: tuple[float, float], settings: ImportSettin
     return spec, route_nm / (speed.value_kn / MINUTES_PER_HOUR)
 
 
-def _target(track: _Track, index: int, origin: tuple[float, float], source: str) -> dict[str, Any]:
+def _target(track: Track, index: int, origin: tuple[float, float], source: str) -> dict[str, Any]:
     ident = track.ident or f"target-{index + 1}"
     if len(ident) > 64:
         raise InputError(source, f"{track.path}.static.id", "a ship id of at most 64 characters", ident)
@@ -431,7 +221,7 @@ def _scenario(body: dict[str, Any], source: str) -> Scenario:
     try:
         return Scenario.model_validate(body)
     except ValidationError as exc:
-        _raise_validation(source, exc)
+        raise_validation(source, exc)
     raise AssertionError("unreachable")
 
 
@@ -456,7 +246,8 @@ def situation_to_scenario(
         kind = NavigatorKind(navigator)
     except ValueError:
         raise InputError(source, "navigator", f"one of {[k.value for k in NavigatorKind]}", navigator) from None
-    _form, title, description, own, targets = _parse(data, source)
+    parsed = parse_situation(data, source)
+    title, description, own, targets = parsed.title, parsed.description, parsed.own, parsed.targets
     origin = _start_latlon(own, source)
     own_spec, own_route_min = _own_ship(own, origin, settings, source)
     obstacles = []

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from harness.interop import load_situation, situation_to_scenario, write_scenario_toml
@@ -61,7 +61,6 @@ LON = st.floats(-179.9, 179.9)
 OFFSET_NM = st.floats(-20.0, 20.0)
 
 
-@settings(max_examples=30, derandomize=True, deadline=None)
 @given(
     lat0=LAT, lon0=LON,
     target_ne=st.lists(st.tuples(OFFSET_NM, OFFSET_NM, st.floats(0.0, 30.0)), min_size=2, max_size=4),

@@ -326,7 +326,8 @@ BAD = {
     ),
     "mixed forms": (_set("targetShips.0.waypoints.1.position", {"latitude": 58.0, "longitude": 10.0}),
                     "targetShips.0.waypoints.1.position"),
-    "unknown position keys": (_set("ownShip.waypoints.0.position", {"x": 1.0, "y": 2.0}), "ownShip.waypoints.0.position"),
+    "unknown position keys": (_set("ownShip.waypoints.0.position", {"x": 1.0, "y": 2.0}),
+                              "ownShip.waypoints.0.position"),
     "unknown schema version": (_set("schemaVersion", "1.0.0"), "schemaVersion"),
     "duplicate target ids": (
         lambda d: d["targetShips"].append(copy.deepcopy(d["targetShips"][0])), "targetShips.1.static.id",
