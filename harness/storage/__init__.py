@@ -1,8 +1,14 @@
 """Storage of runs for dashboards: a Hive-partitioned Parquet dataset, DuckDB queries over it,
-and per-run MCAP recordings for Foxglove / Lichtblick. See README.md beside this file."""
+and per-run MCAP recordings for Foxglove / Lichtblick. See README.md beside this file.
+
+The MCAP functions import the foxglove-sdk and mcap-protobuf-support only when called.
+"""
 
 from harness.storage.cpa import cpa, cpa_from_states
 from harness.storage.dataset import BatchWritten, RunDataset
+from harness.storage.layout import foxglove_layout, layout_json, write_foxglove_layout
+from harness.storage.mcap_reader import McapRun, read_run_mcap
+from harness.storage.mcap_writer import METRICS_JSON_SCHEMA, McapOptions, write_run_mcap
 from harness.storage.query import (
     EXAMPLE_QUERIES,
     PASS_RATE_BY_ENCOUNTER_AND_ORACLE,
@@ -11,11 +17,15 @@ from harness.storage.query import (
     query,
 )
 from harness.storage.schema import ColumnType, RunColumns, Table
+from harness.storage import topics
 
 __all__ = [
     "BatchWritten",
     "ColumnType",
     "EXAMPLE_QUERIES",
+    "METRICS_JSON_SCHEMA",
+    "McapOptions",
+    "McapRun",
     "PASS_RATE_BY_ENCOUNTER_AND_ORACLE",
     "RunColumns",
     "RunDataset",
@@ -24,5 +34,11 @@ __all__ = [
     "connect",
     "cpa",
     "cpa_from_states",
+    "foxglove_layout",
+    "layout_json",
     "query",
+    "read_run_mcap",
+    "topics",
+    "write_foxglove_layout",
+    "write_run_mcap",
 ]

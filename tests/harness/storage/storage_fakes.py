@@ -17,7 +17,7 @@ from mvff.units import course_to_velocity
 ENCOUNTERS = ("head-on", "crossing-give-way", "overtaking-give-way")
 
 
-def fake_scenario(i: int, n_targets: int, *, seed: int = 0) -> Scenario:
+def fake_scenario(i: int, n_targets: int, *, seed: int = 0, duration_min: float = 30.0) -> Scenario:
     """A small valid scenario: own ship heading north, `n_targets` targets ahead of it."""
     obstacles = []
     for m in range(n_targets):
@@ -34,7 +34,7 @@ def fake_scenario(i: int, n_targets: int, *, seed: int = 0) -> Scenario:
             })
     return scenario_from_dict({
         "id": f"fake-{i:04d}",
-        "duration_min": 30.0,
+        "duration_min": duration_min,
         "dt_min": 1.0,
         "seed": seed,
         "origin": {"lat_deg": 59.9, "lon_deg": 10.7},
@@ -59,7 +59,8 @@ def fake_trajectory(n_runs: int = 4, *, n_steps: int = 31, max_targets: int = 3,
     rng = np.random.default_rng(seed + first)
     t_min = np.arange(n_steps, dtype=float)
     n_targets = [1 + (k % max_targets) for k in range(n_runs)]
-    scenarios = tuple(fake_scenario(first + k, n_targets[k], seed=seed) for k in range(n_runs))
+    scenarios = tuple(fake_scenario(first + k, n_targets[k], seed=seed, duration_min=float(n_steps - 1))
+                      for k in range(n_runs))
     N, M, T = n_runs, max_targets, n_steps
 
     heading = np.full((N, T), 0.0) + rng.uniform(0, 5, (N, 1))
@@ -88,7 +89,7 @@ def fake_trajectory(n_runs: int = 4, *, n_steps: int = 31, max_targets: int = 3,
     mode[:, T // 2] = GuidanceMode.ESCAPE
     goal_reached = np.array([k % 3 == 2 for k in range(N)])
     goal_time = np.where(goal_reached, 20.0, np.nan)
-    mode[goal_reached, 21:] = GuidanceMode.FINISHED
+    mode[goal_reached, 20:] = GuidanceMode.FINISHED
 
     return Trajectory(
         scenarios=scenarios,

@@ -1,0 +1,424 @@
+"""One run as an MCAP recording for Foxglove (or Lichtblick), written with the foxglove-sdk.
+
+Why foxglove-sdk: it writes Foxglove's well-known types as protobuf with their schemas, so the
+3D, Map and Log panels recognise them with no hand-kept JSON Schemas, and it was about three
+times faster and smaller than JSON through the plain `mcap` writer (REFERENCE.md section 6).
+The one JSON channel (metrics for the Plot panel) goes through the same writer with a named
+JSON Schema. Files read back with `mcap`'s reader (see `mcap_reader.read_run_mcap`).
+
+Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
+x = east, y = north, z = up, in metres from the scenario origin, so a top-down view reads like a
+chart with north up; the internal frame (x = north, y = east, nm) is converted here and nowhere
+else. `own_ship` is attached to the ship (x = bow, z = up); a FrameTransform world -> own_ship at
+every step lets the 3D panel follow the ship. Compass heading h becomes the yaw 90 - h (deg)
+about z. Ships are drawn as symbols of `McapOptions.ship_length_m`, not to scale.
+
+Time: log_time = start_time_ns + t_min * 60 s, so the timeline reads as elapsed scenario time.
+
+Topics (see `topics`): static scene once at t0 (route, CA circle locked to own_ship, static
+obstacles), ships every step, tracks and path re-sent in full at a bounded number of steps (a
+panel that seeks shows the latest message per topic, so each message must stand on its own).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import uuid
+from dataclasses import dataclass
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from mvff.errors import InputError
+from mvff.scenario import ObstacleKind, scenario_to_toml
+from mvff.sim.trajectory import GuidanceMode, Trajectory
+from mvff.units import METRES_PER_NM, ne_nm_to_latlon
+
+from harness.storage.cpa import cpa_from_states
+from harness.storage.schema import oracle_as_dict, versions
+from harness.storage.topics import (
+    METRICS_SCHEMA_NAME,
+    OWN_SHIP_FRAME,
+    TOPIC_FIX,
+    TOPIC_METRICS,
+    TOPIC_ORACLE_LOG,
+    TOPIC_PATH,
+    TOPIC_SCENE_SHIPS,
+    TOPIC_SCENE_STATIC,
+    TOPIC_SCENE_TRACKS,
+    TOPIC_TF,
+    WORLD_FRAME,
+)
+
+MCAP_FORMAT_VERSION = 1
+NS_PER_MIN = 60_000_000_000
+
+
+@dataclass(frozen=True)
+class McapOptions:
+    """Drawing and size choices of a recording. Defaults:
+
+    ship_length_m / ship_beam_m: 300 x 60 m symbols, big enough to see at a 10 nm view (a real
+        ship would be a dot); they are symbols, not hulls.
+    vector_time_min: 6 min velocity vectors, the radar convention of a tenth of an hour.
+    track_updates_max: tracks and path are re-sent in full at most 200 times per run, and
+    track_points_max: with at most 500 points each, bounding the file to O(100k) points.
+    circle_segments: 72 segments (5 deg) for the collision-avoidance circle.
+    start_time_ns: 0, so times read as elapsed scenario time.
+    """
+
+    ship_length_m: float = 300.0
+    ship_beam_m: float = 60.0
+    vector_time_min: float = 6.0
+    track_updates_max: int = 200
+    track_points_max: int = 500
+    circle_segments: int = 72
+    start_time_ns: int = 0
+
+
+METRICS_JSON_SCHEMA: dict[str, Any] = {
+    "title": METRICS_SCHEMA_NAME,
+    "description": "Per-step values of one mvff run for the Plot panel (units in the names).",
+    "type": "object",
+    "properties": {
+        "t_min": {"type": "number"},
+        "heading_deg": {"type": "number"},
+        "surge_kn": {"type": "number"},
+        "rudder_deg": {"type": "number"},
+        "psi_tk_deg": {"type": "number"},
+        "psi_ca_deg": {"type": "number"},
+        "psi_d_deg": {"type": "number"},
+        "cross_track_nm": {"type": "number"},
+        "mode": {"type": "string", "enum": [m.label for m in GuidanceMode]},
+        "mode_code": {"type": "integer"},
+        "nearest_target_id": {"type": ["string", "null"]},
+        "nearest_distance_nm": {"type": ["number", "null"]},
+        "nearest_dcpa_nm": {"type": ["number", "null"]},
+        "nearest_tcpa_min": {"type": ["number", "null"]},
+        "targets": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "id": {"type": "string"},
+                    "encounter": {"type": ["string", "null"]},
+                    "distance_nm": {"type": "number"},
+                    "dcpa_nm": {"type": "number"},
+                    "tcpa_min": {"type": "number"},
+                },
+            },
+        },
+    },
+}
+
+
+def _fg():
+    # Imported lazily: the Parquet side of storage must not need the foxglove-sdk.
+    import foxglove
+    import foxglove.channels as ch
+    import foxglove.messages as msg
+    from foxglove.mcap import MCAPWriteOptions
+
+    return foxglove, ch, msg, MCAPWriteOptions
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _decimate(k: int, max_points: int) -> np.ndarray:
+    """Indices 0..k (inclusive) thinned to at most max_points, always keeping the last."""
+    stride = max(1, math.ceil((k + 1) / max_points))
+    return np.unique(np.r_[np.arange(0, k + 1, stride), k])
+
+
+def write_run_mcap(
+    path: str | Path,
+    trajectory: Trajectory,
+    index: int,
+    *,
+    oracle_events: Iterable[Any] = (),
+    scenario_toml: str | None = None,
+    metadata: Mapping[str, Any] | None = None,
+    target_encounters: Sequence[str | None] | None = None,
+    options: McapOptions = McapOptions(),
+) -> Path:
+    """Write run `index` of `trajectory` (its active steps) to `path` atomically.
+
+    oracle_events: violations (dicts, dataclasses or pydantic models) with name, t_min (None =
+        end of run) and optionally message, expected, actual, margin, units, target, passed;
+        each becomes a foxglove.Log at its time (ERROR unless passed is true).
+    scenario_toml: the scenario file text to attach; None attaches `scenario_to_toml(scenario)`.
+    metadata: run metadata (run id, hashes, versions) stored as the MCAP metadata record
+        "mvff.run" (values converted to strings).
+    target_encounters: encounter type per target slot, for the labels and the metrics channel.
+    """
+    path = Path(path)
+    n = trajectory.n_scenarios
+    if not 0 <= index < n:
+        raise InputError("write_run_mcap", "index", f"a scenario index in [0, {n})", index)
+    scenario = trajectory.scenarios[index]
+    m_slots = [m for m in range(trajectory.max_targets) if trajectory.target_present[index, m]]
+    encounters = list(target_encounters) if target_encounters is not None else [None] * trajectory.max_targets
+    if len(encounters) < trajectory.max_targets:
+        encounters += [None] * (trajectory.max_targets - len(encounters))
+    events = sorted((_event(e) for e in oracle_events), key=lambda e: (e["t_min"] is None, e["t_min"] or 0.0))
+    toml_text = scenario_toml if scenario_toml is not None else scenario_to_toml(scenario)
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:12]}")
+    try:
+        _write(tmp, trajectory, index, m_slots, encounters, events, toml_text, dict(metadata or {}), options)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _event(raw: Any) -> dict[str, Any]:
+    ev = oracle_as_dict(raw)
+    if "name" not in ev:
+        raise InputError("write_run_mcap", "oracle_events", "events with a 'name'", ev)
+    t = ev.get("t_min")
+    ev["t_min"] = None if t is None or not math.isfinite(float(t)) else float(t)
+    return ev
+
+
+def _event_text(ev: Mapping[str, Any]) -> str:
+    if ev.get("message"):
+        return str(ev["message"])
+    parts = [f"{ev['name']} violated"]
+    for key in ("expected", "actual", "margin", "units", "target"):
+        if ev.get(key) is not None:
+            parts.append(f"{key}={ev[key]}")
+    return ", ".join(parts)
+
+
+class _Scene:
+    """Builders of Foxglove messages for one run, in metres in the world frame."""
+
+    def __init__(self, msg, options: McapOptions):
+        self.m = msg
+        self.o = options
+
+    def ts(self, ns: int):
+        return self.m.Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+
+    def quat(self, heading_deg: float):
+        yaw = math.radians(90.0 - heading_deg)
+        return self.m.Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+
+    def pose(self, x_m: float, y_m: float, heading_deg: float = 90.0, z_m: float = 0.0):
+        return self.m.Pose(position=self.m.Vector3(x=x_m, y=y_m, z=z_m), orientation=self.quat(heading_deg))
+
+    def color(self, rgba: tuple[float, float, float, float]):
+        return self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+
+    def ship(self, ns: int, entity_id: str, x: float, y: float, heading_deg: float, speed_kn: float,
+             rgba, label: str, static: bool = False):
+        m, o = self.m, self.o
+        pose = self.pose(x, y, heading_deg)
+        kw: dict[str, Any] = {}
+        if static:
+            kw["cylinders"] = [m.CylinderPrimitive(pose=pose, size=m.Vector3(x=o.ship_beam_m * 2, y=o.ship_beam_m * 2, z=20.0),
+                                                   bottom_scale=1.0, top_scale=1.0, color=self.color(rgba))]
+        else:
+            kw["cubes"] = [m.CubePrimitive(pose=pose, size=m.Vector3(x=o.ship_length_m, y=o.ship_beam_m, z=20.0),
+                                           color=self.color(rgba))]
+            vector_m = speed_kn / 60.0 * o.vector_time_min * METRES_PER_NM
+            if vector_m > 0:
+                kw["arrows"] = [m.ArrowPrimitive(pose=pose, shaft_length=vector_m, shaft_diameter=o.ship_beam_m / 3,
+                                                 head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
+                                                 color=self.color(rgba))]
+        kw["texts"] = [m.TextPrimitive(pose=self.pose(x, y + o.ship_length_m, 90.0, 40.0), billboard=True,
+                                       font_size=14.0, scale_invariant=True, color=self.color((1, 1, 1, 1)), text=label)]
+        return m.SceneEntity(timestamp=self.ts(ns), frame_id=WORLD_FRAME, id=entity_id, **kw)
+
+    def points(self, xs, ys) -> list:
+        return [self.m.Point3(x=float(x), y=float(y), z=0.0) for x, y in zip(xs, ys)]
+
+    def line(self, points: list, rgba, *, loop: bool = False, thickness: float = 2.0):
+        m = self.m
+        kind = m.LinePrimitiveLineType.LineLoop if loop else m.LinePrimitiveLineType.LineStrip
+        return m.LinePrimitive(type=kind, pose=self.pose(0.0, 0.0), thickness=thickness, scale_invariant=True,
+                               points=points, color=self.color(rgba))
+
+
+OWN_RGBA = (0.15, 0.55, 1.0, 1.0)
+TARGET_RGBA = (1.0, 0.55, 0.0, 1.0)
+STATIC_RGBA = (0.6, 0.6, 0.6, 1.0)
+ROUTE_RGBA = (1.0, 1.0, 1.0, 0.6)
+CIRCLE_RGBA = (0.2, 0.9, 0.35, 0.9)
+
+
+def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
+           events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any], o: McapOptions) -> None:
+    foxglove, ch, msg, MCAPWriteOptions = _fg()
+    sc = traj.scenarios[k]
+    steps = np.flatnonzero(traj.active()[k])
+    t_min = traj.t_min[steps]
+    ns = o.start_time_ns + np.round(t_min * NS_PER_MIN).astype(np.int64)
+
+    # Everything per step, vectorised, in metres (x = east, y = north).
+    own_x = traj.own_east_nm[k, steps] * METRES_PER_NM
+    own_y = traj.own_north_nm[k, steps] * METRES_PER_NM
+    heading = traj.own_heading_deg[k, steps]
+    speed_over_ground_kn = np.hypot(traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps])
+    lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
+                               sc.origin.lat_deg, sc.origin.lon_deg)
+    tx = traj.target_east_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
+    ty = traj.target_north_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
+    tcourse = traj.target_course_deg[k][np.ix_(slots, steps)]
+    tspeed = traj.target_speed_kn[k][np.ix_(slots, steps)]
+    tdist = np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM
+    dcpa, tcpa = cpa_from_states(
+        traj.own_north_nm[k, steps], traj.own_east_nm[k, steps], heading,
+        traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps],
+        traj.target_north_nm[k][np.ix_(slots, steps)], traj.target_east_nm[k][np.ix_(slots, steps)],
+        tcourse, tspeed)
+    ids = [sc.obstacles[m].id if m < len(sc.obstacles) else f"target-{m}" for m in slots]
+    is_static = [m < len(sc.obstacles) and sc.obstacles[m].kind is ObstacleKind.STATIC for m in slots]
+    enc = [encounters[m] for m in slots]
+    labels = {g.value: g.label for g in GuidanceMode}
+    modes = traj.mode[k, steps].astype(int)
+    update_at = set(np.unique(np.round(np.linspace(0, steps.size - 1, min(steps.size, o.track_updates_max)))).astype(int).tolist())
+
+    s = _Scene(msg, o)
+    # Message objects are immutable: build each step's point and pose once and reuse them in
+    # every track and path update (most of the writing time otherwise).
+    own_pts = s.points(own_x, own_y)
+    own_poses = [s.pose(float(x), float(y), float(h)) for x, y, h in zip(own_x, own_y, heading)]
+    tgt_pts = [s.points(tx[i], ty[i]) for i in range(len(ids))]
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=MCAPWriteOptions())
+    try:
+        tf_ch = ch.FrameTransformChannel(TOPIC_TF, context=ctx)
+        static_ch = ch.SceneUpdateChannel(TOPIC_SCENE_STATIC, context=ctx)
+        ships_ch = ch.SceneUpdateChannel(TOPIC_SCENE_SHIPS, context=ctx)
+        tracks_ch = ch.SceneUpdateChannel(TOPIC_SCENE_TRACKS, context=ctx)
+        path_ch = ch.PosesInFrameChannel(TOPIC_PATH, context=ctx)
+        fix_ch = ch.LocationFixChannel(TOPIC_FIX, context=ctx)
+        log_ch = ch.LogChannel(TOPIC_ORACLE_LOG, context=ctx)
+        metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
+
+        ev_i = 0
+
+        def flush_events(until_min: float | None) -> None:
+            nonlocal ev_i
+            while ev_i < len(events) and (until_min is None or
+                                          (events[ev_i]["t_min"] is not None and events[ev_i]["t_min"] <= until_min)):
+                ev = events[ev_i]
+                t_ev = ev["t_min"] if ev["t_min"] is not None else float(t_min[-1])
+                t_ns = max(int(ns[0]), o.start_time_ns + int(round(t_ev * NS_PER_MIN)))
+                level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
+                log_ch.log(msg.Log(timestamp=s.ts(t_ns), level=level, message=_event_text(ev),
+                                   name=f"oracle/{ev['name']}"),
+                           log_time=t_ns)
+                ev_i += 1
+
+        static_ch.log(_static_scene(s, sc, int(ns[0]), own_x[0], own_y[0]), log_time=int(ns[0]))
+        for j in range(steps.size):
+            t_ns = int(ns[j])
+            flush_events(float(t_min[j]) - 1e-9)
+            tf_ch.log(msg.FrameTransform(timestamp=s.ts(t_ns), parent_frame_id=WORLD_FRAME, child_frame_id=OWN_SHIP_FRAME,
+                                         translation=msg.Vector3(x=float(own_x[j]), y=float(own_y[j]), z=0.0),
+                                         rotation=s.quat(float(heading[j]))), log_time=t_ns)
+            mode = labels.get(int(modes[j]), str(int(modes[j])))
+            entities = [s.ship(t_ns, "own_ship", float(own_x[j]), float(own_y[j]), float(heading[j]),
+                               float(speed_over_ground_kn[j]), OWN_RGBA, f"own ship · {mode}")]
+            targets_json = []
+            for i, tid in enumerate(ids):
+                label = " · ".join(x for x in (tid, enc[i], f"{tdist[i, j]:.2f} nm") if x)
+                entities.append(s.ship(t_ns, f"target/{tid}", float(tx[i, j]), float(ty[i, j]), float(tcourse[i, j]),
+                                       float(tspeed[i, j]), STATIC_RGBA if is_static[i] else TARGET_RGBA, label,
+                                       static=is_static[i]))
+                targets_json.append({"id": tid, "encounter": enc[i], "distance_nm": _finite(tdist[i, j]),
+                                     "dcpa_nm": _finite(dcpa[i, j]), "tcpa_min": _finite(tcpa[i, j])})
+            ships_ch.log(msg.SceneUpdate(entities=entities), log_time=t_ns)
+            fix_ch.log(msg.LocationFix(timestamp=s.ts(t_ns), frame_id=OWN_SHIP_FRAME, latitude=float(lat[j]),
+                                       longitude=float(lon[j]), altitude=0.0), log_time=t_ns)
+            nearest = int(np.argmin(tdist[:, j])) if ids else None
+            metrics_ch.log({
+                "t_min": float(t_min[j]),
+                "heading_deg": _finite(heading[j]),
+                "surge_kn": _finite(traj.own_surge_kn[k, steps[j]]),
+                "rudder_deg": _finite(traj.rudder_deg[k, steps[j]]),
+                "psi_tk_deg": _finite(traj.psi_tk_deg[k, steps[j]]),
+                "psi_ca_deg": _finite(traj.psi_ca_deg[k, steps[j]]),
+                "psi_d_deg": _finite(traj.psi_d_deg[k, steps[j]]),
+                "cross_track_nm": _finite(traj.cross_track_nm[k, steps[j]]),
+                "mode": mode,
+                "mode_code": int(modes[j]),
+                "nearest_target_id": ids[nearest] if nearest is not None else None,
+                "nearest_distance_nm": targets_json[nearest]["distance_nm"] if nearest is not None else None,
+                "nearest_dcpa_nm": targets_json[nearest]["dcpa_nm"] if nearest is not None else None,
+                "nearest_tcpa_min": targets_json[nearest]["tcpa_min"] if nearest is not None else None,
+                "targets": targets_json,
+            }, log_time=t_ns)
+            if j in update_at:
+                keep = _decimate(j, o.track_points_max)
+                keep = keep.tolist()
+                lines = [msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="track/own_ship",
+                                         lines=[s.line([own_pts[q] for q in keep], OWN_RGBA)])]
+                for i, tid in enumerate(ids):
+                    if not is_static[i]:
+                        lines.append(msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id=f"track/{tid}",
+                                                     lines=[s.line([tgt_pts[i][q] for q in keep], TARGET_RGBA)]))
+                tracks_ch.log(msg.SceneUpdate(entities=lines), log_time=t_ns)
+                path_ch.log(msg.PosesInFrame(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME,
+                                             poses=[own_poses[q] for q in keep]), log_time=t_ns)
+        flush_events(None)
+
+        t0 = int(ns[0])
+        writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
+                      data=toml_text.encode("utf-8"))
+        writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
+                      data=sc.canonical_json().encode("utf-8"))
+        run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
+        writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
+                                           for key, v in run_meta.items()})
+        writer.write_metadata("mvff.versions", {
+            **{key: str(v) for key, v in versions().items()},
+            "mcap_format": str(MCAP_FORMAT_VERSION),
+            "foxglove_sdk": _dist_version("foxglove-sdk"),
+            "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
+            "time": "log_time = start_time_ns + t_min * 60 s",
+        })
+    finally:
+        writer.close()
+
+
+def _dist_version(dist: str) -> str:
+    try:
+        return importlib_metadata.version(dist)
+    except importlib_metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _static_scene(s: _Scene, sc, t_ns: int, own_x0: float, own_y0: float):
+    m = s.m
+    wp_x = [own_x0] + [p.east_nm * METRES_PER_NM for p in sc.own_ship.waypoints]
+    wp_y = [own_y0] + [p.north_nm * METRES_PER_NM for p in sc.own_ship.waypoints]
+    route = m.SceneEntity(
+        timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="route",
+        lines=[s.line(s.points(wp_x, wp_y), ROUTE_RGBA, thickness=1.5)],
+        spheres=[m.SpherePrimitive(pose=s.pose(x, y), size=m.Vector3(x=150.0, y=150.0, z=150.0),
+                                   color=s.color(ROUTE_RGBA)) for x, y in zip(wp_x[1:], wp_y[1:])],
+        texts=[m.TextPrimitive(pose=s.pose(x, y + 200.0, 90.0, 40.0), billboard=True, font_size=12.0,
+                               scale_invariant=True, color=s.color(ROUTE_RGBA), text=f"WP{i + 1}")
+               for i, (x, y) in enumerate(zip(wp_x[1:], wp_y[1:]))],
+    )
+    r_m = sc.own_ship.navigator.ca_radius_nm * METRES_PER_NM
+    a = np.linspace(0.0, 2.0 * np.pi, s.o.circle_segments, endpoint=False)
+    circle = m.SceneEntity(
+        timestamp=s.ts(t_ns), frame_id=OWN_SHIP_FRAME, id="ca_circle", frame_locked=True,
+        lines=[s.line(s.points(r_m * np.cos(a), r_m * np.sin(a)), CIRCLE_RGBA, loop=True)],
+        texts=[m.TextPrimitive(pose=s.pose(0.0, r_m, 90.0, 40.0), billboard=True, font_size=12.0, scale_invariant=True,
+                               color=s.color(CIRCLE_RGBA), text=f"CA circle {sc.own_ship.navigator.ca_radius_nm:g} nm")],
+    )
+    return m.SceneUpdate(entities=[route, circle])

@@ -1,0 +1,28 @@
+"""MCAP topic and frame names: shared by the writer, the reader's tests and the Foxglove layout."""
+
+from __future__ import annotations
+
+WORLD_FRAME = "world"          # x = east, y = north, z = up, metres from the scenario origin
+OWN_SHIP_FRAME = "own_ship"    # x = own ship's bow, y = port, z = up
+
+TOPIC_TF = "/tf"                                   # foxglove.FrameTransform world -> own_ship
+TOPIC_SCENE_STATIC = "/mvff/scene/static"          # foxglove.SceneUpdate: route, CA circle, static obstacles
+TOPIC_SCENE_SHIPS = "/mvff/scene/ships"            # foxglove.SceneUpdate: own ship and targets, every step
+TOPIC_SCENE_TRACKS = "/mvff/scene/tracks"          # foxglove.SceneUpdate: past tracks as line strips
+TOPIC_PATH = "/mvff/own_ship/path"                 # foxglove.PosesInFrame: own ship's path so far
+TOPIC_FIX = "/mvff/own_ship/fix"                   # foxglove.LocationFix: own ship lat/lon
+TOPIC_METRICS = "/mvff/metrics"                    # JSON, schema mvff.RunMetrics: Plot panel values
+TOPIC_ORACLE_LOG = "/mvff/oracle"                  # foxglove.Log: one message per oracle violation
+
+METRICS_SCHEMA_NAME = "mvff.RunMetrics"
+
+TOPICS = (
+    TOPIC_TF,
+    TOPIC_SCENE_STATIC,
+    TOPIC_SCENE_SHIPS,
+    TOPIC_SCENE_TRACKS,
+    TOPIC_PATH,
+    TOPIC_FIX,
+    TOPIC_METRICS,
+    TOPIC_ORACLE_LOG,
+)
