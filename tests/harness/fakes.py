@@ -133,6 +133,8 @@ def _simulate_own(run: RunScript, t: np.ndarray) -> dict[str, np.ndarray]:
     pos = np.array(run.start, dtype=float)
     leg, done, goal_time = 0, False, np.nan
     for k in range(len(t)):
+        if t[k] > run.duration_min + 1e-9:
+            done = True                      # the run has ended: own ship stays where it is
         if k > 0 and not done:
             h = np.radians(heading[k - 1])
             pos = pos + speed[k - 1] / MIN_PER_HOUR * dt * np.array([np.cos(h), np.sin(h)])
