@@ -96,9 +96,15 @@ def relative_bearings(own_north_nm, own_east_nm, own_course_deg, tgt_north_nm, t
     dn = np.subtract(tgt_north_nm, own_north_nm, dtype=float)
     de = np.subtract(tgt_east_nm, own_east_nm, dtype=float)
     bearing_deg = np.degrees(np.arctan2(de, dn))
-    beta_deg = np.mod(bearing_deg - own_course_deg, 360.0)
-    alpha_deg = np.mod(bearing_deg + 180.0 - np.asarray(tgt_course_deg, dtype=float) + 180.0, 360.0) - 180.0
+    beta_deg = _mod360(bearing_deg - own_course_deg)
+    alpha_deg = _mod360(bearing_deg - np.asarray(tgt_course_deg, dtype=float)) - 180.0  # (brg + 180 - c) + 180
     return beta_deg, alpha_deg
+
+
+def _mod360(angle_deg):
+    # A tiny negative angle modulo 360 rounds to exactly 360.0 in floating point: fold it to 0.
+    deg = np.mod(angle_deg, 360.0)
+    return np.where(deg >= 360.0, 0.0, deg)
 
 
 def classify_sectors(beta_deg, alpha_deg, config: ClassificationConfig | None = None) -> np.ndarray:
@@ -107,10 +113,10 @@ def classify_sectors(beta_deg, alpha_deg, config: ClassificationConfig | None = 
     Returns `no-risk` where no sector applies; the caller gates on risk (see `classify`).
     """
     cfg = config or ClassificationConfig()
-    beta = np.mod(np.asarray(beta_deg, dtype=float), 360.0)
-    alpha = np.mod(np.asarray(alpha_deg, dtype=float) + 180.0, 360.0) - 180.0
+    beta = _mod360(np.asarray(beta_deg, dtype=float))
+    alpha = _mod360(np.asarray(alpha_deg, dtype=float) + 180.0) - 180.0
     beta_pi = np.where(beta > 180.0, beta - 360.0, beta)  # (-180, 180]
-    alpha_2pi = np.mod(alpha, 360.0)  # [0, 360)
+    alpha_2pi = _mod360(alpha)  # [0, 360)
     lo = cfg.abaft_beam_deg
     hi = 360.0 - cfg.abaft_beam_deg
 

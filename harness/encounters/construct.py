@@ -17,12 +17,14 @@ bearings beta and alpha stay inside trafficgen's sectors with that offset and a 
 - head-on: course 180 +- 2 deg, offset <= 2.5 deg: |beta|, |alpha| <= 4.5 (sector 5). The sum of
   own and reversed target velocity lies between them, so |beta|, |alpha| <= |course dev| + offset.
 - overtaking-give-way: course +-15 (NTNU colav-simulator's overtaking course range), ratio
-  0.25-0.75: |beta| <= 40.2 and |beta - course| <= 55.2 (limit 67.5).
-- overtaking-stand-on: course +-15, ratio 1.5-2.0: target within 45.8 of dead astern, |alpha| <=
-  60.8 (limits 67.5 both).
+  0.25-0.75: |beta| <= 41 and |beta - course| <= 56 (limit 67.5 for both).
+- overtaking-stand-on: course +-15, ratio 1.5-2.0: target within 46 deg of dead astern (sector
+  +-67.5), |alpha| <= 61 (limit 67.5).
 - crossing: crossing angle 50-150 deg (target course own -+ that), ratio 0.5-1.5: beta in
-  [4.9, 93.2] (sector (0, 112.5)), alpha in [-105.6, -6.9] (sector (-112.5, 5], and never within
+  [4.9, 93.5] (sector (0, 112.5)), alpha in [-106, -6.9] (sector (-112.5, 5], and never within
   the 5-deg head-on cone). Stand-on is the mirror image.
+(Bounds include the speed rounding; a scan of the range corners gives head-on 3.8, crossing beta
+4.9-93.3 and alpha -105.9 to -6.9, overtaking-give-way |beta| 40.5, overtaking-stand-on 46 / 31.)
 The worst cases are at the range corners; `tests/harness/encounters` checks them on a grid and
 checks the classifier against every generated example.
 
