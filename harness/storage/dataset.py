@@ -356,6 +356,21 @@ def _scalar(value: Any) -> Any:
     return value
 
 
+def _oracle_verdict(tok: str, results: list[dict[str, Any]]) -> dict[str, Any]:
+    """One run's columns for one oracle from its applicable results (see RunColumns)."""
+    if not results:
+        return {}
+    margins = [(_scalar(r.get("margin")), r) for r in results]
+    finite = [(m, r) for m, r in margins if m is not None]
+    failing = [r for r in results if not bool(r["passed"])]
+    decisive = min(finite, key=lambda mr: mr[0])[1] if finite else (failing or results)[0]
+    return {
+        f"oracle_{tok}_passed": not failing,
+        f"oracle_{tok}_margin": min(m for m, _ in finite) if finite else None,
+        f"oracle_{tok}_t_min": _scalar(decisive.get("t_min")),
+    }
+
+
 def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: list[str], part_id: str,
                 spec: RunColumns) -> pa.Table:
     columns = run_columns_all(spec)
@@ -387,6 +402,7 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
         for name in metric_names:
             record[name] = _scalar(row.get(name))
         results = [_json_safe(oracle_as_dict(o)) for o in row.get("oracles") or ()]
+        by_token: dict[str, list[dict[str, Any]]] = {}
         for res in results:
             if "name" not in res or "passed" not in res:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", "results with 'name' and 'passed'", res)
@@ -394,9 +410,11 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
             if tok not in oracle_tokens:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", f"oracles declared in RunColumns "
                                  f"({list(spec.oracles)})", res["name"])
-            record[f"oracle_{tok}_passed"] = bool(res["passed"])
-            record[f"oracle_{tok}_margin"] = _scalar(res.get("margin"))
-            record[f"oracle_{tok}_t_min"] = _scalar(res.get("t_min"))
+            by_token.setdefault(tok, [])
+            if res.get("applicable", True) is not False:
+                by_token[tok].append(res)
+        for tok, applicable in by_token.items():
+            record.update(_oracle_verdict(tok, applicable))
         record["oracles_json"] = json.dumps(results, sort_keys=True, allow_nan=False)
         for c in columns:
             data[c.name].append(record.get(c.name))

@@ -159,6 +159,12 @@ class RunColumns:
     metrics: (column name, type) pairs; names carry units (`min_distance_nm`).
     oracles: oracle names; each becomes `oracle_<token>_passed` (bool), `_margin` (float64)
     and `_t_min` (float64) columns, plus one `oracles_json` column with the full list.
+
+    A run may carry several results of one oracle (one per target): the columns then hold the
+    run's verdict, passed = all applicable results passed, margin = the smallest margin and
+    t_min = the time of the result with that margin (first violation). Results marked
+    `applicable: false` are left out; an oracle with no applicable result is NULL in all three
+    columns, so pass rates count only runs where it applied.
     """
 
     metrics: tuple[tuple[str, ColumnType], ...] = ()
@@ -222,14 +228,22 @@ def _infer_type(key: str, value: Any) -> ColumnType:
 def oracle_as_dict(result: Any) -> dict[str, Any]:
     """An oracle result (dict, dataclass or pydantic model) as a plain dict."""
     if isinstance(result, Mapping):
-        return dict(result)
-    if hasattr(result, "model_dump"):
-        return result.model_dump(mode="json")
-    import dataclasses
+        out = dict(result)
+    elif hasattr(result, "to_dict"):
+        out = result.to_dict()
+    elif hasattr(result, "model_dump"):
+        out = result.model_dump(mode="json")
+    else:
+        import dataclasses
 
-    if dataclasses.is_dataclass(result):
-        return dataclasses.asdict(result)
-    raise InputError("run_rows", "oracles", "a list of dicts, dataclasses or pydantic models", type(result).__name__)
+        if not dataclasses.is_dataclass(result):
+            raise InputError("run_rows", "oracles", "a list of dicts, dataclasses or pydantic models",
+                             type(result).__name__)
+        out = dataclasses.asdict(result)
+    if "name" in out:
+        # str(StrEnum member) is "Class.MEMBER" before Python 3.11's StrEnum: use the value.
+        out["name"] = getattr(out["name"], "value", out["name"])
+    return out
 
 
 def versions() -> dict[str, str]:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
+from enum import Enum
 import subprocess
 import sys
 from pathlib import Path
@@ -313,3 +315,43 @@ def test_two_concurrent_writer_processes(tmp_path):
     expected = sum(int(fake_trajectory(4, first=4 * b).active().sum()) for b in range(4)) * 2
     assert len(steps) == expected
     assert not list(root.rglob(".*.tmp-*"))
+
+
+class _Name(str, Enum):
+    NO_COLLISION = "no-collision"
+
+
+@dataclass(frozen=True)
+class _Result:
+    name: _Name
+    passed: bool
+    margin: float
+    t_min: float | None
+    target: str
+    applicable: bool = True
+
+    def to_dict(self):
+        return {"name": self.name, "passed": self.passed, "margin": self.margin, "t_min": self.t_min,
+                "target": self.target, "applicable": self.applicable}
+
+
+def test_per_target_oracle_results_become_one_verdict_per_run(tmp_path):
+    traj = fake_trajectory(3)
+    rows = fake_run_rows(traj)
+    rows[0]["oracles"] = [_Result(_Name.NO_COLLISION, True, 0.8, 15.0, "t0")]
+    rows[1]["oracles"] = [_Result(_Name.NO_COLLISION, True, 0.9, 14.0, "t0"),
+                          _Result(_Name.NO_COLLISION, False, -0.2, 17.0, "t1")]
+    rows[2]["oracles"] = [_Result(_Name.NO_COLLISION, True, float("nan"), None, "t0", applicable=False)]
+    per_run, _ = fake_encounters(traj)
+    ds = RunDataset(tmp_path)
+    ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run)
+    runs = ds.read(Table.RUNS).set_index("run_id")
+    assert list(runs.columns[runs.columns.str.startswith("oracle_")]) == [
+        "oracle_no_collision_passed", "oracle_no_collision_margin", "oracle_no_collision_t_min"]
+    r0, r1, r2 = (runs.loc[f"fake-000{k}:c:0"] for k in range(3))
+    assert bool(r0["oracle_no_collision_passed"]) and r0["oracle_no_collision_margin"] == 0.8
+    assert not bool(r1["oracle_no_collision_passed"])
+    assert r1["oracle_no_collision_margin"] == -0.2 and r1["oracle_no_collision_t_min"] == 17.0
+    assert r2.isna()["oracle_no_collision_passed"]          # not applicable: left out of pass rates
+    full = json.loads(r1["oracles_json"])
+    assert [(o["name"], o["target"]) for o in full] == [("no-collision", "t0"), ("no-collision", "t1")]

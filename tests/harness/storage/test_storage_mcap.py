@@ -1,0 +1,188 @@
+"""MCAP recordings: Foxglove types, frames in metres, decodes with CRCs, passes pymcap-cli doctor."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from mvff.errors import InputError
+from mvff.scenario import scenario_from_dict
+from mvff.units import METRES_PER_NM, ne_nm_to_latlon
+
+from harness.storage import read_run_mcap, topics, write_run_mcap
+
+from storage_fakes import fake_encounters, fake_trajectory
+
+EVENTS = [
+    {"name": "min-passing-distance", "t_min": 12.0, "expected": ">= 1.0 nm", "actual": 0.4, "margin": -0.6,
+     "units": "nm", "target": "t0", "passed": False},
+    {"name": "goal-reached", "t_min": None, "expected": "goal reached", "passed": False},
+]
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    traj = fake_trajectory(3, n_steps=41)
+    _, per_target = fake_encounters(traj)
+    path = tmp_path_factory.mktemp("mcap") / "run.mcap"
+    write_run_mcap(path, traj, 1, oracle_events=EVENTS, metadata={"run_id": "fake-0001:c:0", "code_version": "t"},
+                   target_encounters=list(per_target[1]))
+    return traj, path, read_run_mcap(path)
+
+
+def test_topics_and_foxglove_schemas(recording):
+    traj, _, run = recording
+    assert run.schema_by_topic == {
+        topics.TOPIC_TF: "foxglove.FrameTransform",
+        topics.TOPIC_SCENE_STATIC: "foxglove.SceneUpdate",
+        topics.TOPIC_SCENE_SHIPS: "foxglove.SceneUpdate",
+        topics.TOPIC_SCENE_TRACKS: "foxglove.SceneUpdate",
+        topics.TOPIC_PATH: "foxglove.PosesInFrame",
+        topics.TOPIC_FIX: "foxglove.LocationFix",
+        topics.TOPIC_METRICS: topics.METRICS_SCHEMA_NAME,
+        topics.TOPIC_ORACLE_LOG: "foxglove.Log",
+    }
+    n_active = int(traj.active()[1].sum())
+    for topic in (topics.TOPIC_TF, topics.TOPIC_SCENE_SHIPS, topics.TOPIC_FIX, topics.TOPIC_METRICS):
+        assert len(run.messages[topic]) == n_active
+    assert len(run.messages[topics.TOPIC_SCENE_STATIC]) == 1
+
+
+def test_transforms_are_metres_east_north(recording):
+    traj, _, run = recording
+    steps = np.flatnonzero(traj.active()[1])
+    tfs = run.messages[topics.TOPIC_TF]
+    for (log_ns, tf), j in zip(tfs, steps):
+        assert log_ns == round(traj.t_min[j] * 60e9)
+        assert tf.parent_frame_id == topics.WORLD_FRAME and tf.child_frame_id == topics.OWN_SHIP_FRAME
+        assert tf.translation.x == pytest.approx(traj.own_east_nm[1, j] * METRES_PER_NM)
+        assert tf.translation.y == pytest.approx(traj.own_north_nm[1, j] * METRES_PER_NM)
+        yaw = 2 * math.atan2(tf.rotation.z, tf.rotation.w)
+        assert math.degrees(yaw) == pytest.approx(90.0 - traj.own_heading_deg[1, j])
+
+
+def test_location_fix_from_scenario_origin(recording):
+    traj, _, run = recording
+    sc = traj.scenarios[1]
+    j = 7
+    _, fix = run.messages[topics.TOPIC_FIX][j]
+    lat, lon = ne_nm_to_latlon(traj.own_north_nm[1, j], traj.own_east_nm[1, j], sc.origin.lat_deg, sc.origin.lon_deg)
+    assert fix.latitude == pytest.approx(float(lat), abs=1e-12)
+    assert fix.longitude == pytest.approx(float(lon), abs=1e-12)
+    assert 59.8 < fix.latitude < 60.5
+
+
+def test_scene_holds_ships_circle_and_route(recording):
+    traj, _, run = recording
+    sc = traj.scenarios[1]
+    _, static = run.messages[topics.TOPIC_SCENE_STATIC][0]
+    by_id = {e.id: e for e in static.entities}
+    circle = by_id["ca_circle"]
+    assert circle.frame_id == topics.OWN_SHIP_FRAME and circle.frame_locked
+    radii = {round(math.hypot(p.x, p.y), 6) for p in circle.lines[0].points}
+    assert radii == {round(sc.own_ship.navigator.ca_radius_nm * METRES_PER_NM, 6)}
+    route = by_id["route"].lines[0].points
+    assert (route[-1].x, route[-1].y) == pytest.approx((sc.own_ship.waypoints[-1].east_nm * METRES_PER_NM,
+                                                         sc.own_ship.waypoints[-1].north_nm * METRES_PER_NM))
+    _, ships = run.messages[topics.TOPIC_SCENE_SHIPS][5]
+    ids = [e.id for e in ships.entities]
+    assert ids == ["own_ship"] + [f"target/{o.id}" for o in sc.obstacles]
+    target = ships.entities[1]
+    assert target.cubes[0].pose.position.x == pytest.approx(traj.target_east_nm[1, 0, 5] * METRES_PER_NM)
+    _, per_target = fake_encounters(traj)
+    assert per_target[1, 0] in target.texts[0].text
+    _, tracks = run.messages[topics.TOPIC_SCENE_TRACKS][-1]
+    own_track = next(e for e in tracks.entities if e.id == "track/own_ship")
+    assert len(own_track.lines[0].points) == int(traj.active()[1].sum())
+    _, path = run.messages[topics.TOPIC_PATH][-1]
+    assert path.frame_id == topics.WORLD_FRAME and len(path.poses) == int(traj.active()[1].sum())
+
+
+def test_metrics_channel_and_oracle_logs(recording):
+    traj, _, run = recording
+    _, m = run.messages[topics.TOPIC_METRICS][10]
+    assert m["t_min"] == traj.t_min[10]
+    assert m["rudder_deg"] == pytest.approx(traj.rudder_deg[1, 10])
+    assert m["mode"] in {"track-keeping", "escape", "collision-avoidance", "finished"}
+    dist = [t["distance_nm"] for t in m["targets"]]
+    assert m["nearest_distance_nm"] == min(dist)
+    assert {"dcpa_nm", "tcpa_min", "encounter"} <= set(m["targets"][0])
+    logs = run.messages[topics.TOPIC_ORACLE_LOG]
+    assert [t for t, _ in logs] == [12 * 60_000_000_000, round(traj.t_min[traj.active()[1]][-1] * 60e9)]
+    assert logs[0][1].name == "oracle/min-passing-distance"
+    assert "margin=-0.6" in logs[0][1].message
+    assert logs[0][1].level == 4                             # ERROR in foxglove.Log's LogLevel
+
+
+def test_attachments_and_metadata(recording):
+    traj, _, run = recording
+    toml_text = run.attachments["scenario.toml"].decode()
+    assert scenario_from_dict(tomllib.loads(toml_text)) == traj.scenarios[1]
+    assert json.loads(run.attachments["scenario.json"]) == json.loads(traj.scenarios[1].canonical_json())
+    assert run.metadata["mvff.run"]["run_id"] == "fake-0001:c:0"
+    assert {"foxglove_sdk", "mvff", "storage_format"} <= set(run.metadata["mvff.versions"])
+
+
+def test_real_reader_validates_crcs(recording):
+    _, path, run = recording
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary.statistics.message_count == run.message_count
+        assert sum(1 for _ in reader.iter_messages()) == run.message_count
+
+
+def _doctor() -> str | None:
+    exe = Path(sys.executable).with_name("pymcap-cli")
+    return str(exe) if exe.exists() else shutil.which("pymcap-cli")
+
+
+@pytest.mark.skipif(_doctor() is None, reason="pymcap-cli is not installed")
+def test_pymcap_cli_doctor_finds_nothing(recording):
+    _, path, _ = recording
+    out = subprocess.run([_doctor(), "doctor", "--format", "jsonl", str(path)], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stdout + out.stderr
+    lines = [json.loads(line) for line in out.stdout.splitlines() if line.startswith("{")]
+    summary = next(rec for rec in lines if rec.get("type") == "summary")
+    assert summary["errors"] == 0 and summary["warnings"] == 0 and summary["complete"], lines
+
+
+def _corruptions(data: bytes):
+    flipped = bytearray(data)
+    flipped[len(data) // 2] ^= 0xFF
+    early = bytearray(data)
+    early[200] ^= 0xFF
+    return {"half": data[: len(data) // 2], "tail": data[:-10], "empty": b"", "garbage": b"not an mcap" * 20,
+            "flip-middle": bytes(flipped), "flip-early": bytes(early)}
+
+
+@pytest.mark.parametrize("kind", ["half", "tail", "empty", "garbage", "flip-middle", "flip-early"])
+def test_corrupted_mcap_raises_input_error_naming_the_file(recording, tmp_path, kind):
+    _, path, _ = recording
+    bad = tmp_path / f"{kind}.mcap"
+    bad.write_bytes(_corruptions(path.read_bytes())[kind])
+    with pytest.raises(InputError) as err:
+        read_run_mcap(bad)
+    assert str(bad) in str(err.value)
+
+
+def test_write_is_atomic_and_index_checked(tmp_path):
+    traj = fake_trajectory(2, n_steps=11)
+    target = tmp_path / "out" / "run.mcap"
+    target.parent.mkdir()
+    target.write_bytes(b"old")
+    write_run_mcap(target, traj, 0, scenario_toml="# given text\n")
+    assert read_run_mcap(target).attachments["scenario.toml"] == b"# given text\n"
+    assert [p.name for p in target.parent.iterdir()] == ["run.mcap"]
+    with pytest.raises(InputError, match="index"):
+        write_run_mcap(tmp_path / "x.mcap", traj, 2)
