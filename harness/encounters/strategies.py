@@ -3,7 +3,7 @@
 Every value is drawn as an integer count of display units (0.1 deg, 0.1 kn, 0.1 min, 0.01 nm,
 0.01 speed ratio) offset from a nominal value, so examples shrink to simple readable cases: own
 ship at the origin heading north at 15 kn, target on the type's nominal relative course (e.g. 180
-for head-on, 270 for crossing-give-way), speed ratio 1 (or the range end nearest it), TCPA 20 min,
+for head-on, 270 for crossing-give-way), speed ratio 1 (0.5 / 1.5 for overtaking), TCPA 20 min,
 DCPA 0. Geometry and guarantees are in `harness.encounters.construct`.
 
     from harness.encounters.strategies import encounters, multi_target_encounters
@@ -25,9 +25,11 @@ from harness.encounters.construct import (
     construct_target,
     speed_ratio_range,
 )
-from harness.encounters.situation import Encounter, TargetSpec
+from harness.encounters.situation import Encounter, TargetSpec, encounter_to_scenario
 from harness.encounters.types import EncounterType, parse_encounter_type
 from mvff.errors import InputError
+
+__all__ = ["GenerationConfig", "encounter_to_scenario", "encounters", "multi_target_encounters"]
 
 NOMINAL_OWN_SPEED_KN = 15.0  # the paper's model's steady speed (REFERENCE section 1)
 NOMINAL_TCPA_MIN = 20.0
