@@ -271,6 +271,7 @@ def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: li
     speed_over_ground_kn = np.hypot(traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps])
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
+    slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
     tx = traj.target_east_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
     ty = traj.target_north_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
     tcourse = traj.target_course_deg[k][np.ix_(slots, steps)]

@@ -149,3 +149,16 @@ def fake_encounters(traj: Trajectory) -> tuple[list[str], np.ndarray]:
             if traj.target_present[k, m]:
                 per_target[k, m] = ENCOUNTERS[(k + m) % len(ENCOUNTERS)]
     return per_run, per_target
+
+
+def without_targets(traj: Trajectory) -> Trajectory:
+    """The same runs with no targets at all (max_targets = 0)."""
+    import dataclasses
+
+    return dataclasses.replace(
+        traj,
+        scenarios=tuple(sc.model_copy(update={"obstacles": []}) for sc in traj.scenarios),
+        target_north_nm=traj.target_north_nm[:, :0], target_east_nm=traj.target_east_nm[:, :0],
+        target_course_deg=traj.target_course_deg[:, :0], target_speed_kn=traj.target_speed_kn[:, :0],
+        target_present=traj.target_present[:, :0],
+    )

@@ -20,7 +20,7 @@ import harness.storage.dataset as dataset_mod
 from harness.storage import RunColumns, RunDataset, Table, query
 from harness.storage.cpa import cpa_from_states
 
-from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory
+from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory, without_targets
 
 
 def write(ds, traj, *, campaign="c1", part_name="b", with_encounter=True, **kw):
@@ -355,3 +355,14 @@ def test_per_target_oracle_results_become_one_verdict_per_run(tmp_path):
     assert r2.isna()["oracle_no_collision_passed"]          # not applicable: left out of pass rates
     full = json.loads(r1["oracles_json"])
     assert [(o["name"], o["target"]) for o in full] == [("no-collision", "t0"), ("no-collision", "t1")]
+
+
+def test_runs_without_targets(tmp_path):
+    traj = without_targets(fake_trajectory(3))
+    rows = fake_run_rows(fake_trajectory(3))
+    ds = RunDataset(tmp_path)
+    ds.write_batch(traj, rows, campaign="c", encounter_by_run=["no-risk"] * 3)
+    assert len(ds.read(Table.RUNS)) == 3 and set(ds.read(Table.RUNS)["n_targets"]) == {0}
+    assert len(ds.read(Table.STEPS)) == active_count(traj)
+    assert len(ds.read(Table.TARGET_STEPS)) == 0
+    assert not ds.part_files(Table.TARGET_STEPS)

@@ -20,7 +20,7 @@ from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import read_run_mcap, topics, write_run_mcap
 
-from storage_fakes import fake_encounters, fake_trajectory
+from storage_fakes import fake_encounters, fake_trajectory, without_targets
 
 EVENTS = [
     {"name": "min-passing-distance", "t_min": 12.0, "expected": ">= 1.0 nm", "actual": 0.4, "margin": -0.6,
@@ -186,3 +186,12 @@ def test_write_is_atomic_and_index_checked(tmp_path):
     assert [p.name for p in target.parent.iterdir()] == ["run.mcap"]
     with pytest.raises(InputError, match="index"):
         write_run_mcap(tmp_path / "x.mcap", traj, 2)
+
+
+def test_run_without_targets(tmp_path):
+    traj = without_targets(fake_trajectory(1, n_steps=5))
+    run = read_run_mcap(write_run_mcap(tmp_path / "none.mcap", traj, 0))
+    _, m = run.messages[topics.TOPIC_METRICS][0]
+    assert m["targets"] == [] and m["nearest_distance_nm"] is None
+    _, ships = run.messages[topics.TOPIC_SCENE_SHIPS][0]
+    assert [e.id for e in ships.entities] == ["own_ship"]
