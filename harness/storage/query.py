@@ -96,9 +96,12 @@ def _all_view(con: duckdb.DuckDBPyConnection, table: Table, files: list[Path]) -
     con.execute(f"CREATE VIEW {name} AS SELECT * FROM _{name}_empty")
 
 
-def connect(dataset_dir: str | Path) -> tuple[duckdb.DuckDBPyConnection, list[Path]]:
-    """A new in-memory DuckDB connection with the views above, and the part files it reads.
-    The caller closes the connection."""
+def connect(dataset_dir: str | Path) -> duckdb.DuckDBPyConnection:
+    """A new in-memory DuckDB connection with the views above; the caller closes it."""
+    return _open(dataset_dir)[0]
+
+
+def _open(dataset_dir: str | Path) -> tuple[duckdb.DuckDBPyConnection, list[Path]]:
     root = Path(dataset_dir)
     con = duckdb.connect(":memory:")
     files: list[Path] = []
@@ -129,7 +132,7 @@ def query(dataset_dir: str | Path, sql: str) -> pd.DataFrame:
     Raises InputError naming the file when a part file is truncated or corrupted, and naming
     the query when the SQL itself is invalid.
     """
-    con, files = connect(dataset_dir)
+    con, files = _open(dataset_dir)
     try:
         return con.execute(sql).df()
     except duckdb.Error as exc:

@@ -89,3 +89,15 @@ def test_truncated_part_named_in_query_error(tmp_path):
     with pytest.raises(InputError) as err:
         query(tmp_path, "SELECT count(*) FROM target_steps")
     assert str(victim) in str(err.value)
+
+
+def test_connect_gives_reusable_views(tmp_path):
+    from harness.storage import connect
+
+    _write(tmp_path, fake_trajectory(3))
+    con = connect(tmp_path)
+    try:
+        assert con.execute("SELECT count(*) FROM runs").fetchall() == [(3,)]
+        assert con.execute("SELECT count(DISTINCT run_id) FROM steps").fetchall() == [(3,)]
+    finally:
+        con.close()
