@@ -366,3 +366,16 @@ def test_runs_without_targets(tmp_path):
     assert len(ds.read(Table.STEPS)) == active_count(traj)
     assert len(ds.read(Table.TARGET_STEPS)) == 0
     assert not ds.part_files(Table.TARGET_STEPS)
+
+
+def test_failed_part_write_leaves_no_file(tmp_path, monkeypatch):
+    import harness.storage.parts as parts_mod
+
+    def half_then_fail(table, where, **kw):
+        where.write(b"PAR1 partial bytes")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(parts_mod.pq, "write_table", half_then_fail)
+    with pytest.raises(OSError, match="disk full"):
+        write(RunDataset(tmp_path), fake_trajectory(2))
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
