@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from harness.oracles.analysis import (
-    EncounterAnalysis, analyse, masked_max, masked_min, own_course_deg, scenario_array, take_t,
+    EncounterAnalysis, analyse, masked_max, masked_min, own_course_deg, take_t,
 )
 from harness.oracles.config import OracleConfig
 from harness.oracles.types import (
@@ -292,11 +292,8 @@ def colregs_scores(trajectory: Trajectory, encounters: Any, config: OracleConfig
     return components, per_run
 
 
-def compute_metrics(trajectory: Trajectory, encounters: Any = None,
-                    config: OracleConfig | None = None,
-                    analysis: EncounterAnalysis | None = None) -> Metrics:
-    """All metrics of a batch; with encounters also the score and its components per target."""
-    config = config or OracleConfig()
+def _block_metrics(trajectory: Trajectory, encounters: Any, config: OracleConfig,
+                   analysis: EncounterAnalysis | None) -> Metrics:
     an = analysis if analysis is not None else analyse(trajectory, config)
     per_target = target_metrics(trajectory, config, an)
     per_run = run_metrics(trajectory, None, config, an)
@@ -304,3 +301,31 @@ def compute_metrics(trajectory: Trajectory, encounters: Any = None,
         components, per_run["colregs_score"] = colregs_scores(trajectory, encounters, config, an)
         per_target.update(components)
     return Metrics(per_run=per_run, per_target=per_target)
+
+
+# Runs measured at once (see harness.oracles.evaluate.DEFAULT_BLOCK_RUNS).
+DEFAULT_BLOCK_RUNS = 256
+
+
+def compute_metrics(trajectory: Trajectory, encounters: Any = None,
+                    config: OracleConfig | None = None,
+                    analysis: EncounterAnalysis | None = None,
+                    block_runs: int = DEFAULT_BLOCK_RUNS) -> Metrics:
+    """All metrics of a batch; with encounters also the score and its components per target.
+
+    Large batches are measured `block_runs` runs at a time (unless an analysis of the whole
+    batch is passed) to bound memory; the result is the same.
+    """
+    config = config or OracleConfig()
+    n = trajectory.n_scenarios
+    block_runs = max(1, block_runs)
+    if analysis is not None or n <= block_runs:
+        return _block_metrics(trajectory, encounters, config, analysis)
+    types = None if encounters is None else np.asarray(encounters, dtype=object)
+    parts = [_block_metrics(trajectory.select(slice(a, min(n, a + block_runs))),
+                            None if types is None else types[a:a + block_runs], config, None)
+             for a in range(0, n, block_runs)]
+    return Metrics(
+        per_run={k: np.concatenate([p.per_run[k] for p in parts]) for k in parts[0].per_run},
+        per_target={k: np.concatenate([p.per_target[k] for p in parts]) for k in parts[0].per_target},
+    )

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 from harness.oracles.analysis import analyse
 from harness.oracles.base import Oracle
@@ -23,17 +26,32 @@ def default_oracles() -> tuple[Oracle, ...]:
             GoalReached(), RudderAngleLimit(), RudderRateLimit())
 
 
+# Runs analysed at once: bounds the (runs, targets, steps) temporaries (about 250 bytes per
+# element in all) to a few hundred MB for 1000-step runs with a few targets.
+DEFAULT_BLOCK_RUNS = 256
+
+
 def evaluate_all(trajectory: Trajectory, encounters: Any, config: OracleConfig | None = None,
-                 oracles: Sequence[Oracle] | None = None) -> list[list[OracleResult]]:
+                 oracles: Sequence[Oracle] | None = None,
+                 block_runs: int = DEFAULT_BLOCK_RUNS) -> list[list[OracleResult]]:
     """Results per run: element n lists every oracle's results for run n (oracle order, then
-    target order). The geometry is analysed once and shared by the oracles."""
+    target order). The geometry is analysed once per block of `block_runs` runs and shared by
+    the oracles."""
     config = config or OracleConfig()
     oracles = default_oracles() if oracles is None else tuple(oracles)
-    analysis = analyse(trajectory, config)
-    per_run: list[list[OracleResult]] = [[] for _ in range(trajectory.n_scenarios)]
-    for oracle in oracles:
-        for result in oracle.evaluate(trajectory, encounters, config, analysis=analysis):
-            per_run[result.run].append(result)
+    types = np.asarray(encounters, dtype=object)
+    n = trajectory.n_scenarios
+    per_run: list[list[OracleResult]] = [[] for _ in range(n)]
+    for start in range(0, n, max(1, block_runs)):
+        stop = min(n, start + max(1, block_runs))
+        block = trajectory if (start, stop) == (0, n) else trajectory.select(slice(start, stop))
+        block_types = types if (start, stop) == (0, n) else types[start:stop]
+        analysis = analyse(block, config)
+        for oracle in oracles:
+            for result in oracle.evaluate(block, block_types, config, analysis=analysis):
+                if start:
+                    result = dataclasses.replace(result, run=result.run + start)
+                per_run[result.run].append(result)
     return per_run
 
 

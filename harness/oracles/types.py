@@ -60,14 +60,15 @@ def normalise_encounters(encounters: Any, present: np.ndarray) -> np.ndarray:
     if raw.shape != present.shape:
         raise InputError("encounters", "<shape>", f"an array of shape {present.shape} (runs, targets)",
                          raw.shape)
-    out = np.full(present.shape, "", dtype=object)
-    for idx in zip(*np.nonzero(present)):
-        value = raw[idx]
-        value = getattr(value, "value", value)
-        if value not in ENCOUNTER_TYPES:
-            raise InputError("encounters", f"[{idx[0]}][{idx[1]}]",
-                             "one of " + ", ".join(ENCOUNTER_TYPES), raw[idx])
-        out[idx] = value
+    flat = [getattr(v, "value", v) for v in raw.ravel()]
+    values = np.array(flat + [None], dtype=object)[:-1].reshape(raw.shape)
+    known = np.array([isinstance(v, str) and v in ENCOUNTER_TYPES for v in flat],
+                     dtype=bool).reshape(raw.shape)
+    bad = present & ~known
+    if bad.any():
+        n, j = (int(i[0]) for i in np.nonzero(bad))
+        raise InputError("encounters", f"[{n}][{j}]", "one of " + ", ".join(ENCOUNTER_TYPES), raw[n, j])
+    out = np.where(present, values, "")
     return out.astype(str)
 
 
@@ -121,3 +122,19 @@ class OracleResult:
             "scenario_id": self.scenario_id,
             "note": self.note,
         }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "OracleResult":
+        """The inverse of to_dict (None numbers come back as NaN, None times stay None)."""
+        def num(key: str) -> float:
+            value = data.get(key)
+            return float("nan") if value is None else float(value)
+
+        return cls(
+            name=OracleName(data["name"]), rule=data["rule"], passed=bool(data["passed"]),
+            expected=data["expected"], actual=num("actual"), units=data["units"],
+            margin=num("margin"), t_min=data.get("t_min"), target=data.get("target"),
+            applicable=bool(data["applicable"]), run=int(data["run"]),
+            scenario_id=data["scenario_id"], threshold=data.get("threshold"),
+            note=data.get("note", ""),
+        )

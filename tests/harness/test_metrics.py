@@ -139,3 +139,18 @@ def test_compute_metrics_bundles_both_and_is_vectorised():
     assert m.per_run["colregs_score"] == pytest.approx([0.0, 1.0, 1.0])
     assert all(k.endswith(("_nm", "_min", "_deg", "_ratio", "_score")) or k in ("collision", "goal_reached")
                for k in m.per_run)
+
+
+def test_blocked_metrics_equal_whole_batch():
+    runs = [RunScript("a", own=OwnScript(turns=((13.0, 40.0, 20.0),)), targets=(head_on_target(),)),
+            RunScript("b", targets=(head_on_target(), crossing_target(side=-1))),
+            RunScript("c", targets=(TargetScript("s", 8.0, 0.3),))]
+    types = encounters(("head-on",), ("head-on", "crossing-stand-on"), ("static",))
+    traj = batch(*runs)
+    whole = compute_metrics(traj, types, block_runs=10)
+    blocked = compute_metrics(traj, types, block_runs=2)
+    for part in ("per_run", "per_target"):
+        a, b = getattr(whole, part), getattr(blocked, part)
+        assert a.keys() == b.keys()
+        for key in a:
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)

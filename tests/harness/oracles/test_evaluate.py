@@ -81,3 +81,21 @@ def test_runs_without_targets():
     names = {r.name for r in per_run[0]}
     assert OracleName.NO_COLLISION not in names and OracleName.GOAL_REACHED in names
     assert run_passed(per_run[0])
+
+
+def test_blocked_evaluation_equals_whole_batch():
+    runs = (GOOD, BAD, RunScript("third", targets=(head_on_target(lateral_nm=1.0),), duration_min=60.0))
+    types = encounters(("head-on",), ("head-on", "static"), ("crossing-stand-on",))
+    traj = batch(*runs)
+    whole = [[r.to_dict() for r in rr] for rr in evaluate_all(traj, types, block_runs=10)]
+    blocked = [[r.to_dict() for r in rr] for rr in evaluate_all(traj, types, block_runs=1)]
+    assert blocked == whole
+    assert [rr[0]["run"] for rr in blocked] == [0, 1, 2]
+
+
+def test_from_dict_inverts_to_dict():
+    from harness.oracles import OracleResult
+
+    for r in evaluate_all(batch(BAD), encounters(("head-on", "static")))[0]:
+        back = OracleResult.from_dict(json.loads(json.dumps(r.to_dict())))
+        assert back.to_dict() == r.to_dict() and back.name is r.name
