@@ -32,8 +32,12 @@ def wrap_180(angle_deg):
 
 
 def compass_deg(angle_rad):
-    """Radians clockwise from north to compass degrees in [0, 360)."""
-    return np.degrees(np.asarray(angle_rad)) % 360.0
+    """Radians clockwise from north to compass degrees in [0, 360).
+
+    A tiny negative angle modulo 360 rounds to exactly 360.0 in floating point; fold it to 0.
+    """
+    deg = np.degrees(np.asarray(angle_rad)) % 360.0
+    return np.where(deg >= 360.0, 0.0, deg)
 
 
 def course_to_velocity(course_deg, speed_kn):

@@ -25,7 +25,7 @@ from mvff.scenario import ControllerKind, NavigatorKind, Scenario
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params, rk4_step
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.trajectory import GuidanceMode, Trajectory
-from mvff.units import kn_to_nm_per_min, nm_per_min_to_kn
+from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn
 
 
 @dataclass(frozen=True)
@@ -178,7 +178,10 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
     psi_d = x[PSI].copy()
     t_grid = np.arange(n_steps) * batch.dt_min
 
+    psi_tk = np.zeros(n)
+    psi_ca = np.zeros(n)
     for k, t in enumerate(t_grid):
+        ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
         tgt_pos, tgt_vel = batch.obstacles.at(t)
         leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
@@ -188,10 +191,14 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
         geom = leg_geometry(pos, batch.waypoints, leg)
         inputs = GuidanceInputs(pos, x[PSI], _velocity_over_ground(x), geom, tgt_pos, tgt_vel,
                                 batch.obstacles.present)
-        psi_tk = np.zeros(n)
-        psi_ca = np.zeros(n)
-        mode = np.zeros(n, dtype=np.int8)
+        # A run that has ended keeps its last commands: they must not depend on what the other
+        # runs of the batch still do (a batch of N equals N batches of one).
+        idx_live = np.flatnonzero(~ended_before)
+        mode = np.full(n, GuidanceMode.FINISHED, dtype=np.int8)
         for kind, idx in kinds.items():
+            idx = np.intersect1d(idx, idx_live, assume_unique=True)
+            if not idx.size:
+                continue
             sub = inputs if idx.size == n else take(inputs, idx)
             out = NAVIGATORS[kind].guide(sub, take(batch.nav, idx) if idx.size != n else batch.nav, ctx.rules)
             psi_tk[idx], psi_ca[idx], psi_d[idx], mode[idx] = out.psi_tk_rad, out.psi_ca_rad, out.psi_d_rad, out.mode
@@ -225,7 +232,7 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
             delta = np.where(running, new_delta, delta)
             integral = np.where(running, new_integral, integral)
             x = np.where(running, rk4_step(x, delta, batch.ship, dt_inner), x)
-        x[PSI] = (x[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+        x[PSI] = np.where(running, (x[PSI] + np.pi) % (2.0 * np.pi) - np.pi, x[PSI])
 
     speed = np.hypot(tgt_vn, tgt_ve)
     return Trajectory(
@@ -233,20 +240,20 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
         t_min=t_grid,
         own_north_nm=rec["north"],
         own_east_nm=rec["east"],
-        own_heading_deg=np.degrees(rec["psi"]) % 360.0,
+        own_heading_deg=compass_deg(rec["psi"]),
         own_surge_kn=nm_per_min_to_kn(rec["u"]),
         own_sway_kn=nm_per_min_to_kn(rec["v"]),
         own_yaw_rate_deg_per_min=np.degrees(rec["r"]),
         rudder_deg=np.degrees(rec["rudder"]),
-        psi_tk_deg=np.degrees(rec["psi_tk"]) % 360.0,
+        psi_tk_deg=compass_deg(rec["psi_tk"]),
         psi_ca_deg=np.degrees(rec["psi_ca"]),
-        psi_d_deg=np.degrees(rec["psi_d"]) % 360.0,
+        psi_d_deg=compass_deg(rec["psi_d"]),
         mode=rec_mode,
         leg_index=rec_leg,
         cross_track_nm=rec["cross"],
         target_north_nm=tgt_n,
         target_east_nm=tgt_e,
-        target_course_deg=np.where(speed > 0, np.degrees(np.arctan2(tgt_ve, tgt_vn)) % 360.0, 0.0),
+        target_course_deg=np.where(speed > 0, compass_deg(np.arctan2(tgt_ve, tgt_vn)), 0.0),
         target_speed_kn=nm_per_min_to_kn(speed),
         target_present=batch.obstacles.present.copy(),
         goal_reached=~np.isnan(goal_time),
