@@ -65,6 +65,17 @@ class Trajectory:
     def max_targets(self) -> int:
         return self.target_present.shape[1]
 
+    def target_static(self) -> np.ndarray:
+        """(N, M) bool: which target slots are static obstacles (slot m is scenario.obstacles[m])."""
+        out = np.zeros(self.target_present.shape, dtype=bool)
+        for i, s in enumerate(self.scenarios):
+            for j, ob in enumerate(s.obstacles):
+                out[i, j] = ob.kind.value == "static"
+        return out
+
+    def target_ids(self, index: int) -> tuple[str, ...]:
+        return tuple(ob.id for ob in self.scenarios[index].obstacles)
+
     def end_time_min(self) -> np.ndarray:
         """(N,) the time a run ends: when its goal was reached, else its scenario's duration."""
         duration = np.array([s.duration_min for s in self.scenarios], dtype=float)

@@ -1,0 +1,28 @@
+"""`mvff paper [--out DIR]`: reproduce the paper's simulations with figures and a summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+DEFAULT_SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "paper", help="reproduce the paper's Simulations A, B and C (figures and summary)",
+        description="Run every scenario of scenarios/paper/ and write PNG figures in the style of "
+                    "the paper's Figs. 20, 21 and 23-30 plus a summary table.")
+    p.add_argument("--out", type=Path, default=Path("reports/paper"), metavar="DIR",
+                   help="output directory (default: reports/paper)")
+    p.add_argument("--scenarios", type=Path, default=DEFAULT_SCENARIOS, metavar="DIR",
+                   help="folder of the paper's scenario files")
+    p.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    from harness.paper import run_paper
+
+    result = run_paper(args.out, scenario_dir=args.scenarios)
+    print(result.summary_markdown if hasattr(result, "summary_markdown") else result)
+    print(f"figures and summary written to {args.out}")
+    return 0

@@ -1,0 +1,55 @@
+"""`mvff run FILE...`: run scenario files (or maritime-schema situations) and judge them."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from harness.commands.common import NAVIGATOR_NAMES, load_inputs
+from harness.pipeline import HarnessContext, evaluate_scenarios
+from harness.store import McapSelection, store_batch
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "run", help="run scenario files and judge them against the COLREG oracles",
+        description="Run scenario TOML files or maritime-schema TrafficSituation JSON files through "
+                    "the batch simulator, print a summary (or JSON lines with --json) and exit 1 if "
+                    "any oracle fails. Every file is validated before anything runs.")
+    p.add_argument("files", nargs="+", metavar="FILE", help="scenario .toml or TrafficSituation .json")
+    p.add_argument("--json", action="store_true", help="print one JSON object per scenario per line")
+    p.add_argument("--navigator", choices=NAVIGATOR_NAMES, help="override the scenarios' navigator")
+    p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
+    p.add_argument("--mcap", choices=[m.value for m in McapSelection], default=McapSelection.FAILURES_AND_WORST.value,
+                   help="which runs get an MCAP recording with --out (default: failures+worst)")
+    p.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    scenarios = load_inputs(args.files, args.navigator)
+    ctx = HarnessContext.default()
+    summaries: dict[int, dict] = {}
+    dataset = None
+    if args.out is not None:
+        from harness.storage import RunDataset
+        dataset = RunDataset(args.out / "dataset")
+    for idx, result in evaluate_scenarios(scenarios, ctx):
+        for k, i in enumerate(idx):
+            summaries[i] = result.summary(k)
+        if dataset is not None:
+            store_batch(args.out, dataset, result, campaign="run", mcap=McapSelection(args.mcap))
+    ordered = [summaries[i] for i in range(len(scenarios))]
+    for s in ordered:
+        if args.json:
+            print(json.dumps(s, separators=(",", ":")))
+        else:
+            failed = [o["name"] for o in s["oracles"] if not o["passed"]]
+            turns = ",".join(f"{t['id']}:{t['encounter']}:{t['first_turn']}" for t in s["targets"]) or "-"
+            dist = "-" if s["min_distance_nm"] is None else f"{s['min_distance_nm']:.2f}"
+            print(f"{'PASS' if s['passed'] else 'FAIL'} {s['scenario_id']:<28} {s['navigator']:<13} "
+                  f"min {dist:>6} nm  goal {'yes' if s['goal_reached'] else 'no ':<3} {turns}"
+                  + (f"  failed: {', '.join(failed)}" if failed else ""))
+    if args.out is not None:
+        print(f"stored {len(ordered)} run(s) under {args.out}", file=sys.stderr)
+    return 0 if all(s["passed"] for s in ordered) else 1

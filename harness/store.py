@@ -1,0 +1,68 @@
+"""Store judged batches: Parquet tables for every run, MCAP recordings for a selection.
+
+MCAP selection (default `failures+worst`): every failed run plus the `worst_n` runs with the
+smallest worst-oracle margin in each stored batch; `all` or `none` otherwise. Recordings go to
+`<out>/mcap/<campaign>/<run id>.mcap`, written atomically.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+from harness.pipeline import BatchResult, primary_encounter
+from harness.storage import RunDataset, write_run_mcap
+from mvff.scenario import scenario_to_toml
+
+
+class McapSelection(str, Enum):
+    FAILURES_AND_WORST = "failures+worst"
+    ALL = "all"
+    NONE = "none"
+
+
+@dataclass(frozen=True)
+class StoredBatch:
+    runs_written: int
+    runs_skipped: int
+    mcap_files: tuple[Path, ...]
+
+
+def select_for_mcap(result: BatchResult, selection: McapSelection, worst_n: int) -> list[int]:
+    n = result.trajectory.n_scenarios
+    if selection is McapSelection.NONE:
+        return []
+    if selection is McapSelection.ALL:
+        return list(range(n))
+    failed = {i for i, ok in enumerate(result.passed) if not ok}
+    margins = sorted((m, i) for i in range(n) if not math.isnan(m := result.worst_margin(i)))
+    worst = {i for _, i in margins[:worst_n]}
+    return sorted(failed | worst)
+
+
+def mcap_path(out_dir: Path, campaign: str, run_id: str) -> Path:
+    return Path(out_dir) / "mcap" / campaign / f"{run_id}.mcap"
+
+
+def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, campaign: str,
+                part_name: str = "batch", mcap: McapSelection = McapSelection.FAILURES_AND_WORST,
+                worst_n: int = 5) -> StoredBatch:
+    traj = result.trajectory
+    written = dataset.write_batch(
+        traj, result.run_rows(), campaign=campaign,
+        encounter_by_run=primary_encounter(result.encounters),
+        target_rows_extra={"encounter": result.encounters}, part_name=part_name, skip_existing=True)
+    files = []
+    for i in select_for_mcap(result, mcap, worst_n):
+        events = [r.to_dict() for r in result.oracle_results[i] if r.applicable and not r.passed]
+        metadata = {"run_id": result.run_ids[i], "scenario_id": traj.scenarios[i].id,
+                    "rule_base_hash": result.context.sim.rules.hash,
+                    "code_version": result.context.code_version,
+                    "passed": str(result.passed[i]).lower()}
+        files.append(write_run_mcap(
+            mcap_path(out_dir, campaign, result.run_ids[i]), traj, i, oracle_events=events,
+            scenario_toml=scenario_to_toml(traj.scenarios[i]), metadata=metadata,
+            target_encounters=list(result.encounters[i])))
+    return StoredBatch(len(written.run_ids), len(written.skipped_run_ids), tuple(files))
