@@ -1,0 +1,62 @@
+"""`mvff run`: JSON lines, exit codes, bad input leaves nothing behind."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+
+PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
+FIG23 = str(PAPER / "paper-c-fig23.toml")
+
+
+def test_json_lines_have_the_documented_fields(capsys):
+    code = main(["run", FIG23, "--json"])
+    line = capsys.readouterr().out.strip().splitlines()
+    assert len(line) == 1
+    rec = json.loads(line[0])
+    for key in ("scenario_id", "navigator", "collision", "min_distance_nm", "goal_reached",
+                "final_time_min", "targets", "oracles", "passed"):
+        assert key in rec
+    assert rec["scenario_id"] == "paper-c-fig23" and rec["navigator"] == "mvff"
+    target = rec["targets"][0]
+    assert target["id"] == "obstacle" and target["encounter"] == "head-on"
+    assert target["first_turn"] in ("starboard", "port", "none")
+    for oracle in rec["oracles"]:
+        assert set(oracle) >= {"name", "rule", "passed", "expected", "actual", "units", "margin", "t_min", "target"}
+    assert code == (0 if rec["passed"] else 1)
+
+
+def test_no_avoidance_baseline_collides_head_on_and_exits_1(capsys):
+    code = main(["run", FIG23, "--json", "--navigator", "track-keeping"])
+    rec = json.loads(capsys.readouterr().out)
+    assert code == 1 and rec["collision"] and rec["navigator"] == "track-keeping"
+    failed = {o["name"] for o in rec["oracles"] if not o["passed"]}
+    assert {"no-collision", "give-way-starboard-first"} <= failed
+
+
+def test_bad_file_among_good_exits_2_and_writes_nothing(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((PAPER / "paper-c-fig24.toml").read_text().replace("speed_kn = 16.5", "speed_kn = -1.0"))
+    out = tmp_path / "out"
+    code = main(["run", FIG23, str(bad), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "bad.toml" in err and "own_ship.speed_kn" in err
+    assert not out.exists()
+
+
+def test_unknown_navigator_is_a_usage_error():
+    with pytest.raises(SystemExit) as info:
+        main(["run", FIG23, "--navigator", "magic"])
+    assert info.value.code == 2
+
+
+def test_out_stores_queryable_runs_and_mcap(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", FIG23, str(PAPER / "paper-c-fig30.toml"), "--out", str(out)]) == 1
+    capsys.readouterr()
+    assert main(["query", str(out), "select scenario_id, collision from runs order by scenario_id", "--csv"]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()
+    assert rows[1:] == ["paper-c-fig23,False", "paper-c-fig30,True"]
+    assert len(list((out / "mcap" / "run").glob("*.mcap"))) == 2  # both fail an oracle
