@@ -47,6 +47,15 @@ def course_to_velocity(course_deg, speed_kn):
     return np.stack([speed * np.cos(course_rad), speed * np.sin(course_rad)], axis=-1)
 
 
+def body_to_ne_velocity(heading_deg, surge, sway):
+    """(north, east) velocity over ground from body-fixed surge (forward) and sway (starboard),
+    in the units of surge and sway. Body y points to starboard: (-sin psi, cos psi) in north-east."""
+    psi = np.radians(np.asarray(heading_deg, dtype=float))
+    u = np.asarray(surge, dtype=float)
+    v = np.asarray(sway, dtype=float)
+    return u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi)
+
+
 def latlon_to_ne_nm(lat_deg, lon_deg, origin_lat_deg, origin_lon_deg):
     """Local flat-earth (equirectangular) projection about an origin: (north_nm, east_nm).
 

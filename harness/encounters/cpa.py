@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvff.units import course_to_velocity
+from mvff.units import body_to_ne_velocity, course_to_velocity, kn_to_nm_per_min
 
 # |v|^2 below this (in (nm/min)^2) counts as no relative motion: |v| < 1e-6 nm/min (6e-5 kn),
 # far below any speed a ship model produces, yet well above float round-off of knot inputs.
@@ -48,4 +48,19 @@ def cpa_from_courses(own_north_nm, own_east_nm, own_course_deg, own_speed_kn,
         np.subtract(tgt_east_nm, own_east_nm),
         rel_v[..., 0],
         rel_v[..., 1],
+    )
+
+
+def cpa_from_states(own_north_nm, own_east_nm, own_heading_deg, own_surge_kn, own_sway_kn,
+                    tgt_north_nm, tgt_east_nm, tgt_course_deg, tgt_speed_kn):
+    """(tcpa_min, dcpa_nm) from a recorded own-ship state (heading, body-fixed surge and sway in
+    kn: the velocity over ground includes the drift) and target course and speed."""
+    own_vn, own_ve = body_to_ne_velocity(own_heading_deg, kn_to_nm_per_min(np.asarray(own_surge_kn, dtype=float)),
+                                         kn_to_nm_per_min(np.asarray(own_sway_kn, dtype=float)))
+    v_tgt = course_to_velocity(tgt_course_deg, tgt_speed_kn)
+    return cpa(
+        np.subtract(tgt_north_nm, own_north_nm),
+        np.subtract(tgt_east_nm, own_east_nm),
+        v_tgt[..., 0] - own_vn,
+        v_tgt[..., 1] - own_ve,
     )

@@ -22,12 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from harness.encounters.cpa import cpa_from_states
 from harness.oracles.config import OracleConfig
 from mvff.sim.trajectory import Trajectory
+from mvff.units import body_to_ne_velocity
 
-MINUTES_PER_HOUR = 60.0
-# Relative speed (kn^2) below which the CPA is taken as "now": avoids 0/0 for matched velocities.
-_REL_SPEED_SQ_EPS_KN2 = 1e-12
+
 # Positions are float sums: a target exactly on the circle counts as inside.
 _RANGE_EPS_NM = 1e-9
 
@@ -44,10 +44,7 @@ def take_t(values: np.ndarray, index: np.ndarray) -> np.ndarray:
 
 def own_velocity_kn(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     """(north, east) velocity over ground of own ship, kn, (N, T)."""
-    psi = np.radians(traj.own_heading_deg)
-    u, v = traj.own_surge_kn, traj.own_sway_kn
-    # Body y points to starboard: its north-east direction is (-sin psi, cos psi).
-    return u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi)
+    return body_to_ne_velocity(traj.own_heading_deg, traj.own_surge_kn, traj.own_sway_kn)
 
 
 def own_course_deg(traj: Trajectory) -> np.ndarray:
@@ -108,15 +105,11 @@ def analyse(traj: Trajectory, config: OracleConfig) -> EncounterAnalysis:
     re = traj.target_east_nm - traj.own_east_nm[:, None, :]
     dist = np.where(valid, np.hypot(rn, re), np.nan)
 
-    own_vn, own_ve = own_velocity_kn(traj)
-    tc = np.radians(traj.target_course_deg)
-    vn = traj.target_speed_kn * np.cos(tc) - own_vn[:, None, :]
-    ve = traj.target_speed_kn * np.sin(tc) - own_ve[:, None, :]
-    vv = vn * vn + ve * ve
-    moving = vv > _REL_SPEED_SQ_EPS_KN2
-    tcpa_h = np.where(moving, -(rn * vn + re * ve) / np.where(moving, vv, 1.0), 0.0)
-    dcpa = np.hypot(rn + tcpa_h * vn, re + tcpa_h * ve)
-    tcpa_min = np.where(valid, tcpa_h * MINUTES_PER_HOUR, np.nan)
+    tcpa_min, dcpa = cpa_from_states(
+        traj.own_north_nm[:, None, :], traj.own_east_nm[:, None, :], traj.own_heading_deg[:, None, :],
+        traj.own_surge_kn[:, None, :], traj.own_sway_kn[:, None, :],
+        traj.target_north_nm, traj.target_east_nm, traj.target_course_deg, traj.target_speed_kn)
+    tcpa_min = np.where(valid, tcpa_min, np.nan)
     dcpa = np.where(valid, dcpa, np.nan)
 
     radius = scenario_array(traj, lambda s: s.own_ship.navigator.ca_radius_nm)

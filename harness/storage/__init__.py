@@ -4,7 +4,6 @@ and per-run MCAP recordings for Foxglove / Lichtblick. See README.md beside this
 The MCAP functions import the foxglove-sdk and mcap-protobuf-support only when called.
 """
 
-from harness.storage.cpa import cpa, cpa_from_states
 from harness.storage.dataset import BatchWritten, RunDataset
 from harness.storage.layout import foxglove_layout, layout_json, write_foxglove_layout
 from harness.storage.mcap_reader import McapRun, read_run_mcap
@@ -32,8 +31,6 @@ __all__ = [
     "Table",
     "WORST_RUNS_BY_MIN_DISTANCE",
     "connect",
-    "cpa",
-    "cpa_from_states",
     "foxglove_layout",
     "layout_json",
     "query",

@@ -41,7 +41,7 @@ import pyarrow as pa
 from mvff.errors import InputError
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
-from harness.storage.cpa import cpa_from_states
+from harness.encounters.cpa import cpa_from_states
 from harness.storage.parts import list_parts, read_part, write_part, check_parts
 from harness.storage.schema import (
     RUN_PROVENANCE_KEYS,
@@ -302,7 +302,7 @@ def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
     if "dcpa_nm" in extra and "tcpa_min" in extra:
         dcpa, tcpa = at3(extra["dcpa_nm"]), at3(extra["tcpa_min"])
     else:
-        dcpa, tcpa = cpa_from_states(on, oe, at2(traj.own_heading_deg), at2(traj.own_surge_kn),
+        tcpa, dcpa = cpa_from_states(on, oe, at2(traj.own_heading_deg), at2(traj.own_surge_kn),
                                      at2(traj.own_sway_kn), tn, te, tc, ts)
         dcpa = at3(extra["dcpa_nm"]) if "dcpa_nm" in extra else dcpa
         tcpa = at3(extra["tcpa_min"]) if "tcpa_min" in extra else tcpa

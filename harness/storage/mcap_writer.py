@@ -38,7 +38,7 @@ from mvff.scenario import ObstacleKind, scenario_to_toml
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
-from harness.storage.cpa import cpa_from_states
+from harness.encounters.cpa import cpa_from_states
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
     METRICS_SCHEMA_NAME,
@@ -277,7 +277,7 @@ def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: li
     tcourse = traj.target_course_deg[k][np.ix_(slots, steps)]
     tspeed = traj.target_speed_kn[k][np.ix_(slots, steps)]
     tdist = np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM
-    dcpa, tcpa = cpa_from_states(
+    tcpa, dcpa = cpa_from_states(
         traj.own_north_nm[k, steps], traj.own_east_nm[k, steps], heading,
         traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps],
         traj.target_north_nm[k][np.ix_(slots, steps)], traj.target_east_nm[k][np.ix_(slots, steps)],

@@ -18,7 +18,7 @@ from mvff.sim.trajectory import GuidanceMode
 
 import harness.storage.dataset as dataset_mod
 from harness.storage import RunColumns, RunDataset, Table, query
-from harness.storage.cpa import cpa_from_states
+from harness.encounters.cpa import cpa_from_states
 
 from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory, without_targets
 
@@ -85,7 +85,7 @@ def test_target_steps_round_trip_and_computed_cpa(tmp_path):
     dist = np.hypot(traj.target_north_nm[n, m, t] - traj.own_north_nm[n, t],
                     traj.target_east_nm[n, m, t] - traj.own_east_nm[n, t])
     np.testing.assert_allclose(ts["distance_nm"].to_numpy(), dist, rtol=1e-6)
-    dcpa, tcpa = cpa_from_states(traj.own_north_nm[n, t], traj.own_east_nm[n, t], traj.own_heading_deg[n, t],
+    tcpa, dcpa = cpa_from_states(traj.own_north_nm[n, t], traj.own_east_nm[n, t], traj.own_heading_deg[n, t],
                                  traj.own_surge_kn[n, t], traj.own_sway_kn[n, t], traj.target_north_nm[n, m, t],
                                  traj.target_east_nm[n, m, t], traj.target_course_deg[n, m, t],
                                  traj.target_speed_kn[n, m, t])
