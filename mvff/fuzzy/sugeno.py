@@ -13,15 +13,14 @@ Large batches are processed in blocks so memory stays bounded (REFERENCE section
 
 from __future__ import annotations
 
-import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
 from mvff.fuzzy.partition import Partition
 
-BLOCK = 1 << 16
+BLOCK = 1 << 14
 
 
 class TNorm(str, Enum):
@@ -34,7 +33,6 @@ class SugenoController:
     inputs: tuple[Partition, ...]
     consequents: np.ndarray  # shape (n_terms_1, ..., n_terms_n)
     t_norm: TNorm = TNorm.MIN
-    _corners: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         shape = tuple(len(p.terms) for p in self.inputs)
@@ -42,7 +40,6 @@ class SugenoController:
             raise ValueError(f"consequent table has shape {self.consequents.shape}, inputs need {shape}")
         if not np.all(np.isfinite(self.consequents)):
             raise ValueError("consequent table has non-finite entries")
-        object.__setattr__(self, "_corners", tuple(itertools.product((0, 1), repeat=len(self.inputs))))
 
     def evaluate(self, *xs: np.ndarray) -> np.ndarray:
         """Crisp output for arrays of inputs (broadcast together); same shape as the inputs."""
@@ -58,28 +55,29 @@ class SugenoController:
         return out.reshape(shape)
 
     def _evaluate_block(self, xs: list[np.ndarray]) -> np.ndarray:
-        located = [p.locate(x) for p, x in zip(self.inputs, xs)]
+        # Each input offers two candidate terms (lower, upper) with memberships (1 - w, w).
+        # Inputs are combined pairwise (a tree of partial corners), so the 2**n corner rules cost
+        # one add and one t-norm each instead of n of each.
         sizes = self.consequents.shape
         strides = np.array(self.consequents.strides) // self.consequents.itemsize
+        groups = []
+        for part, x, size, stride in zip(self.inputs, xs, sizes, strides):
+            lo, w = part.locate(x)
+            groups.append([(lo * stride, 1.0 - w), (np.minimum(lo + 1, size - 1) * stride, w)])
+        while len(groups) > 1:
+            merged = [self._combine(a, b) for a, b in zip(groups[0::2], groups[1::2])]
+            groups = merged + ([groups[-1]] if len(groups) % 2 else [])
         table = self.consequents.reshape(-1)
         num = np.zeros(xs[0].size)
         den = np.zeros(xs[0].size)
-        for corner in self._corners:
-            flat_index = np.zeros(xs[0].size, dtype=np.intp)
-            strength = None
-            for (lo, w), up, size, stride in zip(located, corner, sizes, strides):
-                mu = w if up else 1.0 - w
-                index = np.minimum(lo + up, size - 1)
-                flat_index += index * stride
-                if strength is None:
-                    strength = mu
-                elif self.t_norm is TNorm.MIN:
-                    strength = np.minimum(strength, mu)
-                else:
-                    strength = strength * mu
-            num += strength * table[flat_index]
+        for offset, strength in groups[0]:
+            num += strength * table[offset]
             den += strength
         return num / den
+
+    def _combine(self, a: list, b: list) -> list:
+        both = np.minimum if self.t_norm is TNorm.MIN else np.multiply
+        return [(oa + ob, both(sa, sb)) for oa, sa in a for ob, sb in b]
 
     def evaluate_dense(self, *xs: np.ndarray) -> np.ndarray:
         """Reference: fire every rule of the table (memory O(batch x rules))."""
