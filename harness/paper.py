@@ -31,6 +31,7 @@ from matplotlib.figure import Figure
 from harness.encounters import ENCOUNTER_TYPES_BY_CODE, classify
 from harness.metrics import TurnDirection, compute_metrics
 from harness.oracles.analysis import own_velocity_kn
+from harness.oracles.config import OracleConfig
 from harness.plots import RunRef, figure_moving_obstacle, figure_simulation_a, figure_simulation_b
 from mvff.errors import InputError
 from mvff.scenario import Scenario, load_scenario
@@ -257,7 +258,7 @@ _MD_HEADERS = {
     "id": "id", "simulation": "sim", "min_dist_nm": "min dist (nm)", "first_turn": "first turn",
     "goal_reached": "goal reached", "final_time_min": "final time (min)",
     "max_cross_track_nm": "max cross-track (nm)", "collision": "collision",
-    "encounter": "encounter at circle entry", "entered_ca": "entered 4 nm circle",
+    "encounter": "encounter at circle entry", "entered_ca": "entered CA circle",
     "colregs_score": "COLREG score",
 }
 _MD_FORMATS = {"min_dist_nm": "{:.3f}", "final_time_min": "{:.1f}", "max_cross_track_nm": "{:.2f}",
@@ -276,9 +277,11 @@ def summary_markdown(rows: Sequence[SummaryRow]) -> str:
     head = "| " + " | ".join(_MD_HEADERS[c] for c in SUMMARY_COLUMNS) + " |"
     rule = "|" + "|".join("---" for _ in SUMMARY_COLUMNS) + "|"
     body = ["| " + " | ".join(_md_value(c, getattr(r, c)) for c in SUMMARY_COLUMNS) + " |" for r in rows]
+    cfg = OracleConfig()
     note = ("Measured with the reconstructed MVFF navigator (harness.paper). Collision: minimum "
-            "distance <= 0.1 nm. First turn: direction of the first heading change > 5 deg after "
-            "an obstacle entered the collision-avoidance circle (harness.metrics).")
+            f"distance <= {cfg.collision_dist_nm:g} nm. First turn: direction of the first heading "
+            f"change > {cfg.action_detect_deg:g} deg after an obstacle entered the "
+            "collision-avoidance (CA) circle, before the closest approach (harness.metrics).")
     return "\n".join(["# Paper experiments: summary", "", note, "", head, rule, *body, ""])
 
 
