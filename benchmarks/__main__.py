@@ -1,0 +1,69 @@
+"""`python -m benchmarks [--quick] [--only fuzzy|simulator|campaign]`: one markdown table.
+
+Every row of the table is measured in this run, side by side, so the ratio columns compare
+numbers taken on the same machine under the same load. Exit code 1 if simpful disagrees with
+mvff beyond its tolerance (the comparison would then not be of the same controller).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from benchmarks.campaign import run_campaign_section
+from benchmarks.config import BenchConfig
+from benchmarks.fuzzy import SIMPFUL_TOLERANCE_DEG, run_fuzzy
+from benchmarks.results import Section, machine_info, machine_lines, markdown_table
+from benchmarks.simulator import run_simulator
+
+PARTS = ("fuzzy", "simulator", "campaign")
+
+
+def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Section]:
+    """The sections selected by `only` (all when None), in the table's order."""
+    runners = {"fuzzy": lambda: run_fuzzy(cfg.fuzzy),
+               "simulator": lambda: run_simulator(cfg.simulator),
+               "campaign": lambda: run_campaign_section(cfg.campaign)}
+    sections = []
+    for part in PARTS:
+        if only is None or only == part:
+            if progress:
+                progress(f"running {part} ...")
+            sections.append(runners[part]())
+    return sections
+
+
+def agreement_failures(sections: Sequence[Section]) -> list[str]:
+    return [f"{key} = {value:.3g} > {SIMPFUL_TOLERANCE_DEG:g}" for s in sections for key, value in s.facts.items()
+            if ".simpful." in key and key.endswith("max_abs") and value > SIMPFUL_TOLERANCE_DEG]
+
+
+def render(sections: Sequence[Section], cfg_label: str, seconds: float) -> str:
+    lines = ["# mvff benchmarks", "", f"Configuration: {cfg_label}; total {seconds:.0f} s.", ""]
+    lines += machine_lines(machine_info())
+    lines += ["", markdown_table(sections), ""]
+    for section in sections:
+        if section.details:
+            lines += [f"## {section.name}", ""] + list(section.details) + [""]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes, for a smoke run")
+    parser.add_argument("--only", choices=PARTS, help="run one part only")
+    args = parser.parse_args(argv)
+    cfg = BenchConfig.quick() if args.quick else BenchConfig()
+    start = time.perf_counter()
+    sections = run(cfg, args.only, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(render(sections, "quick" if args.quick else "full", time.perf_counter() - start))
+    failures = agreement_failures(sections)
+    for failure in failures:
+        print(f"benchmarks: simpful disagrees with mvff: {failure}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,77 @@
+"""Sizes and budgets of the benchmark suite. Every default says where it comes from.
+
+The slow libraries are timed on a fixed number of evaluations chosen so that each measurement
+lasts about two seconds at the speeds measured in REFERENCE section 7 (simpful ~9 ms per
+evaluation, scikit-fuzzy ~230 ms per compute()); their rate per evaluation is then applied to
+every batch size, since both evaluate one input at a time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from benchmarks.results import Engine
+
+
+@dataclass(frozen=True)
+class FuzzyConfig:
+    batch_sizes: tuple[int, ...] = (1, 1_000, 1_000_000)  # the brief (issue 6)
+    simpful_evals: int = 200        # ~2 s at ~9 ms per evaluation (REFERENCE section 7)
+    skfuzzy_evals: int = 10         # ~2.3 s at ~230 ms per compute() (REFERENCE section 7)
+    libraries: tuple[Engine, ...] = (Engine.SIMPFUL, Engine.SKFUZZY)
+    # True: the full grid of every input's breakpoints (1,600 points for the collision rules,
+    # ~15 s in simpful). False: each breakpoint of each input once, the other inputs at random
+    # breakpoints (27 points), enough to hit every core end.
+    breakpoint_grid: bool = True
+    operator_check_points: int = 50  # points where simpful's firing strengths are compared (2x cost each)
+    repeat_s: float = 0.2           # each timed repeat of mvff lasts at least this long
+    repeats: int = 3                # best of 3 (the timeit convention is best of 5; 3 keeps 10^6 short)
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class SimCase:
+    scenarios: int
+    duration_min: float             # with dt 0.1 min: duration / 0.1 guidance steps
+
+
+@dataclass(frozen=True)
+class SimulatorConfig:
+    # 10 min of a head-on encounter that starts inside the 4 nm collision-avoidance circle: about
+    # 4.5 s for 10,000 scenarios on 2 cores; 100,000 scenarios get 5 guidance steps only.
+    cases: tuple[SimCase, ...] = (SimCase(1, 10.0), SimCase(100, 10.0), SimCase(10_000, 10.0),
+                                  SimCase(100_000, 0.5))
+    profile_scenarios: int | None = 10_000  # the case profiled with cProfile (None: no profile)
+    profile_top: int = 5
+    memory_scenarios: int | None = 100_000  # the case whose peak traced memory is measured
+    repeat_s: float = 0.5
+    repeats: int = 3
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    runner: str | None = None       # None: harness.campaign; else "module:function" (benchmarks.campaign)
+    encounters: int = 10_000        # the brief (issue 6): a nightly campaign's count
+    # MVFF only, so encounters = runs; a nightly runs the three navigators (about 3x the time).
+    navigators: tuple[str, ...] = ("mvff",)
+    workers: tuple[int, ...] = (1, 2)
+    memory_encounters: tuple[int, ...] = (1_000, 10_000)
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    fuzzy: FuzzyConfig = field(default_factory=FuzzyConfig)
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    campaign: CampaignConfig = field(default_factory=CampaignConfig)
+
+    @staticmethod
+    def quick() -> "BenchConfig":
+        """Small sizes for a smoke run (about half a minute, most of it scikit-fuzzy's build)."""
+        return BenchConfig(
+            fuzzy=FuzzyConfig(batch_sizes=(1, 100, 10_000), simpful_evals=10, skfuzzy_evals=2,
+                              breakpoint_grid=False, operator_check_points=5, repeat_s=0.02, repeats=2),
+            simulator=SimulatorConfig(cases=(SimCase(1, 1.0), SimCase(100, 1.0), SimCase(1_000, 0.5)),
+                                      profile_scenarios=1_000, memory_scenarios=1_000, repeat_s=0.02,
+                                      repeats=2),
+            campaign=CampaignConfig(encounters=20, workers=(1, 2), memory_encounters=(10, 20)),
+        )
