@@ -10,7 +10,7 @@ under a temporary directory). Any other runner can be named as "module:function"
 and returns the number of runs it made. While harness.campaign does not exist or does not offer
 `run_campaign` and `CampaignConfig`, the section reports "not available" and why.
 
-Each run happens in a fresh child process (`python -m benchmarks.campaign`) so its peak resident
+Each run happens in a fresh child process (`python -m benchmarks.campaign_child`) so its peak resident
 memory is its own: the child reports its maximum RSS and that of the largest worker process it
 waited for (getrusage), and the wall time of the runner call alone.
 """
@@ -23,14 +23,12 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from benchmarks.config import CampaignConfig
 from benchmarks.results import Engine, Measure, Row, Section
 
-KIB = 1024
 
 
 @dataclass(frozen=True)
@@ -47,6 +45,7 @@ class CampaignRun:
 
 
 HARNESS_MODULES = ("harness.campaign", "harness.campaign.runner")
+ADAPTER = "-"  # the child's name for the harness adapter (runner None)
 
 
 def _harness_api():
@@ -106,7 +105,7 @@ def _child_env() -> dict[str, str]:
 def measure_run(cfg: CampaignConfig, encounters: int, workers: int) -> CampaignRun:
     with tempfile.TemporaryDirectory(prefix="mvff-bench-campaign-") as out_dir:
         args = [cfg.runner or ADAPTER, str(encounters), str(workers), out_dir, ",".join(cfg.navigators)]
-        proc = subprocess.run([sys.executable, "-m", "benchmarks.campaign", *args],
+        proc = subprocess.run([sys.executable, "-m", "benchmarks.campaign_child", *args],
                               capture_output=True, text=True, env=_child_env(), check=False)
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["no output"]
@@ -138,26 +137,3 @@ def run_campaign_section(cfg: CampaignConfig) -> Section:
                         "largest of the campaign process and its worker processes"))
     facts = {f"campaign.{w}.encounters_per_s": r.encounters_per_s for w, r in timed.items()}
     return Section("campaign: end-to-end encounters", tuple(rows), (), facts)
-
-
-ADAPTER = "-"  # the child's name for the harness adapter (spec None)
-
-
-def _child(spec: str, encounters: int, workers: int, out_dir: str, navigators: str) -> None:
-    import resource
-
-    func, reason = resolve_runner(None if spec == ADAPTER else spec)
-    if func is None:
-        raise SystemExit(reason)
-    start = time.perf_counter()
-    runs = func(encounters=encounters, workers=workers, out_dir=Path(out_dir),
-                navigators=tuple(n for n in navigators.split(",") if n))
-    seconds = time.perf_counter() - start
-    # ru_maxrss is in KiB on Linux (bytes on macOS, where this suite is not run).
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * KIB
-    workers_peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * KIB
-    print(json.dumps({"runs": int(runs), "seconds": seconds, "peak_rss_bytes": max(own, workers_peak)}))
-
-
-if __name__ == "__main__":
-    _child(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5])
