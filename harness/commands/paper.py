@@ -20,9 +20,9 @@ def register(sub) -> None:
 
 
 def main(args) -> int:
-    from harness.paper import run_paper
+    from harness.paper import run_paper, summary_markdown
 
     result = run_paper(args.out, scenario_dir=args.scenarios)
-    print(result.summary_markdown if hasattr(result, "summary_markdown") else result)
-    print(f"figures and summary written to {args.out}")
+    print(summary_markdown(result.rows))
+    print(f"{len(result.files)} files (figures and summary) written to {args.out}")
     return 0
