@@ -1,0 +1,422 @@
+"""Campaigns: many generated encounters per navigator, simulated in work units on any backend.
+
+A work unit is (navigator, chunk of encounter indices). It generates its own scenarios from
+(seed, indices), simulates them as one batch (`harness.pipeline.evaluate_batch`), stores its part
+files when `out` is set and returns only compact `RunSummary` records, so only small specs and
+summaries cross process boundaries and memory does not grow with trajectories.
+
+Backends: in-process (workers = 1), local processes (`ProcessPoolExecutor`, spawn context) or a
+Dask distributed scheduler (`distributed.Client(address).get_executor()`). Results are merged in
+unit order, and a unit's batch is the same whatever runs it, so the summaries and the stored
+rows are identical for every backend and worker count (for one batch_size).
+
+Resume: units whose runs are all committed to the campaign in `out` are not simulated again;
+their summaries are read back from the stored runs table. A unit that was only partly committed
+(interrupted between its part files) is simulated again as a whole, so its batch, and hence
+every stored value, is exactly what an uninterrupted campaign would have stored, and only its
+missing runs are written (`store_batch` skips committed ones).
+
+Campaign name `<profile>-s<seed>-n<count>` (plus `-g<8 hex>` when the encounter kinds, the
+generation config or the oracles taken as not applicable differ from the defaults): a path-safe
+token naming the Hive partition `campaign=<name>` of the stored runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import re
+import sys
+from collections.abc import Callable, Collection, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from enum import Enum
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+from harness.campaign.generate import ALL_KINDS, encounter_kind, generate_encounters, generate_scenarios, parse_kinds
+from harness.campaign.summary import RunSummary, summary_from_row
+from harness.encounters import GenerationConfig
+from harness.oracles import OracleName, OracleResult, default_oracles
+from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, primary_encounter, run_id
+from harness.store import McapSelection, store_batch
+from mvff.errors import InputError
+from mvff.scenario import NavigatorKind
+
+__all__ = [
+    "DATASET_DIR",
+    "DEFAULT_BATCH_SIZE",
+    "DEFAULT_NOT_APPLICABLE",
+    "MAX_DEFAULT_WORKERS",
+    "PROFILE_COUNTS",
+    "CampaignConfig",
+    "CampaignResult",
+    "Profile",
+    "UnitResult",
+    "WorkUnit",
+    "default_workers",
+    "run_campaign",
+    "run_unit",
+]
+
+SOURCE = "mvff campaign"
+# The layout `mvff run --out DIR` uses too: DIR/dataset (Parquet), DIR/mcap (recordings).
+DATASET_DIR = "dataset"
+
+
+class Profile(str, Enum):
+    CI = "ci"
+    NIGHTLY = "nightly"
+
+
+# ci: 10 encounters of each of the 7 kinds, a few seconds per navigator; nightly: 10,000
+# encounters (about 1,430 per kind), enough to see 1-in-1000 failures per kind.
+PROFILE_COUNTS: dict[Profile, int] = {Profile.CI: 10 * len(ALL_KINDS), Profile.NIGHTLY: 10_000}
+# Runs per work unit. The simulator's cost per run falls with batch size up to a few hundred
+# runs (its per-step overhead is shared) and was measured at 28, 15 and 13 ms per run for
+# batches of 200, 500 and 1000 generated encounters (2 cores); 500 keeps a unit's arrays near
+# 0.3 GB and gives 20 units per navigator in a nightly for load balance.
+DEFAULT_BATCH_SIZE = 500
+# Default worker processes = the CPUs available, at most this many: the simulator is
+# single-threaded numpy, so processes scale with cores, while each holds one unit's batch.
+MAX_DEFAULT_WORKERS = 8
+# Generated encounters put own ship's goal twice as far as it can sail in the run
+# (harness.encounters.situation.GOAL_DISTANCE_FACTOR) so every run ends on time: goal-reached
+# would fail every run by construction, which says nothing about the navigator.
+DEFAULT_NOT_APPLICABLE: tuple[OracleName, ...] = (OracleName.GOAL_REACHED,)
+NOT_APPLICABLE_NOTE = "not judged in campaigns: generated encounters end on time, short of the goal"
+SCHEDULER_RE = re.compile(r"^(tcp|tls)://[^\s/]+:\d{1,5}$")
+
+
+def default_workers() -> int:
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on every platform
+        cpus = os.cpu_count() or 1
+    return max(1, min(MAX_DEFAULT_WORKERS, cpus))
+
+
+def _enum(kind: type[Enum], value: Any, field_name: str) -> Any:
+    try:
+        return kind(getattr(value, "value", value))
+    except ValueError:
+        raise InputError(SOURCE, field_name, "one of " + ", ".join(m.value for m in kind), value) from None
+
+
+def _positive_int(value: Any, field_name: str, *, allow_zero: bool = False) -> int:
+    low = 0 if allow_zero else 1
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise InputError(SOURCE, field_name, f"an integer >= {low}", value)
+    return value
+
+
+@dataclass(frozen=True)
+class WorkUnit:
+    """Encounters start..stop-1 for one navigator; `index` orders units when merging."""
+
+    index: int
+    navigator: NavigatorKind
+    chunk: int
+    start: int
+    stop: int
+
+    @property
+    def indices(self) -> range:
+        return range(self.start, self.stop)
+
+    @property
+    def part_name(self) -> str:
+        return f"{self.navigator.value}-c{self.chunk:04d}"
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """A campaign. Every default is documented where it is defined (module constants above).
+
+    profile: `ci` (PROFILE_COUNTS: 70 encounters) or `nightly` (10,000); sets the default count.
+    seed: 0. Encounter k is drawn from np.random.default_rng([seed, k]).
+    count: None = the profile's count.
+    navigators: all three (mvff, track-keeping, vff), each run on the same encounters.
+    batch_size: DEFAULT_BATCH_SIZE encounters per work unit.
+    workers: None = default_workers(); 1 = in-process. Ignored with a scheduler (Dask decides).
+    scheduler: None, or a Dask scheduler address `tcp://HOST:PORT`.
+    scheduler_timeout_s: 10 s to connect to the scheduler before giving up (InputError).
+    out: None = nothing stored; else runs under out/dataset, recordings under out/mcap.
+    mcap: which runs get an MCAP recording with `out` (store.py: default failures+worst);
+    mcap_worst_n: 5 worst runs per unit besides the failures (store_batch's default).
+    kinds: ALL_KINDS (five COLREG types, static, multi), cycled k % len(kinds).
+    generation: GenerationConfig() (harness.encounters.construct documents its defaults).
+    not_applicable: DEFAULT_NOT_APPLICABLE, oracles whose results are marked not applicable
+        (with a note) before judging and storing.
+    """
+
+    profile: Profile = Profile.CI
+    seed: int = 0
+    count: int | None = None
+    navigators: tuple[NavigatorKind, ...] = tuple(NavigatorKind)
+    batch_size: int = DEFAULT_BATCH_SIZE
+    workers: int | None = None
+    scheduler: str | None = None
+    scheduler_timeout_s: float = 10.0
+    out: Path | None = None
+    mcap: McapSelection = McapSelection.FAILURES_AND_WORST
+    mcap_worst_n: int = 5
+    kinds: tuple[str, ...] = ALL_KINDS
+    generation: GenerationConfig = field(default_factory=GenerationConfig)
+    not_applicable: tuple[OracleName, ...] = DEFAULT_NOT_APPLICABLE
+
+    def __post_init__(self) -> None:
+        set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731  (frozen)
+        set_("profile", _enum(Profile, self.profile, "profile"))
+        _positive_int(self.seed, "seed", allow_zero=True)
+        if self.count is not None:
+            _positive_int(self.count, "count")
+        navs = tuple(_enum(NavigatorKind, n, "navigator") for n in self.navigators)
+        if not navs or len(set(navs)) != len(navs):
+            raise InputError(SOURCE, "navigator", "one or more distinct navigators", [n.value for n in navs])
+        set_("navigators", navs)
+        _positive_int(self.batch_size, "batch_size")
+        if self.workers is not None:
+            _positive_int(self.workers, "workers")
+        if self.scheduler is not None and not SCHEDULER_RE.match(str(self.scheduler)):
+            raise InputError(SOURCE, "scheduler", "a Dask scheduler address tcp://HOST:PORT", self.scheduler)
+        if not (isinstance(self.scheduler_timeout_s, (int, float)) and self.scheduler_timeout_s > 0):
+            raise InputError(SOURCE, "scheduler_timeout_s", "a positive number of seconds", self.scheduler_timeout_s)
+        if self.out is not None:
+            set_("out", Path(self.out))
+        set_("mcap", _enum(McapSelection, self.mcap, "mcap"))
+        _positive_int(self.mcap_worst_n, "mcap_worst_n", allow_zero=True)
+        set_("kinds", parse_kinds(self.kinds))
+        if not isinstance(self.generation, GenerationConfig):
+            raise InputError(SOURCE, "generation", "a GenerationConfig", type(self.generation).__name__)
+        set_("not_applicable", tuple(_enum(OracleName, o, "not_applicable") for o in self.not_applicable))
+
+    @property
+    def n_encounters(self) -> int:
+        return self.count if self.count is not None else PROFILE_COUNTS[self.profile]
+
+    @property
+    def name(self) -> str:
+        base = f"{self.profile.value}-s{self.seed}-n{self.n_encounters}"
+        variant = (self.kinds, dataclasses.asdict(self.generation), [o.value for o in self.not_applicable])
+        if variant == (ALL_KINDS, dataclasses.asdict(GenerationConfig()), [o.value for o in DEFAULT_NOT_APPLICABLE]):
+            return base
+        digest = hashlib.sha256(json.dumps(variant, sort_keys=True).encode()).hexdigest()[:8]
+        return f"{base}-g{digest}"
+
+    @property
+    def n_workers(self) -> int:
+        return self.workers if self.workers is not None else default_workers()
+
+    def units(self) -> list[WorkUnit]:
+        n, size = self.n_encounters, self.batch_size
+        starts = range(0, n, size)
+        return [WorkUnit(index=v * len(starts) + c, navigator=nav, chunk=c, start=s, stop=min(n, s + size))
+                for v, nav in enumerate(self.navigators) for c, s in enumerate(starts)]
+
+
+@dataclass(frozen=True)
+class UnitResult:
+    unit: int
+    summaries: tuple[RunSummary, ...]
+    runs_written: int = 0
+    mcap_files: int = 0
+
+
+# --------------------------------------------------------------------------------- one unit
+
+
+def mark_not_applicable(result: BatchResult, names: Collection[OracleName], note: str = NOT_APPLICABLE_NOTE) -> BatchResult:
+    """The batch with the named oracles' results marked not applicable (passed vacuously)."""
+    if not names:
+        return result
+
+    def mark(r: OracleResult) -> OracleResult:
+        if r.name not in names or not r.applicable:
+            return r
+        return dataclasses.replace(r, applicable=False, passed=True, actual=math.nan, margin=math.nan,
+                                   t_min=None, note=note)
+
+    return dataclasses.replace(result, oracle_results=[[mark(r) for r in rs] for rs in result.oracle_results])
+
+
+def _run_columns(rows: Sequence[dict[str, Any]]):
+    """Every part of a campaign gets the same columns, whichever oracles applied in its batch."""
+    from harness.storage import RunColumns
+
+    return RunColumns(metrics=RunColumns.from_rows(rows[:1]).metrics,
+                      oracles=tuple(o.name.value for o in default_oracles()))
+
+
+def run_unit(config: CampaignConfig, unit: WorkUnit,
+             ctx_factory: Callable[[], HarnessContext] = HarnessContext.default) -> UnitResult:
+    """Generate, simulate, judge (and store) one work unit; return its compact summaries.
+
+    The context is built here, per unit: it takes milliseconds against seconds of simulation,
+    and keeps workers free of process-global state.
+    """
+    ctx = ctx_factory()
+    indices = unit.indices
+    encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
+                                     config=config.generation, indices=indices)
+    scenarios = generate_scenarios(encounters, unit.navigator)
+    result = mark_not_applicable(evaluate_batch(scenarios, ctx), config.not_applicable)
+    rows = result.run_rows()
+    primary = primary_encounter(result.encounters)
+    written = n_mcap = 0
+    if config.out is not None:
+        from harness.storage import RunDataset
+
+        dataset = RunDataset(config.out / DATASET_DIR, run_columns=_run_columns(rows))
+        stored = store_batch(config.out, dataset, result, campaign=config.name, part_name=unit.part_name,
+                             mcap=config.mcap, worst_n=config.mcap_worst_n)
+        written, n_mcap = stored.runs_written, len(stored.mcap_files)
+    summaries = tuple(
+        summary_from_row(row, index=k, kind=encounter_kind(k, config.kinds), encounter=primary[i],
+                         navigator=unit.navigator.value, scenario_id=scenarios[i].id)
+        for i, (k, row) in enumerate(zip(indices, rows)))
+    return UnitResult(unit.index, summaries, written, n_mcap)
+
+
+# --------------------------------------------------------------------------------- resume
+
+
+def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
+                  ctx_factory: Callable[[], HarnessContext]) -> dict[int, UnitResult]:
+    """Units whose runs are all committed to this campaign, with summaries read back."""
+    from harness.storage import RunDataset, query
+
+    root = config.out / DATASET_DIR
+    if not RunDataset(root).existing_run_ids(config.name):
+        return {}
+    stored = query(root, "SELECT run_id, encounter, collision, min_dist_nm, colregs_score, oracles_json "
+                         f"FROM runs WHERE campaign = '{config.name}'")
+    rows = {r["run_id"]: r for r in stored.to_dict("records")}
+    rules_hash = ctx_factory().sim.rules.hash
+    done: dict[int, UnitResult] = {}
+    for unit in units:
+        encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
+                                         config=config.generation, indices=unit.indices)
+        scenarios = generate_scenarios(encounters, unit.navigator)
+        ids = [run_id(s, rules_hash) for s in scenarios]
+        if all(i in rows for i in ids):
+            done[unit.index] = UnitResult(unit.index, tuple(
+                summary_from_row(rows[rid], index=k, kind=encounter_kind(k, config.kinds),
+                                 encounter=rows[rid]["encounter"], navigator=unit.navigator.value,
+                                 scenario_id=s.id)
+                for k, rid, s in zip(unit.indices, ids, scenarios)))
+    return done
+
+
+# --------------------------------------------------------------------------------- backends
+
+
+def _connect(config: CampaignConfig):
+    from distributed import Client
+
+    try:
+        return Client(config.scheduler, timeout=f"{config.scheduler_timeout_s}s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise InputError("--scheduler", "scheduler", "a reachable Dask scheduler (tcp://HOST:PORT)",
+                         f"{config.scheduler} ({type(exc).__name__}: {exc})") from None
+
+
+def _as_completed(executor, config: CampaignConfig, units: Sequence[WorkUnit],
+                  ctx_factory: Callable[[], HarnessContext]) -> Iterator[UnitResult]:
+    futures: set[Future] = {executor.submit(run_unit, config, u, ctx_factory) for u in units}
+    try:
+        while futures:
+            finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+            for f in finished:
+                yield f.result()
+    finally:
+        for f in futures:  # on error or Ctrl-C: drop what has not started; committed parts stay
+            f.cancel()
+
+
+def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
+             ctx_factory: Callable[[], HarnessContext]) -> Iterator[UnitResult]:
+    if config.scheduler is not None:
+        client = _connect(config)
+        try:
+            yield from _as_completed(client.get_executor(pure=False), config, units, ctx_factory)
+        finally:
+            client.close()
+        return
+    workers = min(config.n_workers, len(units))
+    if workers <= 1:
+        for unit in units:
+            yield run_unit(config, unit, ctx_factory)
+        return
+    # spawn: no inherited state (threads, open files, DuckDB handles) and the same on every OS.
+    executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    try:
+        yield from _as_completed(executor, config, units, ctx_factory)
+    finally:
+        executor.shutdown(wait=True, cancel_futures=True)
+
+
+# --------------------------------------------------------------------------------- campaign
+
+
+@dataclass(frozen=True)
+class CampaignResult:
+    """Summaries of every run of the selected units, in unit order then encounter order."""
+
+    name: str
+    config: CampaignConfig
+    summaries: tuple[RunSummary, ...]
+    units_total: int
+    units_run: int
+    units_from_store: int
+    runs_written: int
+    mcap_files: int
+
+    @property
+    def complete(self) -> bool:
+        return self.units_run + self.units_from_store == self.units_total
+
+    @property
+    def passed(self) -> bool:
+        return all(s.passed for s in self.summaries)
+
+    def matrix(self):
+        from harness.campaign.matrix import compliance_matrix
+
+        return compliance_matrix(self.summaries)
+
+
+def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
+                 *, progress: bool = False, only_units: Collection[int] | None = None) -> CampaignResult:
+    """Run a campaign (resuming from `config.out` when it holds some of its runs).
+
+    ctx_factory: builds the HarnessContext in each unit (must be picklable for the process and
+    Dask backends: a module-level function or HarnessContext.default).
+    progress: a tqdm bar over units, with ETA, on stderr.
+    only_units: run only these unit indices (the others are left for a later run, which then
+        resumes); None = all.
+    """
+    from tqdm import tqdm
+
+    units = config.units()
+    if only_units is not None:
+        wanted = set(only_units)
+        units = [u for u in units if u.index in wanted]
+    done = _stored_units(config, units, ctx_factory) if config.out is not None else {}
+    pending = [u for u in units if u.index not in done]
+    results = dict(done)
+    with tqdm(total=len(pending), desc=config.name, unit="unit", file=sys.stderr, disable=not progress,
+              dynamic_ncols=True) as bar:
+        for res in _execute(config, pending, ctx_factory):
+            results[res.unit] = res
+            bar.update(1)
+    ordered = [results[u.index] for u in units]
+    return CampaignResult(
+        name=config.name, config=config,
+        summaries=tuple(s for r in ordered for s in r.summaries),
+        units_total=len(config.units()), units_run=len(pending), units_from_store=len(done),
+        runs_written=sum(r.runs_written for r in ordered), mcap_files=sum(r.mcap_files for r in ordered))

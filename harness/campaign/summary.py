@@ -1,0 +1,102 @@
+"""The compact record of one campaign run: what crosses process boundaries and what the matrix reads.
+
+A few hundred bytes per run (identity, kind, per-oracle verdict, a few metrics), never a
+trajectory, so a campaign's memory grows with its run count only by this much.
+
+The same constructor (`summary_from_row`) reads a fresh `BatchResult.run_rows()` row and a row of
+the stored `runs` table (its `oracles_json` decoded), so a resumed campaign's summaries equal
+those of an uninterrupted one. Missing numbers are None, not NaN, so summaries compare equal.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["OracleVerdict", "RunSummary", "oracle_verdicts", "summary_from_row"]
+
+
+@dataclass(frozen=True, slots=True)
+class OracleVerdict:
+    """One oracle's verdict on one run over its applicable results (one per target for the
+    per-target oracles): passed = all passed; margin = the smallest (signed, in `units`);
+    t_min and target = those of the decisive result (smallest margin, else the first failure)."""
+
+    name: str
+    passed: bool
+    margin: float | None
+    units: str
+    t_min: float | None
+    target: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class RunSummary:
+    """One run of a campaign.
+
+    index: the encounter's index k in the campaign; kind: the generated kind (an encounter type,
+    or `multi`), the matrix's row; encounter: the classifier's primary type of the run (what the
+    stored dataset partitions by; equal to kind for single-target runs when the generator's
+    guarantee holds).
+    """
+
+    index: int
+    navigator: str
+    run_id: str
+    scenario_id: str
+    kind: str
+    encounter: str
+    passed: bool
+    collision: bool
+    min_dist_nm: float | None
+    colregs_score: float | None
+    oracles: tuple[OracleVerdict, ...]
+
+    def verdict(self, name: str) -> OracleVerdict | None:
+        return next((v for v in self.oracles if v.name == name), None)
+
+
+def _num(value: Any) -> float | None:
+    if value is None:
+        return None
+    x = float(value)
+    return x if math.isfinite(x) else None
+
+
+def oracle_verdicts(results: Iterable[Mapping[str, Any]]) -> tuple[OracleVerdict, ...]:
+    """Per-oracle verdicts (in first-appearance order) from result dicts (`OracleResult.to_dict`)."""
+    grouped: dict[str, list[Mapping[str, Any]]] = {}
+    for r in results:
+        if r.get("applicable", True) is False:
+            continue
+        grouped.setdefault(str(r["name"]), []).append(r)
+    out = []
+    for name, rs in grouped.items():
+        failing = [r for r in rs if not bool(r["passed"])]
+        finite = [r for r in rs if _num(r.get("margin")) is not None]
+        decisive = min(finite, key=lambda r: _num(r["margin"])) if finite else (failing or rs)[0]
+        out.append(OracleVerdict(
+            name=name, passed=not failing,
+            margin=_num(decisive.get("margin")) if finite else None,
+            units=str(rs[0].get("units", "")), t_min=_num(decisive.get("t_min")),
+            target=decisive.get("target")))
+    return tuple(out)
+
+
+def summary_from_row(row: Mapping[str, Any], *, index: int, kind: str, encounter: str,
+                     navigator: str, scenario_id: str) -> RunSummary:
+    """A summary from a runs row: `run_id`, `collision`, `min_dist_nm`, `colregs_score` and
+    either `oracles` (a list of result dicts) or `oracles_json` (the stored JSON of that list)."""
+    oracles = row["oracles"] if "oracles" in row else json.loads(row["oracles_json"])
+    verdicts = oracle_verdicts(oracles)
+    collision = row.get("collision")
+    return RunSummary(
+        index=int(index), navigator=str(navigator), run_id=str(row["run_id"]),
+        scenario_id=str(scenario_id), kind=str(kind), encounter=str(encounter),
+        passed=all(v.passed for v in verdicts),
+        collision=bool(collision) if collision is not None and collision == collision else False,
+        min_dist_nm=_num(row.get("min_dist_nm")), colregs_score=_num(row.get("colregs_score")),
+        oracles=verdicts)

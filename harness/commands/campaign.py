@@ -1,0 +1,59 @@
+"""`mvff campaign`: generated encounters for every navigator, judged into a compliance matrix."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from harness.commands.common import NAVIGATOR_NAMES
+from harness.store import McapSelection
+
+
+def register(sub) -> None:
+    from harness.campaign.runner import DEFAULT_BATCH_SIZE, PROFILE_COUNTS, Profile
+
+    counts = ", ".join(f"{p.value} {PROFILE_COUNTS[p]}" for p in Profile)
+    p = sub.add_parser(
+        "campaign", help="run generated COLREG encounters for the navigators and print the compliance matrix",
+        description="Generate encounters deterministically from --seed (encounter k is the same for any "
+                    "count, worker count or backend), run them for each navigator, print one compliance "
+                    "table per navigator and exit 1 if any oracle fails. With --out, runs are stored "
+                    "under DIR/dataset (campaign <profile>-s<seed>-n<count>) and a rerun resumes.")
+    p.add_argument("--profile", default=Profile.CI.value, metavar="|".join(x.value for x in Profile),
+                   help=f"default encounter count ({counts}); default ci")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    p.add_argument("--count", type=int, metavar="N", help="number of encounters (overrides the profile)")
+    p.add_argument("--navigator", action="append", metavar="NAME",
+                   help=f"navigator to run ({', '.join(NAVIGATOR_NAMES)}); repeat for several; default all")
+    p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: the available CPUs, at most 8; 1 = in-process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the units on this Dask scheduler")
+    p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH_SIZE, metavar="N",
+                   help=f"encounters per work unit (default {DEFAULT_BATCH_SIZE})")
+    p.add_argument("--mcap", default=McapSelection.FAILURES_AND_WORST.value, metavar="|".join(m.value for m in McapSelection),
+                   help="which runs get an MCAP recording with --out (default failures+worst)")
+    p.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    from harness.campaign import CampaignConfig, run_campaign
+    from mvff.scenario import NavigatorKind
+
+    config = CampaignConfig(
+        profile=args.profile, seed=args.seed, count=args.count,
+        navigators=tuple(args.navigator) if args.navigator else tuple(NavigatorKind),
+        batch_size=args.batch_size, workers=args.workers, scheduler=args.scheduler, out=args.out,
+        mcap=args.mcap)
+    result = run_campaign(config, progress=sys.stderr.isatty())
+    matrix = result.matrix()
+    print(matrix.render())
+    n = len(result.summaries)
+    failed = sum(not s.passed for s in result.summaries)
+    print(f"campaign {result.name}: {n} run(s) in {result.units_total} unit(s) "
+          f"({result.units_from_store} read back from --out), {failed} failed, "
+          f"{matrix.total_collisions} collision(s)", file=sys.stderr)
+    if args.out is not None:
+        print(f"stored {result.runs_written} new run(s) and {result.mcap_files} MCAP recording(s) under {args.out}",
+              file=sys.stderr)
+    return 0 if result.passed else 1
