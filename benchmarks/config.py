@@ -23,6 +23,9 @@ class FuzzyConfig:
     # ~15 s in simpful). False: each breakpoint of each input once, the other inputs at random
     # breakpoints (27 points), enough to hit every core end.
     breakpoint_grid: bool = True
+    # Inputs where the closed form of scikit-fuzzy's Mamdani system (validated on its timed calls)
+    # is compared with mvff: 20,000 x 210 firing strengths are 34 MB.
+    closed_form_points: int = 20_000
     operator_check_points: int = 50  # points where simpful's firing strengths are compared (2x cost each)
     repeat_s: float = 0.2           # each timed repeat of mvff lasts at least this long
     repeats: int = 3                # best of 3 (the timeit convention is best of 5; 3 keeps 10^6 short)
@@ -69,7 +72,7 @@ class BenchConfig:
         """Small sizes for a smoke run (about half a minute, most of it scikit-fuzzy's build)."""
         return BenchConfig(
             fuzzy=FuzzyConfig(batch_sizes=(1, 100, 10_000), simpful_evals=10, skfuzzy_evals=2,
-                              breakpoint_grid=False, operator_check_points=5, repeat_s=0.02, repeats=2),
+                              breakpoint_grid=False, closed_form_points=1_000, operator_check_points=5, repeat_s=0.02, repeats=2),
             simulator=SimulatorConfig(cases=(SimCase(1, 1.0), SimCase(100, 1.0), SimCase(1_000, 0.5)),
                                       profile_scenarios=1_000, memory_scenarios=1_000, repeat_s=0.02,
                                       repeats=2),

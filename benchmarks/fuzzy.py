@@ -131,68 +131,87 @@ def _mvff_rate(bench: Bench, xs: np.ndarray, cfg: FuzzyConfig) -> Measure:
     return Measure(len(xs) / timing.seconds_per_call, len(xs) * timing.calls)
 
 
+@dataclass(frozen=True)
+class LibraryResult:
+    rate: Measure
+    note: str
+    detail: str
+    facts: dict[str, float]
+
+
+def _simpful_part(bench: Bench, key: str, cfg: FuzzyConfig, rng: np.random.Generator) -> LibraryResult:
+    build_s, fs = time_once(lambda: lib.build_simpful(bench.outputs))
+    xs = random_inputs(bench.first, cfg.simpful_evals, rng)
+    names = lib.input_names(bench.first)
+    lib.simpful_evaluate(fs, names, tuple(bench.outputs), xs[:1])  # warm-up
+    seconds, got = time_once(lambda: lib.simpful_evaluate(fs, names, tuple(bench.outputs), xs))
+    random_err = float(np.abs(got - mvff_evaluate(bench, xs)).max())
+    corners = simpful_agreement(fs, bench, breakpoint_inputs(bench.first, cfg.breakpoint_grid, rng))
+    ops = simpful_operators(fs, bench, random_inputs(bench.first, cfg.operator_check_points, rng))
+    agree = max(random_err, corners.max_abs_deg) <= SIMPFUL_TOLERANCE_DEG
+    detail = (
+        f"{bench.label}, simpful: max |simpful - mvff| = {random_err:.2e} on {len(xs)} random inputs, "
+        f"{corners.max_abs_deg:.2e} on {corners.points} breakpoint inputs "
+        f"({'within' if agree else 'OUTSIDE'} {SIMPFUL_TOLERANCE_DEG:g}); its firing strengths equal "
+        f"min of the memberships to {ops.and_is_min:.1e} and its output equals the weighted average "
+        f"of its strengths to {ops.weighted_average:.1e} ({ops.points} inputs); build {build_s:.2f} s.")
+    facts = {f"{key}.simpful.build_s": build_s,
+             f"{key}.simpful.random_max_abs": random_err,
+             f"{key}.simpful.breakpoints_max_abs": corners.max_abs_deg,
+             f"{key}.simpful.and_is_min_max_abs": ops.and_is_min,
+             f"{key}.simpful.weighted_average_max_abs": ops.weighted_average}
+    return LibraryResult(Measure(len(xs) / seconds, len(xs)), f"simpful timed on {len(xs)} evaluations",
+                         detail, facts)
+
+
+def _skfuzzy_part(bench: Bench, cfg: FuzzyConfig, rng: np.random.Generator) -> LibraryResult:
+    controller = bench.first
+    build_s, (sim, names) = time_once(lambda: lib.build_skfuzzy(controller))
+    xs = random_inputs(controller, cfg.skfuzzy_evals, rng)
+    lib.skfuzzy_evaluate(sim, names, "psi_ca", random_inputs(controller, 1, rng))  # warm-up
+    seconds, got = time_once(lambda: lib.skfuzzy_evaluate(sim, names, "psi_ca", xs))
+    vs_mvff = float(np.abs(got - controller.evaluate(*xs.T)).max())
+    vs_closed = float(np.abs(got - lib.mamdani_reference(controller, xs)).max())
+    # The closed form, checked against scikit-fuzzy just above, shows the operator gap on far
+    # more inputs than scikit-fuzzy itself could evaluate in the time.
+    many = random_inputs(controller, cfg.closed_form_points, rng)
+    gap = np.abs(lib.mamdani_reference(controller, many) - controller.evaluate(*many.T))
+    gap_max, gap_mean = (float(gap.max()), float(gap.mean())) if gap.size else (0.0, 0.0)
+    lo, hi = lib.SKFUZZY_OUTPUT_RANGE_DEG
+    detail = (
+        f"{bench.label}, scikit-fuzzy (Mamdani: min AND, min activation, max accumulation, centroid over "
+        f"[{lo:g}, {hi:g}] deg every {lib.SKFUZZY_OUTPUT_STEP_DEG:g} deg, triangles of half-width "
+        f"{lib.SKFUZZY_TRIANGLE_HALF_WIDTH_DEG:g} deg): max |scikit-fuzzy - mvff| = {vs_mvff:.2f} deg on {len(xs)} "
+        f"random inputs; against the closed form of that Mamdani system {vs_closed:.1e} deg (so the difference "
+        f"is the operators: clipped-area weights h(2-h) and max over equal consequents, not its "
+        f"discretisation); that closed form differs from mvff by up to {gap_max:.1f} deg (mean {gap_mean:.2f} "
+        f"deg) on {len(many):,} random inputs; ControlSystem build {build_s:.1f} s (rule graph, quadratic in "
+        f"rules).")
+    facts = {"collision.skfuzzy.build_s": build_s,
+             "collision.skfuzzy.vs_mvff_max_abs": vs_mvff,
+             "collision.skfuzzy.vs_closed_form_max_abs": vs_closed,
+             "collision.mamdani_closed_form.vs_mvff_max_abs": gap_max}
+    return LibraryResult(Measure(len(xs) / seconds, len(xs)),
+                         f"scikit-fuzzy timed on {len(xs)} compute() calls, stock form", detail, facts)
+
+
 def _bench_rows(bench: Bench, cfg: FuzzyConfig, rng: np.random.Generator
                 ) -> tuple[list[Row], list[str], dict[str, float]]:
-    key = "collision" if bench.skfuzzy else "track"
-    details: list[str] = []
-    facts: dict[str, float] = {}
-    library: dict[Engine, Measure] = {}
-    notes: list[str] = []
-
+    parts: dict[Engine, LibraryResult] = {}
     if Engine.SIMPFUL in cfg.libraries and cfg.simpful_evals > 0:
-        build_s, fs = time_once(lambda: lib.build_simpful(bench.outputs))
-        xs = random_inputs(bench.first, cfg.simpful_evals, rng)
-        names = lib.input_names(bench.first)
-        lib.simpful_evaluate(fs, names, tuple(bench.outputs), xs[:1])  # warm-up
-        seconds, got = time_once(lambda: lib.simpful_evaluate(fs, names, tuple(bench.outputs), xs))
-        library[Engine.SIMPFUL] = Measure(len(xs) / seconds, len(xs))
-        random_err = float(np.abs(got - mvff_evaluate(bench, xs)).max())
-        corners = simpful_agreement(fs, bench, breakpoint_inputs(bench.first, cfg.breakpoint_grid, rng))
-        ops = simpful_operators(fs, bench, random_inputs(bench.first, cfg.operator_check_points, rng))
-        facts |= {f"{key}.simpful.build_s": build_s,
-                  f"{key}.simpful.random_max_abs": random_err,
-                  f"{key}.simpful.breakpoints_max_abs": corners.max_abs_deg,
-                  f"{key}.simpful.and_is_min_max_abs": ops.and_is_min,
-                  f"{key}.simpful.weighted_average_max_abs": ops.weighted_average}
-        agree = max(random_err, corners.max_abs_deg) <= SIMPFUL_TOLERANCE_DEG
-        details.append(
-            f"{bench.label}, simpful: max |simpful - mvff| = {random_err:.2e} on {len(xs)} random inputs, "
-            f"{corners.max_abs_deg:.2e} on {corners.points} breakpoint inputs "
-            f"({'within' if agree else 'OUTSIDE'} {SIMPFUL_TOLERANCE_DEG:g}); its firing strengths equal "
-            f"min of the memberships to {ops.and_is_min:.1e} and its output equals the weighted average "
-            f"of its strengths to {ops.weighted_average:.1e} ({ops.points} inputs); build {build_s:.2f} s.")
-        notes.append(f"simpful timed on {len(xs)} evaluations")
-
+        parts[Engine.SIMPFUL] = _simpful_part(bench, "collision" if bench.skfuzzy else "track", cfg, rng)
     if bench.skfuzzy and Engine.SKFUZZY in cfg.libraries and cfg.skfuzzy_evals > 0:
-        build_s, (sim, names) = time_once(lambda: lib.build_skfuzzy(bench.first))
-        xs = random_inputs(bench.first, cfg.skfuzzy_evals, rng)
-        lib.skfuzzy_evaluate(sim, names, "psi_ca", random_inputs(bench.first, 1, rng))  # warm-up
-        seconds, got = time_once(lambda: lib.skfuzzy_evaluate(sim, names, "psi_ca", xs))
-        library[Engine.SKFUZZY] = Measure(len(xs) / seconds, len(xs))
-        vs_mvff = float(np.abs(got - bench.first.evaluate(*xs.T)).max())
-        vs_closed = float(np.abs(got - lib.mamdani_reference(bench.first, xs)).max())
-        facts |= {"collision.skfuzzy.build_s": build_s,
-                  "collision.skfuzzy.vs_mvff_max_abs": vs_mvff,
-                  "collision.skfuzzy.vs_closed_form_max_abs": vs_closed}
-        details.append(
-            f"{bench.label}, scikit-fuzzy (Mamdani: min AND, min activation, max accumulation, centroid over "
-            f"[{lib.SKFUZZY_OUTPUT_RANGE_DEG[0]:g}, {lib.SKFUZZY_OUTPUT_RANGE_DEG[1]:g}] deg every "
-            f"{lib.SKFUZZY_OUTPUT_STEP_DEG:g} deg, triangles of half-width {lib.SKFUZZY_TRIANGLE_HALF_WIDTH_DEG:g} "
-            f"deg): max |scikit-fuzzy - mvff| = {vs_mvff:.2f} deg on {len(xs)} random inputs; against the closed "
-            f"form of that Mamdani system {vs_closed:.1e} deg (so the difference is the operators: clipped-area "
-            f"weights h(2-h) and max over equal consequents, not its discretisation); ControlSystem build "
-            f"{build_s:.1f} s (rule graph, quadratic in rules).")
-        notes.append(f"scikit-fuzzy timed on {len(xs)} compute() calls, stock form")
-
+        parts[Engine.SKFUZZY] = _skfuzzy_part(bench, cfg, rng)
+    note = "; ".join(p.note for p in parts.values())
+    pool = random_inputs(bench.first, max(cfg.batch_sizes), rng)
     rows = []
-    largest = max(cfg.batch_sizes)
-    pool = random_inputs(bench.first, largest, rng)
     for size in cfg.batch_sizes:
         measures = {Engine.MVFF: _mvff_rate(bench, pool[:size], cfg)}
-        for engine, rate in library.items():
-            measures[engine] = Measure(rate.value, rate.timed, extrapolated=size > rate.timed)
-        rows.append(Row(bench.label, size, "evals/s", measures, "; ".join(notes) if size == cfg.batch_sizes[0] else ""))
-    return rows, details, facts
+        for engine, part in parts.items():
+            measures[engine] = Measure(part.rate.value, part.rate.timed, extrapolated=size > part.rate.timed)
+        rows.append(Row(bench.label, size, "evals/s", measures, note if size == cfg.batch_sizes[0] else ""))
+    facts = {k: v for p in parts.values() for k, v in p.facts.items()}
+    return rows, [p.detail for p in parts.values()], facts
 
 
 def run_fuzzy(cfg: FuzzyConfig, rules: RuleBase | None = None) -> Section:

@@ -113,6 +113,9 @@ def machine_info() -> dict[str, str]:
         "simpful": _version("simpful"),
         "scikit-fuzzy": _version("scikit-fuzzy"),
         "platform": platform.platform(terse=True),
+        # Other processes share the machine: the ratios are robust to that, absolute rates are not.
+        "load average at start (1, 5, 15 min)": (", ".join(f"{v:.2f}" for v in os.getloadavg())
+                                                 if hasattr(os, "getloadavg") else "unknown"),
     }
 
 
