@@ -1,0 +1,85 @@
+"""`mvff nightly`: frozen suites and a generated campaign, stored, compared, reported."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from harness.commands.common import NAVIGATOR_NAMES
+
+# Changes printed in the end summary; the report and comparison.json hold all of them.
+MAX_PRINTED_CHANGES = 20
+
+
+def register(sub) -> None:
+    from harness.campaign import PROFILE_COUNTS, Profile
+    from harness.nightly import DEFAULT_BASELINE_PATH, DEFAULT_OUT_ROOT, DEFAULT_SCENARIOS_ROOT, DEFAULT_SEED
+
+    counts = ", ".join(f"{p.value} {PROFILE_COUNTS[p]}" for p in Profile)
+    p = sub.add_parser(
+        "nightly", help="run the frozen suites and a generated campaign, compare with the baseline, report",
+        description="Run every suite folder of scenario files (campaign suite-<folder>) and a generated "
+                    "campaign, store runs and recordings under OUT/<night id>/, compare with the baseline, "
+                    "write report/index.html, junit.xml and night.json, and exit 1 on any new failure or "
+                    "metric beyond its tolerance (with no baseline: on any failure), 2 on bad input.")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT_ROOT, metavar="DIR",
+                   help=f"root of the nights, one subdirectory per night (default {DEFAULT_OUT_ROOT})")
+    p.add_argument("--baseline", type=Path, metavar="PATH",
+                   help=f"baseline JSON (default {DEFAULT_BASELINE_PATH} if it exists; a path given here must exist)")
+    p.add_argument("--profile", choices=[x.value for x in Profile], default=Profile.NIGHTLY.value,
+                   help=f"generated campaign size ({counts}); default nightly")
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED,
+                   help=f"generated campaign seed (default {DEFAULT_SEED}: the same encounters every night)")
+    p.add_argument("--campaign-count", type=int, metavar="N",
+                   help="generated encounters instead of the profile's count; 0 = suites only")
+    p.add_argument("--scenarios", type=Path, default=DEFAULT_SCENARIOS_ROOT, metavar="DIR",
+                   help=f"root of the suite folders (default {DEFAULT_SCENARIOS_ROOT})")
+    p.add_argument("--navigator", choices=NAVIGATOR_NAMES,
+                   help="run every scenario with this navigator (default: the scenarios' own; mvff for generated)")
+    p.add_argument("--workers", type=int, metavar="N", help="generated campaign worker processes (default: CPUs, at most 8)")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bars with ETA on stderr (default: when stderr is a terminal)")
+    p.set_defaults(handler=main)
+
+
+def _summary(outcome) -> list[str]:
+    m, c = outcome.manifest, outcome.comparison
+    h = m.headline
+    rate = "n/a" if h.pass_rate is None else f"{100 * h.pass_rate:.1f} %"
+    worst = "n/a" if h.worst_margin is None else f"{h.worst_margin:.3g} ({h.worst_oracle}, {h.worst_run_id})"
+    lines = [f"night {m.night_id}: {h.runs} run(s) in {len(m.campaigns)} campaign(s), {h.passed} passed ({rate}), "
+             f"{h.collisions} collision(s), worst margin {worst}, {m.wall_time_s:.1f} s"]
+    for rec in m.campaigns:
+        ch = rec.headline
+        lines.append(f"  {rec.campaign:<24} {ch.runs:>6} run(s) {ch.failed:>5} failed {ch.collisions:>4} collision(s)")
+    if c.status.value == "no-baseline":
+        lines.append(f"no baseline ({c.baseline_path} does not exist): judged by failures alone; "
+                     "accept results with `mvff baseline update`")
+    else:
+        n = c.counts()
+        lines.append(f"baseline {c.baseline_path}: {n['new-failure']} new failure(s), {n['drift']} drift(s), "
+                     f"{n['fixed']} fixed, {n['new-scenario']} new, {n['missing-scenario']} missing scenario(s)")
+        for change in c.failing[:MAX_PRINTED_CHANGES]:
+            lines.append(f"  {change.kind.value}: {change.key} {change.describe()}")
+        if len(c.failing) > MAX_PRINTED_CHANGES:
+            lines.append(f"  ... {len(c.failing) - MAX_PRINTED_CHANGES} more in {outcome.night_dir / 'comparison.json'}")
+    lines.append(f"report: {outcome.report}")
+    lines.append(f"junit:  {outcome.junit}")
+    lines.append(f"{'FAIL' if outcome.exit_code else 'PASS'} (exit {outcome.exit_code})")
+    return lines
+
+
+def main(args) -> int:
+    from harness.nightly import NightlyConfig, run_night
+
+    argv = getattr(args, "argv", None) or sys.argv[1:]
+    config = NightlyConfig(
+        out_root=args.out, scenarios_root=args.scenarios, baseline=args.baseline, profile=args.profile,
+        seed=args.seed, campaign_count=args.campaign_count, navigator=args.navigator, workers=args.workers,
+        progress=sys.stderr.isatty() if args.progress is None else args.progress,
+        command_line=shlex.join(["mvff", *argv]))
+    outcome = run_night(config)
+    print("\n".join(_summary(outcome)))
+    return outcome.exit_code

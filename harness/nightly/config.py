@@ -1,0 +1,90 @@
+"""What a night runs. Every default is documented here and in `mvff nightly --help`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from harness.campaign import PROFILE_COUNTS, Profile
+from harness.nightly.baseline import DEFAULT_BASELINE_PATH
+from harness.storage.schema import PATH_TOKEN_PATTERN
+from harness.store import McapSelection
+from mvff.errors import InputError
+from mvff.scenario import NavigatorKind
+
+__all__ = ["DEFAULT_OUT_ROOT", "DEFAULT_SCENARIOS_ROOT", "DEFAULT_SEED", "NightlyConfig", "new_night_id"]
+
+# Nights accumulate under one root, one directory per night: the history the report trends.
+DEFAULT_OUT_ROOT = Path("reports/nightly")
+DEFAULT_SCENARIOS_ROOT = Path("scenarios")
+# The campaign's own default seed (harness.campaign.CampaignConfig): a fixed seed makes every
+# night generate the same encounters, so they compare with the baseline run for run.
+DEFAULT_SEED = 0
+
+
+def new_night_id(now: datetime | None = None) -> str:
+    """UTC timestamp `YYYYMMDDTHHMMSSZ`: sorts by time as text."""
+    return (now or datetime.now(timezone.utc)).strftime("%Y%m%dT%H%M%SZ")
+
+
+@dataclass(frozen=True)
+class NightlyConfig:
+    """out_root: DEFAULT_OUT_ROOT; the night goes to out_root/<night_id>.
+    scenarios_root: DEFAULT_SCENARIOS_ROOT; each subdirectory with *.toml files is a suite.
+    baseline: None = DEFAULT_BASELINE_PATH if it exists (no baseline otherwise); a path given
+        explicitly must exist.
+    profile: `ci` or `nightly`, the generated campaign's size (harness.campaign.PROFILE_COUNTS).
+    seed: DEFAULT_SEED, the generated campaign's seed.
+    campaign_count: None = the profile's count; 0 = no generated campaign.
+    navigator: None = each scenario's own navigator (mvff for the generated campaign); else
+        every run uses this one (to measure another navigator against the baseline).
+    workers: the generated campaign's worker processes (None = its default, harness.campaign).
+    suite_mcap: ALL: suites are small and frozen, so every suite run gets a recording; the
+        generated campaign records failures and its worst runs (its default).
+    progress: tqdm bars with ETA on stderr.
+    night_id: None = new_night_id() (a suffix -1, -2... if that directory exists).
+    command_line: recorded in the manifest and the report's provenance.
+    """
+
+    out_root: Path = DEFAULT_OUT_ROOT
+    scenarios_root: Path = DEFAULT_SCENARIOS_ROOT
+    baseline: Path | None = None
+    profile: Profile = Profile.NIGHTLY
+    seed: int = DEFAULT_SEED
+    campaign_count: int | None = None
+    navigator: NavigatorKind | None = None
+    workers: int | None = None
+    suite_mcap: McapSelection = McapSelection.ALL
+    progress: bool = True
+    night_id: str | None = None
+    command_line: str = "mvff nightly"
+
+    def __post_init__(self) -> None:
+        set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731  (frozen)
+        set_("out_root", Path(self.out_root))
+        set_("scenarios_root", Path(self.scenarios_root))
+        if self.baseline is not None:
+            set_("baseline", Path(self.baseline))
+        set_("profile", Profile(getattr(self.profile, "value", self.profile)))
+        if self.navigator is not None:
+            set_("navigator", NavigatorKind(getattr(self.navigator, "value", self.navigator)))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError("nightly", "seed", "an integer >= 0", self.seed)
+        count = self.campaign_count
+        if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 0):
+            raise InputError("nightly", "campaign_count", "an integer >= 0", count)
+        if self.night_id is not None and not PATH_TOKEN_PATTERN.match(self.night_id):
+            raise InputError("nightly", "night_id", "letters, digits, '.', '_' or '-'", self.night_id)
+
+    @property
+    def n_generated(self) -> int:
+        return PROFILE_COUNTS[self.profile] if self.campaign_count is None else self.campaign_count
+
+    @property
+    def baseline_path(self) -> Path:
+        return self.baseline if self.baseline is not None else DEFAULT_BASELINE_PATH
+
+    @property
+    def baseline_required(self) -> bool:
+        return self.baseline is not None

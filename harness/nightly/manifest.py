@@ -1,0 +1,142 @@
+"""`night.json`: what a night ran, with what, and its headline; the nights under one output root
+form the history the report's trend table reads."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from harness.nightly.files import write_json_atomic
+from harness.nightly.records import StoredRuns, finite_or_none
+from mvff.errors import InputError
+
+__all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest",
+           "headline_of", "list_nights", "load_manifest", "write_manifest"]
+
+MANIFEST_NAME = "night.json"
+MANIFEST_SCHEMA_VERSION = 1
+
+
+class Headline(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    runs: int
+    passed: int
+    failed: int
+    pass_rate: float | None
+    collisions: int
+    worst_margin: float | None          # smallest oracle margin over all runs (units of that oracle)
+    worst_run_id: str | None
+    worst_oracle: str | None
+    worst_units: str | None = None
+
+
+def _worst(results: list[dict]) -> tuple[float, str | None, str | None]:
+    best: tuple[float, str | None, str | None] = (math.inf, None, None)
+    for r in results:
+        m = finite_or_none(r.get("margin"))
+        if r.get("applicable", True) is not False and m is not None and m < best[0]:
+            best = (m, str(r["name"]), str(r.get("units") or ""))
+    return best
+
+
+def headline_of(stored: StoredRuns, campaign: str | None = None) -> Headline:
+    runs = stored.runs if campaign is None else stored.runs[stored.runs["campaign"] == campaign]
+    n = len(runs)
+    passed = int(runs["passed"].sum()) if n else 0
+    worst: tuple[float, str | None, str | None, str | None] = (math.inf, None, None, None)
+    for results, run_id in zip(runs["oracle_results"], runs["run_id"]):
+        m, name, units = _worst(results)
+        if m < worst[0]:
+            worst = (m, run_id, name, units)
+    collisions = int(np.sum(runs["collision"].to_numpy(dtype=bool))) if n and "collision" in runs else 0
+    return Headline(runs=n, passed=passed, failed=n - passed, pass_rate=passed / n if n else None,
+                    collisions=collisions, worst_margin=finite_or_none(worst[0]),
+                    worst_run_id=worst[1], worst_oracle=worst[2], worst_units=worst[3])
+
+
+class CampaignRecord(BaseModel):
+    """One campaign of a night: a frozen suite (directory of scenario files) or the generated one."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    campaign: str
+    group: str                       # the baseline group (harness.nightly.baseline)
+    kind: Literal["suite", "generated"]
+    source: str                      # the suite directory as given, or the generator's command
+    n_scenarios: int
+    seed: int | None = None
+    headline: Headline | None = None
+
+
+class NightManifest(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    schema_version: Literal[1] = MANIFEST_SCHEMA_VERSION
+    night_id: str
+    profile: str
+    seed: int
+    navigator: str | None
+    command_line: str
+    started_utc: str
+    finished_utc: str
+    wall_time_s: float
+    code_version: str
+    rule_base_hash: str
+    versions: dict[str, str]
+    campaigns: list[CampaignRecord]
+    headline: Headline
+    baseline_status: str
+    baseline_path: str | None
+    changes: dict[str, int]
+    exit_code: int
+
+    def groups(self) -> dict[str, str]:
+        return {c.campaign: c.group for c in self.campaigns}
+
+
+class HistoryEntry(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    night_id: str
+    path: str
+    manifest: NightManifest | None
+    problem: str | None = None
+
+
+def write_manifest(night_dir: Path, manifest: NightManifest) -> Path:
+    return write_json_atomic(Path(night_dir) / MANIFEST_NAME, manifest.model_dump(mode="json"))
+
+
+def load_manifest(path: str | Path) -> NightManifest:
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return NightManifest.model_validate(data)
+    except FileNotFoundError:
+        raise InputError(str(path), "<file>", "a night manifest", "no such file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(str(path), "<json>", "a readable JSON night manifest", str(exc)) from None
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        raise InputError(str(path), ".".join(map(str, err["loc"])) or "<root>", err["msg"],
+                         err.get("input")) from None
+
+
+def list_nights(root: str | Path) -> list[HistoryEntry]:
+    """Every night under root (subdirectories holding night.json), oldest first; a manifest that
+    does not read is listed with its problem rather than hiding the rest of the history."""
+    root = Path(root)
+    out = []
+    for path in sorted(root.glob(f"*/{MANIFEST_NAME}")):
+        try:
+            out.append(HistoryEntry(night_id=path.parent.name, path=str(path.parent), manifest=load_manifest(path)))
+        except InputError as exc:
+            out.append(HistoryEntry(night_id=path.parent.name, path=str(path.parent), manifest=None,
+                                    problem=str(exc)))
+    return out

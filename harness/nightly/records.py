@@ -1,0 +1,133 @@
+"""Stored runs as the nightly, the baseline and the report read them.
+
+A run directory (what `mvff nightly` writes per night, or `mvff run --out DIR`) holds
+`dataset/` (harness.storage.RunDataset) and `mcap/<campaign>/<run id>.mcap`. `load_stored_runs`
+reads the `runs` table and derives the per-target measurements the runs table does not hold
+(DCPA at the first action, largest course change) from trajectories restored from the stored
+steps (`restore`), with the same functions the pipeline uses (harness.metrics). Nothing here
+calls the simulator.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness.metrics import target_metrics
+from harness.nightly.restore import restore_trajectories
+from harness.oracles import OracleConfig
+from harness.storage import query
+from mvff.errors import InputError
+
+__all__ = ["RUN_AGGREGATES", "StoredRuns", "dataset_dir", "load_stored_runs", "mcap_file",
+           "oracle_verdicts"]
+
+# Per-run aggregates of per-target metrics added to the runs frame (name -> (per-target metric, how)).
+RUN_AGGREGATES = {
+    "min_dcpa_at_action_nm": ("dcpa_at_first_action_nm", "min"),
+    "max_course_change_deg": ("max_heading_change_deg", "max"),
+}
+TARGET_COLUMNS = ("min_dist_nm", "t_min_dist_min", "entered_ca", "t_first_action_min",
+                  "heading_change_at_first_action_deg", "dcpa_at_first_action_nm",
+                  "tcpa_at_first_action_min", "first_turn", "max_heading_change_deg")
+
+
+def dataset_dir(run_dir: Path) -> Path:
+    return Path(run_dir) / "dataset"
+
+
+def mcap_file(run_dir: Path, campaign: str, run_id: str) -> Path:
+    """Where harness.store writes a run's recording (it may not exist: MCAP is selective)."""
+    return Path(run_dir) / "mcap" / campaign / f"{run_id}.mcap"
+
+
+@dataclass(frozen=True)
+class StoredRuns:
+    """runs: one row per (campaign, run_id): the runs table plus `oracle_results` (the parsed
+    oracles_json list) and RUN_AGGREGATES; targets: one row per (campaign, run_id, target_id)."""
+
+    run_dir: Path
+    runs: pd.DataFrame
+    targets: pd.DataFrame
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.runs)
+
+
+def oracle_verdicts(results: list[dict[str, Any]]) -> dict[str, bool]:
+    """Per oracle name: whether every applicable result passed (several targets -> one verdict)."""
+    out: dict[str, bool] = {}
+    for r in results:
+        if r.get("applicable", True) is False:
+            continue
+        name = str(r["name"])
+        out[name] = out.get(name, True) and bool(r["passed"])
+    return out
+
+
+def _parse_oracles(text: Any, source: str) -> list[dict[str, Any]]:
+    try:
+        value = json.loads(text) if isinstance(text, str) else []
+    except json.JSONDecodeError as exc:
+        raise InputError(source, "oracles_json", "a JSON list of oracle results", str(exc)) from None
+    if not isinstance(value, list):
+        raise InputError(source, "oracles_json", "a JSON list of oracle results", type(value).__name__)
+    return value
+
+
+def _target_frame(root: Path, runs: pd.DataFrame, config: OracleConfig) -> pd.DataFrame:
+    encounters = query(root, "SELECT campaign, run_id, target_id, any_value(target_encounter) AS target_encounter "
+                             "FROM target_steps WHERE step = 0 GROUP BY ALL")
+    encounters["target_id"] = encounters["target_id"].astype(str)
+    frames = []
+    for batch in restore_trajectories(root, runs):
+        traj = batch.trajectory
+        per_target = target_metrics(traj, config)
+        n_idx, m_idx = np.nonzero(traj.target_present)
+        keys = np.array(batch.keys, dtype=object).reshape(-1, 2)
+        ids = [traj.target_ids(k)[j] for k, j in zip(n_idx, m_idx)]
+        frame = pd.DataFrame({
+            "campaign": keys[n_idx, 0], "run_id": keys[n_idx, 1],
+            "scenario_id": [traj.scenarios[k].id for k in n_idx], "target_id": ids,
+            **{name: per_target[name][n_idx, m_idx] for name in TARGET_COLUMNS}})
+        frames.append(frame)
+    columns = ["campaign", "run_id", "scenario_id", "target_id", *TARGET_COLUMNS]
+    targets = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
+    targets = targets.merge(encounters, on=["campaign", "run_id", "target_id"], how="left")
+    return targets[["campaign", "run_id", "scenario_id", "target_id", "target_encounter", *TARGET_COLUMNS]]
+
+
+def load_stored_runs(run_dir: str | Path, config: OracleConfig | None = None) -> StoredRuns:
+    """Read every stored run under run_dir (InputError when there is no dataset)."""
+    run_dir = Path(run_dir)
+    root = dataset_dir(run_dir)
+    if not (root / "runs").is_dir():
+        raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
+                         "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
+    runs = query(root, "SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").reset_index(drop=True)
+    runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
+                              for t, r in zip(runs["oracles_json"], runs["run_id"])]
+    targets = _target_frame(root, runs, config or OracleConfig())
+    for name, (metric, how) in RUN_AGGREGATES.items():
+        agg = targets.groupby(["campaign", "run_id"])[metric].agg(how)   # NaN-skipping
+        runs[name] = [agg.get(key, float("nan")) for key in zip(runs["campaign"], runs["run_id"])]
+    for col in ("passed", "collision", "goal_reached"):
+        if col in runs:
+            runs[col] = runs[col].fillna(False).astype(bool)
+    return StoredRuns(run_dir, runs, targets)
+
+
+def finite_or_none(value: Any) -> float | None:
+    if value is None:
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return x if np.isfinite(x) else None

@@ -1,0 +1,202 @@
+"""One night: run the frozen suites and the generated campaign, store everything, then compare,
+report and decide from the stored runs alone.
+
+Layout of a night (`<out root>/<night id>/`):
+
+    dataset/                     Parquet runs, steps, target_steps (harness.storage)
+    mcap/<campaign>/<run id>.mcap
+    night.json                   manifest: provenance, headline, comparison counts, exit code
+    comparison.json              every change against the baseline
+    junit.xml                    one testsuite per campaign, one testcase per scenario and oracle
+    report/index.html            self-contained HTML report (harness.report)
+
+Exit code: 1 on any new failure or metric drift against the baseline; with no baseline (the
+default path absent and none given), 1 on any failed run; else 0. A baseline given explicitly
+that is missing, or any corrupt baseline, is bad input (InputError, exit 2) and is checked
+before anything runs.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from harness.commands.common import load_inputs
+from harness.nightly.baseline import GENERATED_GROUP, Baseline, baseline_entries, load_baseline
+from harness.nightly.compare import Comparison, compare_entries, no_baseline
+from harness.nightly.config import NightlyConfig, new_night_id
+from harness.nightly.files import write_json_atomic
+from harness.nightly.junit import write_junit
+from harness.nightly.manifest import (
+    CampaignRecord, NightManifest, headline_of, write_manifest,
+)
+from harness.nightly.records import StoredRuns, load_stored_runs
+from harness.nightly.suites import Suite, discover_suites
+from harness.pipeline import HarnessContext, evaluate_scenarios
+from harness.store import store_batch
+from mvff import __version__
+from mvff.errors import InputError
+from mvff.scenario import NavigatorKind, Scenario
+
+__all__ = ["EXIT_OK", "EXIT_REGRESSION", "NightOutcome", "exit_code_of", "prepare_night_dir",
+           "run_night"]
+
+EXIT_OK, EXIT_REGRESSION = 0, 1
+COMPARISON_NAME = "comparison.json"
+JUNIT_NAME = "junit.xml"
+# Suite scenarios evaluated per batch: small enough for a progress bar that moves, large enough
+# to share the simulator's per-step overhead (a suite is tens of files).
+SUITE_CHUNK = 64
+
+
+@dataclass(frozen=True)
+class NightOutcome:
+    night_dir: Path
+    manifest: NightManifest
+    comparison: Comparison
+    stored: StoredRuns
+    report: Path
+    junit: Path
+    exit_code: int
+
+
+def _utc(t: float) -> str:
+    return datetime.fromtimestamp(t, timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def prepare_night_dir(config: NightlyConfig) -> Path:
+    """A fresh directory for the night (never reuse one: a night is an immutable record)."""
+    base = config.night_id or new_night_id()
+    root = config.out_root
+    root.mkdir(parents=True, exist_ok=True)
+    for k in range(1000):
+        path = root / (base if k == 0 else f"{base}-{k}")
+        try:
+            path.mkdir()
+            return path
+        except FileExistsError:
+            continue
+    raise InputError(str(root), "night_id", "a night id not used yet", base)
+
+
+def _load_baseline(config: NightlyConfig) -> Baseline | None:
+    path = config.baseline_path
+    if not config.baseline_required and not path.exists():
+        return None
+    return load_baseline(path)
+
+
+def _load_suites(config: NightlyConfig) -> list[tuple[Suite, list[Scenario]]]:
+    out = []
+    for suite in discover_suites(config.scenarios_root):
+        nav = config.navigator.value if config.navigator is not None else None
+        out.append((suite, load_inputs([str(f) for f in suite.files], nav)))
+    return out
+
+
+def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx: HarnessContext,
+                config: NightlyConfig) -> list[CampaignRecord]:
+    from tqdm import tqdm
+
+    from harness.oracles import default_oracles
+    from harness.storage import RunColumns, RunDataset
+
+    dataset = RunDataset(night_dir / "dataset")
+    records = []
+    total = sum(len(s) for _, s in suites)
+    with tqdm(total=total, desc="suites", unit="run", file=sys.stderr, disable=not config.progress,
+              dynamic_ncols=True) as bar:
+        for suite, scenarios in suites:
+            for a in range(0, len(scenarios), SUITE_CHUNK):
+                for _, result in evaluate_scenarios(scenarios[a:a + SUITE_CHUNK], ctx):
+                    if dataset.run_columns is None:
+                        # Every part gets every oracle's columns, whichever applied in it.
+                        dataset = RunDataset(dataset.root, run_columns=RunColumns(
+                            metrics=RunColumns.from_rows(result.run_rows()[:1]).metrics,
+                            oracles=tuple(o.name.value for o in default_oracles())))
+                    store_batch(night_dir, dataset, result, campaign=suite.campaign,
+                                part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                    bar.update(result.trajectory.n_scenarios)
+            records.append(CampaignRecord(campaign=suite.campaign, group=suite.campaign, kind="suite",
+                                          source=suite.directory.as_posix(), n_scenarios=len(scenarios)))
+    return records
+
+
+def campaign_command(config: NightlyConfig, navigator: NavigatorKind) -> str:
+    return (f"mvff campaign --profile {config.profile.value} --seed {config.seed} "
+            f"--count {config.n_generated} --navigator {navigator.value}")
+
+
+def _run_generated(night_dir: Path, config: NightlyConfig,
+                   ctx_factory: Callable[[], HarnessContext]) -> list[CampaignRecord]:
+    if config.n_generated == 0:
+        return []
+    from harness.campaign import CampaignConfig, run_campaign
+
+    navigator = config.navigator or NavigatorKind.MVFF
+    campaign = CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
+                              navigators=(navigator,), workers=config.workers, out=night_dir)
+    result = run_campaign(campaign, ctx_factory, progress=config.progress)
+    return [CampaignRecord(campaign=result.name, group=GENERATED_GROUP, kind="generated",
+                           source=campaign_command(config, navigator), n_scenarios=len(result.summaries),
+                           seed=config.seed)]
+
+
+def exit_code_of(stored: StoredRuns, comparison: Comparison) -> int:
+    if comparison.status.value == "no-baseline":
+        return EXIT_OK if bool(stored.runs["passed"].all()) else EXIT_REGRESSION
+    return EXIT_REGRESSION if comparison.failing else EXIT_OK
+
+
+def _versions() -> dict[str, str]:
+    import numpy
+
+    return {"mvff": __version__, "python": platform.python_version(), "numpy": numpy.__version__,
+            "platform": platform.platform(terse=True)}
+
+
+def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] = HarnessContext.default
+              ) -> NightOutcome:
+    t0 = time.time()
+    baseline = _load_baseline(config)           # bad baselines fail before hours of runs
+    suites = _load_suites(config)               # every suite file validated before any run
+    if not suites and config.n_generated == 0:
+        raise InputError(str(config.scenarios_root), "<directory>",
+                         "at least one suite folder of scenario TOML files or a generated campaign",
+                         "nothing to run")
+    ctx = ctx_factory()
+    night_dir = prepare_night_dir(config)
+    records = _run_suites(night_dir, suites, ctx, config) if suites else []
+    records += _run_generated(night_dir, config, ctx_factory)
+
+    # From here on only stored runs are read.
+    stored = load_stored_runs(night_dir, ctx.oracles)
+    groups = {r.campaign: r.group for r in records}
+    if baseline is None:
+        comparison = no_baseline(str(config.baseline_path))
+    else:
+        comparison = compare_entries(baseline, baseline_entries(stored, groups),
+                                     baseline_path=str(config.baseline_path))
+    code = exit_code_of(stored, comparison)
+    records = [r.model_copy(update={"headline": headline_of(stored, r.campaign)}) for r in records]
+    manifest = NightManifest(
+        night_id=night_dir.name, profile=config.profile.value, seed=config.seed,
+        navigator=config.navigator.value if config.navigator else None,
+        command_line=config.command_line, started_utc=_utc(t0), finished_utc=_utc(time.time()),
+        wall_time_s=round(time.time() - t0, 3), code_version=ctx.code_version,
+        rule_base_hash=ctx.sim.rules.hash, versions=_versions(), campaigns=records,
+        headline=headline_of(stored), baseline_status=comparison.status.value,
+        baseline_path=comparison.baseline_path, changes=comparison.counts(), exit_code=code)
+    write_json_atomic(night_dir / COMPARISON_NAME, comparison.model_dump(mode="json"))
+    junit = write_junit(night_dir / JUNIT_NAME, stored, comparison, groups)
+    write_manifest(night_dir, manifest)
+
+    from harness.report import build_report   # the report reads the night back (no cycle at import)
+
+    report = build_report(night_dir, stored=stored)
+    return NightOutcome(night_dir, manifest, comparison, stored, report, junit, code)

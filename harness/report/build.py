@@ -1,0 +1,453 @@
+"""Build the self-contained HTML report of a run directory (a night, or `mvff run --out DIR`).
+
+Reads stored runs only (harness.nightly.records: the dataset, steps restored for plots), plus
+the night's `night.json` and `comparison.json` when present and the manifests of the other
+nights under the same root for the history. Writes `<out>/index.html` and, for every run the
+page lists, its scenario as `<out>/scenarios/<campaign>/<scenario id>.toml`, so the printed
+`mvff run` command (run from the report's directory) reproduces that run exactly: the TOML
+holds the stored canonical scenario, whose content and the rule base make the run id.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from html import escape
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import numpy as np
+import pandas as pd
+from pydantic import ValidationError
+
+from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
+from harness.nightly.files import write_text_atomic
+from harness.nightly.junit import describe_failure
+from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
+from harness.nightly.records import StoredRuns, finite_or_none, load_stored_runs, mcap_file
+from harness.nightly.restore import restore_trajectories, scenario_of_row
+from harness.oracles import OracleConfig
+from harness.report import figures
+from harness.report.html import Raw, anchor_id, fmt, page, table
+from mvff.errors import InputError
+from mvff.scenario import scenario_to_toml
+
+__all__ = ["ReportConfig", "build_report"]
+
+COMPARISON_NAME = "comparison.json"
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """worst_n: 6 worst runs (smallest worst-oracle margin) drawn in full; regression_plots: up
+    to 6 runs with a new failure or drift drawn too; max_listed: at most 200 failed runs listed
+    (a nightly of thousands stays a page; the dataset holds the rest)."""
+
+    worst_n: int = 6
+    regression_plots: int = 6
+    max_listed: int = 200
+
+
+def _load_comparison(run_dir: Path) -> Comparison | None:
+    path = run_dir / COMPARISON_NAME
+    if not path.exists():
+        return None
+    try:
+        return Comparison.model_validate(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, json.JSONDecodeError, ValidationError) as exc:
+        raise InputError(str(path), "<file>", "a comparison written by mvff nightly", str(exc)[:200]) from None
+
+
+class _Reruns:
+    """Writes each listed run's scenario next to the report, once, and says how to rerun it."""
+
+    def __init__(self, out_dir: Path, manifest: NightManifest | None):
+        self.out_dir = out_dir
+        self.generated = {c.campaign: c for c in manifest.campaigns if c.kind == "generated"} if manifest else {}
+        self._done: dict[tuple[str, str], str] = {}
+
+    def command(self, row: dict[str, Any]) -> Raw:
+        key = (row["campaign"], row["run_id"])
+        if key not in self._done:
+            scenario = scenario_of_row(row["scenario_json"], f"run {row['run_id']}")
+            rel = Path("scenarios") / row["campaign"] / f"{scenario.id}.toml"
+            write_text_atomic(self.out_dir / rel, scenario_to_toml(scenario))
+            self._done[key] = rel.as_posix()
+        lines = [f"mvff run {self._done[key]}"]
+        gen = self.generated.get(row["campaign"])
+        if gen is not None:
+            lines.append("# or inside its campaign (which does not judge goal-reached):")
+            lines.append(gen.source)
+        return Raw("<pre>" + escape("\n".join(lines)) + "</pre>")
+
+
+def _mcap_link(run_dir: Path, out_dir: Path, row: dict[str, Any]) -> Raw:
+    path = mcap_file(run_dir, row["campaign"], row["run_id"])
+    if not path.exists():
+        return Raw('<span class="muted">no recording</span>')
+    rel = Path(os.path.relpath(path, out_dir)).as_posix()
+    return Raw(f'<a href="{escape(quote(rel))}">{escape(path.name)}</a>')
+
+
+def _failing(row: dict[str, Any]) -> list[dict[str, Any]]:
+    return [r for r in row["oracle_results"] if r.get("applicable", True) is not False and not r["passed"]]
+
+
+def _rate_class(rate: float | None) -> str:
+    if rate is None:
+        return ""
+    return "m3" if rate >= 0.999 else "m2" if rate >= 0.9 else "m1" if rate >= 0.5 else "m0"
+
+
+def _section(anchor: str, title: str, *content: str) -> str:
+    return f'<section id="{anchor}"><h2>{escape(title)}</h2>{"".join(content)}</section>'
+
+
+def _cards(items: Sequence[tuple[str, str]]) -> Raw:
+    return Raw('<div class="cards">' + "".join(
+        f'<div class="card"><div class="v">{escape(v)}</div><div class="k">{escape(k)}</div></div>'
+        for k, v in items) + "</div>")
+
+
+# ------------------------------------------------------------------------------------ sections
+
+
+def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: NightManifest | None) -> str:
+    h = headline_of(stored)
+    worst = "\u2013" if h.worst_margin is None else f"{h.worst_margin:.3g} {h.worst_units or ''}".strip()
+    cards = [("runs", str(h.runs)), ("pass rate", "\u2013" if h.pass_rate is None else f"{100 * h.pass_rate:.1f} %"),
+             ("failed runs", str(h.failed)), ("collisions", str(h.collisions)),
+             (f"worst margin ({h.worst_oracle or 'n/a'})", worst)]
+    if comparison is None or comparison.status is BaselineStatus.NO_BASELINE:
+        failing = h.failed > 0
+        verdict = ("no baseline: the night is judged by its failures alone"
+                   + (f" \u2013 {h.failed} failed run(s)" if failing else " \u2013 every run passed"))
+    else:
+        c = comparison.counts()
+        cards += [("new failures", str(c["new-failure"])), ("drifts", str(c["drift"])), ("fixed", str(c["fixed"]))]
+        failing = bool(comparison.failing)
+        verdict = (f"{c['new-failure']} new failure(s), {c['drift']} metric drift(s) against the baseline"
+                   if failing else "no regression against the baseline"
+                   ) + f" ({c['new-scenario']} new, {c['missing-scenario']} missing scenario(s))"
+    code = manifest.exit_code if manifest is not None else int(failing)
+    css = "bad" if code else "ok"
+    rows = []
+    for campaign, runs in stored.runs.groupby("campaign", sort=True):
+        ch = headline_of(stored, str(campaign))
+        kind = next((c.kind for c in manifest.campaigns if c.campaign == campaign), "") if manifest else ""
+        rows.append((str(campaign), kind, ch.runs, ch.passed, ch.failed,
+                     "\u2013" if ch.pass_rate is None else f"{100 * ch.pass_rate:.1f} %", ch.collisions,
+                     ch.worst_margin, ch.worst_oracle or "\u2013"))
+    return _section("headline", "Headline", _cards(cards),
+                    f'<div class="verdict {css}">{"FAIL" if code else "PASS"} (exit {code}): {escape(verdict)}</div>',
+                    table(["campaign", "kind", "runs", "passed", "failed", "pass rate", "collisions",
+                           "worst margin", "worst oracle"], rows))
+
+
+def _run_row_index(stored: StoredRuns) -> dict[tuple[str, str], dict[str, Any]]:
+    return {(r["campaign"], r["run_id"]): r for r in stored.runs.to_dict("records")}
+
+
+def _plots(stored: StoredRuns, rows: Sequence[dict[str, Any]], prefix: str) -> dict[tuple[str, str], str]:
+    """Trajectory SVG per (campaign, run id), from the stored steps."""
+    if not rows:
+        return {}
+    frame = pd.DataFrame(rows)
+    out = {}
+    for b, batch in enumerate(restore_trajectories(stored.run_dir / "dataset", frame)):
+        for k, key in enumerate(batch.keys):
+            row = next(r for r in rows if (r["campaign"], r["run_id"]) == key)
+            failing = _failing(row)
+            names = sorted({r["name"] for r in failing})
+            title = f"{row['scenario_id']} ({row['navigator']}, {row['encounter']})" + (
+                f"\nfailed: {', '.join(names)}" if names else "\npassed")
+            out[key] = figures.trajectory_svg(batch.trajectory, k, f"{prefix}{b}-{k}", title=title,
+                                              failures=failing)
+    return out
+
+
+def _case(row: dict[str, Any], svg: str | None, run_dir: Path, out_dir: Path, reruns: _Reruns,
+          extra: str = "") -> str:
+    failing = _failing(row)
+    oracle_rows = [(r.get("rule") or "", r["name"], r.get("target") or "own ship", r.get("t_min"),
+                    f"{fmt(finite_or_none(r.get('actual')), 4)} {r.get('units') or ''}", r.get("expected") or "",
+                    fmt(finite_or_none(r.get("margin")), 4)) for r in failing]
+    info = [f"<h3 id=\"{anchor_id('run', row['campaign'], row['run_id'])}\">{escape(row['scenario_id'])}</h3>",
+            table(["campaign", "run id", "navigator", "encounter", "passed", "min distance (nm)",
+                   "DCPA at action (nm)", "max course change (deg)", "COLREG score", "worst margin"],
+                  [(row["campaign"], row["run_id"], row["navigator"], row["encounter"], bool(row["passed"]),
+                    finite_or_none(row.get("min_dist_nm")), finite_or_none(row.get("min_dcpa_at_action_nm")),
+                    finite_or_none(row.get("max_course_change_deg")), finite_or_none(row.get("colregs_score")),
+                    finite_or_none(row.get("worst_margin")))]),
+            extra]
+    if oracle_rows:
+        info.append(table(["rule", "oracle", "target", "t (min)", "actual", "expected", "margin"], oracle_rows,
+                          css="failures"))
+    info.append(Raw(f"<div>recording: {_mcap_link(run_dir, out_dir, row)}</div><div>re-run:</div>"))
+    info.append(reruns.command(row))
+    return f'<div class="case">{svg or ""}<div class="info">{"".join(info)}</div></div>'
+
+
+def _worst_rows(stored: StoredRuns, n: int) -> list[dict[str, Any]]:
+    """Collisions first, then other failures, then passes; within each the smallest achieved
+    distance first (margins of different oracles have different units, distance is the
+    quantity every encounter shares), then the smallest worst margin."""
+    runs = stored.runs
+    key = runs.assign(
+        _c=~runs["collision"].astype(bool) if "collision" in runs else True,
+        _p=runs["passed"].astype(bool),
+        _d=pd.to_numeric(runs.get("min_dist_nm"), errors="coerce").fillna(np.inf),
+        _m=pd.to_numeric(runs["worst_margin"], errors="coerce").fillna(np.inf))
+    order = key.sort_values(["_c", "_p", "_d", "_m", "campaign", "scenario_id"]).head(n)
+    return order.drop(columns=["_c", "_p", "_d", "_m"]).to_dict("records")
+
+
+def _worst_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _Reruns, config: ReportConfig) -> str:
+    rows = _worst_rows(stored, config.worst_n)
+    plots = _plots(stored, rows, "worst")
+    cases = [_case(r, plots.get((r["campaign"], r["run_id"])), run_dir, out_dir, reruns) for r in rows]
+    note = ("<p class=\"muted\">Collisions first, then other failed runs, each by the smallest achieved "
+            "distance. Tracks: x = east, y = north (nm), equal scale; squares mark the starts, dots "
+            "every 5 min (labelled every 10), crosses where an oracle failed. Re-run commands are "
+            "relative to this report's directory.</p>")
+    return _section("worst", f"Worst cases ({len(rows)})", note, *cases)
+
+
+def _change_rows(changes: Sequence, index: dict, run_anchor: set) -> list[tuple]:
+    rows = []
+    for c in changes:
+        link = (Raw(f'<a href="#{anchor_id("run", c.campaign, c.run_id)}">{escape(c.scenario_id)}</a>')
+                if (c.campaign, c.run_id) in run_anchor else c.scenario_id)
+        before, after = c.before, c.after
+        if c.kind in (ChangeKind.NEW_FAILURE, ChangeKind.FIXED):
+            word = {None: "not applicable", True: "pass", False: "fail"}
+            before, after = word[before], word[after]
+        elif c.kind in (ChangeKind.NEW_SCENARIO, ChangeKind.MISSING_SCENARIO):
+            word = {None: "\u2013", True: "passed", False: "failed"}
+            before, after = word[before], word[after]
+        rows.append((c.kind.value, c.key.split("/", 1)[0], link, c.item or "\u2013", before, after,
+                     c.tolerance))
+    return rows
+
+
+def _regressions_section(stored: StoredRuns, comparison: Comparison | None, run_dir: Path, out_dir: Path,
+                         reruns: _Reruns, config: ReportConfig) -> str:
+    if comparison is None:
+        return _section("regressions", "Regressions against the baseline",
+                        "<p>No comparison in this directory (only <code>mvff nightly</code> compares).</p>")
+    if comparison.status is BaselineStatus.NO_BASELINE:
+        return _section("regressions", "Regressions against the baseline",
+                        f"<p>No baseline: {escape(str(comparison.baseline_path))} does not exist. Accept "
+                        "tonight's results with <code>mvff baseline update --from NIGHT_DIR</code>.</p>")
+    index = _run_row_index(stored)
+    failing = comparison.failing
+    keys = []
+    for c in failing:
+        if (c.campaign, c.run_id) in index and (c.campaign, c.run_id) not in keys:
+            keys.append((c.campaign, c.run_id))
+    plot_rows = [index[k] for k in keys[: config.regression_plots]]
+    plots = _plots(stored, plot_rows, "reg")
+    anchors = {(r["campaign"], r["run_id"]) for r in plot_rows}
+    headers = ["change", "group", "scenario", "oracle / metric", "baseline", "tonight", "tolerance"]
+    head = (f"<p>Baseline {escape(str(comparison.baseline_path))} (from {escape(str(comparison.baseline_source))}, "
+            f"{escape(str(comparison.baseline_created_utc))}); {comparison.n_compared} scenario(s) compared.</p>")
+    parts = [head]
+    if failing:
+        parts.append("<h3>New failures and drifts (these fail the night)</h3>")
+        parts.append(table(headers, _change_rows(failing, index, anchors), row_classes=["bad"] * len(failing)))
+    else:
+        parts.append('<div class="verdict ok">No new failure and no metric beyond its tolerance.</div>')
+    fixed = comparison.of_kind(ChangeKind.FIXED)
+    if fixed:
+        parts.append("<h3>Fixed</h3>")
+        parts.append(table(headers, _change_rows(fixed, index, anchors), row_classes=["good"] * len(fixed)))
+    for kind, title in ((ChangeKind.NEW_SCENARIO, "New scenarios (not in the baseline)"),
+                        (ChangeKind.MISSING_SCENARIO, "Missing scenarios (in the baseline, not run tonight)")):
+        items = comparison.of_kind(kind)
+        if items:
+            parts.append(f"<details><summary>{escape(title)}: {len(items)}</summary>"
+                         + table(headers, _change_rows(items[: config.max_listed], index, anchors)) + "</details>")
+    for key in keys[: config.regression_plots]:
+        row = index[key]
+        mine = [c for c in failing if (c.campaign, c.run_id) == key]
+        extra = table(["change", "before", "after"], [(c.kind.value, *c.describe().split(" -> ", 1))
+                                                      if " -> " in c.describe() else (c.kind.value, "", c.describe())
+                                                      for c in mine])
+        parts.append(_case(row, plots.get(key), run_dir, out_dir, reruns, extra=extra))
+    return _section("regressions", "Regressions against the baseline", *parts)
+
+
+def _matrix_section(stored: StoredRuns) -> str:
+    """Pass counts per encounter type and oracle, per target where the oracle judges a target."""
+    target_enc = {(c, r, str(t)): e for c, r, t, e in
+                  stored.targets[["campaign", "run_id", "target_id", "target_encounter"]].itertuples(index=False)}
+    counts: dict[tuple[str, str], list[int]] = {}
+    oracles: list[str] = []
+    for row in stored.runs.to_dict("records"):
+        for r in row["oracle_results"]:
+            if r.get("applicable", True) is False:
+                continue
+            name = str(r["name"])
+            if name not in oracles:
+                oracles.append(name)
+            enc = target_enc.get((row["campaign"], row["run_id"], str(r.get("target"))), None) \
+                if r.get("target") else None
+            c = counts.setdefault((enc or row["encounter"], name), [0, 0])
+            c[0] += bool(r["passed"])
+            c[1] += 1
+    encounters = sorted({e for e, _ in counts})
+    head = "".join(f"<th>{escape(o)}</th>" for o in oracles)
+    body = []
+    for e in encounters:
+        cells = []
+        for o in oracles:
+            passed, n = counts.get((e, o), (0, 0))
+            if not n:
+                cells.append('<td class="muted">\u2013</td>')
+                continue
+            rate = passed / n
+            cells.append(f'<td class="rate {_rate_class(rate)}">{passed}/{n}<br>{100 * rate:.0f} %</td>')
+        body.append(f"<tr><th>{escape(e)}</th>{''.join(cells)}</tr>")
+    note = ("<p class=\"muted\">Passed / applicable results. Target oracles count once per target, under "
+            "that target's encounter type; run oracles (goal, rudder) under the run's encounter "
+            "(<code>multi</code> when its targets differ).</p>")
+    return _section("matrix", "Compliance matrix", note,
+                    f"<table><thead><tr><th>encounter</th>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>")
+
+
+def _distributions_section(stored: StoredRuns, oracles: OracleConfig) -> str:
+    t = stored.targets
+    svgs = [
+        figures.histogram_svg(list(stored.runs["min_dist_nm"]), "dist-min", xlabel="minimum distance (nm)",
+                              title="minimum distance per run",
+                              lines=[(oracles.collision_dist_nm, "collision"),
+                                     (oracles.min_passing_dist_nm, "min passing")]),
+        figures.histogram_svg(list(t["dcpa_at_first_action_nm"]), "dist-dcpa", xlabel="DCPA at first action (nm)",
+                              title="DCPA at first action per target",
+                              lines=[(oracles.min_passing_dist_nm, "min passing")]),
+        figures.histogram_svg(list(t["max_heading_change_deg"]), "dist-course", xlabel="max course change (deg)",
+                              title="max course change per target",
+                              lines=[(oracles.readily_apparent_deg, "readily apparent")]),
+    ]
+    note = ("<p class=\"muted\">Course change: largest heading change from the heading when the target "
+            "entered the collision-avoidance circle, up to the closest approach (harness.metrics); "
+            "DCPA at first action: the predicted miss distance when own ship first turned more than "
+            f"{oracles.action_detect_deg:g} deg.</p>")
+    return _section("distributions", "Distributions", note, '<div class="figures">' + "".join(svgs) + "</div>")
+
+
+def _failed_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _Reruns, config: ReportConfig) -> str:
+    failed = stored.runs[~stored.runs["passed"]]
+    rows = []
+    for row in failed.sort_values(["campaign", "scenario_id"]).head(config.max_listed).to_dict("records"):
+        detail = Raw("<br>".join(escape(describe_failure(r)) for r in _failing(row)))
+        rows.append((row["campaign"], Raw(f"{escape(row['scenario_id'])}<br><span class=\"muted\">"
+                                          f"{escape(row['run_id'])}</span>"), row["encounter"], detail,
+                     _mcap_link(run_dir, out_dir, row), reruns.command(row)))
+    more = len(failed) - len(rows)
+    extra = (f"<p class=\"muted\">{more} more failed run(s) are in the dataset: "
+             "<code>mvff query DIR/dataset \"SELECT * FROM runs WHERE NOT passed\"</code>.</p>") if more > 0 else ""
+    if not rows:
+        return _section("failed", "Failed runs", "<p>None.</p>")
+    return _section("failed", f"Failed runs ({len(failed)})",
+                    table(["campaign", "scenario / run id", "encounter", "failures (rule, oracle, where, actual, "
+                           "expected, margin)", "recording", "re-run"], rows, css="failed"), extra)
+
+
+def _history_section(history: Sequence[HistoryEntry], current: str | None) -> str:
+    good = [h for h in history if h.manifest is not None]
+    rows = []
+    for h in history:
+        m = h.manifest
+        if m is None:
+            rows.append((h.night_id, "unreadable", "", "", "", "", "", "", h.problem or ""))
+            continue
+        hl = m.headline
+        rows.append((Raw(f"<b>{escape(h.night_id)}</b>") if h.night_id == current else h.night_id, m.profile,
+                     hl.runs, "\u2013" if hl.pass_rate is None else f"{100 * hl.pass_rate:.1f} %", hl.collisions,
+                     hl.worst_margin, m.changes.get("new-failure", 0) if m.baseline_status == "compared" else "\u2013",
+                     m.changes.get("drift", 0) if m.baseline_status == "compared" else "\u2013",
+                     f"exit {m.exit_code}, rules {m.rule_base_hash[:8]}"))
+    parts = [table(["night", "profile", "runs", "pass rate", "collisions", "worst margin", "new failures",
+                    "drifts", "result"], rows)]
+    if len(good) >= 2:
+        parts.insert(0, '<div class="figures">' + figures.history_svg(
+            [h.night_id for h in good], [h.manifest.headline.pass_rate for h in good],
+            [h.manifest.headline.collisions for h in good], [h.manifest.headline.worst_margin for h in good],
+            "history") + "</div>")
+    return _section("history", f"History ({len(history)} night(s) under this root)", *parts)
+
+
+def _provenance_section(stored: StoredRuns, manifest: NightManifest | None, comparison: Comparison | None) -> str:
+    runs = stored.runs
+    items: list[tuple[str, Any]] = []
+    if manifest is not None:
+        items += [("night", manifest.night_id), ("command line", Raw(f"<code>{escape(manifest.command_line)}</code>")),
+                  ("profile", manifest.profile), ("generated campaign seed", manifest.seed),
+                  ("navigator override", manifest.navigator or "none (each scenario's own)"),
+                  ("started (UTC)", manifest.started_utc), ("finished (UTC)", manifest.finished_utc),
+                  ("wall time (runs and judging)", f"{manifest.wall_time_s:.1f} s"),
+                  ("code version", manifest.code_version), ("rule-base hash", manifest.rule_base_hash)]
+        items += [(f"version: {k}", v) for k, v in sorted(manifest.versions.items())]
+        for c in manifest.campaigns:
+            items.append((f"campaign {c.campaign} ({c.kind})", Raw(f"<code>{escape(c.source)}</code>, "
+                                                                   f"{c.n_scenarios} scenario(s)")))
+    items += [("code versions in the runs", ", ".join(sorted(set(map(str, runs.get("code_version", [])))))),
+              ("rule-base hashes in the runs", ", ".join(sorted(set(map(str, runs.get("rule_base_hash", [])))))),
+              ("scenario seeds", _seed_summary(runs.get("seed", [])))]
+    if comparison is not None and comparison.status is BaselineStatus.COMPARED:
+        items += [("baseline", f"{comparison.baseline_path} (from {comparison.baseline_source}, "
+                               f"{comparison.baseline_created_utc})"),
+                  ("baseline rule-base hashes", ", ".join(comparison.baseline_rule_base_hashes))]
+    return _section("provenance", "Provenance", table(["item", "value"], items))
+
+
+def _seed_summary(seeds: Any) -> str:
+    values = sorted({int(s) for s in seeds if s is not None and not (isinstance(s, float) and np.isnan(s))})
+    if not values:
+        return "\u2013"
+    if len(values) <= 12:
+        return ", ".join(map(str, values))
+    return f"{len(values)} distinct, {values[0]} .. {values[-1]}"
+
+
+# ------------------------------------------------------------------------------------ entry point
+
+
+def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stored: StoredRuns | None = None,
+                 config: ReportConfig = ReportConfig(), oracles: OracleConfig | None = None) -> Path:
+    """Write the report of run_dir to out_dir (default run_dir/report); returns index.html's path."""
+    run_dir = Path(run_dir)
+    out_dir = Path(out_dir) if out_dir is not None else run_dir / "report"
+    oracles = oracles or OracleConfig()
+    manifest_path = run_dir / MANIFEST_NAME
+    manifest = load_manifest(manifest_path) if manifest_path.exists() else None
+    comparison = _load_comparison(run_dir)
+    stored = stored if stored is not None else load_stored_runs(run_dir, oracles)
+    history = list_nights(run_dir.parent) if manifest is not None else []
+    out_dir.mkdir(parents=True, exist_ok=True)
+    reruns = _Reruns(out_dir, manifest)
+
+    body = [
+        _headline(stored, comparison, manifest),
+        _regressions_section(stored, comparison, run_dir, out_dir, reruns, config),
+        _matrix_section(stored),
+        _distributions_section(stored, oracles),
+        _worst_section(stored, run_dir, out_dir, reruns, config),
+        _failed_section(stored, run_dir, out_dir, reruns, config),
+    ]
+    if manifest is not None:
+        body.append(_history_section(history, manifest.night_id))
+    body.append(_provenance_section(stored, manifest, comparison))
+    nav = [("headline", "Headline"), ("regressions", "Regressions"), ("matrix", "Compliance"),
+           ("distributions", "Distributions"), ("worst", "Worst cases"), ("failed", "Failed runs")]
+    if manifest is not None:
+        nav.append(("history", "History"))
+    nav.append(("provenance", "Provenance"))
+    title = f"mvff nightly {manifest.night_id}" if manifest else f"mvff runs in {run_dir.name}"
+    subtitle = (f"{stored.n_runs} runs; MVFF collision avoidance (Lee, Kwon & Joh 2004) judged against the "
+                "COLREGs; every figure is drawn from stored runs")
+    return write_text_atomic(out_dir / "index.html", page(title, subtitle, nav, body))
