@@ -71,15 +71,26 @@ def _summary(outcome) -> list[str]:
     return lines
 
 
+def command_line(args) -> str:
+    """The night's effective command, every option spelled out (sys.argv is not the command when
+    mvff is called as a function), so the provenance says exactly what ran."""
+    parts = ["mvff", "nightly", "--out", str(args.out), "--profile", args.profile, "--seed", str(args.seed),
+             "--scenarios", str(args.scenarios)]
+    for flag, value in (("--baseline", args.baseline), ("--campaign-count", args.campaign_count),
+                        ("--navigator", args.navigator), ("--workers", args.workers)):
+        if value is not None:
+            parts += [flag, str(value)]
+    return shlex.join(parts)
+
+
 def main(args) -> int:
     from harness.nightly import NightlyConfig, run_night
 
-    argv = getattr(args, "argv", None) or sys.argv[1:]
     config = NightlyConfig(
         out_root=args.out, scenarios_root=args.scenarios, baseline=args.baseline, profile=args.profile,
         seed=args.seed, campaign_count=args.campaign_count, navigator=args.navigator, workers=args.workers,
         progress=sys.stderr.isatty() if args.progress is None else args.progress,
-        command_line=shlex.join(["mvff", *argv]))
+        command_line=command_line(args))
     outcome = run_night(config)
     print("\n".join(_summary(outcome)))
     return outcome.exit_code
