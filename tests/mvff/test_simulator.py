@@ -11,7 +11,7 @@ CTX = SimContext.default()
 
 
 @st.composite
-def scenarios(draw, duration_min=30.0):
+def scenarios(draw, duration_min=20.0):
     heading = draw(st.floats(0, 359.9))
     n_obs = draw(st.integers(0, 2))
     kind = draw(st.sampled_from(list(NavigatorKind)))
