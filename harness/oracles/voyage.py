@@ -98,7 +98,7 @@ class GoalReached(Oracle):
 class RudderAngleLimit(Oracle):
     """max |rudder| over active steps <= the ship model's rudder_limit_deg (+ float slack).
 
-    actual: that maximum, deg; margin = limit - actual; t_min: first step beyond the limit, or
+    actual: that maximum, deg; margin = limit + tolerance - actual; t_min: first step beyond the limit, or
     where the maximum occurred.
     """
 
@@ -114,7 +114,8 @@ class RudderAngleLimit(Oracle):
         over, i_over = first_true(an.active & (rudder > limit[:, None] + config.rudder_tolerance_deg))
         return self._per_run(
             traj, an, applicable=np.ones(traj.n_scenarios, bool), passed=~over, actual=largest,
-            margin=limit - largest, t_index=np.where(over, i_over, i_largest),
+            # The tolerance is part of the threshold, so margin >= 0 exactly when passed.
+            margin=limit + config.rudder_tolerance_deg - largest, t_index=np.where(over, i_over, i_largest),
             expected="<= rudder_limit_deg of the ship model", threshold=None,
             note=np.array([f"limit {x:g} deg" for x in limit], dtype=object))
 
@@ -125,7 +126,7 @@ class RudderRateLimit(Oracle):
 
     The recording samples the rudder once per guidance step, so this is the mean rate over each
     step: it cannot exceed the limit if the inner loop respects it. actual: the largest such
-    rate, deg/min; margin = limit - actual; t_min: the end of the first offending step, or of
+    rate, deg/min; margin = limit + tolerance / step - actual; t_min: the end of the first offending step, or of
     the step with the largest rate. Not applicable to runs with a single active step.
     """
 
@@ -153,7 +154,10 @@ class RudderRateLimit(Oracle):
         applicable = both.any(axis=-1)
         return self._per_run(
             traj, an, applicable=applicable, passed=~over, actual=largest,
-            margin=limit - largest, t_index=np.where(over, i_over, i_largest) + 1,
+            # The per-step tolerance is part of the threshold (the time grid is uniform), so
+            # margin >= 0 exactly when passed.
+            margin=limit + config.rudder_tolerance_deg / dt.max() - largest,
+            t_index=np.where(over, i_over, i_largest) + 1,
             expected="<= rudder_rate_limit_deg_per_min of the ship model", threshold=None,
             note=np.where(applicable, [f"limit {x:g} deg/min" for x in limit],
                           "a single active step has no rate").astype(object))
