@@ -1,5 +1,7 @@
 import numpy as np
 import pytest
+
+from harness.oracles import OracleConfig
 from fakes import OwnScript, RunScript, batch, head_on_target, only, run_oracle
 
 from harness.oracles import GoalReached, ReturnToTrack, RudderAngleLimit, RudderRateLimit
@@ -49,8 +51,11 @@ def test_rudder_angle_limit():
     over = RunScript("over", rudder=((5.0, 20.0), (6.0, 40.0)), duration_min=10.0)
     fine = RunScript("fine", rudder=((5.0, 10.0),), duration_min=10.0)
     bad, good = run_oracle(RudderAngleLimit(), [over, fine], [(), ()])
-    assert not bad.passed and bad.actual == 40.0 and bad.margin == -5.0 and bad.t_min == pytest.approx(6.0)
-    assert good.passed and good.margin == 25.0
+    # The tolerance counts as part of the threshold: margin = 35 deg + tolerance - actual.
+    tol = OracleConfig().rudder_tolerance_deg
+    assert not bad.passed and bad.actual == 40.0 and bad.margin == pytest.approx(-5.0 + tol, abs=1e-12)
+    assert bad.t_min == pytest.approx(6.0)
+    assert good.passed and good.margin == pytest.approx(25.0 + tol, abs=1e-12)
 
 
 def test_rudder_rate_limit():
