@@ -19,9 +19,8 @@ import numpy as np
 import pandas as pd
 
 from harness.metrics import target_metrics
-from harness.nightly.restore import restore_trajectories
+from harness.nightly.restore import dataset_connection, restore_trajectories
 from harness.oracles import OracleConfig
-from harness.storage import query
 from mvff.errors import InputError
 
 __all__ = ["RUN_AGGREGATES", "StoredRuns", "dataset_dir", "load_stored_runs", "mcap_file",
@@ -81,12 +80,13 @@ def _parse_oracles(text: Any, source: str) -> list[dict[str, Any]]:
     return value
 
 
-def _target_frame(root: Path, runs: pd.DataFrame, config: OracleConfig) -> pd.DataFrame:
-    encounters = query(root, "SELECT campaign, run_id, target_id, any_value(target_encounter) AS target_encounter "
-                             "FROM target_steps WHERE step = 0 GROUP BY ALL")
-    encounters["target_id"] = encounters["target_id"].astype(str)
+def _target_frame(root: Path, runs: pd.DataFrame, config: OracleConfig, con) -> pd.DataFrame:
+    encounters = con.execute(
+        "SELECT campaign, run_id, CAST(target_id AS VARCHAR) AS target_id, "
+        "any_value(CAST(target_encounter AS VARCHAR)) AS target_encounter "
+        "FROM target_steps WHERE step = 0 GROUP BY ALL").df()
     frames = []
-    for batch in restore_trajectories(root, runs):
+    for batch in restore_trajectories(root, runs, con=con):
         traj = batch.trajectory
         per_target = target_metrics(traj, config)
         n_idx, m_idx = np.nonzero(traj.target_present)
@@ -110,10 +110,11 @@ def load_stored_runs(run_dir: str | Path, config: OracleConfig | None = None) ->
     if not (root / "runs").is_dir():
         raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
                          "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
-    runs = query(root, "SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").reset_index(drop=True)
-    runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
-                              for t, r in zip(runs["oracles_json"], runs["run_id"])]
-    targets = _target_frame(root, runs, config or OracleConfig())
+    with dataset_connection(root) as con:
+        runs = con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
+        runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
+                                  for t, r in zip(runs["oracles_json"], runs["run_id"])]
+        targets = _target_frame(root, runs, config or OracleConfig(), con)
     for name, (metric, how) in RUN_AGGREGATES.items():
         agg = targets.groupby(["campaign", "run_id"])[metric].agg(how)   # NaN-skipping
         runs[name] = [agg.get(key, float("nan")) for key in zip(runs["campaign"], runs["run_id"])]

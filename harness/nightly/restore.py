@@ -12,18 +12,20 @@ ones to far below any threshold in use.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+import duckdb
 import numpy as np
 import pandas as pd
 
-from harness.storage import query
+from harness.storage import RunDataset, connect
 from mvff.scenario import Scenario, scenario_from_dict
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
-__all__ = ["RestoredBatch", "restore_trajectories", "scenario_of_row"]
+__all__ = ["RestoredBatch", "dataset_connection", "restore_trajectories", "scenario_of_row"]
 
 # Runs restored per batch: bounds the (N, M, T) arrays as the simulator's batches do.
 DEFAULT_BLOCK_RUNS = 1024
@@ -59,57 +61,66 @@ def _fill_forward(values: np.ndarray, have: np.ndarray) -> np.ndarray:
     return np.take_along_axis(values, idx, axis=-1)
 
 
-def _sql_list(values: Sequence[str]) -> str:
-    return ", ".join("'" + v.replace("'", "''") + "'" for v in values)
+_MODE_CASE = "CASE s.mode " + " ".join(f"WHEN '{m.label}' THEN {m.value}" for m in GuidanceMode) + " END"
 
 
-def _restore_block(root: Path, rows: pd.DataFrame, scenarios: tuple[Scenario, ...]) -> RestoredBatch:
+def _restore_block(con, rows: pd.DataFrame, scenarios: tuple[Scenario, ...]) -> RestoredBatch:
     keys = tuple(zip(rows["campaign"], rows["run_id"]))
-    pos = {k: i for i, k in enumerate(keys)}
-    campaigns = sorted(set(rows["campaign"]))
-    where = (f"campaign IN ({_sql_list(campaigns)}) AND run_id IN ({_sql_list(list(rows['run_id']))})")
-    steps = query(root, f"SELECT campaign, run_id, step, mode, leg_index, {', '.join(_OWN_COLUMNS)} "
-                        f"FROM steps WHERE {where}")
-    tsteps = query(root, f"SELECT campaign, run_id, target_id, step, {', '.join(_TARGET_COLUMNS)} "
-                         f"FROM target_steps WHERE {where}")
-    steps = steps[[(c, r) in pos for c, r in zip(steps["campaign"], steps["run_id"])]]
-    tsteps = tsteps[[(c, r) in pos for c, r in zip(tsteps["campaign"], tsteps["run_id"])]]
-
     n = len(scenarios)
+    # Positions and target slots are joined in DuckDB: no Python loop over step rows.
+    con.register("_restore_keys", pd.DataFrame({"campaign": rows["campaign"].astype(str),
+                                                "run_id": rows["run_id"].astype(str), "pos": np.arange(n)}))
+    con.register("_restore_slots", pd.DataFrame(
+        [(k, ob.id, j) for k, sc in enumerate(scenarios) for j, ob in enumerate(sc.obstacles)],
+        columns=["pos", "target_id", "slot"]).astype({"pos": "int64", "target_id": str, "slot": "int64"}))
+    # Naming the campaigns lets DuckDB skip the other Hive partitions' files.
+    campaigns = ", ".join("'" + c.replace("'", "''") + "'" for c in sorted(set(map(str, rows["campaign"]))))
+    where = f" WHERE s.campaign IN ({campaigns})"
+    try:
+        steps = con.execute(
+            f"SELECT k.pos, s.step, {_MODE_CASE} AS mode_code, s.leg_index, "
+            + ", ".join(f"s.{c}" for c in _OWN_COLUMNS)
+            + " FROM steps AS s JOIN _restore_keys AS k ON s.campaign = k.campaign AND s.run_id = k.run_id"
+            + where).fetchnumpy()
+        tsteps = con.execute(
+            "SELECT k.pos, sl.slot, s.step, " + ", ".join(f"s.{c}" for c in _TARGET_COLUMNS)
+            + " FROM target_steps AS s JOIN _restore_keys AS k ON s.campaign = k.campaign AND s.run_id = k.run_id"
+              " JOIN _restore_slots AS sl ON sl.pos = k.pos AND sl.target_id = CAST(s.target_id AS VARCHAR)"
+            + where).fetchnumpy()
+    finally:
+        con.unregister("_restore_keys")
+        con.unregister("_restore_slots")
+
     dt = scenarios[0].dt_min
-    n_steps = int(max(steps["step"].max() if len(steps) else 0,
-                      max(round(s.duration_min / dt) for s in scenarios)) + 1)
+    i = np.asarray(steps["pos"], dtype=np.intp)
+    t = np.asarray(steps["step"], dtype=np.intp)
+    n_steps = int(max(t.max() if t.size else 0, max(round(s.duration_min / dt) for s in scenarios)) + 1)
     m = max((len(s.obstacles) for s in scenarios), default=0)
 
-    i = np.array([pos[(c, r)] for c, r in zip(steps["campaign"], steps["run_id"])], dtype=np.intp)
-    t = steps["step"].to_numpy(dtype=np.intp)
     have = np.zeros((n, n_steps), dtype=bool)
     have[i, t] = True
     fields: dict[str, np.ndarray] = {}
     for col, name in _OWN_COLUMNS.items():
         arr = np.zeros((n, n_steps))
-        arr[i, t] = steps[col].to_numpy(dtype=float)
+        arr[i, t] = np.asarray(steps[col], dtype=float)
         fields[name] = _fill_forward(arr, have)
-    mode = np.zeros((n, n_steps), dtype=np.int8)
-    mode[i, t] = [_MODE_BY_LABEL[str(v)] for v in steps["mode"]]
-    fields["mode"] = _fill_forward(mode, have)
-    leg = np.zeros((n, n_steps), dtype=np.int16)
-    leg[i, t] = steps["leg_index"].to_numpy(dtype=np.int16)
-    fields["leg_index"] = _fill_forward(leg, have)
+    for col, name, dtype in (("mode_code", "mode", np.int8), ("leg_index", "leg_index", np.int16)):
+        arr = np.zeros((n, n_steps), dtype=dtype)
+        arr[i, t] = np.asarray(steps[col], dtype=dtype)
+        fields[name] = _fill_forward(arr, have)
 
-    slot = {(k, ob.id): j for k, s in enumerate(scenarios) for j, ob in enumerate(s.obstacles)}
-    ti = np.array([pos[(c, r)] for c, r in zip(tsteps["campaign"], tsteps["run_id"])], dtype=np.intp)
-    tj = np.array([slot[(k, str(o))] for k, o in zip(ti, tsteps["target_id"])], dtype=np.intp)
-    tt = tsteps["step"].to_numpy(dtype=np.intp)
+    ti = np.asarray(tsteps["pos"], dtype=np.intp)
+    tj = np.asarray(tsteps["slot"], dtype=np.intp)
+    tt = np.asarray(tsteps["step"], dtype=np.intp)
     thave = np.zeros((n, m, n_steps), dtype=bool)
     thave[ti, tj, tt] = True
     for col, name in _TARGET_COLUMNS.items():
         arr = np.zeros((n, m, n_steps))
-        arr[ti, tj, tt] = tsteps[col].to_numpy(dtype=float)
+        arr[ti, tj, tt] = np.asarray(tsteps[col], dtype=float)
         fields[name] = _fill_forward(arr, thave)
     present = np.zeros((n, m), dtype=bool)
-    for k, s in enumerate(scenarios):
-        present[k, : len(s.obstacles)] = True
+    for k, sc in enumerate(scenarios):
+        present[k, : len(sc.obstacles)] = True
 
     goal = rows["goal_reached"].fillna(False).to_numpy(dtype=bool)
     goal_time = pd.to_numeric(rows["goal_time_min"], errors="coerce").to_numpy(dtype=float)
@@ -118,19 +129,43 @@ def _restore_block(root: Path, rows: pd.DataFrame, scenarios: tuple[Scenario, ..
     return RestoredBatch(traj, keys)
 
 
-def restore_trajectories(root: str | Path, runs: pd.DataFrame, *,
-                         block_runs: int = DEFAULT_BLOCK_RUNS) -> Iterator[RestoredBatch]:
+def restore_trajectories(root: str | Path, runs: pd.DataFrame, *, block_runs: int = DEFAULT_BLOCK_RUNS,
+                         con=None) -> Iterator[RestoredBatch]:
     """Trajectories of the given stored runs (rows of the `runs` view with campaign, run_id,
-    scenario_json, goal_reached, goal_time_min), in batches sharing one dt_min."""
+    scenario_json, goal_reached, goal_time_min), in batches sharing one dt_min.
+
+    con: an open `harness.storage.connect(root)` connection to reuse (else one is opened)."""
     root = Path(root)
     runs = runs.reset_index(drop=True)
+    if runs.empty:
+        return
     scenarios = [scenario_of_row(s, f"{root}: run {r}") for s, r in zip(runs["scenario_json"], runs["run_id"])]
     groups: dict[float, list[int]] = {}
-    for k, s in enumerate(scenarios):
-        groups.setdefault(s.dt_min, []).append(k)
+    # Campaign order inside a dt group: a block then spans few campaigns (partition pruning).
+    for k in sorted(range(len(scenarios)), key=lambda k: (str(runs["campaign"].iat[k]), k)):
+        groups.setdefault(scenarios[k].dt_min, []).append(k)
     step = max(1, block_runs)
-    for _, idx in sorted(groups.items()):
-        for a in range(0, len(idx), step):
-            part = idx[a:a + step]
-            yield _restore_block(root, runs.iloc[part].reset_index(drop=True),
-                                 tuple(scenarios[k] for k in part))
+    with dataset_connection(root, con) as connection:
+        for _, idx in sorted(groups.items()):
+            for a in range(0, len(idx), step):
+                part = idx[a:a + step]
+                yield _restore_block(connection, runs.iloc[part].reset_index(drop=True),
+                                     tuple(scenarios[k] for k in part))
+
+
+@contextmanager
+def dataset_connection(root: str | Path, con=None):
+    """A DuckDB connection with the dataset's views (harness.storage.connect), or `con` as given.
+
+    DuckDB errors become the storage layer's InputError naming the unreadable part file."""
+    own = con is None
+    if own:
+        con = connect(root)
+    try:
+        yield con
+    except duckdb.Error:
+        RunDataset(root).verify(full=False)
+        raise
+    finally:
+        if own:
+            con.close()

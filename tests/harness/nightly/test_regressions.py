@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import xml.etree.ElementTree as ET
 
-from conftest import newest_night, run_cli
+from nightly_helpers import newest_night, run_cli
 
 from harness.nightly import ChangeKind, Comparison, load_baseline, load_manifest
 
