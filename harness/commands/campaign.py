@@ -27,7 +27,8 @@ def register(sub) -> None:
                    help=f"navigator to run ({', '.join(NAVIGATOR_NAMES)}); repeat for several; default all")
     p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
     p.add_argument("--workers", type=int, metavar="N",
-                   help="local worker processes (default: the available CPUs, at most 8; 1 = in-process)")
+                   help="local worker processes (default: the available CPUs, at most 8; 1 = in-process; "
+                        "ignored with --scheduler)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the units on this Dask scheduler")
     p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH_SIZE, metavar="N",
                    help=f"encounters per work unit (default {DEFAULT_BATCH_SIZE})")
