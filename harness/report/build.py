@@ -140,7 +140,7 @@ def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: Night
         kind = next((c.kind for c in manifest.campaigns if c.campaign == campaign), "") if manifest else ""
         rows.append((str(campaign), kind, ch.runs, ch.passed, ch.failed,
                      "\u2013" if ch.pass_rate is None else f"{100 * ch.pass_rate:.1f} %", ch.collisions,
-                     ch.worst_margin, ch.worst_oracle or "\u2013"))
+                     fmt(ch.worst_margin, 3, ch.worst_units or ""), ch.worst_oracle or "\u2013"))
     return _section("headline", "Headline", _cards(cards),
                     f'<div class="verdict {css}">{"FAIL" if code else "PASS"} (exit {code}): {escape(verdict)}</div>',
                     table(["campaign", "kind", "runs", "passed", "failed", "pass rate", "collisions",
@@ -368,7 +368,7 @@ def _history_section(history: Sequence[HistoryEntry], current: str | None) -> st
         hl = m.headline
         rows.append((Raw(f"<b>{escape(h.night_id)}</b>") if h.night_id == current else h.night_id, m.profile,
                      hl.runs, "\u2013" if hl.pass_rate is None else f"{100 * hl.pass_rate:.1f} %", hl.collisions,
-                     hl.worst_margin, m.changes.get("new-failure", 0) if m.baseline_status == "compared" else "\u2013",
+                     fmt(hl.worst_margin, 3, hl.worst_units or ""), m.changes.get("new-failure", 0) if m.baseline_status == "compared" else "\u2013",
                      m.changes.get("drift", 0) if m.baseline_status == "compared" else "\u2013",
                      f"exit {m.exit_code}, rules {m.rule_base_hash[:8]}"))
     parts = [table(["night", "profile", "runs", "pass rate", "collisions", "worst margin", "new failures",
