@@ -132,19 +132,29 @@ def campaign_command(config: NightlyConfig, navigator: NavigatorKind) -> str:
             f"--count {config.n_generated} --navigator {navigator.value}")
 
 
+def _campaign_config(night_dir: Path | None, config: NightlyConfig):
+    """The generated campaign's config (None without one); built before anything runs so that a
+    bad option fails at once."""
+    if config.n_generated == 0:
+        return None
+    from harness.campaign import CampaignConfig
+
+    return CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
+                          navigators=(config.navigator or NavigatorKind.MVFF,), workers=config.workers,
+                          out=night_dir)
+
+
 def _run_generated(night_dir: Path, config: NightlyConfig,
                    ctx_factory: Callable[[], HarnessContext]) -> list[CampaignRecord]:
-    if config.n_generated == 0:
+    campaign = _campaign_config(night_dir, config)
+    if campaign is None:
         return []
-    from harness.campaign import CampaignConfig, run_campaign
+    from harness.campaign import run_campaign
 
-    navigator = config.navigator or NavigatorKind.MVFF
-    campaign = CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
-                              navigators=(navigator,), workers=config.workers, out=night_dir)
     result = run_campaign(campaign, ctx_factory, progress=config.progress)
     return [CampaignRecord(campaign=result.name, group=GENERATED_GROUP, kind="generated",
-                           source=campaign_command(config, navigator), n_scenarios=len(result.summaries),
-                           seed=config.seed)]
+                           source=campaign_command(config, campaign.navigators[0]),
+                           n_scenarios=len(result.summaries), seed=config.seed)]
 
 
 def exit_code_of(stored: StoredRuns, comparison: Comparison) -> int:
@@ -165,6 +175,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     t0 = time.time()
     baseline = _load_baseline(config)           # bad baselines fail before hours of runs
     suites = _load_suites(config)               # every suite file validated before any run
+    _campaign_config(None, config)              # and the campaign's options
     if not suites and config.n_generated == 0:
         raise InputError(str(config.scenarios_root), "<directory>",
                          "at least one suite folder of scenario TOML files or a generated campaign",

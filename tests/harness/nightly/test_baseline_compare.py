@@ -7,7 +7,7 @@ import json
 import pytest
 
 from harness.nightly import (
-    Baseline, BaselineEntry, ChangeKind, MetricTolerances, compare_entries, load_baseline, write_baseline,
+    Baseline, BaselineEntry, MetricTolerances, compare_entries, load_baseline, write_baseline,
 )
 from harness.nightly.runner import exit_code_of
 from mvff.errors import InputError

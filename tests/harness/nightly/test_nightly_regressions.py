@@ -127,3 +127,10 @@ def test_nights_never_share_a_directory(nights):
     names = [p.name for p in nights.out_root.iterdir() if p.is_dir()]
     assert len(names) == len(set(names)) >= 3
     assert newest_night(nights.out_root) == nights.c
+
+
+def test_bad_campaign_options_fail_before_anything_runs(nights, tmp_path):
+    cli = run_cli("nightly", "--out", str(tmp_path / "n"), "--scenarios", str(nights.scenarios),
+                  "--campaign-count", "3", "--workers", "0", "--baseline", str(nights.baseline))
+    assert cli.code == 2 and "workers" in cli.err
+    assert not (tmp_path / "n").exists()
