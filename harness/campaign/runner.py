@@ -1,14 +1,16 @@
 """Campaigns: many generated encounters per navigator, simulated in work units on any backend.
 
-A work unit is (navigator, chunk of encounter indices). It generates its own scenarios from
+A work unit is (navigator, chunk of encounter indices; chunks group encounters of similar
+duration, see `CampaignConfig.units`). It generates its own scenarios from
 (seed, indices), simulates them as one batch (`harness.pipeline.evaluate_batch`), stores its part
 files when `out` is set and returns only compact `RunSummary` records, so only small specs and
 summaries cross process boundaries and memory does not grow with trajectories.
 
 Backends: in-process (workers = 1), local processes (`ProcessPoolExecutor`, spawn context) or a
-Dask distributed scheduler (`distributed.Client(address).get_executor()`). Results are merged in
-unit order, and a unit's batch is the same whatever runs it, so the summaries and the stored
-rows are identical for every backend and worker count (for one batch_size).
+Dask distributed scheduler (`distributed.Client(address).get_executor()`). The units are planned
+in the calling process, a unit's batch is the same whatever runs it, and results are merged in a
+fixed order, so the summaries and the stored rows are identical for every backend and worker
+count (for one count and batch_size).
 
 Resume: units whose runs are all committed to the campaign in `out` are not simulated again;
 their summaries are read back from the stored runs table. A unit that was only partly committed
@@ -116,17 +118,12 @@ def _positive_int(value: Any, field_name: str, *, allow_zero: bool = False) -> i
 
 @dataclass(frozen=True)
 class WorkUnit:
-    """Encounters start..stop-1 for one navigator; `index` orders units when merging."""
+    """Some encounters (ascending indices) for one navigator; `index` orders units when merging."""
 
     index: int
     navigator: NavigatorKind
     chunk: int
-    start: int
-    stop: int
-
-    @property
-    def indices(self) -> range:
-        return range(self.start, self.stop)
+    indices: tuple[int, ...]
 
     @property
     def part_name(self) -> str:
@@ -213,10 +210,20 @@ class CampaignConfig:
         return self.workers if self.workers is not None else default_workers()
 
     def units(self) -> list[WorkUnit]:
+        """The work units: encounters ordered by their longest TCPA (hence run duration), cut
+        into chunks of batch_size, the same chunks for every navigator.
+
+        A batch is simulated to the end of its longest run and a run that has ended still costs
+        its share of every step, so batches of similar durations are cheaper: measured 40% less
+        CPU than contiguous index ranges for 2,000 encounters in batches of 500. This generates
+        every encounter once (about 0.1 ms each); results do not depend on the chunking.
+        """
         n, size = self.n_encounters, self.batch_size
-        starts = range(0, n, size)
-        return [WorkUnit(index=v * len(starts) + c, navigator=nav, chunk=c, start=s, stop=min(n, s + size))
-                for v, nav in enumerate(self.navigators) for c, s in enumerate(starts)]
+        encounters = generate_encounters(n, self.seed, types=self.kinds, config=self.generation)
+        order = sorted(range(n), key=lambda k: (max(t.params.tcpa_min for t in encounters[k].targets), k))
+        chunks = [tuple(sorted(order[s:s + size])) for s in range(0, n, size)]
+        return [WorkUnit(index=v * len(chunks) + c, navigator=nav, chunk=c, indices=chunk)
+                for v, nav in enumerate(self.navigators) for c, chunk in enumerate(chunks)]
 
 
 @dataclass(frozen=True)
@@ -365,7 +372,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
 
 @dataclass(frozen=True)
 class CampaignResult:
-    """Summaries of every run of the selected units, in unit order then encounter order."""
+    """Summaries of every run of the selected units, by navigator (config order), then encounter."""
 
     name: str
     config: CampaignConfig
@@ -402,7 +409,8 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
     """
     from tqdm import tqdm
 
-    units = config.units()
+    all_units = config.units()
+    units = all_units
     if only_units is not None:
         wanted = set(only_units)
         units = [u for u in units if u.index in wanted]
@@ -415,8 +423,9 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
             results[res.unit] = res
             bar.update(1)
     ordered = [results[u.index] for u in units]
+    nav_rank = {nav.value: i for i, nav in enumerate(config.navigators)}
+    summaries = sorted((s for r in ordered for s in r.summaries), key=lambda s: (nav_rank[s.navigator], s.index))
     return CampaignResult(
-        name=config.name, config=config,
-        summaries=tuple(s for r in ordered for s in r.summaries),
-        units_total=len(config.units()), units_run=len(pending), units_from_store=len(done),
+        name=config.name, config=config, summaries=tuple(summaries),
+        units_total=len(all_units), units_run=len(pending), units_from_store=len(done),
         runs_written=sum(r.runs_written for r in ordered), mcap_files=sum(r.mcap_files for r in ordered))

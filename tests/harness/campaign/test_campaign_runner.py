@@ -11,7 +11,7 @@ import shutil
 import pandas as pd
 import pytest
 
-from harness.campaign import CampaignConfig, run_campaign
+from harness.campaign import CampaignConfig, generate_encounters, run_campaign
 from harness.campaign.generate import ALL_KINDS
 from harness.campaign.runner import DATASET_DIR
 from harness.encounters import GenerationConfig
@@ -111,9 +111,12 @@ def test_a_partly_committed_unit_is_redone_and_only_its_missing_runs_are_stored(
 
 def test_without_out_nothing_is_stored_and_summaries_match(serial):
     _, reference = serial
-    result = run_campaign(CampaignConfig(**BASE, workers=1), only_units={1})
+    config = CampaignConfig(**BASE, workers=1)
+    result = run_campaign(config, only_units={1})
     assert result.runs_written == 0 and result.mcap_files == 0
-    assert result.summaries == reference.summaries[4:7]
+    unit = config.units()[1]
+    assert result.summaries == tuple(s for s in reference.summaries
+                                     if s.navigator == unit.navigator.value and s.index in unit.indices)
 
 
 def test_campaign_name_is_a_path_token_that_changes_with_the_encounter_set():
@@ -125,13 +128,18 @@ def test_campaign_name_is_a_path_token_that_changes_with_the_encounter_set():
     assert variant.startswith("ci-s0-n5-g") and variant != CampaignConfig(count=5, not_applicable=()).name
 
 
-def test_units_cover_every_encounter_once_per_navigator():
-    units = CampaignConfig(count=11, batch_size=4).units()
+def test_units_cover_every_encounter_once_per_navigator_in_duration_order():
+    config = CampaignConfig(count=11, batch_size=4)
+    units = config.units()
     assert [u.index for u in units] == list(range(9))
     for nav in ("mvff", "track-keeping", "vff"):
-        covered = [k for u in units if u.navigator.value == nav for k in u.indices]
+        covered = sorted(k for u in units if u.navigator.value == nav for k in u.indices)
         assert covered == list(range(11))
-    assert units[4].part_name == "track-keeping-c0001"
+    assert units[4].part_name == "track-keeping-c0001" and units[4].indices == units[1].indices
+    encounters = generate_encounters(11, 0)
+    longest = [[max(t.params.tcpa_min for t in encounters[k].targets) for k in u.indices] for u in units[:3]]
+    assert max(longest[0]) <= min(longest[1]) and max(longest[1]) <= min(longest[2])
+    assert config.units() == units
 
 
 @pytest.mark.parametrize("kwargs,field", [
