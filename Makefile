@@ -1,12 +1,13 @@
 # Two entry points for a fresh machine with Python 3.11+ and make:
-#   make run   - the main job (reproduces the paper's experiments)
+#   make run   - the main job: the paper's experiments, then a short nightly (paper and
+#                regression suites plus a small generated campaign) with its HTML report
 #   make test  - the default test suite
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test venv bench clean
+.PHONY: run test venv bench browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,8 +19,16 @@ venv: $(STAMP)
 
 run: $(STAMP)
 	$(BIN)/mvff paper --out reports/paper
+	$(BIN)/mvff nightly --profile ci --out reports/nightly
 
-test: $(STAMP)
+# Headless Chromium for the report's browser test (Debian packages; needs root). Without it the
+# browser test is skipped, not failed.
+browser:
+	@if [ -x /usr/bin/chromium ]; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then bash .ci/install-browser.sh; \
+	else echo "note: /usr/bin/chromium missing and not root: the browser test will be skipped"; fi
+
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
