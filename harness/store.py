@@ -1,7 +1,10 @@
 """Store judged batches: Parquet tables for every run, MCAP recordings for a selection.
 
-MCAP selection (default `failures+worst`): every failed run plus the `worst_n` runs with the
-smallest worst-oracle margin in each stored batch; `all` or `none` otherwise. Recordings go to
+MCAP selection: `failures+worst` (the default of `mvff run`) records every failed run plus the
+`worst_n` runs with the smallest worst-oracle margin in each stored batch; `worst` (the default
+of campaigns, where most runs of a weak navigator fail and a recording costs ~0.3 MB and ~60 ms)
+records only the `worst_n` runs of each batch, failures first, by smallest margin; `all` or
+`none` otherwise. Recordings go to
 `<out>/mcap/<campaign>/<run id>.mcap`, written atomically.
 """
 
@@ -19,6 +22,7 @@ from mvff.scenario import scenario_to_toml
 
 class McapSelection(str, Enum):
     FAILURES_AND_WORST = "failures+worst"
+    WORST = "worst"
     ALL = "all"
     NONE = "none"
 
@@ -36,7 +40,14 @@ def select_for_mcap(result: BatchResult, selection: McapSelection, worst_n: int)
         return []
     if selection is McapSelection.ALL:
         return list(range(n))
-    failed = {i for i, ok in enumerate(result.passed) if not ok}
+    passed = result.passed
+    if selection is McapSelection.WORST:
+        # Failures first, then by smallest margin (NaN margins last); ties by batch order.
+        def rank(i: int) -> tuple:
+            m = result.worst_margin(i)
+            return (passed[i], math.isnan(m), m if not math.isnan(m) else 0.0, i)
+        return sorted(sorted(range(n), key=rank)[:worst_n])
+    failed = {i for i, ok in enumerate(passed) if not ok}
     margins = sorted((m, i) for i in range(n) if not math.isnan(m := result.worst_margin(i)))
     worst = {i for _, i in margins[:worst_n]}
     return sorted(failed | worst)

@@ -143,8 +143,9 @@ class CampaignConfig:
     scheduler: None, or a Dask scheduler address `tcp://HOST:PORT`.
     scheduler_timeout_s: 10 s to connect to the scheduler before giving up (InputError).
     out: None = nothing stored; else runs under out/dataset, recordings under out/mcap.
-    mcap: which runs get an MCAP recording with `out` (store.py: default failures+worst);
-    mcap_worst_n: 5 worst runs per unit besides the failures (store_batch's default).
+    mcap: which runs get an MCAP recording with `out` (store.py): by default the `worst` runs,
+        so recordings stay a bounded cost whatever the campaign size and pass rate;
+    mcap_worst_n: 5 recordings per unit (store_batch's default).
     kinds: ALL_KINDS (five COLREG types, static, multi), cycled k % len(kinds).
     generation: GenerationConfig() (harness.encounters.construct documents its defaults).
     not_applicable: DEFAULT_NOT_APPLICABLE, oracles whose results are marked not applicable
@@ -160,7 +161,7 @@ class CampaignConfig:
     scheduler: str | None = None
     scheduler_timeout_s: float = 10.0
     out: Path | None = None
-    mcap: McapSelection = McapSelection.FAILURES_AND_WORST
+    mcap: McapSelection = McapSelection.WORST
     mcap_worst_n: int = 5
     kinds: tuple[str, ...] = ALL_KINDS
     generation: GenerationConfig = field(default_factory=GenerationConfig)

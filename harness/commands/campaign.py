@@ -32,8 +32,8 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the units on this Dask scheduler")
     p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH_SIZE, metavar="N",
                    help=f"encounters per work unit (default {DEFAULT_BATCH_SIZE})")
-    p.add_argument("--mcap", default=McapSelection.FAILURES_AND_WORST.value, metavar="|".join(m.value for m in McapSelection),
-                   help="which runs get an MCAP recording with --out (default failures+worst)")
+    p.add_argument("--mcap", default=McapSelection.WORST.value, metavar="|".join(m.value for m in McapSelection),
+                   help="which runs get an MCAP recording with --out (default worst: the 5 worst runs of each work unit, failures first)")
     p.set_defaults(handler=main)
 
 

@@ -60,3 +60,18 @@ def test_out_stores_queryable_runs_and_mcap(tmp_path, capsys):
     rows = capsys.readouterr().out.strip().splitlines()
     assert rows[1:] == ["paper-c-fig23,False", "paper-c-fig30,True"]
     assert len(list((out / "mcap" / "run").glob("*.mcap"))) == 2  # both fail an oracle
+
+
+def test_worst_selection_records_a_bounded_number_failures_first():
+    from harness.pipeline import HarnessContext, evaluate_batch
+    from harness.store import McapSelection, select_for_mcap
+    from mvff.scenario import load_scenario
+
+    files = sorted(PAPER.glob("paper-c-*.toml"))
+    result = evaluate_batch([load_scenario(f) for f in files], HarnessContext.default())
+    chosen = select_for_mcap(result, McapSelection.WORST, 2)
+    assert len(chosen) == 2
+    assert all(not result.passed[i] for i in chosen)
+    fig30 = [p.stem for p in files].index("paper-c-fig30")
+    assert fig30 in chosen  # the collision has the most negative margin of all
+    assert len(select_for_mcap(result, McapSelection.FAILURES_AND_WORST, 2)) == sum(not p for p in result.passed)

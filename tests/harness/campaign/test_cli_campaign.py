@@ -42,7 +42,7 @@ def test_out_stores_runs_and_a_rerun_reads_them_back(tmp_path, capsys):
     (["--profile", "weekly"], "profile"),
     (["--workers", "0"], "workers"),
     (["--scheduler", "127.0.0.1:8786"], "scheduler"),
-    (["--mcap", "worst"], "mcap"),
+    (["--mcap", "best"], "mcap"),
 ])
 def test_bad_input_exits_2_naming_the_field(args, field, capsys):
     assert main(["campaign", *args]) == 2
