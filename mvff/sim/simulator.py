@@ -224,15 +224,24 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
             break
         if k == n_steps - 1:
             break
-        running = ~finished
+        # Only runs still going are integrated: ended runs drop out of the arithmetic instead of
+        # being computed and discarded (each element's arithmetic is the same either way).
+        live = np.flatnonzero(~finished)
+        whole = live.size == n
+        xs = x if whole else x[:, live]
+        ds, integ, target = (delta, integral, psi_d) if whole else (delta[live], integral[live], psi_d[live])
+        ship = batch.ship if whole else take(batch.ship, live)
+        rudder = batch.rudder if whole else take(batch.rudder, live)
+        controller = batch.controller if whole else take(batch.controller, live)
         for _ in range(batch.inner_steps):
-            error = (psi_d - x[PSI] + np.pi) % (2.0 * np.pi) - np.pi
-            new_delta, new_integral = batch.controller.step(error, x[YAW_RATE], delta, integral,
-                                                            batch.rudder, dt_inner)
-            delta = np.where(running, new_delta, delta)
-            integral = np.where(running, new_integral, integral)
-            x = np.where(running, rk4_step(x, delta, batch.ship, dt_inner), x)
-        x[PSI] = np.where(running, (x[PSI] + np.pi) % (2.0 * np.pi) - np.pi, x[PSI])
+            error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+            ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
+            xs = rk4_step(xs, ds, ship, dt_inner)
+        xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+        if whole:
+            x, delta, integral = xs, ds, integ
+        else:
+            x[:, live], delta[live], integral[live] = xs, ds, integ
 
     speed = np.hypot(tgt_vn, tgt_ve)
     return Trajectory(
