@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from benchmarks.campaign import run_campaign_section
 from benchmarks.config import BenchConfig
@@ -40,9 +40,9 @@ def agreement_failures(sections: Sequence[Section]) -> list[str]:
             if ".simpful." in key and key.endswith("max_abs") and value > SIMPFUL_TOLERANCE_DEG]
 
 
-def render(sections: Sequence[Section], cfg_label: str, seconds: float) -> str:
+def render(sections: Sequence[Section], cfg_label: str, seconds: float, info: Mapping[str, str]) -> str:
     lines = ["# mvff benchmarks", "", f"Configuration: {cfg_label}; total {seconds:.0f} s.", ""]
-    lines += machine_lines(machine_info())
+    lines += machine_lines(info)
     lines += ["", markdown_table(sections), ""]
     for section in sections:
         if section.details:
@@ -56,9 +56,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--only", choices=PARTS, help="run one part only")
     args = parser.parse_args(argv)
     cfg = BenchConfig.quick() if args.quick else BenchConfig()
+    info = machine_info()  # before the run: the load average is that of the machine we were given
     start = time.perf_counter()
     sections = run(cfg, args.only, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    print(render(sections, "quick" if args.quick else "full", time.perf_counter() - start))
+    print(render(sections, "quick" if args.quick else "full", time.perf_counter() - start, info))
     failures = agreement_failures(sections)
     for failure in failures:
         print(f"benchmarks: simpful disagrees with mvff: {failure}", file=sys.stderr)

@@ -7,7 +7,7 @@ from benchmarks.__main__ import agreement_failures, render
 from benchmarks.campaign import resolve_runner, run_campaign_section
 from benchmarks.config import BenchConfig, CampaignConfig, FuzzyConfig, SimCase, SimulatorConfig
 from benchmarks.fuzzy import run_fuzzy
-from benchmarks.results import EXTRAPOLATED_MARK, Engine, Measure, Row, Section, markdown_table
+from benchmarks.results import EXTRAPOLATED_MARK, Engine, Measure, Row, Section, machine_info, markdown_table
 from benchmarks.simulator import head_on_scenarios, run_simulator
 
 TINY_FUZZY = dict(batch_sizes=(1, 10), simpful_evals=3, breakpoint_grid=False, operator_check_points=2,
@@ -88,7 +88,7 @@ def test_table_has_ratio_columns_and_marks_extrapolation():
     assert cells[:5] == ["bench", "1,000", "evals/s", "2,000,000", f"100{EXTRAPOLATED_MARK}"]
     assert cells[6] == "20,000×" and cells[7] == "—"
     assert "not available: because" in table and EXTRAPOLATED_MARK + " timed on fewer" in table
-    report = render([Section("s", (row,), details=("a detail",))], "quick", 1.0)
+    report = render([Section("s", (row,), details=("a detail",))], "quick", 1.0, machine_info())
     assert "numpy" in report and "a detail" in report and report.count("| bench |") == 1
 
 
