@@ -1,19 +1,22 @@
 """COLREG properties of the MVFF navigator over generated encounters (the real simulator).
 
 One test per (encounter type, oracle): for every generated encounter of that type the oracle
-applies to the target and passes. Each Hypothesis example is a batch of 1..BATCH_MAX encounters
-simulated in one vectorised `evaluate_batch` call; a failure shrinks to a batch of one, the
-simplest failing encounter.
+passes (vacuously only where it legitimately does not apply, see `_violation`). Each Hypothesis
+example is a batch of 1..BATCH_MAX encounters simulated in one vectorised `evaluate_batch` call;
+a failure shrinks to a batch of one, the simplest failing encounter.
 
-Cost control:
-- dt_min 0.2 (the generated scenarios' own 0.1 halves the speed; the nominal head-on verdicts
+Cost control (ci: about 20 s of CPU for the 26 cases):
+- dt_min 0.2 (the generated scenarios' own 0.1 doubles the cost; the nominal head-on verdicts
   move by under 0.1 deg and 0.01 nm);
 - the number of batches is the profile's max_examples // 3 (ci: 8 batches, up to 64 encounters
   per type; nightly: 333);
-- the properties of one type are parametrisations of one test function, so under the
-  derandomized ci profile they draw the same batches and share one simulation per batch
-  (`BatchCache`). For that, every property of a type steers Hypothesis with the same targets
-  (`hypothesis.target`: the negated margin of each of the type's oracles, towards violations).
+- the properties of one type are parametrisations of one test whose inner Hypothesis function
+  is the same for all of them, so under the derandomized ci profile they draw the same batches
+  and share one simulation per batch (`BatchCache`). For that, every property of a type steers
+  with the same targets (`hypothesis.target`: the negated margin of each of the type's
+  oracles, towards violations). Editing `check` changes the derandomized sequence.
+- `hypothesis.target` only steers once Hypothesis starts optimising (after half of
+  max_examples, and at least 10 examples): in the nightly profile, not in ci's 8 batches.
 
 When a property fails, the failing encounter is promoted into the regressions folder (see
 conftest) under a stable per-test id, `prop-mvff-<type>-<oracle>`. It is written on every
@@ -22,9 +25,15 @@ failing call, and the last write wins: Hypothesis executes the shrunk, minimal e
 each other instead of leaving a trail of intermediate files.
 
 Known failures of the reconstructed navigator are strict xfails with the shrunk example's
-numbers; the shrunk examples themselves are committed under scenarios/regressions/ and replayed
-by test_regressions_replay.py. When the navigator is fixed, the strict xfail turns into a
-failure that asks for the mark to be removed.
+numbers; the shrunk examples are committed under scenarios/regressions/ and replayed by
+test_regressions_replay.py. Each case first checks its committed example (an explicit example,
+so a known failure is confirmed whatever the random draw finds: several are boundary cases,
+0.001 min or 0.1 deg past a threshold), then searches. Unless failures are being promoted
+(nightly, or MVFF_REGRESSIONS_DIR set), a known failure is not re-shrunk (shrinking a boundary
+case costs minutes of simulation). When the navigator is fixed, the strict xfail turns into a
+failure that asks for the mark to be removed (and `python -m harness.regressions rerecord`).
+To refresh the committed examples: `MVFF_REGRESSIONS_DIR=scenarios/regressions pytest
+tests/harness/properties/test_colreg_properties.py` (shrinks every failure, 20-30 min).
 """
 
 from __future__ import annotations
@@ -33,15 +42,16 @@ import math
 from pathlib import Path
 
 import pytest
-from hypothesis import Phase, given, settings, target
+from hypothesis import Phase, currently_in_test_context, event, given, settings, target
 from hypothesis import strategies as st
+from hypothesis.database import ExampleDatabase
 
 from harness.encounters.strategies import encounter_to_scenario, encounters
 from harness.encounters.types import EncounterType
 from harness.oracles import OracleName, OracleResult
 from harness.pipeline import BatchResult
-from harness.regressions import promote_failure
-from mvff.scenario import NavigatorKind
+from harness.regressions import default_regressions_dir, promote_failure
+from mvff.scenario import NavigatorKind, load_scenario
 
 BATCH_MAX = 8
 DT_MIN = 0.2
@@ -72,6 +82,10 @@ _NO_OVERTAKING_AVOIDANCE = ("Table 1 gives no avoidance for a slower vessel dead
 _RAMMED = ("no action in extremis (Rule 17(b)) against a 22.5 kn vessel overtaking from dead astern "
            "(DCPA 0, 5.03 nm): ")
 KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], str] = {
+    (ET.HEAD_ON, ON.NO_COLLISION):
+        "collides (minimum range 0.093 nm) with an 18.3 kn target that would pass starboard to "
+        "starboard (DCPA -0.47 nm): the 25.4 deg starboard turn, begun at TCPA 5.85 min, "
+        "closes the gap",
     (ET.HEAD_ON, ON.MIN_PASSING_DISTANCE):
         "passes at 0.492 nm (< 0.5) with DCPA -0.08 nm (target 0.08 nm to starboard of the "
         "reciprocal track); 0.558 nm at DCPA 0",
@@ -80,6 +94,10 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], str] = {
     (ET.HEAD_ON, ON.EARLY_ACTION):
         "first action at TCPA 5.999 min (< 6) against a 16.5 kn target (closing 31.5 kn): the "
         "turn begins at the 4 nm circle and passes 5 deg too late when closing faster than ~31 kn",
+    (ET.CROSSING_GIVE_WAY, ON.NO_COLLISION):
+        "collides (minimum range 0.0997 nm) with a 7.5 kn crossing target that would pass "
+        "astern (DCPA -0.44 nm, crossing angle 75 deg): the 12.5 deg starboard turn heads "
+        "into its track",
     (ET.CROSSING_GIVE_WAY, ON.MIN_PASSING_DISTANCE):
         "passes at 0.493 nm (< 0.5) in a 90 deg crossing with DCPA -0.28 nm (target would pass astern)",
     (ET.CROSSING_GIVE_WAY, ON.READILY_APPARENT):
@@ -134,16 +152,30 @@ def _steer(result: BatchResult, oracles: tuple[OracleName, ...]) -> None:
             target(-min(margins), label=f"-margin {oracle.value}")
 
 
-def _violation(result: BatchResult, oracle: OracleName) -> tuple[int, str] | None:
-    """(run, why) of the first run where the oracle does not apply or fails."""
-    for i in range(len(result.oracle_results)):
+def _violation(result: BatchResult, oracle: OracleName,
+               encounter_type: EncounterType) -> tuple[int, str] | None:
+    """(run, why) of the first run where the property does not hold.
+
+    The property holds vacuously where the oracle legitimately does not apply: a stand-on
+    obligation that never held (the target closes so fast that at the 4 nm circle the TCPA is
+    already under the overdue threshold). It is violated where it does not apply because the
+    encounter is not what the generator built (classified otherwise, or never inside the
+    collision-avoidance circle), or where the oracle fails.
+    """
+    min_dist_nm = result.metrics.per_target["min_dist_nm"]
+    for i, scenario in enumerate(result.trajectory.scenarios):
         results = _results(result, i, oracle)
         if not results:
             return i, "no result (target missing)"
+        if result.encounters[i, 0] != encounter_type.value:
+            return i, f"classified as {result.encounters[i, 0]}"
+        if not min_dist_nm[i, 0] <= scenario.own_ship.navigator.ca_radius_nm:
+            return i, "never inside the collision-avoidance circle"
         for r in results:
             if not r.applicable:
-                return i, f"not applicable: {r.note}"
-            if not r.passed:
+                if currently_in_test_context():
+                    event(f"{oracle.value} not applicable: {r.note}")
+            elif not r.passed:
                 return i, "failed"
     return None
 
@@ -156,21 +188,65 @@ def _describe(summary: dict, oracle: OracleName) -> str:
     return f"{verdict}; min distance {summary['min_distance_nm']} nm, collision {summary['collision']}"
 
 
-def _settings(known_failure: bool, promoting: bool) -> settings:
+class _KeyedDatabase(ExampleDatabase):
+    """The profile's example database under a per-case key prefix.
+
+    Every case runs the same inner function, so Hypothesis would file all their saved failures
+    under one key, and each case would then delete the others' entries as not reproducing.
+    """
+
+    def __init__(self, inner: ExampleDatabase, prefix: bytes) -> None:
+        super().__init__()
+        self.inner, self.prefix = inner, prefix + b"\0"
+
+    def save(self, key: bytes, value: bytes) -> None:
+        self.inner.save(self.prefix + key, value)
+
+    def fetch(self, key: bytes):
+        return self.inner.fetch(self.prefix + key)
+
+    def delete(self, key: bytes, value: bytes) -> None:
+        self.inner.delete(self.prefix + key, value)
+
+    def move(self, src: bytes, dest: bytes, value: bytes) -> None:
+        self.inner.move(self.prefix + src, self.prefix + dest, value)
+
+
+def _settings(test_name: str, known_failure: bool, promoting: bool) -> settings:
     phases = [p for p in settings.default.phases if p is not Phase.explain]
     if known_failure and not promoting:
         # Confirming a known failure needs no shrinking: its shrunk example is committed.
         phases = [p for p in phases if p is not Phase.shrink]
-    return settings(settings.default, max_examples=BATCHES, phases=phases, report_multiple_bugs=False)
+    db = settings.default.database
+    return settings(settings.default, max_examples=BATCHES, phases=phases, report_multiple_bugs=False,
+                    database=None if db is None else _KeyedDatabase(db, test_name.encode()))
+
+
+def _check_committed(encounter_type: EncounterType, oracle: OracleName, batch_cache) -> None:
+    """The property on the case's committed regression, if there is one (an explicit example)."""
+    path = default_regressions_dir() / f"{regression_id(encounter_type, oracle)}.toml"
+    if not path.exists():
+        return
+    scenario = load_scenario(path)
+    found = _violation(batch_cache.evaluate([scenario]), oracle, encounter_type)
+    if found is not None:
+        summary = batch_cache.evaluate([scenario]).summary(0)
+        raise AssertionError(f"MVFF {encounter_type.value}: {oracle.value} {found[1]} on the kept "
+                             f"regression {path.name}; {_describe(summary, oracle)}")
 
 
 @pytest.mark.parametrize(("encounter_type", "oracle"), CASES)
 def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_out, promoting):
     test_name = f"{Path(__file__).name}::test_mvff_colreg_property[{encounter_type.value}/{oracle.value}]"
     known = (encounter_type, oracle) in KNOWN_FAILURES
+    # The kept regression first, as an explicit example: a known failure is then confirmed
+    # whatever the random draw finds (an edit of `check` below changes the derandomized
+    # sequence). When promoting, search first so a simpler example can replace it.
+    if not promoting:
+        _check_committed(encounter_type, oracle, batch_cache)
 
     # One inner function for every case: derandomized, all cases of a type draw the same batches.
-    @_settings(known, promoting)
+    @_settings(test_name, known, promoting)
     @given(data=st.data())
     def check(data):
         batch = data.draw(st.lists(encounters(encounter_type), min_size=1, max_size=BATCH_MAX,
@@ -178,7 +254,7 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
         scenarios = [encounter_to_scenario(e, navigator=NAVIGATOR, dt_min=DT_MIN) for e in batch]
         result = batch_cache.evaluate(scenarios)
         _steer(result, PROPERTIES[encounter_type])
-        found = _violation(result, oracle)
+        found = _violation(result, oracle, encounter_type)
         if found is None:
             return
         i, why = found
@@ -191,3 +267,18 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
                              f"({scenarios[i].description}); {_describe(summary, oracle)}; kept as {path}")
 
     check()
+    if promoting:
+        _check_committed(encounter_type, oracle, batch_cache)
+
+
+def test_keyed_database_separates_cases():
+    from hypothesis.database import InMemoryExampleDatabase
+
+    inner = InMemoryExampleDatabase()
+    a, b = _KeyedDatabase(inner, b"case-a"), _KeyedDatabase(inner, b"case-b")
+    a.save(b"k", b"v1")
+    b.save(b"k", b"v2")
+    assert list(a.fetch(b"k")) == [b"v1"] and list(b.fetch(b"k")) == [b"v2"]
+    a.move(b"k", b"k2", b"v1")
+    a.delete(b"k2", b"v1")
+    assert list(a.fetch(b"k2")) == [] and list(b.fetch(b"k")) == [b"v2"]
