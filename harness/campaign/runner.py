@@ -86,11 +86,11 @@ DEFAULT_BATCH_SIZE = 500
 # Default worker processes = the CPUs available, at most this many: the simulator is
 # single-threaded numpy, so processes scale with cores, while each holds one unit's batch.
 MAX_DEFAULT_WORKERS = 8
-# Generated encounters put own ship's goal twice as far as it can sail in the run
-# (harness.encounters.situation.GOAL_DISTANCE_FACTOR) so every run ends on time: goal-reached
-# would fail every run by construction, which says nothing about the navigator.
-DEFAULT_NOT_APPLICABLE: tuple[OracleName, ...] = (OracleName.GOAL_REACHED,)
-NOT_APPLICABLE_NOTE = "not judged in campaigns: generated encounters end on time, short of the goal"
+# Oracles a campaign can set aside (marked not applicable, with a note). None by default:
+# generated encounters put the goal where own ship arrives shortly before the run ends
+# (harness.encounters.situation.GOAL_SLACK_MIN), so goal-reached is a real check.
+DEFAULT_NOT_APPLICABLE: tuple[OracleName, ...] = ()
+NOT_APPLICABLE_NOTE = "set aside for this campaign (CampaignConfig.not_applicable)"
 SCHEDULER_RE = re.compile(r"^(tcp|tls)://[^\s/]+:\d{1,5}$")
 
 

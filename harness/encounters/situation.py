@@ -24,9 +24,11 @@ from mvff.scenario import NavigatorKind, Scenario, scenario_from_dict
 # After the last CPA own ship keeps sailing this long, enough for a 4 nm circle to clear at
 # 10 kn (24 min) so a run ends with the navigator back on its track.
 DEFAULT_TAIL_MIN = 25.0
-# The own ship's goal lies this many times the distance it runs in the duration ahead, so the
-# run ends on time, not at the goal.
-GOAL_DISTANCE_FACTOR = 2.0
+# The own ship's goal lies where it would be this many minutes before the end of the run on its
+# initial course: the slack absorbs the detour of an avoidance manoeuvre, so a navigator that
+# avoids and returns reaches its goal (the goal-reached oracle is meaningful) and one that
+# wanders off does not.
+GOAL_SLACK_MIN = 5.0
 MULTI_LABEL = "multi"
 GENERATED_ID_RE = re.compile(r"^gen-(?P<label>[a-z-]+?)-(?P<digest>[0-9a-f]{12})$")
 
@@ -126,7 +128,8 @@ def _describe(target: TargetSpec) -> str:
 def encounter_to_scenario(encounter: Encounter, *, navigator: NavigatorKind | str = "mvff",
                           duration_min: float | None = None, dt_min: float = 0.1,
                           scenario_id: str | None = None) -> Scenario:
-    """A validated Scenario: own ship sails its initial heading towards a goal far ahead.
+    """A validated Scenario: own ship sails its initial heading towards a goal it reaches
+    GOAL_SLACK_MIN before the end of the run if it keeps its course.
 
     duration_min defaults to the last target's TCPA plus DEFAULT_TAIL_MIN. The id (unless given)
     is `gen-<label>-<hash12>` of the encounter, duration and time step: the same encounter always
@@ -140,7 +143,8 @@ def encounter_to_scenario(encounter: Encounter, *, navigator: NavigatorKind | st
         scenario_id = f"gen-{encounter.label}-{hashlib.sha256(basis.encode()).hexdigest()[:12]}"
     nav = navigator.value if isinstance(navigator, NavigatorKind) else navigator
 
-    goal_nm = GOAL_DISTANCE_FACTOR * encounter.own_speed_kn / 60.0 * float(duration_min)
+    sail_min = max(float(duration_min) - GOAL_SLACK_MIN, 0.5 * float(duration_min))
+    goal_nm = encounter.own_speed_kn / 60.0 * sail_min
     heading_rad = math.radians(encounter.own_heading_deg)
     start = {"north_nm": encounter.own_north_nm, "east_nm": encounter.own_east_nm}
     goal = {

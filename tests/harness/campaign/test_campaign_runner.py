@@ -50,10 +50,13 @@ def test_serial_campaign_covers_every_kind_and_navigator(serial):
     assert result.mcap_files == len(mcap_names(out)) > 0
 
 
-def test_goal_reached_is_marked_not_applicable_everywhere(serial):
+def test_goal_reached_is_judged_and_can_be_set_aside(serial, tmp_path):
     out, result = serial
-    assert all(s.verdict("goal-reached") is None for s in result.summaries)
-    for text in stored_runs(out)["oracles_json"]:
+    assert all(s.verdict("goal-reached") is not None for s in result.summaries)
+    aside = run_campaign(CampaignConfig(**dict(BASE, count=2), workers=1, out=tmp_path,
+                                        not_applicable=("goal-reached",)))
+    assert all(s.verdict("goal-reached") is None for s in aside.summaries)
+    for text in stored_runs(tmp_path)["oracles_json"]:
         goal = [o for o in json.loads(text) if o["name"] == "goal-reached"]
         assert goal == [] or all(not o["applicable"] for o in goal)
 
