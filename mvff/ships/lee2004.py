@@ -73,9 +73,10 @@ def derivatives(x: np.ndarray, delta_rad: np.ndarray, p: Lee2004Params) -> np.nd
         u * cos_psi - v * sin_psi,
         u * sin_psi + v * cos_psi,
         r,
-        -p.a_per_min * r - p.b_min * r ** 3 + p.c_per_min * delta_rad,
-        -p.f_per_min * u - p.w_nm_per_rad2 * r ** 2 + p.thrust_nm_per_min2,
-        -p.g1_nm_per_min * r - p.sway_damping_per_min * v - p.g2_min_per_nm2 * v ** 3,
+        # Products, not `**`: numpy's power calls pow(), about 50x slower for small exponents.
+        -p.a_per_min * r - p.b_min * (r * r * r) + p.c_per_min * delta_rad,
+        -p.f_per_min * u - p.w_nm_per_rad2 * (r * r) + p.thrust_nm_per_min2,
+        -p.g1_nm_per_min * r - p.sway_damping_per_min * v - p.g2_min_per_nm2 * (v * v * v),
     ])
 
 
