@@ -321,6 +321,7 @@ class PaperResult:
     out_dir: Path
     files: tuple[Path, ...]          # every file written, figures first
     rows: tuple[SummaryRow, ...]     # the summary, one row per case (sorted by id)
+    trajectories: tuple[Trajectory, ...] = ()  # the simulated batches, for storing the runs
 
 
 def run_paper(out_dir: Path, *, scenario_dir: Path, only: Iterable[str] | None = None,
@@ -354,4 +355,5 @@ def run_paper(out_dir: Path, *, scenario_dir: Path, only: Iterable[str] | None =
         path = out_dir / name
         _atomic_write(path, text.encode("utf-8"))
         written.append(path)
-    return PaperResult(out_dir=out_dir, files=tuple(written), rows=rows)
+    batches = tuple({id(traj): traj for traj, _ in refs}.values())
+    return PaperResult(out_dir=out_dir, files=tuple(written), rows=rows, trajectories=batches)

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
+from harness.oracles import default_oracles
 from harness.pipeline import BatchResult, primary_encounter
-from harness.storage import RunDataset, write_run_mcap
+from harness.storage import RunColumns, RunDataset, write_run_mcap
 from mvff.scenario import scenario_to_toml
 
 
@@ -57,12 +58,22 @@ def mcap_path(out_dir: Path, campaign: str, run_id: str) -> Path:
     return Path(out_dir) / "mcap" / campaign / f"{run_id}.mcap"
 
 
+def run_columns(rows) -> RunColumns:
+    """Every part gets the same runs columns, whichever oracles applied in its batch: the
+    pipeline's metrics and every default oracle."""
+    return RunColumns(metrics=RunColumns.from_rows(rows[:1]).metrics,
+                      oracles=tuple(o.name.value for o in default_oracles()))
+
+
 def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, campaign: str,
                 part_name: str = "batch", mcap: McapSelection = McapSelection.FAILURES_AND_WORST,
                 worst_n: int = 5) -> StoredBatch:
     traj = result.trajectory
+    rows = result.run_rows()
+    if dataset.run_columns is None:
+        dataset.declare_columns(run_columns(rows))
     written = dataset.write_batch(
-        traj, result.run_rows(), campaign=campaign,
+        traj, rows, campaign=campaign,
         encounter_by_run=primary_encounter(result.encounters),
         target_rows_extra={"encounter": result.encounters}, part_name=part_name, skip_existing=True)
     files = []

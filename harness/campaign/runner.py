@@ -43,9 +43,9 @@ from typing import Any
 from harness.campaign.generate import ALL_KINDS, encounter_kind, generate_encounters, generate_scenarios, parse_kinds
 from harness.campaign.summary import RunSummary, summary_from_row
 from harness.encounters import GenerationConfig
-from harness.oracles import OracleName, OracleResult, default_oracles
+from harness.oracles import OracleName, OracleResult
 from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, primary_encounter, run_id
-from harness.store import McapSelection, store_batch
+from harness.store import McapSelection, run_columns, store_batch
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind
 
@@ -252,14 +252,6 @@ def mark_not_applicable(result: BatchResult, names: Collection[OracleName], note
     return dataclasses.replace(result, oracle_results=[[mark(r) for r in rs] for rs in result.oracle_results])
 
 
-def _run_columns(rows: Sequence[dict[str, Any]]):
-    """Every part of a campaign gets the same columns, whichever oracles applied in its batch."""
-    from harness.storage import RunColumns
-
-    return RunColumns(metrics=RunColumns.from_rows(rows[:1]).metrics,
-                      oracles=tuple(o.name.value for o in default_oracles()))
-
-
 def run_unit(config: CampaignConfig, unit: WorkUnit,
              ctx_factory: Callable[[], HarnessContext] = HarnessContext.default) -> UnitResult:
     """Generate, simulate, judge (and store) one work unit; return its compact summaries.
@@ -279,7 +271,7 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
     if config.out is not None:
         from harness.storage import RunDataset
 
-        dataset = RunDataset(config.out / DATASET_DIR, run_columns=_run_columns(rows))
+        dataset = RunDataset(config.out / DATASET_DIR, run_columns=run_columns(rows))
         stored = store_batch(config.out, dataset, result, campaign=config.name, part_name=unit.part_name,
                              mcap=config.mcap, worst_n=config.mcap_worst_n)
         written, n_mcap = stored.runs_written, len(stored.mcap_files)

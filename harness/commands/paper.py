@@ -21,8 +21,19 @@ def register(sub) -> None:
 
 def main(args) -> int:
     from harness.paper import run_paper, summary_markdown
+    from harness.pipeline import HarnessContext, judge
+    from harness.storage import RunDataset
+    from harness.store import McapSelection, store_batch
 
-    result = run_paper(args.out, scenario_dir=args.scenarios)
+    ctx = HarnessContext.default()
+    result = run_paper(args.out, scenario_dir=args.scenarios, ctx=ctx.sim)
+    # The runs behind the figures are stored too (campaign "paper"): judged from the same
+    # trajectories, never simulated twice.
+    dataset = RunDataset(args.out / "dataset")
+    for k, traj in enumerate(result.trajectories):
+        store_batch(args.out, dataset, judge(traj, ctx), campaign="paper", part_name=f"paper-{k:02d}",
+                    mcap=McapSelection.ALL)
     print(summary_markdown(result.rows))
-    print(f"{len(result.files)} files (figures and summary) written to {args.out}")
+    print(f"{len(result.files)} files (figures and summary) written to {args.out}; "
+          f"runs stored under {args.out / 'dataset'}, recordings under {args.out / 'mcap'}")
     return 0

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mvff.fuzzy.rulebase import CA_INPUTS, read_table1, table1_to_rules
+from mvff.fuzzy.rulebase import read_table1, table1_to_rules
 from mvff.fuzzy.sugeno import SugenoController
 from mvff.scenario import load_scenario
 from mvff.sim import SimContext, simulate

@@ -91,6 +91,13 @@ class RunDataset:
     def run_columns(self) -> RunColumns | None:
         return self._run_columns
 
+    def declare_columns(self, columns: RunColumns) -> None:
+        """Fix the runs table's columns before the first write (a later, different set is an error)."""
+        if self._run_columns is None:
+            self._run_columns = columns
+        elif self._run_columns != columns:
+            raise InputError(SOURCE, "run_columns", f"the columns already declared ({self._run_columns})", columns)
+
     def table_dir(self, table: Table | str) -> Path:
         return self.root / Table(table).value
 

@@ -14,6 +14,7 @@ loudly and the mark must be removed.
 from __future__ import annotations
 
 import csv
+import shutil
 import math
 from pathlib import Path
 
@@ -197,3 +198,16 @@ def test_captions_and_panel_titles_follow_the_paper():
     assert {cases[i].figure for i in SIM_C} == {f"fig{n}" for n in range(23, 31)}
     assert all(cases[i].figure in FIGURE_CAPTIONS for i in SIM_C)
     assert len(cases) == 23
+
+
+def test_mvff_paper_out_stores_the_runs_behind_the_figures(tmp_path, capsys):
+    from harness.cli import main
+    from harness.storage import query
+
+    shutil.copy(SCENARIO_DIR / "paper-c-fig23.toml", tmp_path / "paper-c-fig23.toml")
+    out = tmp_path / "out"
+    assert main(["paper", "--out", str(out), "--scenarios", str(tmp_path)]) == 0
+    capsys.readouterr()
+    runs = query(out / "dataset", "select scenario_id, campaign from runs")
+    assert list(runs["scenario_id"]) == ["paper-c-fig23"] and list(runs["campaign"]) == ["paper"]
+    assert (out / "fig23.png").is_file() and len(list((out / "mcap" / "paper").glob("*.mcap"))) == 1
