@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvff.fuzzy.rulebase import RuleBase
+from mvff.units import wrap_180
 
 STATIC_SPEED_NM_PER_MIN = 1e-6
 
@@ -43,10 +44,6 @@ class ObstaclePremises:
     approaching: np.ndarray    # (N, M) bool, range rate < 0
 
 
-def wrap_deg(a: np.ndarray) -> np.ndarray:
-    return (a + 180.0) % 360.0 - 180.0
-
-
 def obstacle_premises(own_pos: np.ndarray, own_psi: np.ndarray, own_vel: np.ndarray,
                       tgt_pos: np.ndarray, tgt_vel: np.ndarray, phi_from: bool = True) -> ObstaclePremises:
     """own_pos, own_vel (N, 2); own_psi (N,); tgt_pos, tgt_vel (N, M, 2); all north/east.
@@ -57,7 +54,7 @@ def obstacle_premises(own_pos: np.ndarray, own_psi: np.ndarray, own_vel: np.ndar
     rel = tgt_pos - own_pos[:, None, :]
     d = np.hypot(rel[..., 0], rel[..., 1])
     psi_deg = np.degrees(own_psi)[:, None]
-    theta = wrap_deg(np.degrees(np.arctan2(rel[..., 1], rel[..., 0])) - psi_deg)
+    theta = wrap_180(np.degrees(np.arctan2(rel[..., 1], rel[..., 0])) - psi_deg)
     rel_vel = tgt_vel - own_vel[:, None, :]
     v_rel = np.hypot(rel_vel[..., 0], rel_vel[..., 1])
     speed = np.hypot(tgt_vel[..., 0], tgt_vel[..., 1])
@@ -65,7 +62,7 @@ def obstacle_premises(own_pos: np.ndarray, own_psi: np.ndarray, own_vel: np.ndar
     moving = speed > STATIC_SPEED_NM_PER_MIN
     motion = np.where(moving[..., None], tgt_vel, rel_vel)
     course = np.degrees(np.arctan2(motion[..., 1], motion[..., 0]))
-    phi = wrap_deg(course + (180.0 if phi_from else 0.0) - psi_deg)
+    phi = wrap_180(course + (180.0 if phi_from else 0.0) - psi_deg)
     approaching = (rel * rel_vel).sum(axis=-1) < 0.0
     return ObstaclePremises(d, v_rel, theta, phi, approaching)
 

@@ -23,6 +23,7 @@ from mvff.guidance.track_keeping import track_keeping_heading
 from mvff.guidance.vff import vff_heading
 from mvff.scenario import NavigatorKind
 from mvff.sim.trajectory import GuidanceMode
+from mvff.units import wrap_pi
 
 
 @dataclass(frozen=True)
@@ -72,10 +73,6 @@ class Navigator(Protocol):
         ...
 
 
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + np.pi) % (2.0 * np.pi) - np.pi
-
-
 class TrackKeepingNavigator:
     kind = NavigatorKind.TRACK_KEEPING
 
@@ -97,7 +94,7 @@ class MVFFNavigator:
         psi_ca, avoiding = collision_avoidance_offset(premises, inputs.tgt_present, params.ca_radius_nm, rules)
         mode = np.where(avoiding, GuidanceMode.COLLISION_AVOIDANCE,
                         np.where(escape, GuidanceMode.ESCAPE, GuidanceMode.TRACK_KEEPING)).astype(np.int8)
-        return GuidanceOutput(psi_tk, psi_ca, _wrap(psi_tk + psi_ca), mode)
+        return GuidanceOutput(psi_tk, psi_ca, wrap_pi(psi_tk + psi_ca), mode)
 
 
 class VFFNavigator:
@@ -110,7 +107,7 @@ class VFFNavigator:
         # VFF has no separate track-keeping heading: report its attraction-only heading as psi_tk.
         to_wp = inputs.leg.end - inputs.pos
         psi_attr = np.arctan2(to_wp[:, 1], to_wp[:, 0])
-        return GuidanceOutput(psi_attr, _wrap(psi_d - psi_attr), psi_d, mode)
+        return GuidanceOutput(psi_attr, wrap_pi(psi_d - psi_attr), psi_d, mode)
 
 
 NAVIGATORS: dict[NavigatorKind, Navigator] = {
