@@ -20,7 +20,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from mvff.errors import InputError
+from mvff.errors import InputError, read_input_bytes
 
 SCENARIO_SCHEMA_VERSION = 1
 SCENARIO_ID_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,127}$"
@@ -241,10 +241,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a TOML scenario file; raise InputError naming the file and field."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(str(path), "<file>", "a readable scenario file", exc.strerror) from None
+    raw = read_input_bytes(path, "a readable scenario file")
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -36,7 +36,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from harness.interop.situation_forms import Speed, Track, parse_situation, raise_validation
-from mvff.errors import InputError
+from mvff.errors import InputError, read_input_bytes
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.units import MINUTES_PER_HOUR, compass_deg, latlon_to_ne_nm
 
@@ -289,10 +289,7 @@ def load_situation(
 ) -> Scenario:
     """Read a TrafficSituation JSON file and convert it (see `situation_to_scenario`)."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(str(path), "<file>", "a readable JSON file", exc.strerror) from None
+    raw = read_input_bytes(path, "a readable JSON file")
     try:
         data = json.loads(raw.decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
