@@ -1,0 +1,119 @@
+"""The public navigator interface: what every navigator, built-in or plugin, implements.
+
+The simulator groups the scenarios of a batch by navigator name and makes one navigator object
+per group: `cls(scenarios, params, ctx)`, where `scenarios[i]` is the frozen spec of the group's
+row i and `params[i]` its validated `cls.Params`. Each guidance step (every `dt_min`) it calls
+`step(obs, state)` with the rows of the group that are still running (`obs.rows`), and reads back
+a `Command` per row. A run that has ended is never stepped again, so rows drop out of `obs`.
+
+Frame, units and signs (the same everywhere in mvff):
+- positions are north, east in nautical miles in the scenario's local frame;
+- headings and courses are compass angles in radians: 0 = north, + = clockwise (to starboard),
+  wrapped to (-pi, pi];
+- velocities are over ground, north and east components in nm/min (1 kn = 1/60 nm/min);
+- time is minutes since the start of the run.
+
+State: a navigator that remembers anything between steps returns it from `init_state(n)`, a
+frozen dataclass whose fields are arrays with the group's rows on axis 0 (or None). The
+simulator slices it to `obs.rows` before `step` and writes the returned rows back, so a
+navigator only ever sees, and returns, the state of the rows it is asked about. State starts
+afresh with every run, and never crosses scenarios.
+
+Commands: a desired heading per row and, optionally, a speed over ground (NaN = keep the service
+speed), which the simulator turns into the ship model's thrust (docs/sbmpc.md). Diagnostics are
+free-form named (K,) float arrays, stored with the run and recorded in MCAP as they are named.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from mvff.guidance.route import LegGeometry
+
+if TYPE_CHECKING:
+    from mvff.scenario import Scenario
+    from mvff.sim.simulator import SimContext
+
+__all__ = ["Command", "Navigator", "NavigatorParams", "NoParams", "Observation", "StepResult"]
+
+
+class NavigatorParams(BaseModel):
+    """Base of a navigator's parameter model: read from the scenario file, immutable, and strict
+    about unknown keys and non-finite numbers (a typo is an error, never a default)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class NoParams(NavigatorParams):
+    """For a navigator without parameters."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the navigator sees of K running rows of its group at one guidance step.
+
+    Targets are padded to the largest count M of the group; `target_present` says which slots
+    are real and `target_ids[k]` names the real slots of row k in order.
+    """
+
+    rows: np.ndarray                      # (K,) intp: the group's rows (index of scenarios/params)
+    t_min: np.ndarray                     # (K,) time since the start of the run
+    scenario_ids: tuple[str, ...]         # (K,)
+    own_pos_nm: np.ndarray                # (K, 2) north, east
+    own_heading_rad: np.ndarray           # (K,) compass
+    own_vel_nm_per_min: np.ndarray        # (K, 2) over ground, north, east
+    service_speed_nm_per_min: np.ndarray  # (K,) the speed the ship runs at without a command
+    leg: LegGeometry                      # the active route leg of each row
+    target_ids: tuple[tuple[str, ...], ...]  # (K,) ids of the real target slots
+    target_pos_nm: np.ndarray             # (K, M, 2)
+    target_vel_nm_per_min: np.ndarray     # (K, M, 2)
+    target_present: np.ndarray            # (K, M) bool
+
+
+@dataclass(frozen=True)
+class Command:
+    """A navigator's output for the K rows of an `Observation`, in the same order."""
+
+    heading_rad: np.ndarray                        # (K,) desired heading, compass
+    speed_nm_per_min: np.ndarray | None = None     # (K,) NaN or None = keep the service speed
+    mode: np.ndarray | None = None                 # (K,) int8 mvff.sim.trajectory.GuidanceMode
+    diagnostics: Mapping[str, np.ndarray] = field(default_factory=dict)  # name -> (K,) float
+
+
+@dataclass(frozen=True)
+class StepResult:
+    command: Command
+    state: Any = None                              # the rows' new state (same type as init_state)
+
+
+class Navigator(ABC):
+    """Subclass this, set `name`, `version` and `Params`, and implement `step`.
+
+    `name` is the key the navigator is registered and stored under; `version` and the hash of
+    each scenario's params are part of the run id, so two navigators, or two versions or
+    parameter sets of one, never share a run.
+    """
+
+    name: ClassVar[str]
+    version: ClassVar[str] = "0"
+    Params: ClassVar[type[NavigatorParams]] = NoParams
+
+    def __init__(self, scenarios: Sequence["Scenario"], params: Sequence[NavigatorParams],
+                 ctx: "SimContext") -> None:
+        self.scenarios = tuple(scenarios)
+        self.params = tuple(params)
+        self.ctx = ctx
+
+    def init_state(self, n: int) -> Any:
+        """The state of n rows at the start of a run (None: the navigator keeps none)."""
+        return None
+
+    @abstractmethod
+    def step(self, obs: Observation, state: Any) -> StepResult:
+        ...
