@@ -12,7 +12,7 @@ oracles ranks a 40 deg stand-on deviation above a collision. Runs are ordered in
    rudder checks, whose limit is per ship model) is normalised by |actual| + |margin|, the size
    of the quantities it compares. Smaller (more negative) is worse.
 
-Used by the MCAP selection (harness.store), the nightly headline (harness.nightly.manifest), the
+Used by the MCAP selection (harness.storage.store), the nightly headline (harness.nightly.manifest), the
 report's worst cases and the campaign summaries, so they agree on what "worst" is. Safety
 failures (collision, near miss, minimum passing distance) are what must always be recorded.
 Works on `OracleResult` objects and on their stored dicts (`OracleResult.to_dict`).

@@ -5,8 +5,10 @@ and the worst (smallest) margin in the oracle's units (negative = violated by th
 matrix also counts collisions per (navigator, kind).
 
 `frame()` is the brief's orientation (rows = (navigator, kind), columns = (oracle, statistic));
-`render()` prints one markdown table per navigator with oracles as rows and kinds as columns,
-which fits a terminal better (12 oracles, 7 kinds).
+`grid(navigator)` is one navigator's table with oracles as rows and kinds as columns, which fits
+a terminal better (12 oracles, 7 kinds); `render()` prints those tables as markdown (`mvff
+campaign`), the HTML report draws the same tables, and `comparison()` sets the navigators side
+by side. One matrix serves the campaign, the README and the report.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from harness.campaign.generate import ALL_KINDS
 from harness.campaign.summary import RunSummary
 from harness.oracles import default_oracles
 
-__all__ = ["ComplianceMatrix", "compliance_matrix"]
+__all__ = ["Cell", "ComplianceMatrix", "Count", "compliance_matrix"]
 
 ALL_COLUMN = "all"
 CELL_COLUMNS = ["navigator", "kind", "oracle", "units", "runs", "passed", "failed", "worst_margin"]
@@ -52,38 +54,87 @@ class ComplianceMatrix:
     def total_collisions(self) -> int:
         return int(self.collisions["collisions"].sum()) if not self.collisions.empty else 0
 
+    @property
+    def navigators(self) -> list[str]:
+        return _order(self.collisions["navigator"], [])
+
+    def grid(self, navigator: str) -> tuple[list[str], list[tuple[str, list["Count | Cell | None"]]]]:
+        """One navigator's table: the column labels (its kinds, then `all`) and the rows (label,
+        one value per column): run counts (`Count`), then one row per oracle of `Cell`s (None
+        where the oracle never applied to that kind)."""
+        col = self.collisions[self.collisions["navigator"] == navigator].set_index("kind")
+        kinds = _order(col.index, ALL_KINDS)
+        cells = self.cells[self.cells["navigator"] == navigator]
+        rows: list[tuple[str, list[Count | Cell | None]]] = [
+            (label, [*(Count(int(col.loc[k, key])) for k in kinds), Count(int(col[key].sum()))])
+            for label, key in (("runs", "runs"), ("runs passing every oracle", "runs_passed"),
+                               ("collisions", "collisions"))]
+        for oracle in _order(cells["oracle"], [o.name.value for o in default_oracles()]):
+            oc = cells[cells["oracle"] == oracle].set_index("kind")
+            units = oc["units"].iloc[0]
+            row: list[Count | Cell | None] = [_cell(oc.loc[k]) if k in oc.index else None for k in kinds]
+            row.append(Cell(int(oc["passed"].sum()), int(oc["runs"].sum()), _margin(oc["worst_margin"].min())))
+            rows.append((f"{oracle} [{units}]" if units else oracle, row))
+        return [*kinds, ALL_COLUMN], rows
+
+    def comparison(self) -> tuple[list[str], list[tuple[str, list["Count | Cell | None"]]]]:
+        """The navigators side by side: each one's `all` column of `grid`, rows in the order of
+        the first navigator's table (then rows only later navigators have)."""
+        navs = self.navigators
+        columns: dict[str, dict[str, Count | Cell | None]] = {}
+        labels: list[str] = []
+        for nav in navs:
+            _, rows = self.grid(nav)
+            for label, values in rows:
+                if label not in labels:
+                    labels.append(label)
+                columns.setdefault(label, {})[nav] = values[-1]
+        return navs, [(label, [columns[label].get(nav) for nav in navs]) for label in labels]
+
     def render(self) -> str:
         """Markdown tables, one per navigator: `passed/runs (worst margin)` per cell."""
         out = []
-        for nav in _order(self.collisions["navigator"], []):
-            col = self.collisions[self.collisions["navigator"] == nav].set_index("kind")
-            kinds = _order(col.index, ALL_KINDS)
-            cells = self.cells[self.cells["navigator"] == nav]
-            header = ["oracle [units]", *kinds, ALL_COLUMN]
-            rows = [
-                ["runs", *(str(int(col.loc[k, "runs"])) for k in kinds), str(int(col["runs"].sum()))],
-                ["runs passing every oracle", *(str(int(col.loc[k, "runs_passed"])) for k in kinds),
-                 str(int(col["runs_passed"].sum()))],
-                ["collisions", *(str(int(col.loc[k, "collisions"])) for k in kinds),
-                 str(int(col["collisions"].sum()))],
-            ]
-            for oracle in _order(cells["oracle"], [o.name.value for o in default_oracles()]):
-                oc = cells[cells["oracle"] == oracle].set_index("kind")
-                units = oc["units"].iloc[0]
-                row = [f"{oracle} [{units}]" if units else oracle]
-                for k in kinds:
-                    row.append(_cell(oc.loc[k]) if k in oc.index else "·")
-                row.append(_cell(pd.Series({"runs": oc["runs"].sum(), "passed": oc["passed"].sum(),
-                                            "worst_margin": oc["worst_margin"].min()})))
-                rows.append(row)
-            out.append(f"navigator {nav}\n\n" + _markdown(header, rows))
+        for nav in self.navigators:
+            columns, rows = self.grid(nav)
+            header = ["oracle [units]", *columns]
+            body = [[label, *("·" if v is None else str(v) for v in values)] for label, values in rows]
+            out.append(f"navigator {nav}\n\n" + _markdown(header, body))
         return "\n\n".join(out)
 
 
-def _cell(row: pd.Series) -> str:
-    margin = row["worst_margin"]
-    worst = "" if pd.isna(margin) else f" ({margin:+.2f})"
-    return f"{int(row['passed'])}/{int(row['runs'])}{worst}"
+@dataclass(frozen=True)
+class Count:
+    """A run count of the matrix (runs, runs passing every oracle, collisions)."""
+
+    n: int
+
+    def __str__(self) -> str:
+        return str(self.n)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One oracle over some runs: how many it applied to, how many passed, the worst margin."""
+
+    passed: int
+    runs: int
+    worst_margin: float | None
+
+    @property
+    def rate(self) -> float | None:
+        return self.passed / self.runs if self.runs else None
+
+    def __str__(self) -> str:
+        worst = "" if self.worst_margin is None else f" ({self.worst_margin:+.2f})"
+        return f"{self.passed}/{self.runs}{worst}"
+
+
+def _margin(value) -> float | None:
+    return None if pd.isna(value) else float(value)
+
+
+def _cell(row: pd.Series) -> Cell:
+    return Cell(int(row["passed"]), int(row["runs"]), _margin(row["worst_margin"]))
 
 
 def _markdown(header: list[str], rows: list[list[str]]) -> str:

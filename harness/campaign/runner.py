@@ -52,7 +52,7 @@ from harness.campaign.summary import RunSummary, summary_from_row
 from harness.encounters import GenerationConfig
 from harness.oracles import OracleConfig, OracleName, OracleResult, default_oracle_config
 from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, primary_encounter, run_id
-from harness.store import McapSelection, missing_recordings, run_columns, store_batch
+from harness.storage.store import McapSelection, missing_recordings, run_columns, store_batch
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind
 

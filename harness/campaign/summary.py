@@ -11,28 +11,14 @@ those of an uninterrupted one. Missing numbers are None, not NaN, so summaries c
 from __future__ import annotations
 
 import json
-import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from harness.severity import Severity, run_severity
+from harness.verdicts import OracleVerdict, finite_or_none, oracle_verdicts
 
 __all__ = ["OracleVerdict", "RunSummary", "oracle_verdicts", "summary_from_row"]
-
-
-@dataclass(frozen=True, slots=True)
-class OracleVerdict:
-    """One oracle's verdict on one run over its applicable results (one per target for the
-    per-target oracles): passed = all passed; margin = the smallest (signed, in `units`);
-    t_min and target = those of the decisive result (smallest margin, else the first failure)."""
-
-    name: str
-    passed: bool
-    margin: float | None
-    units: str
-    t_min: float | None
-    target: str | None
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,33 +48,6 @@ class RunSummary:
         return next((v for v in self.oracles if v.name == name), None)
 
 
-def _num(value: Any) -> float | None:
-    if value is None:
-        return None
-    x = float(value)
-    return x if math.isfinite(x) else None
-
-
-def oracle_verdicts(results: Iterable[Mapping[str, Any]]) -> tuple[OracleVerdict, ...]:
-    """Per-oracle verdicts (in first-appearance order) from result dicts (`OracleResult.to_dict`)."""
-    grouped: dict[str, list[Mapping[str, Any]]] = {}
-    for r in results:
-        if r.get("applicable", True) is False:
-            continue
-        grouped.setdefault(str(r["name"]), []).append(r)
-    out = []
-    for name, rs in grouped.items():
-        failing = [r for r in rs if not bool(r["passed"])]
-        finite = [r for r in rs if _num(r.get("margin")) is not None]
-        decisive = min(finite, key=lambda r: _num(r["margin"])) if finite else (failing or rs)[0]
-        out.append(OracleVerdict(
-            name=name, passed=not failing,
-            margin=_num(decisive.get("margin")) if finite else None,
-            units=str(rs[0].get("units", "")), t_min=_num(decisive.get("t_min")),
-            target=decisive.get("target")))
-    return tuple(out)
-
-
 def summary_from_row(row: Mapping[str, Any], *, index: int, kind: str, encounter: str,
                      navigator: str, scenario_id: str) -> RunSummary:
     """A summary from a runs row: `run_id`, `collision`, `min_dist_nm`, `colregs_score` and
@@ -102,5 +61,5 @@ def summary_from_row(row: Mapping[str, Any], *, index: int, kind: str, encounter
         scenario_id=str(scenario_id), kind=str(kind), encounter=str(encounter),
         passed=all(v.passed for v in verdicts),
         collision=bool(collision) if collision is not None and collision == collision else False,
-        min_dist_nm=_num(row.get("min_dist_nm")), colregs_score=_num(row.get("colregs_score")),
+        min_dist_nm=finite_or_none(row.get("min_dist_nm")), colregs_score=finite_or_none(row.get("colregs_score")),
         oracles=verdicts, severity=severity)

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from harness.commands.common import NAVIGATOR_NAMES, add_oracles_option, add_rule_base_option, context_factory
-from harness.store import McapSelection
+from harness.storage.store import McapSelection
 
 
 def register(sub) -> None:

@@ -1,19 +1,14 @@
-"""Helpers shared by subcommands: loading scenario inputs, navigator names."""
+"""Helpers shared by subcommands: options, navigator names, and the scenario inputs (loaded by
+the library, harness.inputs)."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-from mvff.errors import InputError, parse_json, raise_all, read_input_bytes
-from mvff.scenario import (
-    NavigatorKind, Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings,
-)
+from harness.inputs import INPUT_FORMS, load_input, load_inputs  # noqa: F401  (the commands' inputs)
+from mvff.scenario import NavigatorKind
 
 NAVIGATOR_NAMES = [k.value for k in NavigatorKind]
-
-INPUT_FORMS = ("a .toml scenario, a .json scenario (mvff's own form, as stored in the runs table's "
-               "scenario_json) or a .json maritime-schema TrafficSituation")
 
 
 def add_rule_base_option(parser) -> None:
@@ -33,53 +28,6 @@ def context_factory(args):
 
     name = getattr(args, "rule_base", None)
     return HarnessContext.default if name is None else functools.partial(HarnessContext.for_rule_base, name)
-
-
-def load_input(path: Path) -> Scenario:
-    """One input file. `.toml`: a scenario. `.json`: told apart by its keys - `own_ship` is mvff's
-    scenario JSON, `ownShip` a TrafficSituation (a trafficgen request file is refused)."""
-    from harness.interop import situation_to_scenario
-
-    suffix = path.suffix.lower()
-    if suffix == ".toml":
-        return load_scenario(path)
-    if suffix != ".json":
-        raise InputError(str(path), "<file>", INPUT_FORMS, path.suffix or "no suffix")
-    data = parse_json(read_input_bytes(path, "a JSON scenario or TrafficSituation"), str(path))
-    if is_scenario_json(data):
-        return scenario_from_dict(data, str(path))
-    if isinstance(data, dict) and "ownShip" not in data and "encounters" not in data:
-        raise InputError(str(path), "<root>", f"{INPUT_FORMS}: an object with key own_ship or ownShip",
-                         sorted(map(str, data))[:10])
-    return situation_to_scenario(data, str(path))
-
-
-def load_inputs(paths: list[str], navigator: str | None = None, *, warn=None) -> list[Scenario]:
-    """Scenario TOML/JSON files and maritime-schema JSON situations, all validated before any
-    run: every bad file is reported (InputErrors), not only the first."""
-    warn = warn or (lambda text: print(f"mvff: warning: {text}", file=sys.stderr))
-    scenarios: list[Scenario] = []
-    errors: list[InputError] = []
-    for name in paths:
-        try:
-            scenario = load_input(Path(name))
-        except InputError as exc:
-            errors.append(exc)
-            continue
-        if navigator is not None:
-            scenario = scenario.with_navigator(NavigatorKind(navigator))
-        scenarios.append(scenario)
-    if not errors:
-        ids = [s.id for s in scenarios]
-        dup = sorted({i for i in ids if ids.count(i) > 1})
-        if dup:
-            where = ", ".join(p for p, s in zip(paths, scenarios) if s.id in dup)
-            errors.append(InputError(where, "id", "distinct scenario ids", dup))
-    raise_all(errors)
-    for s in scenarios:
-        for text in start_leg_warnings(s):
-            warn(text)
-    return scenarios
 
 
 def add_oracles_option(parser) -> None:

@@ -47,7 +47,7 @@ def register(sub) -> None:
     p.set_defaults(handler=main)
 
 
-def _summary(outcome) -> list[str]:
+def _summary(outcome, report: Path) -> list[str]:
     m, c = outcome.manifest, outcome.comparison
     h = m.headline
     rate = "n/a" if h.pass_rate is None else f"{100 * h.pass_rate:.1f} %"
@@ -68,7 +68,7 @@ def _summary(outcome) -> list[str]:
             lines.append(f"  {change.kind.value}: {change.key} {change.describe()}")
         if len(c.failing) > MAX_PRINTED_CHANGES:
             lines.append(f"  ... {len(c.failing) - MAX_PRINTED_CHANGES} more in {outcome.night_dir / 'comparison.json'}")
-    lines.append(f"report: {outcome.report}")
+    lines.append(f"report: {report}")
     lines.append(f"junit:  {outcome.junit}")
     lines.append(f"{'FAIL' if outcome.exit_code else 'PASS'} (exit {outcome.exit_code})")
     return lines
@@ -100,5 +100,8 @@ def main(args) -> int:
         progress=sys.stderr.isatty() if args.progress is None else args.progress,
         command_line=command_line(args, scenarios), oracles_file=args.oracles)
     outcome = run_night(config, context_factory(args))
-    print("\n".join(_summary(outcome)))
+    from harness.report import build_report
+
+    report = build_report(outcome.night_dir, stored=outcome.stored, oracles=config.oracles)
+    print("\n".join(_summary(outcome, report)))
     return outcome.exit_code

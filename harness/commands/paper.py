@@ -23,7 +23,7 @@ def main(args) -> int:
     from harness.pipeline import HarnessContext, judge
     from harness.resources import paper_scenarios_dir
     from harness.storage import RunDataset
-    from harness.store import McapSelection, store_batch
+    from harness.storage.store import McapSelection, store_batch
 
     ctx = HarnessContext.default()
     from harness.atomic_files import check_output_dir

@@ -10,7 +10,7 @@ from pathlib import Path
 from harness.commands.common import (NAVIGATOR_NAMES, add_oracles_option, add_rule_base_option, context_factory,
                                      load_inputs)
 from harness.pipeline import evaluate_scenarios
-from harness.store import McapSelection, StoredBatch, store_batch
+from harness.storage.store import McapSelection, StoredBatch, store_batch
 
 
 def register(sub) -> None:

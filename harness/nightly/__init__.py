@@ -29,8 +29,8 @@ from harness.nightly.manifest import (
     list_nights,
     load_manifest,
 )
-from harness.nightly.records import RUN_AGGREGATES, StoredRuns, load_stored_runs, oracle_verdicts
-from harness.nightly.restore import RestoredBatch, restore_trajectories
+from harness.storage.restore import RestoredBatch, restore_trajectories
+from harness.storage.runs import RUN_AGGREGATES, StoredRuns, load_stored_runs
 from harness.nightly.runner import EXIT_OK, EXIT_REGRESSION, NightOutcome, exit_code_of, run_night
 from harness.nightly.suites import Suite, discover_suites
 
@@ -75,7 +75,6 @@ __all__ = [
     "load_stored_runs",
     "new_night_id",
     "no_baseline",
-    "oracle_verdicts",
     "restore_trajectories",
     "run_night",
     "write_baseline",

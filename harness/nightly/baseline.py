@@ -26,7 +26,8 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from harness.atomic_files import write_json_atomic
-from harness.nightly.records import StoredRuns, finite_or_none, oracle_verdicts
+from harness.storage.runs import StoredRuns, finite_or_none, navigator_of
+from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
 
 __all__ = ["BASELINE_METRICS", "BASELINE_SCHEMA_VERSION", "Baseline", "BaselineEntry",
@@ -123,8 +124,8 @@ def baseline_entries(stored: StoredRuns, groups: Mapping[str, str] | None = None
                              "(store different navigators in different directories)", key)
         entries[key] = BaselineEntry(
             group=group, campaign=row["campaign"], scenario_id=row["scenario_id"], run_id=row["run_id"],
-            navigator=str(row["navigator"]), encounter=str(row["encounter"]), passed=bool(row["passed"]),
-            oracles=oracle_verdicts(row["oracle_results"]),
+            navigator=navigator_of(row), encounter=str(row["encounter"]), passed=bool(row["passed"]),
+            oracles={v.name: v.passed for v in oracle_verdicts(row["oracle_results"])},
             metrics={m: finite_or_none(row.get(m)) for m in BASELINE_METRICS})
     return entries
 

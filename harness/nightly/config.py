@@ -10,7 +10,7 @@ from harness.campaign import PROFILE_COUNTS, Profile
 from harness.nightly.baseline import DEFAULT_BASELINE_PATH
 from harness.resources import scenarios_root
 from harness.storage.schema import PATH_TOKEN_PATTERN
-from harness.store import McapSelection
+from harness.storage.store import McapSelection
 from harness.oracles.config import OracleConfig, oracle_profile_option
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind

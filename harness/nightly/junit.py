@@ -17,7 +17,7 @@ from typing import Any
 from harness.nightly.baseline import entry_key
 from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.atomic_files import write_text_atomic
-from harness.nightly.records import StoredRuns, finite_or_none
+from harness.storage.runs import StoredRuns, finite_or_none
 
 __all__ = ["describe_failure", "junit_xml", "write_junit"]
 

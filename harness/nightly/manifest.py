@@ -11,7 +11,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from harness.atomic_files import write_json_atomic
-from harness.nightly.records import StoredRuns
+from harness.storage.runs import StoredRuns
 from harness.severity import most_severe, run_severity
 from mvff.errors import InputError, raise_validation
 

@@ -8,7 +8,9 @@ Layout of a night (`<out root>/<night id>/`):
     night.json                   manifest: provenance, headline, comparison counts, exit code
     comparison.json              every change against the baseline
     junit.xml                    one testsuite per campaign, one testcase per scenario and oracle
-    report/index.html            self-contained HTML report (harness.report)
+    report/index.html            self-contained HTML report (harness.report, written by the
+                                 `mvff nightly` command from the stored night: the report
+                                 sits above the nightly, which never imports it)
 
 Exit code: 1 on any new failure or metric drift against the baseline; with no baseline (the
 default path absent and none given), 1 on any failed run; else 0. A baseline given explicitly
@@ -28,7 +30,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from harness.commands.common import load_inputs
+from harness.inputs import load_inputs
 from harness.nightly.baseline import GENERATED_GROUP, Baseline, baseline_entries, load_baseline
 from harness.nightly.compare import Comparison, compare_entries, no_baseline
 from harness.nightly.config import NightlyConfig, new_night_id
@@ -37,10 +39,10 @@ from harness.nightly.junit import write_junit
 from harness.nightly.manifest import (
     CampaignRecord, NightManifest, headline_of, write_manifest,
 )
-from harness.nightly.records import StoredRuns, load_stored_runs
+from harness.storage.runs import StoredRuns, load_stored_runs
 from harness.nightly.suites import Suite, discover_suites
 from harness.pipeline import HarnessContext, evaluate_scenarios
-from harness.store import store_batch
+from harness.storage.store import store_batch
 from mvff import __version__
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
@@ -62,7 +64,6 @@ class NightOutcome:
     manifest: NightManifest
     comparison: Comparison
     stored: StoredRuns
-    report: Path
     junit: Path
     exit_code: int
 
@@ -209,8 +210,4 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     write_json_atomic(night_dir / COMPARISON_NAME, comparison.model_dump(mode="json"))
     junit = write_junit(night_dir / JUNIT_NAME, stored, comparison, groups)
     write_manifest(night_dir, manifest)
-
-    from harness.report import build_report   # the report reads the night back (no cycle at import)
-
-    report = build_report(night_dir, stored=stored, oracles=ctx.oracles)
-    return NightOutcome(night_dir, manifest, comparison, stored, report, junit, code)
+    return NightOutcome(night_dir, manifest, comparison, stored, junit, code)

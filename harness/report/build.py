@@ -1,17 +1,31 @@
-"""Build the self-contained HTML report of a run directory (a night, or `mvff run --out DIR`).
+"""Build the self-contained HTML report of a run directory (a night, `mvff campaign --out DIR`
+or `mvff run --out DIR`).
 
-Reads stored runs only (harness.nightly.records: the dataset, steps restored for plots), plus
-the night's `night.json` and `comparison.json` when present and the manifests of the other
-nights under the same root for the history. Writes `<out>/index.html` and, for every run the
-page lists, its scenario as `<out>/scenarios/<campaign>/<scenario id>.toml`, so the printed
-`mvff run` command (run from the report's directory) reproduces that run exactly: the TOML
-holds the stored canonical scenario, whose content and the rule base make the run id.
+Reads stored runs only, through harness.storage (the runs table; steps restored for plots),
+plus the night's `night.json` and `comparison.json` when present and the manifests of the other
+nights under the same root for the history (harness.nightly's file models: the report sits
+above the nightly, which never imports it).
+
+By navigator: the headline and the compliance matrix (harness.campaign.matrix, the same
+matrix `mvff campaign` prints) have one part per navigator that ran (the stored navigator
+column, harness.storage.runs.navigator_of), and a side-by-side comparison when there are
+several.
+
+Writes `<out>/index.html` and, for every run the page lists, its scenario as
+`<out>/scenarios/<campaign>/<navigator>/<scenario id>.toml` (one encounter run by several
+navigators has one file per navigator), so the printed `mvff run` command (run from the
+report's directory) reproduces that run exactly: the TOML holds the stored canonical scenario,
+and the command names the navigator that ran it and, when they are not the defaults, its rule
+base and its oracle profile (written beside the report as `oracles/<name>-<hash>.toml` when
+the report knows that profile).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,17 +36,20 @@ import numpy as np
 import pandas as pd
 from pydantic import ValidationError
 
-from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.atomic_files import write_text_atomic
-from harness.severity import run_severity
+from harness.campaign.matrix import Cell, ComplianceMatrix, compliance_matrix
+from harness.campaign.summary import summary_from_row
+from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.nightly.junit import describe_failure
 from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
-from harness.nightly.records import StoredRuns, finite_or_none, load_stored_runs, mcap_file
-from harness.nightly.restore import restore_trajectories, scenario_of_row
 from harness.oracles import OracleConfig, default_oracle_config
 from harness.report import figures
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
+from harness.severity import run_severity
+from harness.storage.restore import restore_trajectories, scenario_of_row
+from harness.storage.runs import StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of
 from mvff.errors import InputError
+from mvff.fuzzy import DEFAULT_RULE_BASE
 from mvff.scenario import scenario_to_toml
 
 __all__ = ["ReportConfig", "build_report"]
@@ -61,22 +78,59 @@ def _load_comparison(run_dir: Path) -> Comparison | None:
         raise InputError(str(path), "<file>", "a comparison written by mvff nightly", str(exc)[:200]) from None
 
 
-class _Reruns:
-    """Writes each listed run's scenario next to the report, once, and says how to rerun it."""
+def _path_token(text: str) -> str:
+    """A navigator name as one path component (a plugin spec may hold '/' or ':')."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "navigator"
 
-    def __init__(self, out_dir: Path, manifest: NightManifest | None):
+
+class _Reruns:
+    """Writes each listed run's scenario next to the report, once, and the command that re-runs
+    exactly that run (module docstring). `oracles`: the profile the report was given; a run
+    judged by it, when it is not the default, gets it written beside the report."""
+
+    def __init__(self, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig):
         self.out_dir = out_dir
         self.generated = {c.campaign: c for c in manifest.campaigns if c.kind == "generated"} if manifest else {}
-        self._done: dict[tuple[str, str], str] = {}
+        self.oracles = oracles
+        self._done: dict[tuple[str, str], list[str]] = {}
+        self._profiles: dict[str, str] = {}
 
-    def command(self, row: dict[str, Any]) -> Raw:
+    def _oracles_option(self, row: dict[str, Any]) -> tuple[list[str], str | None]:
+        """(`--oracles FILE` or nothing, a note when the profile is not known to the report)."""
+        digest = row.get("oracles_hash")
+        if not isinstance(digest, str) or digest == default_oracle_config().hash:
+            return [], None
+        if digest != self.oracles.hash:
+            return [], (f"# judged by the oracle profile {row.get('oracles_name')} ({digest}): "
+                        "add --oracles FILE naming that profile")
+        if digest not in self._profiles:
+            import tomli_w
+
+            rel = Path("oracles") / f"{self.oracles.name}-{digest}.toml"
+            write_text_atomic(self.out_dir / rel, tomli_w.dumps(self.oracles.model_dump(mode="json")))
+            self._profiles[digest] = rel.as_posix()
+        return ["--oracles", self._profiles[digest]], None
+
+    def argv(self, row: dict[str, Any]) -> list[str]:
+        """The `mvff run` command line (relative to the report's directory) of one stored run."""
         key = (row["campaign"], row["run_id"])
         if key not in self._done:
             scenario = scenario_of_row(row["scenario_json"], f"run {row['run_id']}")
-            rel = Path("scenarios") / row["campaign"] / f"{scenario.id}.toml"
+            navigator = navigator_of(row)
+            rel = Path("scenarios") / row["campaign"] / _path_token(navigator) / f"{scenario.id}.toml"
             write_text_atomic(self.out_dir / rel, scenario_to_toml(scenario))
-            self._done[key] = rel.as_posix()
-        lines = [f"mvff run {self._done[key]}"]
+            argv = ["mvff", "run", rel.as_posix(), "--navigator", navigator]
+            rule_base = row.get("rule_base")
+            if isinstance(rule_base, str) and rule_base != DEFAULT_RULE_BASE:
+                argv += ["--rule-base", rule_base]
+            self._done[key] = argv + self._oracles_option(row)[0]
+        return self._done[key]
+
+    def command(self, row: dict[str, Any]) -> Raw:
+        lines = [shlex.join(self.argv(row))]
+        note = self._oracles_option(row)[1]
+        if note:
+            lines.append(note)
         gen = self.generated.get(row["campaign"])
         if gen is not None:
             lines.append("# or inside its campaign (which does not judge goal-reached):")
@@ -115,13 +169,18 @@ def _cards(items: Sequence[tuple[str, str]]) -> Raw:
 # ------------------------------------------------------------------------------------ sections
 
 
+def _headline_cards(h) -> list[tuple[str, str]]:
+    worst = "\u2013" if h.worst_margin is None else f"{h.worst_margin:.3g} {h.worst_units or ''}".strip()
+    return [("runs", str(h.runs)), ("pass rate", "\u2013" if h.pass_rate is None else f"{100 * h.pass_rate:.1f} %"),
+            ("failed runs", str(h.failed)), ("collisions", str(h.collisions)),
+            (f"most severe: {h.worst_severity or 'n/a'} ({h.worst_oracle or 'n/a'})", worst
+             + ("" if h.worst_ratio is None else f" ({h.worst_ratio:+.2f} x threshold)"))]
+
+
 def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: NightManifest | None) -> str:
     h = headline_of(stored)
-    worst = "\u2013" if h.worst_margin is None else f"{h.worst_margin:.3g} {h.worst_units or ''}".strip()
-    cards = [("runs", str(h.runs)), ("pass rate", "\u2013" if h.pass_rate is None else f"{100 * h.pass_rate:.1f} %"),
-             ("failed runs", str(h.failed)), ("collisions", str(h.collisions)),
-             (f"most severe: {h.worst_severity or 'n/a'} ({h.worst_oracle or 'n/a'})", worst
-              + ("" if h.worst_ratio is None else f" ({h.worst_ratio:+.2f} x threshold)"))]
+    by_navigator = stored.by_navigator()
+    cards: list[tuple[str, str]] = []
     if comparison is None or comparison.status is BaselineStatus.NO_BASELINE:
         failing = h.failed > 0
         verdict = ("no baseline: the night is judged by its failures alone"
@@ -135,17 +194,25 @@ def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: Night
                    ) + f" ({c['new-scenario']} new, {c['missing-scenario']} missing scenario(s))"
     code = manifest.exit_code if manifest is not None else int(failing)
     css = "bad" if code else "ok"
+    # One block of cards per navigator: pooling navigators would mix a baseline's failures
+    # into the navigator under test.
+    parts = [f"<h3 id=\"{anchor_id('headline', nav)}\">navigator {escape(nav)}</h3>"
+             + _cards(_headline_cards(headline_of(runs))) for nav, runs in by_navigator]
+    if not by_navigator:
+        parts.append(_cards(_headline_cards(h)))
+    if cards:
+        parts.append(_cards(cards))
     rows = []
-    for campaign, runs in stored.runs.groupby("campaign", sort=True):
-        ch = headline_of(stored, str(campaign))
+    for (campaign, nav), runs in stored.by_campaign_and_navigator():
+        ch = headline_of(runs)
         kind = next((c.kind for c in manifest.campaigns if c.campaign == campaign), "") if manifest else ""
-        rows.append((str(campaign), kind, ch.runs, ch.passed, ch.failed,
+        rows.append((campaign, nav, kind, ch.runs, ch.passed, ch.failed,
                      "\u2013" if ch.pass_rate is None else f"{100 * ch.pass_rate:.1f} %", ch.collisions,
                      ch.worst_severity or "\u2013", fmt(ch.worst_margin, 3, ch.worst_units or ""),
                      ch.worst_oracle or "\u2013"))
-    return _section("headline", "Headline", _cards(cards),
+    return _section("headline", "Headline", *parts,
                     f'<div class="verdict {css}">{"FAIL" if code else "PASS"} (exit {code}): {escape(verdict)}</div>',
-                    table(["campaign", "kind", "runs", "passed", "failed", "pass rate", "collisions",
+                    table(["campaign", "navigator", "kind", "runs", "passed", "failed", "pass rate", "collisions",
                            "most severe", "its margin", "its oracle"], rows))
 
 
@@ -164,7 +231,7 @@ def _plots(stored: StoredRuns, rows: Sequence[dict[str, Any]], prefix: str) -> d
             row = next(r for r in rows if (r["campaign"], r["run_id"]) == key)
             failing = _failing(row)
             names = sorted({r["name"] for r in failing})
-            title = f"{row['scenario_id']} ({row['navigator']}, {row['encounter']})" + (
+            title = f"{row['scenario_id']} ({navigator_of(row)}, {row['encounter']})" + (
                 f"\nfailed: {', '.join(names)}" if names else "\npassed")
             out[key] = figures.trajectory_svg(batch.trajectory, k, f"{prefix}{b}-{k}", title=title,
                                               failures=failing)
@@ -180,7 +247,7 @@ def _case(row: dict[str, Any], svg: str | None, run_dir: Path, out_dir: Path, re
     info = [f"<h3 id=\"{anchor_id('run', row['campaign'], row['run_id'])}\">{escape(row['scenario_id'])}</h3>",
             table(["campaign", "run id", "navigator", "encounter", "passed", "min distance (nm)",
                    "DCPA at action (nm)", "max course change (deg)", "COLREG score", "worst margin"],
-                  [(row["campaign"], row["run_id"], row["navigator"], row["encounter"], bool(row["passed"]),
+                  [(row["campaign"], row["run_id"], navigator_of(row), row["encounter"], bool(row["passed"]),
                     finite_or_none(row.get("min_dist_nm")), finite_or_none(row.get("min_dcpa_at_action_nm")),
                     finite_or_none(row.get("max_course_change_deg")), finite_or_none(row.get("colregs_score")),
                     finite_or_none(row.get("worst_margin")))]),
@@ -278,42 +345,58 @@ def _regressions_section(stored: StoredRuns, comparison: Comparison | None, run_
     return _section("regressions", "Regressions against the baseline", *parts)
 
 
-def _matrix_section(stored: StoredRuns) -> str:
-    """Pass counts per encounter type and oracle, per target where the oracle judges a target."""
-    target_enc = {(c, r, str(t)): e for c, r, t, e in
-                  stored.targets[["campaign", "run_id", "target_id", "target_encounter"]].itertuples(index=False)}
-    counts: dict[tuple[str, str], list[int]] = {}
-    oracles: list[str] = []
-    for row in stored.runs.to_dict("records"):
-        for r in row["oracle_results"]:
-            if r.get("applicable", True) is False:
-                continue
-            name = str(r["name"])
-            if name not in oracles:
-                oracles.append(name)
-            enc = target_enc.get((row["campaign"], row["run_id"], str(r.get("target"))), None) \
-                if r.get("target") else None
-            c = counts.setdefault((enc or row["encounter"], name), [0, 0])
-            c[0] += bool(r["passed"])
-            c[1] += 1
-    encounters = sorted({e for e, _ in counts})
-    head = "".join(f"<th>{escape(o)}</th>" for o in oracles)
+def stored_matrix(stored: StoredRuns) -> ComplianceMatrix:
+    """The compliance matrix (harness.campaign.matrix) of stored runs, one table per navigator.
+
+    Rows of a table are the runs' stored encounter types (the classifier's primary type,
+    `multi` when a run's targets differ), which for a generated campaign are its kinds."""
+    summaries = [summary_from_row(row, index=k, kind=row["encounter"], encounter=row["encounter"],
+                                  navigator=navigator_of(row), scenario_id=row["scenario_id"])
+                 for k, row in enumerate(stored.runs.to_dict("records"))]
+    return compliance_matrix(summaries)
+
+
+def _matrix_table(columns: Sequence[str], rows: Sequence[tuple[str, Sequence[Any]]], corner: str) -> str:
+    head = "".join(f"<th>{escape(c)}</th>" for c in columns)
     body = []
-    for e in encounters:
+    for label, values in rows:
         cells = []
-        for o in oracles:
-            passed, n = counts.get((e, o), (0, 0))
-            if not n:
+        for v in values:
+            if v is None:
                 cells.append('<td class="muted">\u2013</td>')
-                continue
-            rate = passed / n
-            cells.append(f'<td class="rate {_rate_class(rate)}">{passed}/{n}<br>{100 * rate:.0f} %</td>')
-        body.append(f"<tr><th>{escape(e)}</th>{''.join(cells)}</tr>")
-    note = ("<p class=\"muted\">Passed / applicable results. Target oracles count once per target, under "
-            "that target's encounter type; run oracles (goal, rudder) under the run's encounter "
-            "(<code>multi</code> when its targets differ).</p>")
-    return _section("matrix", "Compliance matrix", note,
-                    f"<table><thead><tr><th>encounter</th>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>")
+            elif isinstance(v, Cell):
+                pct = "" if v.rate is None else f"<br>{100 * v.rate:.0f} %"
+                cells.append(f'<td class="rate {_rate_class(v.rate)}">{escape(str(v))}{pct}</td>')
+            else:
+                cells.append(f"<td>{escape(str(v))}</td>")
+        body.append(f"<tr><th>{escape(label)}</th>{''.join(cells)}</tr>")
+    return (f"<table><thead><tr><th>{escape(corner)}</th>{head}</tr></thead>"
+            f"<tbody>{''.join(body)}</tbody></table>")
+
+
+def _matrix_section(matrix: ComplianceMatrix) -> str:
+    """Per navigator: runs where each oracle applied, how many passed, the worst margin."""
+    note = ("<p class=\"muted\">Per navigator, per encounter type: passed / runs the oracle applied to "
+            "(worst margin in the oracle's units; negative = violated by that much). A run's verdict on a "
+            "per-target oracle covers all its targets (harness.verdicts). The same matrix as "
+            "<code>mvff campaign</code> prints.</p>")
+    parts = [note]
+    for nav in matrix.navigators:
+        columns, rows = matrix.grid(nav)
+        parts.append(f"<h3 id=\"{anchor_id('matrix', nav)}\">navigator {escape(nav)}</h3>")
+        parts.append(_matrix_table(columns, rows, "oracle [units]"))
+    if not matrix.navigators:
+        parts.append("<p>No runs.</p>")
+    return _section("matrix", "Compliance matrix", *parts)
+
+
+def _comparison_section(matrix: ComplianceMatrix) -> str:
+    """The navigators side by side (all encounter types), when there are several."""
+    navigators, rows = matrix.comparison()
+    note = ("<p class=\"muted\">Each navigator's <code>all</code> column of its compliance matrix: "
+            "passed / runs the oracle applied to (worst margin).</p>")
+    return _section("comparison", f"Navigators compared ({len(navigators)})", note,
+                    _matrix_table(navigators, rows, "oracle [units]"))
 
 
 def _distributions_section(stored: StoredRuns, oracles: OracleConfig) -> str:
@@ -344,15 +427,15 @@ def _failed_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _R
     for row in failed.sort_values(["campaign", "scenario_id"]).head(config.max_listed).to_dict("records"):
         detail = Raw("<br>".join(escape(describe_failure(r)) for r in _failing(row)))
         rows.append((row["campaign"], Raw(f"{escape(row['scenario_id'])}<br><span class=\"muted\">"
-                                          f"{escape(row['run_id'])}</span>"), row["encounter"], detail,
-                     _mcap_link(run_dir, out_dir, row), reruns.command(row)))
+                                          f"{escape(row['run_id'])}</span>"), navigator_of(row), row["encounter"],
+                     detail, _mcap_link(run_dir, out_dir, row), reruns.command(row)))
     more = len(failed) - len(rows)
     extra = (f"<p class=\"muted\">{more} more failed run(s) are in the dataset: "
              "<code>mvff query DIR/dataset \"SELECT * FROM runs WHERE NOT passed\"</code>.</p>") if more > 0 else ""
     if not rows:
         return _section("failed", "Failed runs", "<p>None.</p>")
     return _section("failed", f"Failed runs ({len(failed)})",
-                    table(["campaign", "scenario / run id", "encounter", "failures (rule, oracle, where, actual, "
+                    table(["campaign", "scenario / run id", "navigator", "encounter", "failures (rule, oracle, where, actual, "
                            "expected, margin)", "recording", "re-run"], rows, css="failed"), extra)
 
 
@@ -394,7 +477,9 @@ def _provenance_section(stored: StoredRuns, manifest: NightManifest | None, comp
         for c in manifest.campaigns:
             items.append((f"campaign {c.campaign} ({c.kind})", Raw(f"<code>{escape(c.source)}</code>, "
                                                                    f"{c.n_scenarios} scenario(s)")))
-    items += [("oracle profiles in the runs", _profiles_in(runs)),
+    items += [("navigators in the runs", ", ".join(f"{nav}: {sub.n_runs} run(s)" for nav, sub in stored.by_navigator())
+               or "\u2013"),
+              ("oracle profiles in the runs", _profiles_in(runs)),
               ("code versions in the runs", ", ".join(sorted(set(map(str, runs.get("code_version", [])))))),
               ("rule-base hashes in the runs", ", ".join(sorted(set(map(str, runs.get("rule_base_hash", [])))))),
               ("scenario seeds", _seed_summary(runs.get("seed", [])))]
@@ -437,12 +522,15 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
     stored = stored if stored is not None else load_stored_runs(run_dir)
     history = list_nights(run_dir.parent) if manifest is not None else []
     out_dir.mkdir(parents=True, exist_ok=True)
-    reruns = _Reruns(out_dir, manifest)
+    reruns = _Reruns(out_dir, manifest, oracles)
+    matrix = stored_matrix(stored)
+    several = len(matrix.navigators) > 1
 
     body = [
         _headline(stored, comparison, manifest),
         _regressions_section(stored, comparison, run_dir, out_dir, reruns, config),
-        _matrix_section(stored),
+        _matrix_section(matrix),
+        *([_comparison_section(matrix)] if several else []),
         _distributions_section(stored, oracles),
         _worst_section(stored, run_dir, out_dir, reruns, config),
         _failed_section(stored, run_dir, out_dir, reruns, config),
@@ -451,6 +539,7 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
         body.append(_history_section(history, manifest.night_id))
     body.append(_provenance_section(stored, manifest, comparison))
     nav = [("headline", "Headline"), ("regressions", "Regressions"), ("matrix", "Compliance"),
+           *([("comparison", "Navigators compared")] if several else []),
            ("distributions", "Distributions"), ("worst", "Worst cases"), ("failed", "Failed runs")]
     if manifest is not None:
         nav.append(("history", "History"))

@@ -49,6 +49,7 @@ from mvff.errors import InputError
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
 from harness.encounters.cpa import cpa_from_states
+from harness.verdicts import oracle_verdicts
 from harness.storage.parts import list_parts, read_part, write_part, check_parts
 from harness.storage.schema import (
     RUN_PROVENANCE_KEYS,
@@ -418,21 +419,6 @@ def _scalar(value: Any) -> Any:
     return value
 
 
-def _oracle_verdict(tok: str, results: list[dict[str, Any]]) -> dict[str, Any]:
-    """One run's columns for one oracle from its applicable results (see RunColumns)."""
-    if not results:
-        return {}
-    margins = [(_scalar(r.get("margin")), r) for r in results]
-    finite = [(m, r) for m, r in margins if m is not None]
-    failing = [r for r in results if not bool(r["passed"])]
-    decisive = min(finite, key=lambda mr: mr[0])[1] if finite else (failing or results)[0]
-    return {
-        f"oracle_{tok}_passed": not failing,
-        f"oracle_{tok}_margin": min(m for m, _ in finite) if finite else None,
-        f"oracle_{tok}_t_min": _scalar(decisive.get("t_min")),
-    }
-
-
 def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: list[str], part_id: str,
                 spec: RunColumns) -> pa.Table:
     columns = run_columns_all(spec)
@@ -464,19 +450,16 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
         for name in metric_names:
             record[name] = _scalar(row.get(name))
         results = [_json_safe(oracle_as_dict(o)) for o in row.get("oracles") or ()]
-        by_token: dict[str, list[dict[str, Any]]] = {}
         for res in results:
             if "name" not in res or "passed" not in res:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", "results with 'name' and 'passed'", res)
-            tok = oracle_token(str(res["name"]))
-            if tok not in oracle_tokens:
+            if oracle_token(str(res["name"])) not in oracle_tokens:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", f"oracles declared in RunColumns "
                                  f"({list(spec.oracles)})", res["name"])
-            by_token.setdefault(tok, [])
-            if res.get("applicable", True) is not False:
-                by_token[tok].append(res)
-        for tok, applicable in by_token.items():
-            record.update(_oracle_verdict(tok, applicable))
+        for verdict in oracle_verdicts(results):
+            tok = oracle_token(verdict.name)
+            record.update({f"oracle_{tok}_passed": verdict.passed, f"oracle_{tok}_margin": verdict.margin,
+                           f"oracle_{tok}_t_min": verdict.t_min})
         record["oracles_json"] = json.dumps(results, sort_keys=True, allow_nan=False)
         record["targets_json"] = json.dumps([_json_safe(dict(t)) for t in row.get("targets") or ()],
                                             sort_keys=True, allow_nan=False)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from harness.severity import normalised_margin, run_severity
-from harness.store import McapSelection, select_runs
+from harness.storage.store import McapSelection, select_runs
 
 
 def _r(name, passed, margin, threshold, units="nm", actual=None, applicable=True):

@@ -22,7 +22,7 @@ def _die() -> None:
 def main(out: str, moment: str, *args: str) -> int:
     import harness.storage.dataset as dataset
     import harness.storage.mcap_writer as mcap_writer
-    import harness.store as store
+    import harness.storage.store as store
 
     if moment == "before-runs":
         original = dataset.write_part

@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from harness.commands.common import load_inputs
+from harness.inputs import load_inputs
 from harness.nightly import discover_suites, load_manifest, load_stored_runs, restore_trajectories
 from harness.nightly.config import NightlyConfig
 from harness.nightly.runner import prepare_night_dir

@@ -21,7 +21,8 @@ import duckdb
 import numpy as np
 import pandas as pd
 
-from harness.storage import RunDataset, connect
+from harness.storage.dataset import RunDataset
+from harness.storage.query import connect
 from mvff.scenario import Scenario, scenario_from_dict
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 

@@ -1,8 +1,8 @@
 """Stored runs as the nightly, the baseline and the report read them.
 
-A run directory (what `mvff nightly` writes per night, or `mvff run --out DIR`) holds
-`dataset/` (harness.storage.RunDataset) and `mcap/<campaign>/<run id>.mcap`. `load_stored_runs`
-reads the `runs` table, whose targets_json holds the per-target measurements (DCPA at the first
+A run directory (what `mvff nightly` writes per night, `mvff campaign --out DIR` or `mvff run
+--out DIR`) holds `dataset/` (harness.storage.RunDataset) and `mcap/<campaign>/<run id>.mcap`.
+`load_stored_runs` reads the `runs` table, whose targets_json holds the per-target measurements (DCPA at the first
 action, largest course alteration, ...) made when the run was judged: they are measured against
 the counterfactual run, which is not stored, so they are read back rather than recomputed.
 Nothing here calls the simulator.
@@ -19,11 +19,17 @@ import numpy as np
 import pandas as pd
 
 from harness.metrics import STORED_TARGET_METRICS
-from harness.nightly.restore import dataset_connection
+from harness.storage.restore import dataset_connection
+from harness.verdicts import finite_or_none
 from mvff.errors import InputError
 
-__all__ = ["RUN_AGGREGATES", "StoredRuns", "dataset_dir", "load_stored_runs", "mcap_file",
-           "oracle_verdicts"]
+__all__ = ["NAVIGATOR_COLUMN", "RUN_AGGREGATES", "StoredRuns", "dataset_dir", "finite_or_none",
+           "load_stored_runs", "mcap_file", "navigator_labels", "navigator_of"]
+
+# The stored column that names the navigator of a run. Every reader that groups, labels or
+# re-runs by navigator goes through `navigator_of` (or `navigator_labels`), so that naming a navigator by more columns
+# (a version, a parameter hash) is an edit here alone.
+NAVIGATOR_COLUMN = "navigator"
 
 # Per-run aggregates of per-target metrics added to the runs frame (name -> (per-target metric, how)).
 RUN_AGGREGATES = {
@@ -38,8 +44,19 @@ def dataset_dir(run_dir: Path) -> Path:
 
 
 def mcap_file(run_dir: Path, campaign: str, run_id: str) -> Path:
-    """Where harness.store writes a run's recording (it may not exist: MCAP is selective)."""
+    """Where a run's recording is written (harness.storage.store; it may not exist: MCAP is
+    selective)."""
     return Path(run_dir) / "mcap" / campaign / f"{run_id}.mcap"
+
+
+def navigator_of(row: Any) -> str:
+    """The navigator that ran a stored run (a runs row as a dict or a pandas row)."""
+    return str(row[NAVIGATOR_COLUMN])
+
+
+def navigator_labels(runs: pd.DataFrame) -> pd.Series:
+    """`navigator_of` for every row of a runs frame at once (keep the two alike)."""
+    return runs[NAVIGATOR_COLUMN].astype(str)
 
 
 @dataclass(frozen=True)
@@ -55,16 +72,26 @@ class StoredRuns:
     def n_runs(self) -> int:
         return len(self.runs)
 
+    def select(self, mask: Any) -> "StoredRuns":
+        """The runs where mask holds (a boolean sequence over `runs`), with their targets."""
+        runs = self.runs[np.asarray(mask, dtype=bool)]
+        keys = set(zip(runs["campaign"], runs["run_id"]))
+        targets = self.targets[[k in keys for k in zip(self.targets["campaign"], self.targets["run_id"])]]
+        return StoredRuns(self.run_dir, runs, targets)
 
-def oracle_verdicts(results: list[dict[str, Any]]) -> dict[str, bool]:
-    """Per oracle name: whether every applicable result passed (several targets -> one verdict)."""
-    out: dict[str, bool] = {}
-    for r in results:
-        if r.get("applicable", True) is False:
-            continue
-        name = str(r["name"])
-        out[name] = out.get(name, True) and bool(r["passed"])
-    return out
+    def by_navigator(self) -> list[tuple[str, "StoredRuns"]]:
+        """(navigator, its runs) for every navigator that ran, in name order."""
+        labels = navigator_labels(self.runs) if len(self.runs) else pd.Series([], dtype=str)
+        return [(nav, self.select(labels == nav)) for nav in sorted(set(labels))]
+
+    def by_campaign_and_navigator(self) -> list[tuple[tuple[str, str], "StoredRuns"]]:
+        """((campaign, navigator), its runs), in that order."""
+        if not len(self.runs):
+            return []
+        labels = navigator_labels(self.runs)
+        keys = sorted(set(zip(self.runs["campaign"].astype(str), labels)))
+        return [((c, nav), self.select((self.runs["campaign"].astype(str) == c) & (labels == nav)))
+                for c, nav in keys]
 
 
 def _parse_oracles(text: Any, source: str) -> list[dict[str, Any]]:
@@ -120,12 +147,3 @@ def load_stored_runs(run_dir: str | Path) -> StoredRuns:
             runs[col] = runs[col].fillna(False).astype(bool)
     return StoredRuns(run_dir, runs, targets)
 
-
-def finite_or_none(value: Any) -> float | None:
-    if value is None:
-        return None
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return x if np.isfinite(x) else None

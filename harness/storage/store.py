@@ -1,4 +1,4 @@
-"""Store judged batches: Parquet tables for every run, MCAP recordings for a selection.
+"""Store judged batches (`harness.storage.store`): Parquet tables for every run, MCAP recordings for a selection.
 
 MCAP selection (`select_runs`, from each run's severity, `harness.severity`): every safety
 failure (collision, near miss, minimum passing distance) is always recorded unless the
@@ -25,7 +25,11 @@ from pathlib import Path
 from harness.oracles import default_oracles
 from harness.pipeline import BatchResult, primary_encounter
 from harness.severity import Severity, run_severity
-from harness.storage import RunColumns, RunDataset, write_run_mcap
+from harness.storage.dataset import RunDataset
+from harness.storage.mcap_writer import write_run_mcap
+from harness.storage.runs import mcap_file
+from harness.storage.schema import RunColumns
+from harness.verdicts import verdicts_passed
 from mvff.scenario import scenario_to_toml
 
 
@@ -74,13 +78,9 @@ def missing_recordings(out_dir: Path, campaign: str, run_ids: Sequence[str],
                        near_miss_dist_nm: float) -> list[str]:
     """Run ids (of one stored batch) whose selected recording is not on disk."""
     sev = [run_severity(rs, near_miss_dist_nm) for rs in oracle_dicts]
-    passed = [all(bool(r.get("passed")) for r in rs if r.get("applicable", True) is not False) for rs in oracle_dicts]
+    passed = [verdicts_passed(rs) for rs in oracle_dicts]
     return [run_ids[i] for i in select_runs(sev, passed, selection, worst_n)
-            if not mcap_path(out_dir, campaign, run_ids[i]).is_file()]
-
-
-def mcap_path(out_dir: Path, campaign: str, run_id: str) -> Path:
-    return Path(out_dir) / "mcap" / campaign / f"{run_id}.mcap"
+            if not mcap_file(out_dir, campaign, run_ids[i]).is_file()]
 
 
 def run_columns(rows) -> RunColumns:
@@ -104,7 +104,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     files = []
     existing = 0
     for i in select_for_mcap(result, mcap, worst_n):
-        target = mcap_path(out_dir, campaign, result.run_ids[i])
+        target = mcap_file(out_dir, campaign, result.run_ids[i])
         if target.is_file():
             existing += 1
             continue
