@@ -271,14 +271,20 @@ def _worst_rows(stored: StoredRuns, n: int) -> list[dict[str, Any]]:
 
 
 def _worst_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _Reruns, config: ReportConfig) -> str:
-    rows = _worst_rows(stored, config.worst_n)
-    plots = _plots(stored, rows, "worst")
-    cases = [_case(r, plots.get((r["campaign"], r["run_id"])), run_dir, out_dir, reruns) for r in rows]
-    note = ("<p class=\"muted\">Collisions first, then other failed runs, each by the smallest achieved "
-            "distance. Tracks: x = east, y = north (nm), equal scale; squares mark the starts, dots "
+    """The `worst_n` most severe runs of each navigator (a baseline's collisions would otherwise
+    crowd out the navigator under test)."""
+    by_navigator = [(nav, _worst_rows(sub, config.worst_n)) for nav, sub in stored.by_navigator()]
+    plots = _plots(stored, [r for _, rows in by_navigator for r in rows], "worst")
+    note = ("<p class=\"muted\">Per navigator: collisions first, then near misses, then failed runs by "
+            "oracle kind, each by its margin relative to the oracle's threshold (harness.severity). "
+            "Tracks: x = east, y = north (nm), equal scale; squares mark the starts, dots "
             "every 5 min (labelled every 10), crosses where an oracle failed. Re-run commands are "
-            "relative to this report's directory.</p>")
-    return _section("worst", f"Worst cases ({len(rows)})", note, *cases)
+            "relative to this report's directory and name the navigator that ran the case.</p>")
+    parts = [note]
+    for nav, rows in by_navigator:
+        parts.append(f"<h3 id=\"{anchor_id('worst', nav)}\">navigator {escape(nav)} ({len(rows)})</h3>")
+        parts += [_case(r, plots.get((r["campaign"], r["run_id"])), run_dir, out_dir, reruns) for r in rows]
+    return _section("worst", f"Worst cases ({sum(len(rows) for _, rows in by_navigator)})", *parts)
 
 
 def _change_rows(changes: Sequence, index: dict, run_anchor: set) -> list[tuple]:
