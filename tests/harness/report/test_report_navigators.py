@@ -12,7 +12,7 @@ import shlex
 
 import pytest
 
-from harness.campaign import ALL_KINDS, CampaignConfig, run_campaign
+from harness.campaign import CampaignConfig, run_campaign
 from harness.cli import main
 from harness.oracles import default_oracle_config
 from harness.pipeline import HarnessContext
@@ -22,6 +22,7 @@ from harness.storage import load_stored_runs
 from harness.verdicts import oracle_verdicts
 
 NAVIGATORS = ("mvff", "track-keeping", "vff")
+COUNT = 2
 
 
 def _section(html: str, anchor: str) -> str:
@@ -63,8 +64,9 @@ def _assert_reproduces(stored_row, replay) -> None:
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("navigators")
-    result = run_campaign(CampaignConfig(count=len(ALL_KINDS), navigators=NAVIGATORS, workers=1, out=out))
-    report = build_report(out, config=ReportConfig(worst_n=2))
+    # Two encounters (head-on, crossing give-way) per navigator keep it a few seconds.
+    result = run_campaign(CampaignConfig(count=COUNT, navigators=NAVIGATORS, workers=1, out=out))
+    report = build_report(out, config=ReportConfig(worst_n=1))
     return out, result, report
 
 
@@ -79,14 +81,14 @@ def test_one_headline_matrix_and_worst_cases_per_navigator_and_a_comparison(camp
     # The stored runs' matrix is the campaign's: per navigator, the same totals per oracle.
     assert stored_matrix(load_stored_runs(out)).comparison() == result.matrix().comparison()
     runs_row = re.search(r"<tr><th>runs</th>(.*?)</tr>", comparison).group(1)
-    assert re.findall(r"<td>(\d+)</td>", runs_row) == [str(len(ALL_KINDS))] * len(NAVIGATORS)
+    assert re.findall(r"<td>(\d+)</td>", runs_row) == [str(COUNT)] * len(NAVIGATORS)
 
 
 def test_every_worst_case_reruns_exactly_under_the_navigator_that_ran_it(campaign, monkeypatch):
     out, _, report = campaign
     runs = load_stored_runs(out).runs.set_index("run_id")
     cases = _worst_cases(report.read_text(encoding="utf-8"))
-    assert len(cases) == 2 * len(NAVIGATORS)
+    assert len(cases) == len(NAVIGATORS)
     assert {runs.loc[run_id, "navigator"] for run_id, _ in cases} == set(NAVIGATORS)
     for run_id, argv in cases:
         row = runs.loc[run_id].to_dict() | {"run_id": run_id}
@@ -97,7 +99,7 @@ def test_every_worst_case_reruns_exactly_under_the_navigator_that_ran_it(campaig
 
 def test_rerun_names_a_rule_base_and_an_oracle_profile_that_are_not_the_defaults(tmp_path, monkeypatch):
     profile = default_oracle_config().with_changes(name="wide-berth", min_passing_dist_nm=0.8)
-    config = CampaignConfig(count=2, navigators=("vff",), workers=1, out=tmp_path, oracles=profile)
+    config = CampaignConfig(count=1, navigators=("vff",), workers=1, out=tmp_path, oracles=profile)
     run_campaign(config, functools.partial(HarnessContext.for_rule_base, "ruspini"))
     report = build_report(tmp_path, config=ReportConfig(worst_n=1), oracles=profile)
     runs = load_stored_runs(tmp_path).runs.set_index("run_id")

@@ -1,0 +1,84 @@
+"""harness.storage.store: judged batches into Parquet and a selection of MCAP recordings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from harness.oracles import default_oracles
+from harness.pipeline import HarnessContext, evaluate_batch
+from harness.severity import run_severity
+from harness.storage import RunDataset, load_stored_runs
+from harness.storage.store import McapSelection, missing_recordings, run_columns, select_runs, store_batch
+from harness.storage.runs import mcap_file
+from mvff.scenario import NavigatorKind, load_scenario
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+def _r(name, passed, margin, threshold, actual=None):
+    return {"name": name, "passed": passed, "margin": margin, "threshold": threshold, "units": "nm",
+            "actual": actual, "target": "t1"}
+
+
+# Runs 0..4: a collision, a passed run, a failed non-safety check, a near miss, a passed run.
+RESULTS = [
+    [_r("no-collision", False, -0.05, 0.1, actual=0.05)],
+    [_r("no-collision", True, 2.0, 0.1, actual=2.1)],
+    [_r("no-collision", True, 1.0, 0.1, actual=1.1), {**_r("goal-reached", False, -0.5, 1.0), "units": "nm"}],
+    [_r("no-collision", True, 0.1, 0.1, actual=0.2)],
+    [_r("no-collision", True, 3.0, 0.1, actual=3.1)],
+]
+PASSED = [False, True, False, True, True]
+SEVERITIES = [run_severity(rs) for rs in RESULTS]
+
+
+def test_selection_none_all_worst_and_failures():
+    assert select_runs(SEVERITIES, PASSED, McapSelection.NONE, 2) == []
+    assert select_runs(SEVERITIES, PASSED, McapSelection.ALL, 0) == [0, 1, 2, 3, 4]
+    # Safety failures (the collision, the near miss) always; then the most severe others.
+    assert select_runs(SEVERITIES, PASSED, McapSelection.WORST, 0) == [0, 3]
+    assert select_runs(SEVERITIES, PASSED, McapSelection.WORST, 3) == [0, 2, 3]
+    assert select_runs(SEVERITIES, PASSED, McapSelection.FAILURES_AND_WORST, 0) == [0, 2, 3]
+
+
+def test_missing_recordings_are_the_selected_runs_not_on_disk(tmp_path):
+    ids = [f"r{k}" for k in range(5)]
+    args = (tmp_path, "c", ids, RESULTS, McapSelection.FAILURES_AND_WORST, 1, 0.25)
+    assert missing_recordings(*args) == ["r0", "r2", "r3"]
+    path = mcap_file(tmp_path, "c", "r0")
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"")
+    assert missing_recordings(*args) == ["r2", "r3"]
+
+
+@pytest.fixture(scope="module")
+def result():
+    scenario = load_scenario(REPO / "scenarios" / "paper" / "paper-c-fig24.toml")
+    return evaluate_batch([scenario, scenario.with_navigator(NavigatorKind.TRACK_KEEPING)], HarnessContext.default())
+
+
+def test_store_batch_writes_every_run_and_the_selected_recordings_once(tmp_path, result):
+    dataset = RunDataset(tmp_path / "dataset")
+    first = store_batch(tmp_path, dataset, result, campaign="c", mcap=McapSelection.ALL)
+    assert (first.runs_written, first.runs_skipped, first.mcap_existing) == (2, 0, 0)
+    assert sorted(first.mcap_files) == sorted(mcap_file(tmp_path, "c", r) for r in result.run_ids)
+    assert all(p.is_file() for p in first.mcap_files)
+    # Every default oracle has its columns, whichever applied in this batch.
+    assert dataset.run_columns == run_columns(result.run_rows())
+    assert dataset.run_columns.oracles == tuple(o.name.value for o in default_oracles())
+
+    stored = load_stored_runs(tmp_path)
+    assert sorted(stored.runs["run_id"]) == sorted(result.run_ids)
+    assert sorted(stored.runs["navigator"]) == ["mvff", "track-keeping"]
+    assert [bool(p) for p in stored.runs.set_index("run_id").loc[result.run_ids, "passed"]] == result.passed
+
+    again = store_batch(tmp_path, RunDataset(tmp_path / "dataset"), result, campaign="c", mcap=McapSelection.ALL)
+    assert (again.runs_written, again.runs_skipped, again.mcap_files, again.mcap_existing) == (0, 2, (), 2)
+    assert load_stored_runs(tmp_path).n_runs == 2
+
+
+def test_store_batch_without_recordings(tmp_path, result):
+    stored = store_batch(tmp_path, RunDataset(tmp_path / "dataset"), result, campaign="c", mcap=McapSelection.NONE)
+    assert stored.runs_written == 2 and stored.mcap_files == () and not (tmp_path / "mcap").exists()
