@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from harness.oracles import OracleName
+from harness.verdicts import finite_or_none
 
 COLLISION_LABEL = "collision"
 NEAR_MISS_LABEL = "near miss"
@@ -96,13 +97,8 @@ def _get(result: Any, key: str) -> Any:
 
 
 def _finite(value: Any) -> float | None:
-    if value is None or isinstance(value, bool):
-        return None
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
+    # A boolean is a verdict, not a number to rank by.
+    return None if isinstance(value, bool) else finite_or_none(value)
 
 
 def normalised_margin(result: Any) -> float | None:

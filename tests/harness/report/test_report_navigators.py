@@ -108,3 +108,28 @@ def test_rerun_names_a_rule_base_and_an_oracle_profile_that_are_not_the_defaults
     assert argv[argv.index("--rule-base") + 1] == "ruspini"
     assert argv[argv.index("--oracles") + 1] == f"oracles/wide-berth-{profile.hash}.toml"
     _assert_reproduces(runs.loc[run_id].to_dict() | {"run_id": run_id}, _rerun(report.parent, argv, monkeypatch))
+
+
+def test_reading_runs_back_and_reporting_never_simulates_or_recomputes(campaign, tmp_path):
+    import sys
+
+    from harness.encounters.cpa import cpa_from_states
+    from harness.metrics import compute_metrics, target_metrics
+    from harness.oracles.analysis import analyse
+    from mvff.sim import simulate
+
+    out, _, _ = campaign
+    forbidden = {f.__code__: f.__qualname__ for f in (simulate, analyse, target_metrics, compute_metrics,
+                                                      cpa_from_states)}
+    called: set[str] = set()
+
+    def profile(frame, event, arg):
+        if event == "call" and frame.f_code in forbidden:
+            called.add(forbidden[frame.f_code])
+
+    sys.setprofile(profile)
+    try:
+        build_report(out, tmp_path / "report", config=ReportConfig(worst_n=1))
+    finally:
+        sys.setprofile(None)
+    assert called == set()
