@@ -16,8 +16,8 @@ Writes `<out>/index.html` and, for every run the page lists, its scenario as
 navigators has one file per navigator), so the printed `mvff run` command (run from the
 report's directory) reproduces that run exactly: the TOML holds the stored canonical scenario,
 and the command names the navigator that ran it and, when they are not the defaults, its rule
-base and its oracle profile (written beside the report as `oracles/<name>-<hash>.toml` when
-the report knows that profile).
+base and its oracle profile (copied beside the report as `oracles/<name>-<hash>.toml` from the
+profile the report was given or the one kept beside the runs, harness.storage.runs).
 """
 
 from __future__ import annotations
@@ -47,7 +47,8 @@ from harness.report import figures
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories, scenario_of_row
-from harness.storage.runs import StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of
+from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of,
+                                  stored_profile, write_profile)
 from mvff.errors import InputError
 from mvff.fuzzy import DEFAULT_RULE_BASE
 from mvff.scenario import scenario_to_toml
@@ -88,7 +89,8 @@ class _Reruns:
     exactly that run (module docstring). `oracles`: the profile the report was given; a run
     judged by it, when it is not the default, gets it written beside the report."""
 
-    def __init__(self, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig):
+    def __init__(self, run_dir: Path, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig):
+        self.run_dir = run_dir
         self.out_dir = out_dir
         self.generated = {c.campaign: c for c in manifest.campaigns if c.kind == "generated"} if manifest else {}
         self.oracles = oracles
@@ -97,18 +99,16 @@ class _Reruns:
 
     def _oracles_option(self, row: dict[str, Any]) -> tuple[list[str], str | None]:
         """(`--oracles FILE` or nothing, a note when the profile is not known to the report)."""
-        digest = row.get("oracles_hash")
+        name, digest = row.get("oracles_name"), row.get("oracles_hash")
         if not isinstance(digest, str) or digest == default_oracle_config().hash:
             return [], None
-        if digest != self.oracles.hash:
-            return [], (f"# judged by the oracle profile {row.get('oracles_name')} ({digest}): "
-                        "add --oracles FILE naming that profile")
         if digest not in self._profiles:
-            import tomli_w
-
-            rel = Path("oracles") / f"{self.oracles.name}-{digest}.toml"
-            write_text_atomic(self.out_dir / rel, tomli_w.dumps(self.oracles.model_dump(mode="json")))
-            self._profiles[digest] = rel.as_posix()
+            profile = self.oracles if digest == self.oracles.hash else stored_profile(self.run_dir, name, digest)
+            if profile is None:
+                return [], (f"# judged by the oracle profile {name} ({digest}), not kept beside the runs: "
+                            "add --oracles FILE naming that profile")
+            self._profiles[digest] = Path(os.path.relpath(write_profile(self.out_dir, profile),
+                                                          self.out_dir)).as_posix()
         return ["--oracles", self._profiles[digest]], None
 
     def argv(self, row: dict[str, Any]) -> list[str]:
@@ -516,19 +516,31 @@ def _seed_summary(seeds: Any) -> str:
 # ------------------------------------------------------------------------------------ entry point
 
 
+def _profile_of(stored: StoredRuns) -> OracleConfig | None:
+    """The one oracle profile that judged every stored run, when it is known (module docstring)."""
+    runs = stored.runs
+    if "oracles_hash" not in runs or not len(runs):
+        return None
+    pairs = set(zip(runs["oracles_name"], runs["oracles_hash"]))
+    return stored_profile(stored.run_dir, *pairs.pop()) if len(pairs) == 1 else None
+
+
 def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stored: StoredRuns | None = None,
                  config: ReportConfig = ReportConfig(), oracles: OracleConfig | None = None) -> Path:
-    """Write the report of run_dir to out_dir (default run_dir/report); returns index.html's path."""
+    """Write the report of run_dir to out_dir (default run_dir/report); returns index.html's path.
+
+    oracles: the profile whose thresholds the distributions draw (default: the one profile that
+    judged the stored runs when it is known, else the packaged default)."""
     run_dir = Path(run_dir)
     out_dir = Path(out_dir) if out_dir is not None else run_dir / "report"
-    oracles = oracles or default_oracle_config()
     manifest_path = run_dir / MANIFEST_NAME
     manifest = load_manifest(manifest_path) if manifest_path.exists() else None
     comparison = _load_comparison(run_dir)
     stored = stored if stored is not None else load_stored_runs(run_dir)
+    oracles = oracles or _profile_of(stored) or default_oracle_config()
     history = list_nights(run_dir.parent) if manifest is not None else []
     out_dir.mkdir(parents=True, exist_ok=True)
-    reruns = _Reruns(out_dir, manifest, oracles)
+    reruns = _Reruns(run_dir, out_dir, manifest, oracles)
     matrix = stored_matrix(stored)
     several = len(matrix.navigators) > 1
 

@@ -18,13 +18,16 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from harness.atomic_files import write_text_atomic
 from harness.metrics import STORED_TARGET_METRICS
+from harness.oracles.config import OracleConfig, default_oracle_config, load_oracle_profile
 from harness.storage.restore import dataset_connection
 from harness.verdicts import finite_or_none
 from mvff.errors import InputError
 
 __all__ = ["NAVIGATOR_COLUMN", "RUN_AGGREGATES", "StoredRuns", "dataset_dir", "finite_or_none",
-           "load_stored_runs", "mcap_file", "navigator_labels", "navigator_of"]
+           "load_stored_runs", "mcap_file", "navigator_labels", "navigator_of", "profile_file",
+           "stored_profile", "write_profile"]
 
 # The stored column that names the navigator of a run. Every reader that groups, labels or
 # re-runs by navigator goes through `navigator_of` (or `navigator_labels`), so that naming a navigator by more columns
@@ -47,6 +50,41 @@ def mcap_file(run_dir: Path, campaign: str, run_id: str) -> Path:
     """Where a run's recording is written (harness.storage.store; it may not exist: MCAP is
     selective)."""
     return Path(run_dir) / "mcap" / campaign / f"{run_id}.mcap"
+
+
+def profile_file(run_dir: Path, name: str, digest: str) -> Path:
+    """Where the oracle profile `name` with hash `digest` that judged stored runs is kept: the
+    runs table records only its name and hash, so a profile other than the packaged default is
+    written beside the runs (harness.storage.store) for the report's thresholds and re-runs."""
+    return Path(run_dir) / "oracles" / f"{name}-{digest}.toml"
+
+
+def write_profile(run_dir: Path, profile: OracleConfig) -> Path | None:
+    """Keep a non-default profile beside the runs (once; same name and hash = same content)."""
+    if profile.hash == default_oracle_config().hash:
+        return None
+    path = profile_file(run_dir, profile.name, profile.hash)
+    if not path.is_file():
+        import tomli_w
+
+        write_text_atomic(path, tomli_w.dumps(profile.model_dump(mode="json")))
+    return path
+
+
+def stored_profile(run_dir: Path, name: Any, digest: Any) -> OracleConfig | None:
+    """The profile that judged stored runs: the default, or the one kept beside them (None when
+    it is not there); a kept file whose thresholds do not give `digest` is bad input."""
+    if digest == default_oracle_config().hash:
+        return default_oracle_config()
+    if not isinstance(name, str) or not isinstance(digest, str):
+        return None
+    path = profile_file(run_dir, name, digest)
+    if not path.is_file():
+        return None
+    profile = load_oracle_profile(path)
+    if profile.hash != digest:
+        raise InputError(str(path), "<file>", f"the oracle profile with hash {digest}", profile.hash)
+    return profile
 
 
 def navigator_of(row: Any) -> str:

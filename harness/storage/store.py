@@ -8,7 +8,9 @@ most runs of a weak navigator fail and a recording costs ~0.3 MB and ~60 ms) rec
 `worst_n` most severe, `all` every run. Severity is unit-free: class first (collision, near miss,
 each oracle kind), then the margin normalised by the oracle's threshold. Recordings go to
 `<out>/mcap/<campaign>/<run id>.mcap`, written atomically; one that exists is kept (a run id
-fixes its content).
+fixes its content). An oracle profile other than the packaged default is kept as
+`<out>/oracles/<name>-<hash>.toml` (harness.storage.runs.write_profile), since the runs table
+holds only its name and hash.
 
 The selection is computed from the oracle result dicts, the same whether they come from a fresh
 batch or from the stored runs table, so a resumed campaign can tell which recordings a unit
@@ -27,7 +29,7 @@ from harness.pipeline import BatchResult, primary_encounter
 from harness.severity import Severity, run_severity
 from harness.storage.dataset import RunDataset
 from harness.storage.mcap_writer import write_run_mcap
-from harness.storage.runs import mcap_file
+from harness.storage.runs import mcap_file, write_profile
 from harness.storage.schema import RunColumns
 from harness.verdicts import verdicts_passed
 from mvff.scenario import scenario_to_toml
@@ -97,6 +99,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     rows = result.run_rows()
     if dataset.run_columns is None:
         dataset.declare_columns(run_columns(rows))
+    write_profile(out_dir, result.context.oracles)     # before the runs that name it
     written = dataset.write_batch(
         traj, rows, campaign=campaign,
         encounter_by_run=primary_encounter(result.encounters),

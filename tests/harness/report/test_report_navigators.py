@@ -73,6 +73,7 @@ def campaign(tmp_path_factory):
 def test_one_headline_matrix_and_worst_cases_per_navigator_and_a_comparison(campaign):
     out, result, report = campaign
     html = report.read_text(encoding="utf-8")
+    assert not (out / "oracles").exists()        # the default profile needs no copy
     for nav in NAVIGATORS:
         for part in ("headline", "matrix", "worst"):
             assert f'id="{part}-{nav}"' in html
@@ -101,7 +102,12 @@ def test_rerun_names_a_rule_base_and_an_oracle_profile_that_are_not_the_defaults
     profile = default_oracle_config().with_changes(name="wide-berth", min_passing_dist_nm=0.8)
     config = CampaignConfig(count=1, navigators=("vff",), workers=1, out=tmp_path, oracles=profile)
     run_campaign(config, functools.partial(HarnessContext.for_rule_base, "ruspini"))
-    report = build_report(tmp_path, config=ReportConfig(worst_n=1), oracles=profile)
+    # The runs table names the profile; its thresholds are kept beside the runs, so the report
+    # (given no profile) finds it.
+    assert (tmp_path / "oracles" / f"wide-berth-{profile.hash}.toml").is_file()
+    report = build_report(tmp_path, config=ReportConfig(worst_n=1))
+    # Its thresholds, not the default's, are the distributions' lines.
+    assert f"Threshold lines: oracle profile 'wide-berth' ({profile.hash})" in report.read_text(encoding="utf-8")
     runs = load_stored_runs(tmp_path).runs.set_index("run_id")
     [(run_id, argv)] = _worst_cases(report.read_text(encoding="utf-8"))
     assert argv[argv.index("--navigator") + 1] == "vff"
