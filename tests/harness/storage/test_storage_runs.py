@@ -121,3 +121,22 @@ def test_a_corrupt_oracle_list_names_the_run(run_dir, monkeypatch):
 
 def test_recordings_live_under_mcap_campaign_run_id(tmp_path):
     assert mcap_file(tmp_path, "c1", "r1") == tmp_path / "mcap" / "c1" / "r1.mcap"
+
+
+def test_a_non_default_profile_is_kept_beside_the_runs_and_checked_against_its_hash(tmp_path):
+    from harness.oracles import default_oracle_config
+    from harness.storage.runs import profile_file, stored_profile, write_profile
+
+    default = default_oracle_config()
+    assert write_profile(tmp_path, default) is None and not (tmp_path / "oracles").exists()
+    assert stored_profile(tmp_path, default.name, default.hash) == default
+    profile = default.with_changes(name="wide", min_passing_dist_nm=0.9)
+    path = write_profile(tmp_path, profile)
+    assert path == profile_file(tmp_path, "wide", profile.hash)
+    assert stored_profile(tmp_path, "wide", profile.hash) == profile
+    assert stored_profile(tmp_path, "other", "0123456789ab") is None
+    # A kept file that does not hold the profile its name says is bad input, not used.
+    other = profile_file(tmp_path, "wide", "0123456789ab")
+    other.write_bytes(path.read_bytes())
+    with pytest.raises(InputError, match="0123456789ab"):
+        stored_profile(tmp_path, "wide", "0123456789ab")
