@@ -87,7 +87,8 @@ def _path_token(text: str) -> str:
 class _Reruns:
     """Writes each listed run's scenario next to the report, once, and the command that re-runs
     exactly that run (module docstring). `oracles`: the profile the report was given; a run
-    judged by it, when it is not the default, gets it written beside the report."""
+    judged by another profile than the default gets that profile (the given one, or the one
+    kept beside the runs) copied beside the report."""
 
     def __init__(self, run_dir: Path, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig):
         self.run_dir = run_dir
