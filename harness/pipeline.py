@@ -3,10 +3,11 @@
 Everything downstream (the `run` JSON lines, stored runs, campaigns, nightlies) is built from a
 `BatchResult`, so the same scenario gives the same verdicts whichever command ran it.
 
-Run identity: a run is (scenario content including its navigator and seed, rule base name and
-content hash, oracle profile thresholds). Its id is `<scenario id>~<12 hex of the SHA-256 of
-them>`: stable across machines and processes, readable, and different whenever anything that
-could change the result changes.
+Run identity: a run is (scenario content including its navigator spec and seed, the navigator's
+name, version and params hash, rule base name and content hash, oracle profile thresholds). Its
+id is `<scenario id>~<12 hex of the SHA-256 of them>`: stable across machines and processes,
+readable, and different whenever anything that could change the result changes; two
+navigators, or two versions or parameter sets of one, never share a run id.
 
 Counterfactual: every batch also simulates each scenario with the no-avoidance baseline
 (`BASELINE_NAVIGATOR`, track keeping alone), in the same `simulate()` call, so the oracles
@@ -31,6 +32,7 @@ from harness.metrics import STORED_TARGET_METRICS, Metrics, compute_metrics
 from harness.oracles import OracleConfig, OracleResult, default_oracle_config, evaluate_all, run_passed
 from mvff import __version__
 from mvff.fuzzy.rulebase import load_rule_base
+from mvff.navigators.registry import navigator_identity
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.sim import SimContext, Trajectory, group_for_batching, simulate
 
@@ -61,14 +63,19 @@ class HarnessContext:
 
 def navigator_config_hash(scenario: Scenario) -> str:
     own = scenario.own_ship
-    data = {"navigator": own.navigator.model_dump(mode="json"), "controller": own.controller.model_dump(mode="json")}
+    navigator = own.navigator.model_dump(mode="json")
+    if not navigator["params"]:
+        del navigator["params"]     # (an empty table hashes as before the field existed)
+    data = {"navigator": navigator, "controller": own.controller.model_dump(mode="json")}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:12]
 
 
 def run_id(scenario: Scenario, rule_base_key: str, oracle_profile_hash: str) -> str:
     """rule_base_key: `RuleBase.key` (name@hash) of the rule base the scenario runs on;
     oracle_profile_hash: `OracleConfig.hash` of the profile that judges it."""
-    text = scenario.canonical_json() + rule_base_key + oracle_profile_hash
+    navigator = scenario.own_ship.navigator
+    text = (scenario.canonical_json() + rule_base_key + oracle_profile_hash
+            + navigator_identity(navigator.kind, navigator.params).key)
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     return f"{scenario.id}~{digest}"
 
@@ -79,7 +86,7 @@ def simulate_with_counterfactual(scenarios: Sequence[Scenario], sim: SimContext
     baseline-navigator copy of each one that is not already steered by the baseline."""
     scenarios = list(scenarios)
     n = len(scenarios)
-    need = [i for i, s in enumerate(scenarios) if s.own_ship.navigator.kind is not BASELINE_NAVIGATOR]
+    need = [i for i, s in enumerate(scenarios) if s.own_ship.navigator.kind != BASELINE_NAVIGATOR.value]
     traj = simulate(scenarios + [scenarios[i].with_navigator(BASELINE_NAVIGATOR) for i in need], sim)
     cf_index = np.arange(n)
     cf_index[need] = n + np.arange(len(need))
@@ -148,7 +155,7 @@ class BatchResult:
         return {
             "scenario_id": scenario.id,
             "run_id": self.run_ids[i],
-            "navigator": scenario.own_ship.navigator.kind.value,
+            "navigator": navigator_identity(scenario.own_ship.navigator.kind, scenario.own_ship.navigator.params).name,
             "rule_base": self.context.sim.rule_base_of(scenario).name,
             "collision": bool(per_run["collision"][i]),
             "min_distance_nm": _num(per_run["min_dist_nm"][i]),

@@ -36,6 +36,11 @@ class McapSelection(str, Enum):
     NONE = "none"
 
 
+# Why a run found in --out is not run or written again (printed by run, campaign and nightly).
+SKIP_REASON = ("the same run id (same scenario and seed, navigator name, version and params, rule base "
+               "and oracle profile) is committed there; the stored result is kept, nothing rewritten")
+
+
 @dataclass(frozen=True)
 class StoredBatch:
     runs_written: int

@@ -107,10 +107,22 @@ class Spec(BaseModel):
 
 
 class NavigatorKind(str, Enum):
+    """The names of the built-in navigators, for code that picks one of them (the baseline of
+    the counterfactual, defaults). The schema is open: `NavigatorSpec.kind` takes any navigator
+    spec the registry resolves (mvff.navigators.registry), these names among them."""
+
     MVFF = "mvff"
     TRACK_KEEPING = "track-keeping"
     VFF = "vff"
     SBMPC = "sbmpc"
+
+
+def _spec_text(value: Any) -> Any:
+    # A NavigatorKind member is its name; anything else is validated as it came.
+    return value.value if isinstance(value, NavigatorKind) else value
+
+
+NavigatorName = Annotated[str, BeforeValidator(_spec_text), Strict(), Field(min_length=1, max_length=1000)]
 
 
 class ControllerKind(str, Enum):
@@ -177,10 +189,17 @@ class ControllerSpec(Spec):
 
 
 class NavigatorSpec(Spec):
-    """Guidance parameters. One model for the three navigators so `--navigator` can swap the kind
-    while the shared parameters (route following, regions, circle radius) stay as written."""
+    """The navigator and its parameters.
 
-    kind: NavigatorKind = NavigatorKind.MVFF
+    kind: the navigator spec, resolved by mvff.navigators.registry: a registered name (`mvff`,
+    `track-keeping`, `vff`, `sbmpc` or a plugin's entry point), `package.module:Class` or
+    `path/to/file.py:Class`. params: the `[own_ship.navigator.params]` table, validated by that
+    navigator's `Params` model (unknown keys are errors). The other fields are the route-following
+    and region parameters the built-ins share, so `--navigator` can swap the kind while they stay
+    as written (a swap drops `params`, which belong to the navigator they were written for).
+    """
+
+    kind: NavigatorName = NavigatorKind.MVFF.value
     mode_number: Annotated[Number, Field(ge=0.0, le=1000.0, allow_inf_nan=False)] = 1.0
     mode_max: Annotated[Number, Field(gt=0.0, le=1000.0, allow_inf_nan=False)] = 10.0
     safe_region_width_nm: Annotated[Number, Field(gt=0.0, le=PLAUSIBLE_POSITION_NM, allow_inf_nan=False)] = 10.0
@@ -192,6 +211,34 @@ class NavigatorSpec(Spec):
     # The fuzzy rule base of MVFF (and of its track keeping) by name, one of the packaged
     # reconstructions (mvff/data/rule_bases/); None = the default one.
     rule_base: str | None = None
+    params: dict[str, Any] = {}
+
+    @field_validator("kind")
+    @classmethod
+    def _known_navigator(cls, spec: str) -> str:
+        from mvff.navigators.registry import NavigatorLoadError, resolve_navigator
+
+        try:
+            resolve_navigator(spec)
+        except NavigatorLoadError as exc:
+            raise ValueError(exc.expected) from None
+        return spec
+
+    @field_validator("params")
+    @classmethod
+    def _params_of_the_navigator(cls, params: dict[str, Any], info) -> dict[str, Any]:
+        from mvff.navigators.registry import params_errors, resolve_navigator
+
+        spec = info.data.get("kind")
+        if spec is None:        # the kind itself was wrong: that is the error to report
+            return params
+        navigator = resolve_navigator(spec)
+        errors = params_errors(navigator, params)
+        if errors:
+            raise FieldsError(tuple(f for f, _ in errors),
+                              f"the params of navigator {navigator.name!r} ({navigator.Params.__name__}): "
+                              + "; ".join(f"{f}: {m}" for f, m in errors))
+        return params
 
     @field_validator("rule_base")
     @classmethod
@@ -306,9 +353,15 @@ class Scenario(Spec):
             raise FieldsError(("obstacles.*.id",), f"obstacle ids must be unique; repeated: {dup[:10]}")
         return self
 
-    def with_navigator(self, kind: NavigatorKind) -> "Scenario":
-        """The same scenario steered by another navigator (shared parameters kept)."""
-        nav = self.own_ship.navigator.model_copy(update={"kind": kind})
+    def with_navigator(self, kind: NavigatorKind | str) -> "Scenario":
+        """The same scenario steered by another navigator (shared parameters kept; `params` kept
+        only when the navigator stays the same). An unknown spec raises NavigatorLoadError."""
+        from mvff.navigators.registry import resolve_navigator
+
+        spec = _spec_text(kind)
+        resolve_navigator(spec)
+        old = self.own_ship.navigator
+        nav = old.model_copy(update={"kind": spec, "params": old.params if spec == old.kind else {}})
         own = self.own_ship.model_copy(update={"navigator": nav})
         return self.model_copy(update={"own_ship": own})
 
@@ -320,12 +373,16 @@ class Scenario(Spec):
     def canonical_json(self) -> str:
         """A canonical serialisation: the basis of content hashes and of run identity.
 
-        A navigator on the default rule base (rule_base None) serialises as before the field
-        existed, so content hashes of existing scenarios stay; the rule base's own hash is part
-        of every run id (harness.pipeline.run_id)."""
+        A navigator on the default rule base (rule_base None) and with an empty params table
+        serialises as before the fields existed, so content hashes of existing scenarios stay;
+        the rule base's own hash and the navigator's name, version and params hash are part of
+        every run id (harness.pipeline.run_id)."""
         data = self.model_dump(mode="json")
-        if data["own_ship"]["navigator"]["rule_base"] is None:
-            del data["own_ship"]["navigator"]["rule_base"]
+        navigator = data["own_ship"]["navigator"]
+        if navigator["rule_base"] is None:
+            del navigator["rule_base"]
+        if not navigator["params"]:
+            del navigator["params"]
         return json.dumps(data, sort_keys=True, separators=(",", ":"))
 
     def content_hash(self) -> str:

@@ -54,7 +54,9 @@ from harness.oracles import OracleConfig, OracleName, OracleResult, default_orac
 from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, primary_encounter, run_id
 from harness.store import McapSelection, missing_recordings, run_columns, store_batch
 from mvff.errors import InputError
+from mvff.navigators.registry import NavigatorLoadError, resolve_navigator
 from mvff.scenario import NavigatorKind
+from mvff.sim.simulator import NavigatorStepError
 
 __all__ = [
     "DATASET_DIR",
@@ -66,6 +68,7 @@ __all__ = [
     "CampaignResult",
     "Profile",
     "UnitResult",
+    "UnitsFailed",
     "WorkUnit",
     "default_workers",
     "run_campaign",
@@ -125,21 +128,44 @@ def _positive_int(value: Any, field_name: str, *, allow_zero: bool = False) -> i
 
 @dataclass(frozen=True)
 class WorkUnit:
-    """Some encounters (ascending indices) for one navigator; `index` orders units when merging."""
+    """Some encounters (ascending indices) for one navigator; `index` orders units when merging.
+
+    navigator: the navigator's spec string (mvff.navigators.registry), never a class: each
+    worker process resolves it, so it runs what was named or fails, on every backend."""
 
     index: int
-    navigator: NavigatorKind
+    navigator: str
     chunk: int
     indices: tuple[int, ...]
 
     @property
+    def navigator_name(self) -> str:
+        return resolve_navigator(self.navigator).name
+
+    @property
     def part_name(self) -> str:
-        return f"{self.navigator.value}-c{self.chunk:04d}"
+        return f"{navigator_token(self.navigator)}-c{self.chunk:04d}"
+
+
+def navigator_token(spec: str) -> str:
+    """A path-safe token for a navigator spec: a registered name is its own token; a module or
+    file spec is its navigator's name and 8 hex of the spec (two files may share a name)."""
+    if ":" not in spec:
+        return spec
+    return f"{resolve_navigator(spec).name}-{hashlib.sha256(spec.encode()).hexdigest()[:8]}"
+
+
+def _navigator_spec(value: Any) -> str:
+    spec = getattr(value, "value", value)
+    if not isinstance(spec, str):
+        raise InputError(SOURCE, "navigator", "a navigator spec (a name, package.module:Class or file.py:Class)", value)
+    resolve_navigator(spec)          # NavigatorLoadError (exit 2) lists what is available
+    return spec
 
 
 # The navigators a campaign runs when none is named: MVFF and its two baselines. SB-MPC is
 # selected with --navigator sbmpc (it costs about 300x MVFF per guidance step, benchmarks).
-DEFAULT_NAVIGATORS = (NavigatorKind.MVFF, NavigatorKind.TRACK_KEEPING, NavigatorKind.VFF)
+DEFAULT_NAVIGATORS = (NavigatorKind.MVFF.value, NavigatorKind.TRACK_KEEPING.value, NavigatorKind.VFF.value)
 
 
 @dataclass(frozen=True)
@@ -168,7 +194,7 @@ class CampaignConfig:
     profile: Profile = Profile.CI
     seed: int = 0
     count: int | None = None
-    navigators: tuple[NavigatorKind, ...] = DEFAULT_NAVIGATORS
+    navigators: tuple[str, ...] = DEFAULT_NAVIGATORS
     batch_size: int = DEFAULT_BATCH_SIZE
     workers: int | None = None
     scheduler: str | None = None
@@ -187,9 +213,12 @@ class CampaignConfig:
         _positive_int(self.seed, "seed", allow_zero=True)
         if self.count is not None:
             _positive_int(self.count, "count")
-        navs = tuple(_enum(NavigatorKind, n, "navigator") for n in self.navigators)
-        if not navs or len(set(navs)) != len(navs):
-            raise InputError(SOURCE, "navigator", "one or more distinct navigators", [n.value for n in navs])
+        navs = tuple(_navigator_spec(n) for n in self.navigators)
+        names = [resolve_navigator(n).name for n in navs]
+        if not navs or len(set(names)) != len(names):
+            # Summaries and the matrix are per navigator name: two specs of one name would merge.
+            raise InputError(SOURCE, "navigator", "one or more navigators with distinct names",
+                             [f"{n} ({name})" for n, name in zip(navs, names)])
         set_("navigators", navs)
         _positive_int(self.batch_size, "batch_size")
         if self.workers is not None:
@@ -252,6 +281,8 @@ class UnitResult:
     summaries: tuple[RunSummary, ...]
     runs_written: int = 0
     mcap_files: int = 0
+    runs_skipped: int = 0           # already stored in `out` under the same run id: kept as stored
+    error: str | None = None        # the unit failed (its navigator raised): nothing stored for it
 
 
 # --------------------------------------------------------------------------------- one unit
@@ -286,19 +317,30 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
     result = mark_not_applicable(evaluate_batch(scenarios, ctx), config.not_applicable)
     rows = result.run_rows()
     primary = primary_encounter(result.encounters)
-    written = n_mcap = 0
+    written = n_mcap = skipped = 0
     if config.out is not None:
         from harness.storage import RunDataset
 
         dataset = RunDataset(config.out / DATASET_DIR, run_columns=run_columns(rows))
         stored = store_batch(config.out, dataset, result, campaign=config.name, part_name=unit.part_name,
                              mcap=config.mcap, worst_n=config.mcap_worst_n)
-        written, n_mcap = stored.runs_written, len(stored.mcap_files)
+        written, n_mcap, skipped = stored.runs_written, len(stored.mcap_files), stored.runs_skipped
     summaries = tuple(
         summary_from_row(row, index=k, kind=encounter_kind(k, config.kinds), encounter=primary[i],
-                         navigator=unit.navigator.value, scenario_id=scenarios[i].id)
+                         navigator=unit.navigator_name, scenario_id=scenarios[i].id)
         for i, (k, row) in enumerate(zip(indices, rows)))
-    return UnitResult(unit.index, summaries, written, n_mcap)
+    return UnitResult(unit.index, summaries, written, n_mcap, skipped)
+
+
+def run_unit_guarded(config: CampaignConfig, unit: WorkUnit,
+                     ctx_factory: Callable[[], HarnessContext] = HarnessContext.default) -> UnitResult:
+    """`run_unit`, with a failure of the navigator under test (it raised inside step, or sent a
+    malformed command) returned as the unit's error instead of raised, so the other units of
+    the campaign still run and are stored; the campaign reports every failed unit at the end."""
+    try:
+        return run_unit(config, unit, ctx_factory)
+    except NavigatorStepError as exc:
+        return UnitResult(unit.index, (), error=f"work unit {unit.part_name} ({len(unit.indices)} run(s)): {exc}")
 
 
 # --------------------------------------------------------------------------------- resume
@@ -327,7 +369,7 @@ def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
                 config.mcap, config.mcap_worst_n, config.oracles.score.near_miss_dist_nm):
             done[unit.index] = UnitResult(unit.index, tuple(
                 summary_from_row(rows[rid], index=k, kind=encounter_kind(k, config.kinds),
-                                 encounter=rows[rid]["encounter"], navigator=unit.navigator.value,
+                                 encounter=rows[rid]["encounter"], navigator=unit.navigator_name,
                                  scenario_id=s.id)
                 for k, rid, s in zip(unit.indices, ids, scenarios)))
     return done
@@ -348,7 +390,7 @@ def _connect(config: CampaignConfig):
 
 def _as_completed(executor, config: CampaignConfig, units: Sequence[WorkUnit],
                   ctx_factory: Callable[[], HarnessContext]) -> Iterator[UnitResult]:
-    futures: set[Future] = {executor.submit(run_unit, config, u, ctx_factory) for u in units}
+    futures: set[Future] = {executor.submit(run_unit_guarded, config, u, ctx_factory) for u in units}
     try:
         while futures:
             finished, futures = wait(futures, return_when=FIRST_COMPLETED)
@@ -391,7 +433,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
     workers = min(config.n_workers, len(units))
     if workers <= 1:
         for unit in units:
-            yield run_unit(config, unit, ctx_factory)
+            yield run_unit_guarded(config, unit, ctx_factory)
         return
     # spawn: no inherited state (threads, open files, DuckDB handles) and the same on every OS.
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
@@ -417,6 +459,7 @@ class CampaignResult:
     units_from_store: int
     runs_written: int
     mcap_files: int
+    runs_skipped: int = 0    # already in `out` under the same run id (units read back included)
 
     @property
     def complete(self) -> bool:
@@ -462,9 +505,27 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
             results[res.unit] = res
             bar.update(1)
     ordered = [results[u.index] for u in units]
-    nav_rank = {nav.value: i for i, nav in enumerate(config.navigators)}
+    failures = [r.error for r in ordered if r.error is not None]
+    if failures:
+        raise UnitsFailed(failures, len(ordered))
+    nav_rank = {resolve_navigator(nav).name: i for i, nav in enumerate(config.navigators)}
     summaries = sorted((s for r in ordered for s in r.summaries), key=lambda s: (nav_rank[s.navigator], s.index))
     return CampaignResult(
         name=config.name, config=config, summaries=tuple(summaries),
         units_total=len(all_units), units_run=len(pending), units_from_store=len(done),
-        runs_written=sum(r.runs_written for r in ordered), mcap_files=sum(r.mcap_files for r in ordered))
+        runs_written=sum(r.runs_written for r in ordered), mcap_files=sum(r.mcap_files for r in ordered),
+        runs_skipped=sum(r.runs_skipped for r in ordered) + sum(len(r.summaries) for r in done.values()))
+
+
+class UnitsFailed(InputError):
+    """Work units whose navigator failed (exit 2). Raised after every other unit has run and
+    been stored, so a rerun resumes with just the failed ones."""
+
+    def __init__(self, failures: Sequence[str], n_units: int):
+        from mvff.errors import RULE_BROKEN
+
+        self.failures = tuple(failures)
+        listing = "\n  ".join(failures[:10]) + (f"\n  ... and {len(failures) - 10} more" if len(failures) > 10 else "")
+        super().__init__(SOURCE, "navigator",
+                         f"{len(failures)} of {n_units} work unit(s) failed; the others are complete (and stored "
+                         f"with --out):\n  {listing}", RULE_BROKEN)

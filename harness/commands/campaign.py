@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from harness.commands.common import NAVIGATOR_NAMES, add_oracles_option, add_rule_base_option, context_factory
-from harness.store import McapSelection
+from harness.commands.common import NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory
+from harness.store import SKIP_REASON, McapSelection
 
 
 def register(sub) -> None:
@@ -23,8 +23,8 @@ def register(sub) -> None:
                    help=f"default encounter count ({counts}); default ci")
     p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
     p.add_argument("--count", type=int, metavar="N", help="number of encounters (overrides the profile)")
-    p.add_argument("--navigator", action="append", metavar="NAME",
-                   help=f"navigator to run ({', '.join(NAVIGATOR_NAMES)}); repeat for several; default mvff, track-keeping and vff")
+    p.add_argument("--navigator", action="append", metavar="SPEC",
+                   help=f"navigator to run ({NAVIGATOR_HELP}); repeat for several; default mvff, track-keeping and vff")
     add_rule_base_option(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
     p.add_argument("--workers", type=int, metavar="N",
@@ -70,4 +70,7 @@ def main(args) -> int:
         print(f"stored {result.runs_written} new run(s) and {result.mcap_files} MCAP recording(s) under {args.out}"
               + (f"; {result.units_from_store} unit(s) were complete already (runs and recordings), "
                  "nothing rewritten" if result.units_from_store else ""), file=sys.stderr)
+        if result.runs_skipped:
+            print(f"skipped {result.runs_skipped} run(s) already stored under {args.out}: {SKIP_REASON}",
+                  file=sys.stderr)
     return 0 if result.passed else 1

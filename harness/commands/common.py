@@ -6,11 +6,12 @@ import sys
 from pathlib import Path
 
 from mvff.errors import InputError, parse_json, raise_all, read_input_bytes
-from mvff.scenario import (
-    NavigatorKind, Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings,
-)
+from mvff.scenario import NavigatorKind, Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings
 
+# The built-ins, for `mvff import` (a situation's own ship gets a built-in navigator there).
 NAVIGATOR_NAMES = [k.value for k in NavigatorKind]
+NAVIGATOR_HELP = ("a registered name (`mvff navigators` lists them), package.module:Class or "
+                  "path/to/file.py:Class; an unknown or broken one is exit 2")
 
 INPUT_FORMS = ("a .toml scenario, a .json scenario (mvff's own form, as stored in the runs table's "
                "scenario_json) or a .json maritime-schema TrafficSituation")
@@ -67,7 +68,7 @@ def load_inputs(paths: list[str], navigator: str | None = None, *, warn=None) ->
             errors.append(exc)
             continue
         if navigator is not None:
-            scenario = scenario.with_navigator(NavigatorKind(navigator))
+            scenario = scenario.with_navigator(navigator)
         scenarios.append(scenario)
     if not errors:
         ids = [s.id for s in scenarios]

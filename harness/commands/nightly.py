@@ -7,7 +7,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from harness.commands.common import NAVIGATOR_NAMES, add_oracles_option, add_rule_base_option, context_factory
+from harness.commands.common import NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory
 
 # Changes printed in the end summary; the report and comparison.json hold all of them.
 MAX_PRINTED_CHANGES = 20
@@ -37,8 +37,9 @@ def register(sub) -> None:
     p.add_argument("--scenarios", type=Path, metavar="DIR",
                    help="root of the suite folders (default: the suites installed with mvff, the "
                         "repository's scenarios/: paper and regressions)")
-    p.add_argument("--navigator", choices=NAVIGATOR_NAMES,
-                   help="run every scenario with this navigator (default: the scenarios' own; mvff for generated)")
+    p.add_argument("--navigator", metavar="SPEC",
+                   help="run every scenario with this navigator (default: the scenarios' own; mvff for generated): "
+                        + NAVIGATOR_HELP)
     add_rule_base_option(p)
     p.add_argument("--workers", type=int, metavar="N", help="generated campaign worker processes (default: CPUs, at most 8)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,

@@ -7,10 +7,10 @@ import json
 import sys
 from pathlib import Path
 
-from harness.commands.common import (NAVIGATOR_NAMES, add_oracles_option, add_rule_base_option, context_factory,
+from harness.commands.common import (NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory,
                                      load_inputs)
 from harness.pipeline import evaluate_scenarios
-from harness.store import McapSelection, StoredBatch, store_batch
+from harness.store import SKIP_REASON, McapSelection, StoredBatch, store_batch
 
 
 def register(sub) -> None:
@@ -21,7 +21,7 @@ def register(sub) -> None:
                     "any oracle fails. Every file is validated before anything runs.")
     p.add_argument("files", nargs="+", metavar="FILE", help="scenario .toml or TrafficSituation .json")
     p.add_argument("--json", action="store_true", help="print one JSON object per scenario per line")
-    p.add_argument("--navigator", choices=NAVIGATOR_NAMES, help="override the scenarios' navigator")
+    p.add_argument("--navigator", metavar="SPEC", help=f"override the scenarios' navigator: {NAVIGATOR_HELP}")
     add_rule_base_option(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
     p.add_argument("--mcap", choices=[m.value for m in McapSelection], default=McapSelection.FAILURES_AND_WORST.value,
@@ -66,8 +66,8 @@ def main(args) -> int:
                   + (f"  failed: {', '.join(failed)}" if failed else ""))
     if args.out is not None:
         print(f"stored {stored.runs_written} new run(s) under {args.out}"
-              + (f"; skipped {stored.runs_skipped} run(s) already stored (same run id: same scenario, "
-                 "navigator and rule base), nothing rewritten" if stored.runs_skipped else "")
+              + (f"; skipped {stored.runs_skipped} run(s) already stored: {SKIP_REASON}"
+                 if stored.runs_skipped else "")
               + f"; {len(stored.mcap_files)} MCAP recording(s) written"
               + (f", {stored.mcap_existing} already present" if stored.mcap_existing else ""), file=sys.stderr)
     return 0 if all(s["passed"] for s in ordered) else 1

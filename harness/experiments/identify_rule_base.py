@@ -47,7 +47,7 @@ from harness.oracles.analysis import ca_circle_entry
 from mvff.fuzzy import family
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import Scenario, load_scenario
-from mvff.sim import SimContext, build_batch, simulate
+from mvff.sim import SimContext, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER_DIR = ROOT / "scenarios" / "paper"
@@ -115,10 +115,8 @@ def simulate_candidates(members, cases: tuple[Scenario, ...], ctx: SimContext) -
     for duration in sorted({c.duration_min for c in cases}):
         idx = [j for j, c in enumerate(cases) if c.duration_min == duration]
         scenarios = [cases[j] for c_ in range(p) for j in idx]
-        batch = build_batch(scenarios)
         rows = np.repeat(np.arange(p), len(idx))
-        batch = dataclasses.replace(batch, nav=dataclasses.replace(batch.nav, rule_row=rows))
-        traj = simulate(batch, ctx, rules=stack)
+        traj = simulate(scenarios, dataclasses.replace(ctx, rule_stack=stack, rule_rows=rows))
         tm = target_metrics(traj)
         d = tm["min_dist_nm"][:, 0]
         met = ca_circle_entry(traj)[0][:, 0]   # the paper's 4 nm circle, not the oracles' window

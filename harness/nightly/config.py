@@ -13,7 +13,7 @@ from harness.storage.schema import PATH_TOKEN_PATTERN
 from harness.store import McapSelection
 from harness.oracles.config import OracleConfig, oracle_profile_option
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind
+from mvff.navigators.registry import resolve_navigator
 
 __all__ = ["DEFAULT_OUT_ROOT", "DEFAULT_SEED", "NightlyConfig", "new_night_id"]
 
@@ -60,7 +60,7 @@ class NightlyConfig:
     profile: Profile = Profile.NIGHTLY
     seed: int = DEFAULT_SEED
     campaign_count: int | None = None
-    navigator: NavigatorKind | None = None
+    navigator: str | None = None     # a navigator spec (mvff.navigators.registry)
     workers: int | None = None
     suite_mcap: McapSelection = McapSelection.ALL
     progress: bool = True
@@ -77,7 +77,9 @@ class NightlyConfig:
             set_("baseline", Path(self.baseline))
         set_("profile", Profile(getattr(self.profile, "value", self.profile)))
         if self.navigator is not None:
-            set_("navigator", NavigatorKind(getattr(self.navigator, "value", self.navigator)))
+            spec = getattr(self.navigator, "value", self.navigator)
+            resolve_navigator(spec)      # NavigatorLoadError (exit 2) lists what is available
+            set_("navigator", spec)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise InputError("nightly", "seed", "an integer >= 0", self.seed)
         count = self.campaign_count

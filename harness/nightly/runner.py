@@ -96,7 +96,7 @@ def _load_baseline(config: NightlyConfig) -> Baseline | None:
 def _load_suites(config: NightlyConfig) -> list[tuple[Suite, list[Scenario]]]:
     out = []
     for suite in discover_suites(config.scenarios_root):
-        nav = config.navigator.value if config.navigator is not None else None
+        nav = config.navigator
         out.append((suite, load_inputs([str(f) for f in suite.files], nav)))
     return out
 
@@ -129,10 +129,10 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
     return records
 
 
-def campaign_command(config: NightlyConfig, navigator: NavigatorKind) -> str:
+def campaign_command(config: NightlyConfig, navigator: str) -> str:
     oracles = "" if config.oracles_file is None else f" --oracles {shlex.quote(str(config.oracles_file))}"
     return (f"mvff campaign --profile {config.profile.value} --seed {config.seed} "
-            f"--count {config.n_generated} --navigator {navigator.value}{oracles}")
+            f"--count {config.n_generated} --navigator {shlex.quote(navigator)}{oracles}")
 
 
 def _campaign_config(night_dir: Path | None, config: NightlyConfig):
@@ -143,7 +143,7 @@ def _campaign_config(night_dir: Path | None, config: NightlyConfig):
     from harness.campaign import CampaignConfig
 
     return CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
-                          navigators=(config.navigator or NavigatorKind.MVFF,), workers=config.workers,
+                          navigators=(config.navigator or NavigatorKind.MVFF.value,), workers=config.workers,
                           out=night_dir, oracles=config.oracles)
 
 
@@ -200,7 +200,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = [r.model_copy(update={"headline": headline_of(stored, r.campaign)}) for r in records]
     manifest = NightManifest(
         night_id=night_dir.name, profile=config.profile.value, seed=config.seed,
-        navigator=config.navigator.value if config.navigator else None,
+        navigator=config.navigator,
         command_line=config.command_line, started_utc=_utc(t0), finished_utc=_utc(time.time()),
         wall_time_s=round(time.time() - t0, 3), code_version=ctx.code_version,
         rule_base_hash=ctx.sim.rules.hash, versions=_versions(), campaigns=records,

@@ -46,6 +46,7 @@ import numpy as np
 import pyarrow as pa
 
 from mvff.errors import InputError
+from mvff.navigators.registry import navigator_identity
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
 from harness.encounters.cpa import cpa_from_states
@@ -338,8 +339,25 @@ def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str) -> tuple[pa
         _category(labels, mode),
         pa.array(at(traj.leg_index).astype(np.int16)),
         _f32(at(traj.cross_track_nm)),
+        _f32(at(traj.speed_cmd_kn) if traj.speed_cmd_kn is not None else np.full(n_idx.size, np.nan)),
+        _diagnostics_map(traj.diagnostics, at, n_idx.size),
     ]
     return pa.Table.from_arrays(arrays, schema=steps_schema()), n_idx
+
+
+def _diagnostics_map(diagnostics: Mapping[str, np.ndarray], at, n_rows: int) -> pa.Array:
+    """The (N, T) diagnostics at the stored steps as one map per row; a name is left out of a
+    row where it is NaN (its run's navigator does not report it)."""
+    names = sorted(diagnostics)
+    if not names:
+        return pa.MapArray.from_arrays(pa.array(np.zeros(n_rows + 1, dtype=np.int32)), pa.array([], pa.string()),
+                                       pa.array([], pa.float32()))
+    values = np.stack([at(diagnostics[name]) for name in names], axis=1).astype(np.float32)   # (rows, D)
+    keep = ~np.isnan(values)
+    offsets = np.concatenate([[0], np.cumsum(keep.sum(axis=1))]).astype(np.int32)
+    keys = np.broadcast_to(np.arange(len(names)), values.shape)[keep]
+    key_array = pa.DictionaryArray.from_arrays(pa.array(keys.astype(np.int32)), pa.array(names)).cast(pa.string())
+    return pa.MapArray.from_arrays(pa.array(offsets), key_array, pa.array(values[keep], pa.float32()))
 
 
 def _target_ids(traj: Trajectory) -> np.ndarray:
@@ -445,10 +463,14 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
         if unknown:
             raise InputError(SOURCE, f"run_rows[{k}]", "only columns declared in RunColumns "
                              f"({sorted(metric_names)})", sorted(unknown))
+        navigator = navigator_identity(sc.own_ship.navigator.kind, sc.own_ship.navigator.params)
         derived = {
             "scenario_id": sc.id,
             "scenario_json": sc.canonical_json(),
-            "navigator": sc.own_ship.navigator.kind.value,
+            "navigator": navigator.name,
+            "navigator_spec": navigator.spec,
+            "navigator_version": navigator.version,
+            "navigator_params_hash": navigator.params_hash,
             "seed": sc.seed,
             "n_targets": len(sc.obstacles),
         }

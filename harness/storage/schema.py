@@ -27,7 +27,9 @@ import pyarrow as pa
 from mvff.errors import InputError
 
 # 2: runs record the oracle profile (name and hash) that judged them.
-STORAGE_FORMAT_VERSION = 2
+# 3: runs record the navigator's spec, version and params hash; steps the commanded speed and
+#    the navigator's diagnostics.
+STORAGE_FORMAT_VERSION = 3
 PARTITION_KEYS = ("campaign", "encounter")
 # Partition values and part names become path components: keep them portable and unambiguous.
 PATH_TOKEN_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
@@ -112,6 +114,11 @@ STEP_COLUMNS: tuple[Column, ...] = (
     Column("mode", CATEGORY, note="GuidanceMode label"),
     Column("leg_index", pa.int16(), note="active route leg"),
     Column("cross_track_nm", F32, "nm", "+ = starboard of the active leg"),
+    Column("speed_cmd_kn", F32, "kn", "speed commanded by the navigator; NaN = none (service speed)"),
+    # One map column, so any navigator's diagnostics are stored under their own names without a
+    # schema change per navigator, on the step row they belong to (DuckDB: diagnostics['name']).
+    Column("diagnostics", pa.map_(pa.string(), F32),
+           note="the navigator's named diagnostics at this step (Command.diagnostics); units by name"),
 )
 
 TARGET_STEP_COLUMNS: tuple[Column, ...] = (
@@ -136,7 +143,10 @@ RUN_CORE_COLUMNS: tuple[Column, ...] = (
     Column("run_id", pa.string()),
     Column("scenario_id", pa.string()),
     Column("scenario_json", pa.string(), note="Scenario.canonical_json()"),
-    Column("navigator", CATEGORY, note="NavigatorKind value"),
+    Column("navigator", CATEGORY, note="the navigator's name (Navigator.name)"),
+    Column("navigator_spec", pa.string(), note="the spec it was loaded by (scenario own_ship.navigator.kind)"),
+    Column("navigator_version", pa.string(), note="Navigator.version"),
+    Column("navigator_params_hash", pa.string(), note="12 hex of its validated params"),
     Column("navigator_config_hash", pa.string()),
     Column("rule_base", pa.string(), note="name of the fuzzy rule base (mvff/data/rule_bases/)"),
     Column("rule_base_hash", pa.string()),
@@ -151,7 +161,8 @@ TARGETS_JSON_COLUMN = Column("targets_json", pa.string(),
                              note="per-target measurements (harness.metrics.STORED_TARGET_METRICS), JSON")
 RUN_PROVENANCE_KEYS = ("run_id", "navigator_config_hash", "rule_base", "rule_base_hash", "code_version",
                        "oracles_name", "oracles_hash")
-RUN_DERIVED_KEYS = ("scenario_id", "scenario_json", "navigator", "seed", "n_targets")
+RUN_DERIVED_KEYS = ("scenario_id", "scenario_json", "navigator", "navigator_spec", "navigator_version",
+                    "navigator_params_hash", "seed", "n_targets")
 
 
 def oracle_token(name: str) -> str:

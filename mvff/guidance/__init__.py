@@ -1,26 +1,2 @@
-"""Guidance (outer loop): route geometry, MVFF track keeping and collision avoidance, baselines,
-SB-MPC."""
-
-from mvff.guidance.navigators import (
-    NAVIGATORS,
-    GuidanceInputs,
-    GuidanceOutput,
-    MVFFNavigator,
-    Navigator,
-    NavigatorParams,
-    SBMPCNavigator,
-    TrackKeepingNavigator,
-    VFFNavigator,
-)
-
-__all__ = [
-    "NAVIGATORS",
-    "GuidanceInputs",
-    "GuidanceOutput",
-    "MVFFNavigator",
-    "Navigator",
-    "NavigatorParams",
-    "SBMPCNavigator",
-    "TrackKeepingNavigator",
-    "VFFNavigator",
-]
+"""Guidance (outer loop): route geometry, MVFF track keeping and collision avoidance, the VFF
+baseline, SB-MPC. The navigators built from them are in mvff.navigators.builtins."""

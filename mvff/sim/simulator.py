@@ -1,14 +1,23 @@
 """The batch simulator: many independent scenarios advance at once as arrays.
 
-One scenario is a batch of one. Per guidance step (dt_min, the outer loop) every navigator kind
-present in the batch computes psi_d for its scenarios; then the course controller, the rudder
-actuator and the ship model advance `inner_steps` times (10 in the paper) at dt_min / inner_steps.
-There is no per-scenario Python loop in the stepping: only loops over time and over the
-navigator kinds. A navigator's per-scenario state (`init_state`) lives here for the run, and a
-speed command sets the thrust of the ship model: S = f u_cmd, the thrust whose steady
-straight-line surge is u_cmd, so the surge follows with the model's own first-order response
-(time constant 1 / f); see docs/sbmpc.md. Navigators that command no speed leave the thrust at
-its service value and the arithmetic exactly as before.
+One scenario is a batch of one. The rows of a batch are grouped by navigator spec (the
+scenario's `own_ship.navigator.kind`, resolved by `mvff.navigators.registry`), and each group
+gets one navigator object, `cls(scenarios, params, ctx)`, on the public interface
+`mvff.navigators.api`: nothing here knows which navigators exist. Per guidance step (dt_min,
+the outer loop) each group is stepped with an `Observation` of its rows still running and
+returns a `Command` per row; then the course controller, the rudder actuator and the ship model
+advance `inner_steps` times (10 in the paper) at dt_min / inner_steps. There is no per-scenario
+Python loop in the stepping: only loops over time and over the navigator groups. A navigator's
+per-row state (`init_state`) lives here for the run, and a speed command sets the thrust of the
+ship model: S = f u_cmd, the thrust whose steady straight-line surge is u_cmd, so the surge
+follows with the model's own first-order response (time constant 1 / f); see docs/sbmpc.md.
+Navigators that command no speed leave the thrust at its service value and the arithmetic
+exactly as before.
+
+What a navigator returns is recorded every step: the heading command, the speed command, the
+mode, and its diagnostics by name (`Trajectory.diagnostics`; `psi_tk_rad` and `psi_ca_rad`, which
+the built-ins report, fill the trajectory's psi_tk_deg / psi_ca_deg). A run that has ended keeps
+its last commands and diagnostics.
 
 A run ends when its final waypoint is reached or its duration has elapsed; from then on its state
 is frozen and its steps are marked `finished`.
@@ -19,16 +28,18 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from mvff.errors import InputError
+from mvff.errors import RULE_BROKEN, InputError
 from mvff.control.course import CourseController, RudderLimits
 from mvff.fuzzy.rulebase import RuleBase, load_rule_base
 from mvff.fuzzy.stack import RuleBaseStack
-from mvff.guidance.navigators import NAVIGATORS, GuidanceInputs, NavigatorParams, put, take
-from mvff.guidance.route import advance_legs, leg_geometry
-from mvff.scenario import ControllerKind, NavigatorKind, Scenario
+from mvff.guidance.route import LegGeometry, advance_legs, leg_geometry
+from mvff.navigators.api import Command, Navigator, Observation
+from mvff.navigators.registry import resolve_navigator, validate_params
+from mvff.scenario import ControllerKind, Scenario
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params, rk4_step
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.trajectory import GuidanceMode, Trajectory
@@ -40,11 +51,18 @@ class SimContext:
     """What a simulation needs besides the scenarios: the rule bases (passed, never global).
 
     `rules` serves scenarios whose navigator names no rule base; one that names a rule base gets
-    it from the packaged ones, loaded once per context.
+    it from the packaged ones, loaded once per context. A navigator that needs rule bases asks
+    its context (`rules_for`); the simulator hands each navigator group `for_rows(its rows)`.
+
+    rule_stack, rule_rows: an explicit stack of rule bases and the member of each batch row
+    (rule_rows (N,)), overriding the scenarios' names: the identification experiment simulates
+    many candidate reconstructions of the same scenario in one batch this way.
     """
 
     rules: RuleBase
     loaded: dict[str, RuleBase] = field(default_factory=dict, compare=False, repr=False)
+    rule_stack: RuleBase | RuleBaseStack | None = field(default=None, compare=False, repr=False)
+    rule_rows: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     @staticmethod
     def default() -> "SimContext":
@@ -60,6 +78,23 @@ class SimContext:
     def rule_base_of(self, scenario: Scenario) -> RuleBase:
         return self.rule_base(scenario.own_ship.navigator.rule_base)
 
+    def for_rows(self, rows: np.ndarray) -> "SimContext":
+        """The context of a navigator group made of the batch rows `rows`."""
+        if self.rule_rows is None:
+            return self
+        return dataclasses.replace(self, rule_rows=np.asarray(self.rule_rows)[rows])
+
+    def rules_for(self, scenarios: Sequence[Scenario]) -> tuple[RuleBase | RuleBaseStack, np.ndarray]:
+        """(the rule bases of these scenarios, stacked when several, and each one's row in them)."""
+        if self.rule_stack is not None:
+            rows = np.zeros(len(scenarios), dtype=np.intp) if self.rule_rows is None else self.rule_rows
+            return self.rule_stack, np.asarray(rows, dtype=np.intp)
+        names = [s.own_ship.navigator.rule_base for s in scenarios]
+        distinct = list(dict.fromkeys(names))
+        members = [self.rule_base(name) for name in distinct]
+        rules = members[0] if len(members) == 1 else RuleBaseStack.of(members)
+        return rules, np.array([distinct.index(name) for name in names], dtype=np.intp)
+
 
 @dataclass(frozen=True)
 class ScenarioBatch:
@@ -72,13 +107,12 @@ class ScenarioBatch:
     ship: Lee2004Params
     rudder: RudderLimits
     controller: CourseController
-    nav: NavigatorParams
-    nav_kind: tuple[NavigatorKind, ...]  # (N,)
+    navigators: tuple[str, ...]       # (N,) navigator spec of each row
+    service_speed_nm_per_min: np.ndarray  # (N,)
     acceptance_nm: np.ndarray
     waypoints: np.ndarray             # (N, W, 2)
     n_waypoints: np.ndarray           # (N,)
     obstacles: ObstacleBatch
-    rule_bases: tuple[str | None, ...] = (None,)  # distinct names; nav.rule_row indexes them
 
 
 def _arr(values) -> np.ndarray:
@@ -131,7 +165,6 @@ def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
     kp = _arr([c.kp for c in ctrl])
     pid = np.array([c.kind is ControllerKind.PID for c in ctrl])
     nav = [o.navigator for o in own]
-    rule_bases = tuple(dict.fromkeys(n.rule_base for n in nav))
     durations = _arr([s.duration_min for s in scenarios])
     return ScenarioBatch(
         scenarios=scenarios,
@@ -146,25 +179,12 @@ def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
         controller=CourseController(kp,
                                     np.where(pid, [c.ki_per_min for c in ctrl], 0.0),
                                     np.where(pid, [c.kd_min for c in ctrl], 0.0)),
-        nav=NavigatorParams(
-            mode_number=_arr([n.mode_number for n in nav]),
-            mode_max=_arr([n.mode_max for n in nav]),
-            safe_width_nm=_arr([n.safe_region_width_nm for n in nav]),
-            ca_radius_nm=_arr([n.ca_radius_nm for n in nav]),
-            vff_attraction=_arr([n.vff_attraction for n in nav]),
-            vff_repulsion=_arr([n.vff_repulsion for n in nav]),
-            service_speed_nm_per_min=speed,
-            # Dominant time constant of the linearised course loop (mvff.control.course).
-            course_time_const_min=ship.a_per_min / (ship.c_per_min * kp),
-            speed_time_const_min=1.0 / f,
-            rule_row=np.array([rule_bases.index(n.rule_base) for n in nav], dtype=np.intp),
-        ),
-        nav_kind=tuple(n.kind for n in nav),
+        navigators=tuple(n.kind for n in nav),
+        service_speed_nm_per_min=speed,
         acceptance_nm=_arr([n.acceptance_radius_nm for n in nav]),
         waypoints=waypoints,
         n_waypoints=n_wp,
         obstacles=build_obstacles(list(scenarios)),
-        rule_bases=rule_bases,
     )
 
 
@@ -217,47 +237,320 @@ def _check_finite(xs: np.ndarray, delta: np.ndarray, runs: np.ndarray, batch, t:
         raise NonFiniteStateError(batch.scenarios[int(runs[k])].id, name, t)
 
 
-def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext,
-             rules: RuleBase | RuleBaseStack | None = None) -> Trajectory:
+class NavigatorStepError(InputError):
+    """A navigator failed inside `step` or returned a malformed command: the error names the
+    navigator, its runs and the time (exit 2: the navigator under test is the user's input)."""
+
+    def __init__(self, navigator: str, scenario_ids: Sequence[str], t_min: float, problem: str):
+        shown = ", ".join(scenario_ids[:5]) + (f" and {len(scenario_ids) - 5} more" if len(scenario_ids) > 5 else "")
+        super().__init__(f"navigator {navigator}", "step",
+                         f"a Command for its runs ({shown}) at t = {t_min:g} min; {problem}", RULE_BROKEN)
+        self.navigator = navigator
+        self.scenario_ids = tuple(scenario_ids)
+
+
+# --------------------------------------------------------------------------------- groups
+
+
+def take(obj, index: np.ndarray):
+    """The rows `index` of every array in a (nested) frozen dataclass of batch arrays."""
+    if isinstance(obj, np.ndarray):
+        return obj[index]
+    values = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        values[f.name] = None if value is None else take(value, index)
+    return type(obj)(**values)
+
+
+def put(whole, index: np.ndarray, part) -> None:
+    """Write the rows of `part` into rows `index` of every array of `whole` (in place)."""
+    if isinstance(whole, np.ndarray):
+        whole[index] = part
+        return
+    for f in dataclasses.fields(whole):
+        value = getattr(whole, f.name)
+        if value is not None:
+            put(value, index, getattr(part, f.name))
+
+
+@dataclass
+class NavigatorGroup:
+    """The rows of a batch steered by one navigator spec, its navigator object and state."""
+
+    spec: str
+    navigator: Navigator
+    rows: np.ndarray                          # (R,) batch rows, ascending
+    n_targets: int                            # M of the group (its largest target count)
+    scenario_ids: tuple[str, ...]             # (R,)
+    target_ids: tuple[tuple[str, ...], ...]   # (R,)
+    state: Any = None
+    # The ids of the live rows, rebuilt only when a run ends: rows only ever drop out, so the
+    # number of live rows identifies the live set within a run.
+    _ids_of: dict[int, tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]] = field(default_factory=dict)
+
+    def ids(self, local: np.ndarray) -> tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]:
+        if local.size == self.rows.size:
+            return self.scenario_ids, self.target_ids
+        if local.size not in self._ids_of:
+            self._ids_of[local.size] = (tuple(self.scenario_ids[i] for i in local),
+                                        tuple(self.target_ids[i] for i in local))
+        return self._ids_of[local.size]
+
+
+def navigator_groups(batch: ScenarioBatch, ctx: SimContext) -> list[NavigatorGroup]:
+    """One navigator object per distinct spec in the batch, in order of first appearance."""
+    specs = np.array(batch.navigators, dtype=object)
+    groups = []
+    for spec in dict.fromkeys(batch.navigators):
+        rows = np.flatnonzero(specs == spec).astype(np.intp)
+        cls = resolve_navigator(spec)
+        scenarios = [batch.scenarios[i] for i in rows]
+        params = [validate_params(cls, s.own_ship.navigator.params) for s in scenarios]
+        navigator = cls(scenarios, params, ctx.for_rows(rows))
+        groups.append(NavigatorGroup(
+            spec=spec, navigator=navigator, rows=rows,
+            n_targets=max((len(s.obstacles) for s in scenarios), default=0),
+            scenario_ids=tuple(s.id for s in scenarios),
+            target_ids=tuple(tuple(o.id for o in s.obstacles) for s in scenarios),
+            state=navigator.init_state(rows.size)))
+    return groups
+
+
+@dataclass
+class Commands:
+    """The commands in force for every row (N,): a run that has ended keeps its last ones."""
+
+    psi_d: np.ndarray
+    speed: np.ndarray                                   # NaN = service speed
+    mode: np.ndarray
+    diagnostics: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @staticmethod
+    def initial(x: np.ndarray) -> "Commands":
+        n = x.shape[1]
+        return Commands(x[PSI].copy(), np.full(n, np.nan), np.full(n, GuidanceMode.FINISHED, dtype=np.int8))
+
+    def set(self, rows: np.ndarray, command: Command) -> None:
+        self.psi_d[rows] = command.heading_rad
+        self.mode[rows] = GuidanceMode.TRACK_KEEPING if command.mode is None else command.mode
+        if command.speed_nm_per_min is not None:
+            self.speed[rows] = command.speed_nm_per_min
+        for name, values in command.diagnostics.items():
+            if name not in self.diagnostics:
+                self.diagnostics[name] = np.full(self.psi_d.shape, np.nan)
+            self.diagnostics[name][rows] = values
+
+
+def _check_command(group: NavigatorGroup, local: np.ndarray, command: Any, t: float) -> Command:
+    def fail(problem: str):
+        return NavigatorStepError(group.navigator.name, group.ids(local)[0], t, problem)
+
+    if not isinstance(command, Command):
+        raise fail(f"step() returned {type(command).__name__} in StepResult.command, not a Command")
+    k = local.size
+    arrays = {"heading_rad": command.heading_rad, "speed_nm_per_min": command.speed_nm_per_min,
+              "mode": command.mode, **{f"diagnostics[{n!r}]": v for n, v in command.diagnostics.items()}}
+    for name, value in arrays.items():
+        if value is not None and np.shape(value) != (k,):
+            raise fail(f"{name} has shape {np.shape(value)}, expected ({k},), one per row of the observation")
+    if not np.isfinite(command.heading_rad).all():
+        raise fail("heading_rad holds NaN or infinite values")
+    for name in command.diagnostics:
+        if not isinstance(name, str) or not name:
+            raise fail(f"diagnostic names must be non-empty strings, got {name!r}")
+    return command
+
+
+def observe(group: NavigatorGroup, local: np.ndarray, t: float, pos: np.ndarray, x: np.ndarray,
+            vel: np.ndarray, geom: LegGeometry, service_speed: np.ndarray, tgt_pos: np.ndarray,
+            tgt_vel: np.ndarray, present: np.ndarray) -> Observation:
+    """The group's live rows `local` (indices into group.rows) as the navigator sees them."""
+    rows = group.rows[local]
+    whole = rows.size == pos.shape[0]
+    pick = (lambda a: a) if whole else (lambda a: a[rows])
+    m = group.n_targets
+    scenario_ids, target_ids = group.ids(local)
+    return Observation(
+        rows=local, t_min=np.full(rows.size, t), scenario_ids=scenario_ids,
+        own_pos_nm=pick(pos), own_heading_rad=pick(x[PSI]), own_vel_nm_per_min=pick(vel),
+        service_speed_nm_per_min=pick(service_speed), leg=geom if whole else take(geom, rows),
+        target_ids=target_ids, target_pos_nm=pick(tgt_pos)[:, :m], target_vel_nm_per_min=pick(tgt_vel)[:, :m],
+        target_present=pick(present)[:, :m])
+
+
+def step_group(group: NavigatorGroup, obs: Observation, t: float) -> Command:
+    """One guidance step of a group: call the navigator, check its command, keep its state."""
+    local = obs.rows
+    state = group.state
+    sub_state = state if state is None or local.size == group.rows.size else take(state, local)
+    try:
+        result = group.navigator.step(obs, sub_state)
+    except NavigatorStepError:
+        raise
+    except Exception as exc:  # noqa: BLE001 (whatever the navigator under test raises, it is named)
+        where = ""
+        tb = exc.__traceback__
+        while tb is not None and tb.tb_next is not None:
+            tb = tb.tb_next
+        if tb is not None:
+            where = f" at {tb.tb_frame.f_code.co_filename.rsplit('/', 1)[-1]}:{tb.tb_lineno}"
+        raise NavigatorStepError(group.navigator.name, obs.scenario_ids, t,
+                                 f"step() raised {type(exc).__name__}: {exc}{where}") from exc
+    command = _check_command(group, local, getattr(result, "command", result), t)
+    if state is not None:
+        if result.state is None:
+            raise NavigatorStepError(group.navigator.name, obs.scenario_ids, t,
+                                     "step() returned no state, but init_state() gave one")
+        if local.size == group.rows.size:
+            group.state = result.state
+        else:
+            put(state, local, result.state)
+    return command
+
+
+def guide(groups: Sequence[NavigatorGroup], commands: Commands, live: np.ndarray, t: float, x: np.ndarray,
+          geom: LegGeometry, batch: ScenarioBatch, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
+    """Step every group on its rows that are live (bool (N,)) and write their commands."""
+    pos = np.stack([x[NORTH], x[EAST]], axis=1)
+    vel = _velocity_over_ground(x)
+    for group in groups:
+        local = np.flatnonzero(live[group.rows])
+        if not local.size:
+            continue
+        obs = observe(group, local, t, pos, x, vel, geom, batch.service_speed_nm_per_min, tgt_pos, tgt_vel,
+                      batch.obstacles.present)
+        commands.set(group.rows[local], step_group(group, obs, t))
+
+
+# --------------------------------------------------------------------------------- ship motion
+
+
+def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: np.ndarray,
+              commands: Commands, finished: np.ndarray, t: float) -> None:
+    """Advance the runs still going by one guidance step (in place): the course controller, the
+    rudder and the ship model `inner_steps` times. Ended runs drop out of the arithmetic instead
+    of being computed and discarded (each element's arithmetic is the same either way)."""
+    n = x.shape[1]
+    live = np.flatnonzero(~finished)
+    whole = live.size == n
+    commanded = _thrust_for_commands(batch.ship, commands.speed)
+    xs = x if whole else x[:, live]
+    ds, integ, target = ((delta, integral, commands.psi_d) if whole
+                         else (delta[live], integral[live], commands.psi_d[live]))
+    ship = batch.ship if commanded is None else commanded
+    ship = ship if whole else take(ship, live)
+    rudder = batch.rudder if whole else take(batch.rudder, live)
+    controller = batch.controller if whole else take(batch.controller, live)
+    dt_inner = batch.dt_min / batch.inner_steps
+    for _ in range(batch.inner_steps):
+        error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+        ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
+        xs = rk4_step(xs, ds, ship, dt_inner)
+    _check_finite(xs, ds, live, batch, t)
+    xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+    x[:, live], delta[live], integral[live] = xs, ds, integ
+
+
+# --------------------------------------------------------------------------------- recording
+
+
+PSI_TK = "psi_tk_rad"   # diagnostics recorded in the trajectory's own psi_tk / psi_ca columns
+PSI_CA = "psi_ca_rad"
+
+
+class Recorder:
+    """Every guidance-step sample of a batch, and the Trajectory made of them."""
+
+    def __init__(self, n: int, m: int, n_steps: int):
+        self.shape = (n, n_steps)
+        self.own = {name: np.zeros((n, n_steps)) for name in (
+            "north", "east", "psi", "u", "v", "r", "rudder", "psi_d", "cross")}
+        self.speed_cmd = np.full((n, n_steps), np.nan)
+        self.diagnostics: dict[str, np.ndarray] = {}
+        self.mode = np.zeros((n, n_steps), dtype=np.int8)
+        self.leg = np.zeros((n, n_steps), dtype=np.int16)
+        self.target = {name: np.zeros((n, m, n_steps)) for name in ("n", "e", "vn", "ve")}
+
+    def sample(self, k: int, x: np.ndarray, delta: np.ndarray, commands: Commands, cross: np.ndarray,
+               leg: np.ndarray, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
+        own = self.own
+        own["north"][:, k], own["east"][:, k], own["psi"][:, k] = x[NORTH], x[EAST], x[PSI]
+        own["u"][:, k], own["v"][:, k], own["r"][:, k] = x[SURGE], x[SWAY], x[YAW_RATE]
+        own["rudder"][:, k], own["psi_d"][:, k], own["cross"][:, k] = delta, commands.psi_d, cross
+        self.speed_cmd[:, k] = commands.speed
+        for name, values in commands.diagnostics.items():
+            if name not in self.diagnostics:
+                self.diagnostics[name] = np.full(self.shape, np.nan)
+            self.diagnostics[name][:, k] = values
+        self.mode[:, k], self.leg[:, k] = commands.mode, leg
+        self.targets(k, tgt_pos, tgt_vel)
+
+    def targets(self, k: int, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
+        tg = self.target
+        tg["n"][:, :, k], tg["e"][:, :, k] = tgt_pos[..., 0], tgt_pos[..., 1]
+        tg["vn"][:, :, k], tg["ve"][:, :, k] = tgt_vel[..., 0], tgt_vel[..., 1]
+
+    def hold_after(self, k: int) -> None:
+        """Every run has ended at step k: own ships stay as they are from k + 1 on."""
+        for series in (*self.own.values(), self.speed_cmd, *self.diagnostics.values()):
+            series[:, k + 1:] = series[:, k, None]
+        self.mode[:, k + 1:] = GuidanceMode.FINISHED
+        self.leg[:, k + 1:] = self.leg[:, k, None]
+
+    def trajectory(self, batch: ScenarioBatch, t_grid: np.ndarray, goal_time: np.ndarray) -> Trajectory:
+        own, tg = self.own, self.target
+        diagnostics = dict(self.diagnostics)
+        nan = np.full(self.shape, np.nan)
+        psi_tk, psi_ca = diagnostics.pop(PSI_TK, nan), diagnostics.pop(PSI_CA, nan)
+        speed = np.hypot(tg["vn"], tg["ve"])
+        return Trajectory(
+            scenarios=batch.scenarios,
+            t_min=t_grid,
+            own_north_nm=own["north"],
+            own_east_nm=own["east"],
+            own_heading_deg=compass_deg(own["psi"]),
+            own_surge_kn=nm_per_min_to_kn(own["u"]),
+            own_sway_kn=nm_per_min_to_kn(own["v"]),
+            own_yaw_rate_deg_per_min=np.degrees(own["r"]),
+            rudder_deg=np.degrees(own["rudder"]),
+            psi_tk_deg=compass_deg(psi_tk),
+            psi_ca_deg=np.degrees(psi_ca),
+            psi_d_deg=compass_deg(own["psi_d"]),
+            mode=self.mode,
+            leg_index=self.leg,
+            cross_track_nm=own["cross"],
+            target_north_nm=tg["n"],
+            target_east_nm=tg["e"],
+            target_course_deg=np.where(speed > 0, compass_deg(np.arctan2(tg["ve"], tg["vn"])), 0.0),
+            target_speed_kn=nm_per_min_to_kn(speed),
+            target_present=batch.obstacles.present.copy(),
+            goal_reached=~np.isnan(goal_time),
+            goal_time_min=goal_time,
+            speed_cmd_kn=nm_per_min_to_kn(self.speed_cmd),
+            diagnostics=diagnostics,
+        )
+
+
+# --------------------------------------------------------------------------------- the loop
+
+
+def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> Trajectory:
     """Run a batch to the end of its longest scenario and return every guidance-step sample.
 
-    rules: by default each scenario's rule base from ctx (several in one batch are stacked);
-    the identification experiment passes a stack of candidates with its own `nav.rule_row`.
-    """
+    Each navigator gets its rule bases, if it needs any, from ctx (`SimContext.rules_for`)."""
     batch = scenarios if isinstance(scenarios, ScenarioBatch) else build_batch(scenarios)
-    if rules is None:
-        members = [ctx.rule_base(name) for name in batch.rule_bases]
-        rules = members[0] if len(members) == 1 else RuleBaseStack.of(members)
     n, n_steps = batch.x0.shape[1], batch.n_steps
-    m = batch.obstacles.present.shape[1]
-    dt_inner = batch.dt_min / batch.inner_steps
-    kinds = {kind: np.array([i for i, k in enumerate(batch.nav_kind) if k is kind], dtype=np.intp)
-             for kind in NavigatorKind}
-    kinds = {k: idx for k, idx in kinds.items() if idx.size}
-
-    rec = {name: np.zeros((n, n_steps)) for name in (
-        "north", "east", "psi", "u", "v", "r", "rudder", "psi_tk", "psi_ca", "psi_d", "cross")}
-    rec["speed_cmd"] = np.full((n, n_steps), np.nan)
-    states = {kind: NAVIGATORS[kind].init_state(n) for kind in kinds}
-    speed_cmd = np.full(n, np.nan)
-    rec_mode = np.zeros((n, n_steps), dtype=np.int8)
-    rec_leg = np.zeros((n, n_steps), dtype=np.int16)
-    tgt_n = np.zeros((n, m, n_steps))
-    tgt_e = np.zeros((n, m, n_steps))
-    tgt_vn = np.zeros((n, m, n_steps))
-    tgt_ve = np.zeros((n, m, n_steps))
-
+    groups = navigator_groups(batch, ctx)
+    recorder = Recorder(n, batch.obstacles.present.shape[1], n_steps)
     x = batch.x0.copy()
-    delta = np.zeros(n)
-    integral = np.zeros(n)
+    commands = Commands.initial(x)
+    delta, integral = np.zeros(n), np.zeros(n)
     leg = np.zeros(n, dtype=np.intp)
     finished = np.zeros(n, dtype=bool)
     goal_time = np.full(n, np.nan)
-    psi_d = x[PSI].copy()
     t_grid = np.arange(n_steps) * batch.dt_min
 
-    psi_tk = np.zeros(n)
-    psi_ca = np.zeros(n)
     for k, t in enumerate(t_grid):
         ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
@@ -267,94 +560,17 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext,
         goal_time[newly] = t
         finished |= newly | (t >= batch.duration_min - 1e-9)
         geom = leg_geometry(pos, batch.waypoints, leg)
-        inputs = GuidanceInputs(pos, x[PSI], _velocity_over_ground(x), geom, tgt_pos, tgt_vel,
-                                batch.obstacles.present, np.full(n, t))
         # A run that has ended keeps its last commands: they must not depend on what the other
         # runs of the batch still do (a batch of N equals N batches of one).
-        idx_live = np.flatnonzero(~ended_before)
-        mode = np.full(n, GuidanceMode.FINISHED, dtype=np.int8)
-        for kind, idx in kinds.items():
-            idx = np.intersect1d(idx, idx_live, assume_unique=True)
-            if not idx.size:
-                continue
-            sub = inputs if idx.size == n else take(inputs, idx)
-            state = states[kind]
-            sub_state = state if state is None or idx.size == n else take(state, idx)
-            out = NAVIGATORS[kind].guide(sub, take(batch.nav, idx) if idx.size != n else batch.nav, rules,
-                                         sub_state)
-            psi_tk[idx], psi_ca[idx], psi_d[idx], mode[idx] = out.psi_tk_rad, out.psi_ca_rad, out.psi_d_rad, out.mode
-            if state is not None:
-                put(state, idx, out.state)
-            if out.speed_cmd_nm_per_min is not None:
-                speed_cmd[idx] = out.speed_cmd_nm_per_min
-        mode[finished] = GuidanceMode.FINISHED
-
-        rec["north"][:, k], rec["east"][:, k], rec["psi"][:, k] = x[NORTH], x[EAST], x[PSI]
-        rec["u"][:, k], rec["v"][:, k], rec["r"][:, k] = x[SURGE], x[SWAY], x[YAW_RATE]
-        rec["rudder"][:, k], rec["psi_tk"][:, k], rec["psi_ca"][:, k] = delta, psi_tk, psi_ca
-        rec["psi_d"][:, k], rec["cross"][:, k] = psi_d, geom.cross_nm
-        rec["speed_cmd"][:, k] = speed_cmd
-        rec_mode[:, k], rec_leg[:, k] = mode, leg
-        tgt_n[:, :, k], tgt_e[:, :, k] = tgt_pos[..., 0], tgt_pos[..., 1]
-        tgt_vn[:, :, k], tgt_ve[:, :, k] = tgt_vel[..., 0], tgt_vel[..., 1]
-
+        guide(groups, commands, ~ended_before, t, x, geom, batch, tgt_pos, tgt_vel)
+        commands.mode[ended_before | finished] = GuidanceMode.FINISHED
+        recorder.sample(k, x, delta, commands, geom.cross_nm, leg, tgt_pos, tgt_vel)
         if finished.all():
             # Every run has ended: own ships stay frozen, targets still move on the clock.
+            recorder.hold_after(k)
             for j in range(k + 1, n_steps):
-                for name in rec:
-                    rec[name][:, j] = rec[name][:, k]
-                rec_mode[:, j], rec_leg[:, j] = GuidanceMode.FINISHED, leg
-                pos_j, vel_j = batch.obstacles.at(t_grid[j])
-                tgt_n[:, :, j], tgt_e[:, :, j] = pos_j[..., 0], pos_j[..., 1]
-                tgt_vn[:, :, j], tgt_ve[:, :, j] = vel_j[..., 0], vel_j[..., 1]
+                recorder.targets(j, *batch.obstacles.at(t_grid[j]))
             break
-        if k == n_steps - 1:
-            break
-        # Only runs still going are integrated: ended runs drop out of the arithmetic instead of
-        # being computed and discarded (each element's arithmetic is the same either way).
-        live = np.flatnonzero(~finished)
-        whole = live.size == n
-        commanded = _thrust_for_commands(batch.ship, speed_cmd)
-        xs = x if whole else x[:, live]
-        ds, integ, target = (delta, integral, psi_d) if whole else (delta[live], integral[live], psi_d[live])
-        ship = batch.ship if commanded is None else commanded
-        ship = ship if whole else take(ship, live)
-        rudder = batch.rudder if whole else take(batch.rudder, live)
-        controller = batch.controller if whole else take(batch.controller, live)
-        for _ in range(batch.inner_steps):
-            error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
-            ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
-            xs = rk4_step(xs, ds, ship, dt_inner)
-        _check_finite(xs, ds, live, batch, t)
-        xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
-        if whole:
-            x, delta, integral = xs, ds, integ
-        else:
-            x[:, live], delta[live], integral[live] = xs, ds, integ
-
-    speed = np.hypot(tgt_vn, tgt_ve)
-    return Trajectory(
-        scenarios=batch.scenarios,
-        t_min=t_grid,
-        own_north_nm=rec["north"],
-        own_east_nm=rec["east"],
-        own_heading_deg=compass_deg(rec["psi"]),
-        own_surge_kn=nm_per_min_to_kn(rec["u"]),
-        own_sway_kn=nm_per_min_to_kn(rec["v"]),
-        own_yaw_rate_deg_per_min=np.degrees(rec["r"]),
-        rudder_deg=np.degrees(rec["rudder"]),
-        psi_tk_deg=compass_deg(rec["psi_tk"]),
-        psi_ca_deg=np.degrees(rec["psi_ca"]),
-        psi_d_deg=compass_deg(rec["psi_d"]),
-        mode=rec_mode,
-        leg_index=rec_leg,
-        cross_track_nm=rec["cross"],
-        target_north_nm=tgt_n,
-        target_east_nm=tgt_e,
-        target_course_deg=np.where(speed > 0, compass_deg(np.arctan2(tgt_ve, tgt_vn)), 0.0),
-        target_speed_kn=nm_per_min_to_kn(speed),
-        target_present=batch.obstacles.present.copy(),
-        goal_reached=~np.isnan(goal_time),
-        goal_time_min=goal_time,
-        speed_cmd_kn=nm_per_min_to_kn(rec["speed_cmd"]),
-    )
+        if k < n_steps - 1:
+            integrate(batch, x, delta, integral, commands, finished, t)
+    return recorder.trajectory(batch, t_grid, goal_time)

@@ -7,7 +7,8 @@ the largest count in the batch; `target_present` says which slots are real.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
@@ -52,9 +53,13 @@ class Trajectory:
     target_present: np.ndarray          # (N, M) bool
     goal_reached: np.ndarray            # (N,) bool
     goal_time_min: np.ndarray           # (N,) NaN where not reached
-    # (N, T) speed commanded by the navigator, NaN = none (service speed). Not in the Parquet
-    # store (own_surge_kn shows what the ship did); None for trajectories read back from it.
+    # (N, T) speed commanded by the navigator, NaN = none (service speed); None for
+    # trajectories read back from a store written before it was stored.
     speed_cmd_kn: np.ndarray | None = None
+    # The navigators' named diagnostics (mvff.navigators.api.Command.diagnostics), (N, T) float
+    # each, NaN where a run's navigator does not report it (psi_tk_rad and psi_ca_rad are not
+    # repeated here: they are psi_tk_deg / psi_ca_deg).
+    diagnostics: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n_scenarios(self) -> int:
@@ -104,6 +109,8 @@ class Trajectory:
                 fields[name] = tuple(self.scenarios[i] for i in idx)
             elif name == "t_min" or value is None:
                 fields[name] = value
+            elif name == "diagnostics":
+                fields[name] = {k: v[idx] for k, v in value.items()}
             else:
                 fields[name] = value[idx]
         return Trajectory(**fields)

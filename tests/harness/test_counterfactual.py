@@ -11,8 +11,8 @@ import pytest
 from harness.oracles import OracleName, default_oracle_config
 from harness.oracles.analysis import ca_circle_entry
 from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge, simulate_with_counterfactual
-from mvff.guidance import navigators
-from mvff.guidance.navigators import GuidanceOutput, TrackKeepingNavigator
+from mvff.navigators import Command, StepResult
+from mvff.navigators.builtins import TrackKeeping
 from mvff.scenario import NavigatorKind, load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
 
@@ -22,27 +22,29 @@ TURN_DEG = 30.0
 TRIGGER_RANGE_NM = 5.0
 
 
-class EarlyTurnNavigator:
+class EarlyTurnNavigator(TrackKeeping):
     """A scripted navigator for this test only: track keeping, plus 30 deg to starboard while a
     target ahead of the beam is within 5 nm (TCPA 10 min in the head-on below); it acts well
     before any navigator's collision-avoidance circle of 4 nm."""
 
-    kind = NavigatorKind.VFF
+    name = "early-turn"
 
-    def init_state(self, n: int) -> None:
-        return None
-
-    def guide(self, inputs, params, rules, state=None) -> GuidanceOutput:
-        base = TrackKeepingNavigator().guide(inputs, params, rules)
-        rel = inputs.tgt_pos - inputs.pos[:, None, :]
-        bearing = np.arctan2(rel[..., 1], rel[..., 0]) - inputs.psi_rad[:, None]
+    def step(self, obs, state=None) -> StepResult:
+        base = super().step(obs, state).command
+        psi_tk = base.diagnostics["psi_tk_rad"]
+        rel = obs.target_pos_nm - obs.own_pos_nm[:, None, :]
+        bearing = np.arctan2(rel[..., 1], rel[..., 0]) - obs.own_heading_rad[:, None]
         ahead = np.cos(bearing) > 0.0
-        near = inputs.tgt_present & ahead & (np.hypot(rel[..., 0], rel[..., 1]) <= TRIGGER_RANGE_NM)
+        near = obs.target_present & ahead & (np.hypot(rel[..., 0], rel[..., 1]) <= TRIGGER_RANGE_NM)
         # 30 deg to starboard of the leg's course (not of the track-keeping command, which
         # would pull back towards the track as the ship leaves it)
-        leg_course = np.arctan2(inputs.leg.direction[:, 1], inputs.leg.direction[:, 0])
-        psi_d = np.where(near.any(axis=-1), leg_course + np.radians(TURN_DEG), base.psi_tk_rad)
-        return GuidanceOutput(base.psi_tk_rad, psi_d - base.psi_tk_rad, psi_d, base.mode)
+        leg_course = np.arctan2(obs.leg.direction[:, 1], obs.leg.direction[:, 0])
+        psi_d = np.where(near.any(axis=-1), leg_course + np.radians(TURN_DEG), psi_tk)
+        return StepResult(Command(psi_d, mode=base.mode,
+                                  diagnostics={"psi_tk_rad": psi_tk, "psi_ca_rad": psi_d - psi_tk}))
+
+
+EARLY_TURN = f"{__name__}:EarlyTurnNavigator"
 
 
 def head_on(navigator: str = "vff"):
@@ -60,12 +62,12 @@ def _verdict(result, name):
 
 
 @pytest.fixture
-def early_navigator(monkeypatch):
-    monkeypatch.setitem(navigators.NAVIGATORS, NavigatorKind.VFF, EarlyTurnNavigator())
+def early_navigator():
+    return EARLY_TURN
 
 
 def test_an_early_acting_navigators_alteration_is_measured_in_full(early_navigator):
-    result = evaluate_batch([head_on()], HarnessContext.default())
+    result = evaluate_batch([head_on(early_navigator)], HarnessContext.default())
     traj = result.trajectory
     i_cpa = int(np.argmin(traj.target_distance_nm()[0, 0]))
     achieved = float(np.max(traj.own_heading_deg[0, :i_cpa + 1]))   # the counterfactual holds 000
@@ -89,8 +91,8 @@ def test_the_measurement_does_not_depend_on_when_the_window_opens(early_navigato
     # A risk window opening at TCPA 8 min, after the turn: the alteration is still measured in
     # full against the counterfactual and the first action still dated at TCPA ~10 min.
     late = default_oracle_config().with_changes(name="late-window", risk_tcpa_min=8.0)
-    result = evaluate_batch([head_on()], HarnessContext.default(late))
-    full = evaluate_batch([head_on()], HarnessContext.default())
+    result = evaluate_batch([head_on(early_navigator)], HarnessContext.default(late))
+    full = evaluate_batch([head_on(early_navigator)], HarnessContext.default())
     assert _verdict(result, OracleName.READILY_APPARENT)["actual"] == pytest.approx(
         _verdict(full, OracleName.READILY_APPARENT)["actual"], abs=1e-9)
     assert 8.0 <= result.summary(0)["targets"][0]["tcpa_at_first_action_min"] <= 10.0
@@ -101,7 +103,7 @@ def test_counterfactual_is_the_baseline_in_the_same_batch():
     ctx = SimContext.default()
     traj, cf = simulate_with_counterfactual([scenario], ctx)
     alone = simulate([scenario.with_navigator(BASELINE_NAVIGATOR)], ctx)
-    assert cf.scenarios[0].own_ship.navigator.kind is BASELINE_NAVIGATOR
+    assert cf.scenarios[0].own_ship.navigator.kind == BASELINE_NAVIGATOR
     np.testing.assert_array_equal(cf.own_heading_deg, alone.own_heading_deg)
     np.testing.assert_array_equal(traj.own_heading_deg, simulate([scenario], ctx).own_heading_deg)
     # a baseline run is its own counterfactual, simulated once

@@ -5,8 +5,6 @@ import dataclasses
 import numpy as np
 import pytest
 
-from mvff.guidance import navigators
-from mvff.guidance.navigators import GuidanceOutput, Stateless
 from mvff.guidance.sbmpc import (
     DEFAULT_PARAMS,
     SBMPCState,
@@ -16,7 +14,9 @@ from mvff.guidance.sbmpc import (
     predict_own,
     transitional_cost,
 )
-from mvff.scenario import NavigatorKind, scenario_from_dict
+from mvff.navigators import Command, Navigator, StepResult
+from mvff.navigators.builtins import TrackKeeping
+from mvff.scenario import scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.sim.trajectory import GuidanceMode
 from mvff.units import kn_to_nm_per_min
@@ -177,22 +177,31 @@ def straight_run(kind="sbmpc", duration=12.0):
     })
 
 
-class HalfSpeed(Stateless):
+class HalfSpeed(Navigator):
     """Holds the track heading and commands half the service speed after t = 1 min."""
 
-    kind = NavigatorKind.SBMPC
+    name = "half-speed"
 
-    def guide(self, inputs, params, rules, state=None):
-        heading = np.zeros_like(inputs.psi_rad)
-        cmd = np.where(inputs.t_min >= 1.0, 0.5 * params.service_speed_nm_per_min, np.nan)
-        return GuidanceOutput(heading, np.zeros_like(heading), heading,
-                              np.full(heading.shape, GuidanceMode.TRACK_KEEPING, dtype=np.int8),
-                              speed_cmd_nm_per_min=cmd)
+    def step(self, obs, state):
+        heading = np.zeros(obs.rows.size)
+        cmd = np.where(obs.t_min >= 1.0, 0.5 * obs.service_speed_nm_per_min, np.nan)
+        return StepResult(Command(heading, speed_nm_per_min=cmd,
+                                  mode=np.full(heading.shape, GuidanceMode.TRACK_KEEPING, dtype=np.int8),
+                                  diagnostics={"psi_tk_rad": heading, "psi_ca_rad": np.zeros_like(heading)}))
 
 
-def test_speed_command_sets_the_thrust_and_the_surge_follows_the_model(monkeypatch):
-    monkeypatch.setitem(navigators.NAVIGATORS, NavigatorKind.SBMPC, HalfSpeed())
-    traj = simulate([straight_run()], SimContext.default())
+class NaNCommand(TrackKeeping):
+    """Track keeping that commands NaN speeds: the same as commanding none."""
+
+    name = "nan-command"
+
+    def step(self, obs, state):
+        out = super().step(obs, state)
+        return StepResult(dataclasses.replace(out.command, speed_nm_per_min=np.full(obs.rows.size, np.nan)))
+
+
+def test_speed_command_sets_the_thrust_and_the_surge_follows_the_model():
+    traj = simulate([straight_run(f"{__name__}:HalfSpeed")], SimContext.default())
     t = traj.t_min
     u = traj.own_surge_kn[0]
     assert np.all(u[t <= 1.0 + 1e-9] == 15.0)      # no command: service speed, exactly
@@ -204,16 +213,9 @@ def test_speed_command_sets_the_thrust_and_the_surge_follows_the_model(monkeypat
     assert np.allclose(u[later], expected[later], atol=1e-6)
 
 
-def test_no_speed_command_leaves_the_ship_exactly_as_before(monkeypatch):
+def test_no_speed_command_leaves_the_ship_exactly_as_before():
     base = simulate([straight_run("track-keeping")], SimContext.default())
-
-    class NaNCommand(HalfSpeed):
-        def guide(self, inputs, params, rules, state=None):
-            out = navigators.TrackKeepingNavigator().guide(inputs, params, rules)
-            return dataclasses.replace(out, speed_cmd_nm_per_min=np.full(inputs.psi_rad.shape, np.nan))
-
-    monkeypatch.setitem(navigators.NAVIGATORS, NavigatorKind.SBMPC, NaNCommand())
-    nan_cmd = simulate([straight_run()], SimContext.default())
+    nan_cmd = simulate([straight_run(f"{__name__}:NaNCommand")], SimContext.default())
     for name in ("own_north_nm", "own_east_nm", "own_surge_kn", "own_heading_deg", "rudder_deg"):
         assert np.array_equal(getattr(base, name), getattr(nan_cmd, name)), name
 

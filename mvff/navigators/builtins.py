@@ -1,0 +1,262 @@
+"""The four built-in navigators, on the public interface (`mvff.navigators.api`) like any plugin.
+
+- `MVFF`: the paper's method, psi_d = psi_tk + psi_ca (eq. (5)), psi_ca > 0 = starboard.
+- `TrackKeeping`: MVFF track keeping alone (psi_ca = 0): the no-avoidance baseline.
+- `VFF`: the original VFF of Fig. 5 (attraction + repulsion, no track, no COLREG).
+- `SBMPC`: scenario-based MPC (Johansen, Perez & Cristofaro 2016, mvff.guidance.sbmpc):
+  psi_d = psi_tk + chosen course offset, and a speed command (chosen factor x service speed).
+
+They are registered as entry points of the group `mvff.navigators` in pyproject.toml, the same
+mechanism a plugin package uses.
+
+Parameters: the route-following and region parameters the built-ins share (mode number, region
+widths, circle radius, VFF gains, rule base) are the fields of `[own_ship.navigator]` itself, as
+before, so `--navigator` swaps the method while they stay as written. What only one navigator
+reads is its `Params` model, the `[own_ship.navigator.params]` table: SB-MPC's parameters
+(`SBMPCNavigatorParams`, every default and its source in mvff.guidance.sbmpc.SBMPCParams); the
+other three have none beyond the shared ones.
+
+Diagnostics: every built-in reports `psi_tk_rad` (the route-following heading; VFF: its
+attraction-only heading) and `psi_ca_rad` (psi_d - psi_tk, + = starboard). The simulator
+records these two in the trajectory's `psi_tk_deg` / `psi_ca_deg` (the stored columns the
+report and the recordings plot); SB-MPC adds `sbmpc_speed_factor` and `sbmpc_active`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Annotated
+
+import numpy as np
+from pydantic import BeforeValidator, Field, model_validator
+
+from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
+from mvff.guidance.sbmpc import SBMPCParams, SBMPCState
+from mvff.guidance.sbmpc import choose as sbmpc_choose
+from mvff.guidance.track_keeping import track_keeping_heading
+from mvff.guidance.vff import vff_heading
+from mvff.navigators.api import Command, Navigator, NavigatorParams, Observation, StepResult
+from mvff.sim.trajectory import GuidanceMode
+from mvff.units import kn_to_nm_per_min, wrap_pi
+
+__all__ = ["MVFF", "SBMPC", "VFF", "SBMPCNavigatorParams", "SharedParams", "TrackKeeping"]
+
+
+def _arr(values) -> np.ndarray:
+    return np.asarray(values, dtype=float)
+
+
+@dataclass(frozen=True)
+class SharedParams:
+    """The shared `[own_ship.navigator]` fields of a group's rows, as (R,) arrays, and what a
+    predictive navigator knows of its own ship: the service speed (nm/min) and the time
+    constants of the course loop (a / (c Kp), mvff.control.course) and of the surge (1 / f)."""
+
+    mode_number: np.ndarray
+    mode_max: np.ndarray
+    safe_width_nm: np.ndarray
+    ca_radius_nm: np.ndarray
+    vff_attraction: np.ndarray
+    vff_repulsion: np.ndarray
+    service_speed_nm_per_min: np.ndarray
+    course_time_const_min: np.ndarray
+    speed_time_const_min: np.ndarray
+
+    @staticmethod
+    def of(scenarios: Sequence) -> "SharedParams":
+        own = [s.own_ship for s in scenarios]
+        nav = [o.navigator for o in own]
+        model = [o.model for o in own]
+        return SharedParams(
+            mode_number=_arr([n.mode_number for n in nav]),
+            mode_max=_arr([n.mode_max for n in nav]),
+            safe_width_nm=_arr([n.safe_region_width_nm for n in nav]),
+            ca_radius_nm=_arr([n.ca_radius_nm for n in nav]),
+            vff_attraction=_arr([n.vff_attraction for n in nav]),
+            vff_repulsion=_arr([n.vff_repulsion for n in nav]),
+            service_speed_nm_per_min=kn_to_nm_per_min(_arr([o.speed_kn for o in own])),
+            course_time_const_min=_arr([m.a_per_min / (m.c_per_min * o.controller.kp) for m, o in zip(model, own)]),
+            speed_time_const_min=1.0 / _arr([m.f_per_min for m in model]),
+        )
+
+    def take(self, rows: np.ndarray) -> "SharedParams":
+        return SharedParams(**{k: v[rows] for k, v in self.__dict__.items()})
+
+
+class _FuzzyNavigator(Navigator):
+    """A built-in that reads the shared parameters and the scenarios' rule bases (from ctx)."""
+
+    def __init__(self, scenarios, params, ctx) -> None:
+        super().__init__(scenarios, params, ctx)
+        self.shared = SharedParams.of(self.scenarios)
+        self.rules, self.rule_rows = ctx.rules_for(self.scenarios)
+
+    def _track_keeping(self, obs: Observation, p: SharedParams) -> tuple[np.ndarray, np.ndarray]:
+        return track_keeping_heading(obs.own_pos_nm, obs.leg, p.mode_number, p.mode_max, p.safe_width_nm,
+                                     self.rules, self.rule_rows[obs.rows])
+
+
+def _diagnostics(psi_tk: np.ndarray, psi_d: np.ndarray, **more: np.ndarray) -> dict[str, np.ndarray]:
+    return {"psi_tk_rad": psi_tk, "psi_ca_rad": wrap_pi(psi_d - psi_tk), **more}
+
+
+class TrackKeeping(_FuzzyNavigator):
+    """MVFF track keeping alone: the no-avoidance baseline (every run's counterfactual)."""
+
+    name = "track-keeping"
+    version = "1"
+
+    def step(self, obs: Observation, state: None) -> StepResult:
+        psi_tk, escape = self._track_keeping(obs, self.shared.take(obs.rows))
+        mode = np.where(escape, GuidanceMode.ESCAPE, GuidanceMode.TRACK_KEEPING).astype(np.int8)
+        return StepResult(Command(psi_tk, mode=mode,
+                                  diagnostics={"psi_tk_rad": psi_tk, "psi_ca_rad": np.zeros_like(psi_tk)}))
+
+
+class MVFF(_FuzzyNavigator):
+    """The Modified Virtual Force Field of Lee, Kwon & Joh (2004)."""
+
+    name = "mvff"
+    version = "1"
+
+    def step(self, obs: Observation, state: None) -> StepResult:
+        p = self.shared.take(obs.rows)
+        rows = self.rule_rows[obs.rows]
+        psi_tk, escape = self._track_keeping(obs, p)
+        premises = obstacle_premises(obs.own_pos_nm, obs.own_heading_rad, obs.own_vel_nm_per_min, obs.target_pos_nm,
+                                     obs.target_vel_nm_per_min, self.rules.phi_from_rows(rows))
+        psi_ca, avoiding = collision_avoidance_offset(premises, obs.target_present, p.ca_radius_nm, self.rules, rows)
+        mode = np.where(avoiding, GuidanceMode.COLLISION_AVOIDANCE,
+                        np.where(escape, GuidanceMode.ESCAPE, GuidanceMode.TRACK_KEEPING)).astype(np.int8)
+        return StepResult(Command(wrap_pi(psi_tk + psi_ca), mode=mode,
+                                  diagnostics={"psi_tk_rad": psi_tk, "psi_ca_rad": psi_ca}))
+
+
+class VFF(Navigator):
+    """The original Virtual Force Field (Fig. 5): attraction to the next waypoint, repulsion."""
+
+    name = "vff"
+    version = "1"
+
+    def __init__(self, scenarios, params, ctx) -> None:
+        super().__init__(scenarios, params, ctx)
+        self.shared = SharedParams.of(self.scenarios)
+
+    def step(self, obs: Observation, state: None) -> StepResult:
+        p = self.shared.take(obs.rows)
+        psi_d, repelled = vff_heading(obs.own_pos_nm, obs.leg.end, obs.target_pos_nm, obs.target_present,
+                                      p.ca_radius_nm, p.vff_attraction, p.vff_repulsion)
+        mode = np.where(repelled, GuidanceMode.COLLISION_AVOIDANCE, GuidanceMode.TRACK_KEEPING).astype(np.int8)
+        # VFF has no separate track-keeping heading: its attraction-only heading stands for it.
+        to_wp = obs.leg.end - obs.own_pos_nm
+        psi_attr = np.arctan2(to_wp[:, 1], to_wp[:, 0])
+        return StepResult(Command(psi_d, mode=mode, diagnostics=_diagnostics(psi_attr, psi_d)))
+
+
+def _tuple(value):
+    # TOML and JSON arrays are lists; the frozen model keeps tuples (hashable, like SBMPCParams).
+    return tuple(value) if isinstance(value, list) else value
+
+
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+_DEFAULT = SBMPCParams()
+
+
+class SBMPCNavigatorParams(NavigatorParams):
+    """`[own_ship.navigator.params]` of sbmpc: the fields of mvff.guidance.sbmpc.SBMPCParams,
+    where each default is given with its source. Angles in degrees, distances in nm, times in
+    minutes."""
+
+    course_offsets_deg: Annotated[tuple[Annotated[float, Field(ge=-180.0, le=180.0)], ...],
+                                  BeforeValidator(_tuple), Field(min_length=1, max_length=64)] = \
+        _DEFAULT.course_offsets_deg
+    speed_factors: Annotated[tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...],
+                             BeforeValidator(_tuple), Field(min_length=1, max_length=16)] = _DEFAULT.speed_factors
+    horizon_min: Annotated[float, Field(gt=0.0, le=240.0, allow_inf_nan=False)] = _DEFAULT.horizon_min
+    step_min: PositiveFloat = _DEFAULT.step_min
+    p: NonNegativeFloat = _DEFAULT.p
+    q: NonNegativeFloat = _DEFAULT.q
+    reference_horizon_s: PositiveFloat = _DEFAULT.reference_horizon_s
+    d_safe_nm: PositiveFloat = _DEFAULT.d_safe_nm
+    d_close_nm: PositiveFloat = _DEFAULT.d_close_nm
+    d_init_nm: PositiveFloat = _DEFAULT.d_init_nm
+    replan_interval_min: PositiveFloat = _DEFAULT.replan_interval_min
+    k_coll: NonNegativeFloat = _DEFAULT.k_coll
+    phi_ahead_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_ahead_deg
+    phi_overtaken_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_overtaken_deg
+    phi_head_on_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_head_on_deg
+    phi_crossing_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_crossing_deg
+    phi_passed_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_passed_deg
+    head_on_min_speed_m_per_s: NonNegativeFloat = _DEFAULT.head_on_min_speed_m_per_s
+    kappa: NonNegativeFloat = _DEFAULT.kappa
+    k_p: NonNegativeFloat = _DEFAULT.k_p
+    k_chi: NonNegativeFloat = _DEFAULT.k_chi
+    k_dp: NonNegativeFloat = _DEFAULT.k_dp
+    k_dchi_starboard: NonNegativeFloat = _DEFAULT.k_dchi_starboard
+    k_dchi_port: NonNegativeFloat = _DEFAULT.k_dchi_port
+
+    @model_validator(mode="after")
+    def _samples(self) -> "SBMPCNavigatorParams":
+        samples = self.horizon_min / self.step_min
+        if not 1 <= round(samples) <= 2000:
+            raise ValueError(f"horizon_min / step_min must give 1 to 2000 samples, got {samples:g}")
+        return self
+
+    def to_sbmpc(self) -> SBMPCParams:
+        return SBMPCParams(**self.model_dump())
+
+
+class SBMPC(_FuzzyNavigator):
+    """SB-MPC on top of MVFF's route following: the nominal course chi_d is psi_tk; the command
+    is psi_tk + the chosen course offset, and the chosen factor x the service speed."""
+
+    name = "sbmpc"
+    version = "1"
+    Params = SBMPCNavigatorParams
+
+    def __init__(self, scenarios, params, ctx) -> None:
+        super().__init__(scenarios, params, ctx)
+        # Rows sharing a parameter set are chosen in one vectorised call: (its params, its rows).
+        by_params: dict[SBMPCNavigatorParams, list[int]] = {}
+        for i, p in enumerate(self.params):
+            by_params.setdefault(p, []).append(i)
+        self.param_sets = [(p.to_sbmpc(), np.array(rows, dtype=np.intp)) for p, rows in by_params.items()]
+        self.param_set_of_row = np.zeros(len(self.params), dtype=np.intp)
+        for j, (_, rows) in enumerate(self.param_sets):
+            self.param_set_of_row[rows] = j
+
+    def init_state(self, n: int) -> SBMPCState:
+        return SBMPCState.nominal(n)
+
+    def step(self, obs: Observation, state: SBMPCState) -> StepResult:
+        p = self.shared.take(obs.rows)
+        psi_tk, escape = self._track_keeping(obs, p)
+        # The prediction steers the heading (what the course loop controls) at the speed over
+        # ground; the drift angle of eq. (8) (a few degrees in a turn) is neglected.
+        speed = np.hypot(obs.own_vel_nm_per_min[:, 0], obs.own_vel_nm_per_min[:, 1])
+        chi, factor = np.zeros(obs.rows.size), np.ones(obs.rows.size)
+        active = np.zeros(obs.rows.size, dtype=bool)
+        new = SBMPCState(state.chi_last_rad.copy(), state.p_last.copy(), state.t_chosen_min.copy())
+        sets = self.param_set_of_row[obs.rows]
+        for j, (params, _) in enumerate(self.param_sets):
+            k = np.arange(obs.rows.size) if len(self.param_sets) == 1 else np.flatnonzero(sets == j)
+            if not k.size:
+                continue
+            sub = state if k.size == obs.rows.size else SBMPCState(state.chi_last_rad[k], state.p_last[k],
+                                                                    state.t_chosen_min[k])
+            choice, sub_new = sbmpc_choose(
+                obs.t_min[k], obs.own_pos_nm[k], obs.own_heading_rad[k], speed[k], psi_tk[k],
+                p.service_speed_nm_per_min[k], p.course_time_const_min[k], p.speed_time_const_min[k],
+                obs.target_pos_nm[k], obs.target_vel_nm_per_min[k], obs.target_present[k], sub, params)
+            chi[k], factor[k], active[k] = choice.chi_rad, choice.p, choice.active
+            new.chi_last_rad[k], new.p_last[k], new.t_chosen_min[k] = sub_new.chi_last_rad, sub_new.p_last, \
+                sub_new.t_chosen_min
+        avoiding = (chi != 0.0) | (factor != 1.0)
+        mode = np.where(avoiding, GuidanceMode.COLLISION_AVOIDANCE,
+                        np.where(escape, GuidanceMode.ESCAPE, GuidanceMode.TRACK_KEEPING)).astype(np.int8)
+        command = Command(wrap_pi(psi_tk + chi), speed_nm_per_min=factor * p.service_speed_nm_per_min, mode=mode,
+                          diagnostics={"psi_tk_rad": psi_tk, "psi_ca_rad": chi, "sbmpc_speed_factor": factor,
+                                       "sbmpc_active": active.astype(float)})
+        return StepResult(command, new)
