@@ -93,6 +93,9 @@ METRICS_JSON_SCHEMA: dict[str, Any] = {
         "psi_ca_deg": {"type": "number"},
         "psi_d_deg": {"type": "number"},
         "cross_track_nm": {"type": "number"},
+        "speed_cmd_kn": {"type": ["number", "null"], "description": "null = no speed command (service speed)"},
+        # The navigator's diagnostics under their own names: one schema for every navigator.
+        "diagnostics": {"type": "object", "additionalProperties": {"type": ["number", "null"]}},
         "mode": {"type": "string", "enum": [m.label for m in GuidanceMode]},
         "mode_code": {"type": "integer"},
         "nearest_target_id": {"type": ["string", "null"]},
@@ -128,6 +131,12 @@ def _fg():
 
 def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
+
+
+def _diagnostics_at(traj: Trajectory, k: int, step: int) -> dict[str, float]:
+    """Run k's diagnostics at one step, leaving out those its navigator does not report (NaN)."""
+    values = {name: _finite(series[k, step]) for name, series in traj.diagnostics.items()}
+    return {name: v for name, v in values.items() if v is not None}
 
 
 def _decimate(k: int, max_points: int) -> np.ndarray:
@@ -354,6 +363,8 @@ def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: li
                 "psi_ca_deg": _finite(traj.psi_ca_deg[k, steps[j]]),
                 "psi_d_deg": _finite(traj.psi_d_deg[k, steps[j]]),
                 "cross_track_nm": _finite(traj.cross_track_nm[k, steps[j]]),
+                "speed_cmd_kn": None if traj.speed_cmd_kn is None else _finite(traj.speed_cmd_kn[k, steps[j]]),
+                "diagnostics": _diagnostics_at(traj, k, int(steps[j])),
                 "mode": mode,
                 "mode_code": int(modes[j]),
                 "nearest_target_id": ids[nearest] if nearest is not None else None,

@@ -99,11 +99,11 @@ def _check(spec: str, obj: object) -> type[Navigator]:
     return obj
 
 
-def _attr(spec: str, module, attr: str) -> object:
+def _attr(spec: str, module, attr: str, where: str) -> object:
     try:
         return getattr(module, attr)
     except AttributeError:
-        raise NavigatorLoadError(spec, f"{module.__name__} has no attribute {attr!r}") from None
+        raise NavigatorLoadError(spec, f"{where} has no attribute {attr!r}") from None
 
 
 def _load_file(spec: str, path_text: str, attr: str) -> object:
@@ -126,7 +126,7 @@ def _load_file(spec: str, path_text: str, attr: str) -> object:
         except Exception as exc:  # noqa: BLE001 (a broken plugin is bad input, not a crash of mvff)
             del sys.modules[module_name]
             raise NavigatorLoadError(spec, f"importing {path_text!r} failed: {type(exc).__name__}: {exc}") from None
-    return _attr(spec, module, attr)
+    return _attr(spec, module, attr, repr(path_text))
 
 
 def _load_module(spec: str, module_name: str, attr: str) -> object:
@@ -134,7 +134,7 @@ def _load_module(spec: str, module_name: str, attr: str) -> object:
         module = importlib.import_module(module_name)
     except Exception as exc:  # noqa: BLE001
         raise NavigatorLoadError(spec, f"importing {module_name!r} failed: {type(exc).__name__}: {exc}") from None
-    return _attr(spec, module, attr)
+    return _attr(spec, module, attr, f"module {module_name!r}")
 
 
 @functools.lru_cache(maxsize=None)
