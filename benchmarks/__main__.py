@@ -1,4 +1,4 @@
-"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|campaign]`: one markdown table.
+"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|scalar-adapter|campaign]`: one markdown table.
 
 Every row of the table is measured in this run, side by side, so the ratio columns compare
 numbers taken on the same machine under the same load. Exit code 1 if simpful disagrees with
@@ -16,11 +16,11 @@ from benchmarks.campaign import run_campaign_section
 from benchmarks.config import BenchConfig
 from benchmarks.fuzzy import SIMPFUL_TOLERANCE_DEG, run_fuzzy
 from benchmarks.fuzzy_engines import run_fuzzy_engines
-from benchmarks.navigators import run_navigators
+from benchmarks.navigators import run_navigators, run_scalar_adapter
 from benchmarks.results import Section, machine_info, machine_lines, markdown_table
 from benchmarks.simulator import run_simulator
 
-PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "campaign")
+PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "scalar-adapter", "campaign")
 
 
 def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Section]:
@@ -29,6 +29,7 @@ def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Sectio
                "fuzzy-engines": lambda: run_fuzzy_engines(cfg.fuzzy),
                "simulator": lambda: run_simulator(cfg.simulator),
                "navigators": lambda: run_navigators(cfg.navigators),
+               "scalar-adapter": lambda: run_scalar_adapter(cfg.navigators),
                "campaign": lambda: run_campaign_section(cfg.campaign)}
     sections = []
     for part in PARTS:

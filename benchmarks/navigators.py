@@ -1,11 +1,17 @@
-"""Cost of one guidance step per navigator: MVFF's fuzzy rules against SB-MPC's candidate search.
+"""Cost of one guidance step per navigator, on the public interface (mvff.navigators.api).
 
-Both navigators see the same inputs: the head-on encounters of the simulator benchmark
-(benchmarks.simulator), at their first guidance step, where the target is 3.9 nm ahead, so MVFF's
-collision-avoidance rules fire and SB-MPC is active (target within d_init) and compares all its
-candidates. The SB-MPC state is nominal and the replanning interval has elapsed, so every call
-re-chooses: the figure is the cost of a decision, not of holding one. The rate is guidance
-steps (scenario decisions) per second; "mvff ÷ sbmpc" is how many times cheaper MVFF's step is.
+1. MVFF's fuzzy rules against SB-MPC's candidate search. Both navigators see the same inputs:
+   the head-on encounters of the simulator benchmark (benchmarks.simulator), at their first
+   guidance step, where the target is 3.9 nm ahead, so MVFF's collision-avoidance rules fire and
+   SB-MPC is active (target within d_init) and compares all its candidates. The SB-MPC state is
+   nominal and the replanning interval has elapsed, so every call re-chooses: the figure is the
+   cost of a decision, not of holding one. "mvff ÷ sbmpc" is how many times cheaper MVFF's step is.
+2. The scalar adapter (mvff.navigators.scalar) against the batched form of the same rule (steer
+   back to the leg by line of sight, `LineOfSight` below, written both ways): "batched ÷ scalar"
+   is what a per-ship Python function costs against one numpy call per step (`run_scalar_adapter`,
+   its own section `scalar-adapter`).
+
+The rate is guidance steps (scenario decisions) per second.
 """
 
 from __future__ import annotations
@@ -16,40 +22,87 @@ from benchmarks.config import NavigatorBenchConfig
 from benchmarks.results import Engine, Measure, Row, Section
 from benchmarks.simulator import head_on_scenarios
 from benchmarks.timing import best_time
-from mvff.guidance.navigators import NAVIGATORS, GuidanceInputs
 from mvff.guidance.route import leg_geometry
 from mvff.guidance.sbmpc import DEFAULT_PARAMS
-from mvff.scenario import NavigatorKind
+from mvff.navigators.api import Command, Navigator, NoParams, Observation, StepResult
+from mvff.navigators.registry import resolve_navigator, validate_params
+from mvff.navigators.scalar import ScalarCommand, ScalarNavigator
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE
 from mvff.sim import SimContext, build_batch
 
+LOOKAHEAD_NM = 2.0
 
-def first_step_inputs(n: int):
-    batch = build_batch(head_on_scenarios(n, 10.0))
+
+class LineOfSight(Navigator):
+    """Back to the leg by line of sight, batched."""
+
+    name = "bench-line-of-sight"
+
+    def step(self, obs: Observation, state=None) -> StepResult:
+        course = np.arctan2(obs.leg.direction[:, 1], obs.leg.direction[:, 0])
+        return StepResult(Command(course - np.arctan2(obs.leg.cross_nm, LOOKAHEAD_NM)))
+
+
+class ScalarLineOfSight(ScalarNavigator):
+    """The same rule, one ship at a time."""
+
+    name = "bench-line-of-sight-scalar"
+
+    def decide(self, ship, params, state):
+        return ScalarCommand(ship.leg_course_rad - float(np.arctan2(ship.cross_track_nm, LOOKAHEAD_NM))), state
+
+
+def first_step(n: int) -> tuple[tuple, Observation]:
+    """(the scenarios, the observation of their first guidance step)."""
+    scenarios = head_on_scenarios(n, 10.0)
+    batch = build_batch(scenarios)
     x = batch.x0
     pos = np.stack([x[NORTH], x[EAST]], axis=1)
     vel = np.stack([x[SURGE] * np.cos(x[PSI]), x[SURGE] * np.sin(x[PSI])], axis=1)
     tgt_pos, tgt_vel = batch.obstacles.at(0.0)
     geom = leg_geometry(pos, batch.waypoints, np.zeros(n, dtype=np.intp))
-    inputs = GuidanceInputs(pos, x[PSI].copy(), vel, geom, tgt_pos, tgt_vel, batch.obstacles.present, np.zeros(n))
-    return inputs, batch.nav
+    obs = Observation(
+        rows=np.arange(n), t_min=np.zeros(n), scenario_ids=tuple(s.id for s in scenarios), own_pos_nm=pos,
+        own_heading_rad=x[PSI].copy(), own_vel_nm_per_min=vel, service_speed_nm_per_min=batch.service_speed_nm_per_min,
+        leg=geom, target_ids=tuple(tuple(o.id for o in s.obstacles) for s in scenarios), target_pos_nm=tgt_pos,
+        target_vel_nm_per_min=tgt_vel, target_present=batch.obstacles.present)
+    return batch.scenarios, obs
+
+
+def _navigator(cls, scenarios, ctx):
+    return cls(scenarios, [validate_params(cls, s.own_ship.navigator.params) for s in scenarios], ctx)
+
+
+def _rate(navigator: Navigator, obs: Observation, n: int, cfg: NavigatorBenchConfig) -> Measure:
+    timing = best_time(lambda: navigator.step(obs, navigator.init_state(n)), cfg.repeat_s, cfg.repeats)
+    return Measure(n / timing.seconds_per_call, n * timing.calls)
 
 
 def run_navigators(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> Section:
     ctx = ctx or SimContext.default()
     rows, facts = [], {}
-    engines = {Engine.MVFF: NavigatorKind.MVFF, Engine.SBMPC: NavigatorKind.SBMPC}
     k = len(DEFAULT_PARAMS.course_offsets_deg) * len(DEFAULT_PARAMS.speed_factors)
     for n in cfg.batch_sizes:
-        inputs, params = first_step_inputs(n)
-        measures = {}
-        for engine, kind in engines.items():
-            nav = NAVIGATORS[kind]
-            timing = best_time(lambda: nav.guide(inputs, params, ctx.rules, nav.init_state(n)),
-                               cfg.repeat_s, cfg.repeats)
-            measures[engine] = Measure(n / timing.seconds_per_call, n * timing.calls)
-            facts[f"nav.{n}.{engine.value}.steps_per_s"] = n / timing.seconds_per_call
+        scenarios, obs = first_step(n)
+        measures = {engine: _rate(_navigator(resolve_navigator(engine.value), scenarios, ctx), obs, n, cfg)
+                    for engine in (Engine.MVFF, Engine.SBMPC)}
+        for engine, m in measures.items():
+            facts[f"nav.{n}.{engine.value}.steps_per_s"] = m.value
         note = (f"first guidance step of {n:,} head-on encounters; SB-MPC: {k} candidates x "
                 f"{DEFAULT_PARAMS.n_samples} horizon samples x 1 target")
         rows.append(Row("guidance step: mvff vs sbmpc", n, "steps/s", measures, note))
     return Section("navigators", tuple(rows), (), facts)
+
+
+def run_scalar_adapter(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> Section:
+    ctx = ctx or SimContext.default()
+    rows, facts = [], {}
+    for n in cfg.batch_sizes:
+        scenarios, obs = first_step(n)
+        adapter = {Engine.BATCHED: _rate(LineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg),
+                   Engine.SCALAR: _rate(ScalarLineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg)}
+        for engine, m in adapter.items():
+            facts[f"scalar_adapter.{n}.{engine.value}.steps_per_s"] = m.value
+        rows.append(Row("guidance step: batched vs scalar adapter", n, "steps/s", adapter,
+                        "the same line-of-sight rule: one numpy call vs one Python call per ship"))
+    return Section("scalar-adapter", tuple(rows), (), facts)

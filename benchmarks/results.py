@@ -16,6 +16,8 @@ class Engine(str, Enum):
     SIMPFUL = "simpful"
     SKFUZZY = "scikit-fuzzy"
     SBMPC = "sbmpc"
+    BATCHED = "batched"
+    SCALAR = "scalar"
 
 
 @dataclass(frozen=True)
@@ -45,7 +47,8 @@ class Section:
 
 
 EXTRAPOLATED_MARK = "†"
-RATIOS = ((Engine.MVFF, Engine.SIMPFUL), (Engine.MVFF, Engine.SKFUZZY), (Engine.MVFF, Engine.SBMPC))
+RATIOS = ((Engine.MVFF, Engine.SIMPFUL), (Engine.MVFF, Engine.SKFUZZY), (Engine.MVFF, Engine.SBMPC),
+          (Engine.BATCHED, Engine.SCALAR))
 
 
 def format_measure(rate: Measure | None) -> str:

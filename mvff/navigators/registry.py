@@ -92,7 +92,8 @@ def _check(spec: str, obj: object) -> type[Navigator]:
         raise NavigatorLoadError(spec, f"{obj.__name__}.Params must subclass mvff.navigators.api.NavigatorParams, "
                                        f"got {params!r}")
     try:
-        params()
+        # pydantic does not check defaults: validate them as if written in a scenario file.
+        params.model_validate(params().model_dump())
     except Exception as exc:  # noqa: BLE001 (any failure of a plugin's model is the plugin's)
         raise NavigatorLoadError(spec, f"{obj.__name__}.Params() must work with its defaults: "
                                        f"{type(exc).__name__}: {exc}") from None
