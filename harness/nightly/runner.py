@@ -40,7 +40,7 @@ from harness.nightly.manifest import (
 from harness.nightly.records import StoredRuns, load_stored_runs
 from harness.nightly.suites import Suite, discover_suites
 from harness.pipeline import HarnessContext, evaluate_scenarios
-from harness.store import store_batch
+from harness.store import SKIP_REASON, store_batch
 from mvff import __version__
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
@@ -121,8 +121,11 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
                         dataset = RunDataset(dataset.root, run_columns=RunColumns(
                             metrics=RunColumns.from_rows(result.run_rows()[:1]).metrics,
                             oracles=tuple(o.name.value for o in default_oracles())))
-                    store_batch(night_dir, dataset, result, campaign=suite.campaign,
-                                part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                    stored = store_batch(night_dir, dataset, result, campaign=suite.campaign,
+                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                    if stored.runs_skipped:
+                        print(f"mvff nightly: {suite.name}: skipped {stored.runs_skipped} run(s) already stored: "
+                              f"{SKIP_REASON}", file=sys.stderr)
                     bar.update(result.trajectory.n_scenarios)
             records.append(CampaignRecord(campaign=suite.campaign, group=suite.campaign, kind="suite",
                                           source=suite.directory.as_posix(), n_scenarios=len(scenarios)))
@@ -155,6 +158,9 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
     from harness.campaign import run_campaign
 
     result = run_campaign(campaign, ctx_factory, progress=config.progress)
+    if result.runs_skipped:
+        print(f"mvff nightly: {result.name}: skipped {result.runs_skipped} run(s) already stored: {SKIP_REASON}",
+              file=sys.stderr)
     return [CampaignRecord(campaign=result.name, group=GENERATED_GROUP, kind="generated",
                            source=campaign_command(config, campaign.navigators[0]),
                            n_scenarios=len(result.summaries), seed=config.seed)]

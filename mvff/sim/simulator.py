@@ -447,6 +447,7 @@ def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: 
         error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
         ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
         xs = rk4_step(xs, ds, ship, dt_inner)
+    # (Drift over ground from current and wind belongs here, added to the integrated position.)
     _check_finite(xs, ds, live, batch, t)
     xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
     x[:, live], delta[live], integral[live] = xs, ds, integ
@@ -555,6 +556,8 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
         ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
         tgt_pos, tgt_vel = batch.obstacles.at(t)
+        # (What the navigators observe of the targets is built from these two arrays below, so
+        # a sensor model transforms them here, once, for every navigator.)
         leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
         newly = reached & ~finished
         goal_time[newly] = t

@@ -74,7 +74,7 @@ def test_scenarios_share_ids_across_navigators_and_keep_the_navigator():
     encs = generate_encounters(3, seed=0)
     mvff, tk = generate_scenarios(encs, "mvff"), generate_scenarios(encs, "track-keeping")
     assert [s.id for s in mvff] == [s.id for s in tk]
-    assert {s.own_ship.navigator.kind.value for s in tk} == {"track-keeping"}
+    assert {s.own_ship.navigator.kind for s in tk} == {"track-keeping"}
 
 
 @pytest.mark.parametrize("kwargs", [dict(count=0, seed=0), dict(count=3, seed=-1),

@@ -147,7 +147,7 @@ def test_scenario_is_deterministic_valid_and_round_trips():
     s2 = encounter_to_scenario(enc, navigator=NavigatorKind.TRACK_KEEPING)
     assert s1.id == s2.id and s1.id.startswith("gen-crossing-give-way-")
     assert parse_generated_id(s1.id) == ("crossing-give-way", s1.id[-12:])
-    assert s2.own_ship.navigator.kind is NavigatorKind.TRACK_KEEPING
+    assert s2.own_ship.navigator.kind == NavigatorKind.TRACK_KEEPING
     assert encounter_to_scenario(enc, duration_min=60.0).id != s1.id
     assert encounter_to_scenario(enc, scenario_id="my-case").id == "my-case"
     # Own ship: start, then a goal far ahead on its heading (north here); duration = TCPA + 25.

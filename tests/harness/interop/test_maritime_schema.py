@@ -226,7 +226,7 @@ def test_default_duration_is_own_route_time_with_margin() -> None:
 
 def test_navigator_and_dt_are_applied() -> None:
     scenario = load_situation(DATA / "tg_head_on.json", navigator="vff", dt_min=0.05)
-    assert scenario.own_ship.navigator.kind is NavigatorKind.VFF
+    assert scenario.own_ship.navigator.kind == NavigatorKind.VFF
     assert scenario.dt_min == 0.05
 
 
