@@ -48,10 +48,16 @@ class NavigatorLoadError(InputError):
     def __init__(self, spec: str, problem: str, field: str = "navigator"):
         self.spec = spec
         self.problem = problem
+        self._args = (spec, problem, field)
         listing = ", ".join(entry_point_names()) or "none"
         super().__init__("navigator spec", field,
                          f"a registered navigator ({listing}), package.module:Class or path/to/file.py:Class "
                          f"naming a mvff.navigators.api.Navigator subclass; {problem}", spec)
+
+
+    def __reduce__(self):
+        # Raised in a worker process, it crosses back to the campaign by pickle.
+        return (type(self), self._args)
 
 
 @dataclass(frozen=True)

@@ -247,6 +247,10 @@ class NavigatorStepError(InputError):
                          f"a Command for its runs ({shown}) at t = {t_min:g} min; {problem}", RULE_BROKEN)
         self.navigator = navigator
         self.scenario_ids = tuple(scenario_ids)
+        self._args = (navigator, tuple(scenario_ids), t_min, problem)
+
+    def __reduce__(self):
+        return (type(self), self._args)
 
 
 # --------------------------------------------------------------------------------- groups
