@@ -95,14 +95,17 @@ def run_navigators(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> 
 
 
 def run_scalar_adapter(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> Section:
+    """Batched against scalar, side by side per batch size, as lines under the table (its engine
+    columns are the navigators'; this compares two forms of one rule)."""
     ctx = ctx or SimContext.default()
-    rows, facts = [], {}
+    lines, facts = [], {}
     for n in cfg.batch_sizes:
         scenarios, obs = first_step(n)
-        adapter = {Engine.BATCHED: _rate(LineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg),
-                   Engine.SCALAR: _rate(ScalarLineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg)}
-        for engine, m in adapter.items():
-            facts[f"scalar_adapter.{n}.{engine.value}.steps_per_s"] = m.value
-        rows.append(Row("guidance step: batched vs scalar adapter", n, "steps/s", adapter,
-                        "the same line-of-sight rule: one numpy call vs one Python call per ship"))
-    return Section("scalar-adapter", tuple(rows), (), facts)
+        batched = _rate(LineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg)
+        scalar = _rate(ScalarLineOfSight(scenarios, [NoParams()] * n, ctx), obs, n, cfg)
+        facts[f"scalar_adapter.{n}.batched.steps_per_s"] = batched.value
+        facts[f"scalar_adapter.{n}.scalar.steps_per_s"] = scalar.value
+        lines.append(f"scalar adapter, guidance step of {n:,} ship(s), the same line-of-sight rule: batched "
+                     f"{batched.value:,.0f} steps/s, scalar {scalar.value:,.0f} steps/s, batched ÷ scalar "
+                     f"{batched.value / scalar.value:.3g}×")
+    return Section("scalar-adapter", (), tuple(lines), facts)

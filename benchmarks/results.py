@@ -16,8 +16,6 @@ class Engine(str, Enum):
     SIMPFUL = "simpful"
     SKFUZZY = "scikit-fuzzy"
     SBMPC = "sbmpc"
-    BATCHED = "batched"
-    SCALAR = "scalar"
 
 
 @dataclass(frozen=True)
@@ -47,8 +45,7 @@ class Section:
 
 
 EXTRAPOLATED_MARK = "†"
-RATIOS = ((Engine.MVFF, Engine.SIMPFUL), (Engine.MVFF, Engine.SKFUZZY), (Engine.MVFF, Engine.SBMPC),
-          (Engine.BATCHED, Engine.SCALAR))
+RATIOS = ((Engine.MVFF, Engine.SIMPFUL), (Engine.MVFF, Engine.SKFUZZY), (Engine.MVFF, Engine.SBMPC))
 
 
 def format_measure(rate: Measure | None) -> str:
