@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from harness.commands.common import NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory
+from harness.commands.common import NAVIGATOR_HELP, navigator_spec, add_oracles_option, add_rule_base_option, context_factory
 from harness.store import SKIP_REASON, McapSelection
 
 
@@ -23,7 +23,7 @@ def register(sub) -> None:
                    help=f"default encounter count ({counts}); default ci")
     p.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
     p.add_argument("--count", type=int, metavar="N", help="number of encounters (overrides the profile)")
-    p.add_argument("--navigator", action="append", metavar="SPEC",
+    p.add_argument("--navigator", action="append", type=navigator_spec, metavar="SPEC",
                    help=f"navigator to run ({NAVIGATOR_HELP}); repeat for several; default mvff, track-keeping and vff")
     add_rule_base_option(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")

@@ -13,6 +13,20 @@ NAVIGATOR_NAMES = [k.value for k in NavigatorKind]
 NAVIGATOR_HELP = ("a registered name (`mvff navigators` lists them), package.module:Class or "
                   "path/to/file.py:Class; an unknown or broken one is exit 2")
 
+
+def navigator_spec(text: str) -> str:
+    """argparse type of `--navigator`: an unknown or broken spec is a usage error (exit 2) whose
+    message says what is wrong and lists the registered navigators."""
+    import argparse
+
+    from mvff.navigators.registry import NavigatorLoadError, resolve_navigator
+
+    try:
+        resolve_navigator(text)
+    except NavigatorLoadError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
 INPUT_FORMS = ("a .toml scenario, a .json scenario (mvff's own form, as stored in the runs table's "
                "scenario_json) or a .json maritime-schema TrafficSituation")
 

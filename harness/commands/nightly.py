@@ -7,7 +7,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from harness.commands.common import NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory
+from harness.commands.common import NAVIGATOR_HELP, navigator_spec, add_oracles_option, add_rule_base_option, context_factory
 
 # Changes printed in the end summary; the report and comparison.json hold all of them.
 MAX_PRINTED_CHANGES = 20
@@ -37,7 +37,7 @@ def register(sub) -> None:
     p.add_argument("--scenarios", type=Path, metavar="DIR",
                    help="root of the suite folders (default: the suites installed with mvff, the "
                         "repository's scenarios/: paper and regressions)")
-    p.add_argument("--navigator", metavar="SPEC",
+    p.add_argument("--navigator", type=navigator_spec, metavar="SPEC",
                    help="run every scenario with this navigator (default: the scenarios' own; mvff for generated): "
                         + NAVIGATOR_HELP)
     add_rule_base_option(p)

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from harness.commands.common import (NAVIGATOR_HELP, add_oracles_option, add_rule_base_option, context_factory,
-                                     load_inputs)
+                                     load_inputs, navigator_spec)
 from harness.pipeline import evaluate_scenarios
 from harness.store import SKIP_REASON, McapSelection, StoredBatch, store_batch
 
@@ -21,7 +21,7 @@ def register(sub) -> None:
                     "any oracle fails. Every file is validated before anything runs.")
     p.add_argument("files", nargs="+", metavar="FILE", help="scenario .toml or TrafficSituation .json")
     p.add_argument("--json", action="store_true", help="print one JSON object per scenario per line")
-    p.add_argument("--navigator", metavar="SPEC", help=f"override the scenarios' navigator: {NAVIGATOR_HELP}")
+    p.add_argument("--navigator", type=navigator_spec, metavar="SPEC", help=f"override the scenarios' navigator: {NAVIGATOR_HELP}")
     add_rule_base_option(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="store runs (Parquet) and MCAP recordings under DIR")
     p.add_argument("--mcap", choices=[m.value for m in McapSelection], default=McapSelection.FAILURES_AND_WORST.value,

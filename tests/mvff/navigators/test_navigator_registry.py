@@ -95,10 +95,13 @@ def test_unknown_specs_are_refused(spec):
 def test_cli_exits_2_for_an_unknown_navigator_and_lists_them(capsys):
     from harness.cli import main
 
-    assert main(["run", str(FIG23), "--navigator", "mine"]) == 2
-    err = capsys.readouterr().err
-    assert "'mine'" in err and "mvff, sbmpc, track-keeping, vff" in err
-    assert main(["campaign", "--count", "1", "--navigator", "nope.py:X"]) == 2
+    for args in (["run", str(FIG23), "--navigator", "mine"], ["campaign", "--count", "1", "--navigator", "nope.py:X"],
+                 ["nightly", "--navigator", "mine"]):
+        with pytest.raises(SystemExit) as info:       # a usage error, like any bad option
+            main(args)
+        assert info.value.code == 2
+        err = capsys.readouterr().err
+        assert args[-1] in err and "mvff, sbmpc, track-keeping, vff" in err
 
 
 def test_mvff_navigators_lists_name_version_and_source(capsys):
