@@ -119,7 +119,7 @@ def test_without_out_nothing_is_stored_and_summaries_match(serial):
     assert result.runs_written == 0 and result.mcap_files == 0
     unit = config.units()[1]
     assert result.summaries == tuple(s for s in reference.summaries
-                                     if s.navigator == unit.navigator.value and s.index in unit.indices)
+                                     if s.navigator == unit.navigator and s.index in unit.indices)
 
 
 def test_campaign_name_is_a_path_token_that_changes_with_the_encounter_set():
@@ -136,7 +136,7 @@ def test_units_cover_every_encounter_once_per_navigator_in_duration_order():
     units = config.units()
     assert [u.index for u in units] == list(range(9))
     for nav in ("mvff", "track-keeping", "vff"):
-        covered = sorted(k for u in units if u.navigator.value == nav for k in u.indices)
+        covered = sorted(k for u in units if u.navigator == nav for k in u.indices)
         assert covered == list(range(11))
     assert units[4].part_name == "track-keeping-c0001" and units[4].indices == units[1].indices
     encounters = generate_encounters(11, 0)
