@@ -8,7 +8,7 @@ from pathlib import Path
 
 from mvff.errors import InputError, parse_json, raise_all, read_input_bytes
 from mvff.scenario import (
-    NavigatorKind, Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings,
+    Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings,
 )
 
 __all__ = ["INPUT_FORMS", "load_input", "load_inputs"]
@@ -49,7 +49,7 @@ def load_inputs(paths: list[str], navigator: str | None = None, *, warn=None) ->
             errors.append(exc)
             continue
         if navigator is not None:
-            scenario = scenario.with_navigator(NavigatorKind(navigator))
+            scenario = scenario.with_navigator(navigator)
         scenarios.append(scenario)
     if not errors:
         ids = [s.id for s in scenarios]

@@ -8,7 +8,24 @@ from pathlib import Path
 from harness.inputs import INPUT_FORMS, load_input, load_inputs  # noqa: F401  (the commands' inputs)
 from mvff.scenario import NavigatorKind
 
+# The built-ins, for `mvff import` (a situation's own ship gets a built-in navigator there).
 NAVIGATOR_NAMES = [k.value for k in NavigatorKind]
+NAVIGATOR_HELP = ("a registered name (`mvff navigators` lists them), package.module:Class or "
+                  "path/to/file.py:Class; an unknown or broken one is exit 2")
+
+
+def navigator_spec(text: str) -> str:
+    """argparse type of `--navigator`: an unknown or broken spec is a usage error (exit 2) whose
+    message says what is wrong and lists the registered navigators."""
+    import argparse
+
+    from mvff.navigators.registry import NavigatorLoadError, resolve_navigator
+
+    try:
+        resolve_navigator(text)
+    except NavigatorLoadError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def add_rule_base_option(parser) -> None:

@@ -42,7 +42,7 @@ from harness.nightly.manifest import (
 from harness.storage.runs import StoredRuns, load_stored_runs
 from harness.nightly.suites import Suite, discover_suites
 from harness.pipeline import HarnessContext, evaluate_scenarios
-from harness.storage.store import store_batch
+from harness.storage.store import SKIP_REASON, store_batch
 from mvff import __version__
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
@@ -97,7 +97,7 @@ def _load_baseline(config: NightlyConfig) -> Baseline | None:
 def _load_suites(config: NightlyConfig) -> list[tuple[Suite, list[Scenario]]]:
     out = []
     for suite in discover_suites(config.scenarios_root):
-        nav = config.navigator.value if config.navigator is not None else None
+        nav = config.navigator
         out.append((suite, load_inputs([str(f) for f in suite.files], nav)))
     return out
 
@@ -122,18 +122,21 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
                         dataset = RunDataset(dataset.root, run_columns=RunColumns(
                             metrics=RunColumns.from_rows(result.run_rows()[:1]).metrics,
                             oracles=tuple(o.name.value for o in default_oracles())))
-                    store_batch(night_dir, dataset, result, campaign=suite.campaign,
-                                part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                    stored = store_batch(night_dir, dataset, result, campaign=suite.campaign,
+                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                    if stored.runs_skipped:
+                        print(f"mvff nightly: {suite.name}: skipped {stored.runs_skipped} run(s) already stored: "
+                              f"{SKIP_REASON}", file=sys.stderr)
                     bar.update(result.trajectory.n_scenarios)
             records.append(CampaignRecord(campaign=suite.campaign, group=suite.campaign, kind="suite",
                                           source=suite.directory.as_posix(), n_scenarios=len(scenarios)))
     return records
 
 
-def campaign_command(config: NightlyConfig, navigator: NavigatorKind) -> str:
+def campaign_command(config: NightlyConfig, navigator: str) -> str:
     oracles = "" if config.oracles_file is None else f" --oracles {shlex.quote(str(config.oracles_file))}"
     return (f"mvff campaign --profile {config.profile.value} --seed {config.seed} "
-            f"--count {config.n_generated} --navigator {navigator.value}{oracles}")
+            f"--count {config.n_generated} --navigator {shlex.quote(navigator)}{oracles}")
 
 
 def _campaign_config(night_dir: Path | None, config: NightlyConfig):
@@ -144,7 +147,7 @@ def _campaign_config(night_dir: Path | None, config: NightlyConfig):
     from harness.campaign import CampaignConfig
 
     return CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
-                          navigators=(config.navigator or NavigatorKind.MVFF,), workers=config.workers,
+                          navigators=(config.navigator or NavigatorKind.MVFF.value,), workers=config.workers,
                           out=night_dir, oracles=config.oracles)
 
 
@@ -156,6 +159,9 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
     from harness.campaign import run_campaign
 
     result = run_campaign(campaign, ctx_factory, progress=config.progress)
+    if result.runs_skipped:
+        print(f"mvff nightly: {result.name}: skipped {result.runs_skipped} run(s) already stored: {SKIP_REASON}",
+              file=sys.stderr)
     return [CampaignRecord(campaign=result.name, group=GENERATED_GROUP, kind="generated",
                            source=campaign_command(config, campaign.navigators[0]),
                            n_scenarios=len(result.summaries), seed=config.seed)]
@@ -201,7 +207,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = [r.model_copy(update={"headline": headline_of(stored, r.campaign)}) for r in records]
     manifest = NightManifest(
         night_id=night_dir.name, profile=config.profile.value, seed=config.seed,
-        navigator=config.navigator.value if config.navigator else None,
+        navigator=config.navigator,
         command_line=config.command_line, started_utc=_utc(t0), finished_utc=_utc(time.time()),
         wall_time_s=round(time.time() - t0, 3), code_version=ctx.code_version,
         rule_base_hash=ctx.sim.rules.hash, versions=_versions(), campaigns=records,
