@@ -47,7 +47,7 @@ from harness.report import figures
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories, scenario_of_row
-from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of,
+from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of, navigator_spec_of,
                                   stored_profile, write_profile)
 from mvff.errors import InputError
 from mvff.fuzzy import DEFAULT_RULE_BASE
@@ -120,7 +120,7 @@ class _Reruns:
             navigator = navigator_of(row)
             rel = Path("scenarios") / row["campaign"] / _path_token(navigator) / f"{scenario.id}.toml"
             write_text_atomic(self.out_dir / rel, scenario_to_toml(scenario))
-            argv = ["mvff", "run", rel.as_posix(), "--navigator", navigator]
+            argv = ["mvff", "run", rel.as_posix(), "--navigator", navigator_spec_of(row)]
             rule_base = row.get("rule_base")
             if isinstance(rule_base, str) and rule_base != DEFAULT_RULE_BASE:
                 argv += ["--rule-base", rule_base]

@@ -26,7 +26,7 @@ from harness.verdicts import finite_or_none
 from mvff.errors import InputError
 
 __all__ = ["NAVIGATOR_COLUMN", "RUN_AGGREGATES", "StoredRuns", "dataset_dir", "finite_or_none",
-           "load_stored_runs", "mcap_file", "navigator_labels", "navigator_of", "profile_file",
+           "load_stored_runs", "mcap_file", "navigator_labels", "navigator_of", "navigator_spec_of", "profile_file",
            "stored_profile", "write_profile"]
 
 # The stored column that names the navigator of a run. Every reader that groups, labels or
@@ -90,6 +90,13 @@ def stored_profile(run_dir: Path, name: Any, digest: Any) -> OracleConfig | None
 def navigator_of(row: Any) -> str:
     """The navigator that ran a stored run (a runs row as a dict or a pandas row)."""
     return str(row[NAVIGATOR_COLUMN])
+
+
+def navigator_spec_of(row: Any) -> str:
+    """What names that navigator on a command line (`--navigator`): its stored spec (a plugin's
+    module or file spec), or its name for runs stored before specs were."""
+    spec = row.get("navigator_spec") if hasattr(row, "get") else None
+    return str(spec) if isinstance(spec, str) and spec else navigator_of(row)
 
 
 def navigator_labels(runs: pd.DataFrame) -> pd.Series:
