@@ -45,6 +45,7 @@ the per-run aggregate (min) is ours.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any
@@ -54,7 +55,8 @@ import numpy as np
 from harness.oracles.analysis import (
     EncounterAnalysis, analyse, masked_max, masked_min, own_course_deg, take_t,
 )
-from harness.oracles.config import OracleConfig, default_oracle_config
+from harness.oracles.config import ColregScoreConfig, OracleConfig, default_oracle_config
+from harness.oracles.evaluation import DEFAULT_BLOCK_RUNS, Evaluation, evaluation_blocks
 from harness.oracles.types import (
     CROSSING_GIVE_WAY, CROSSING_STAND_ON, GIVE_WAY_TYPES, HEAD_ON, OVERTAKING_GIVE_WAY,
     STAND_ON_TYPES, normalise_encounters,
@@ -63,7 +65,7 @@ from mvff.sim.trajectory import Trajectory
 from mvff.units import wrap_180
 
 __all__ = ["Metrics", "STORED_TARGET_METRICS", "TurnDirection", "colregs_scores", "compute_metrics",
-           "run_metrics", "target_metrics"]
+           "concat_metrics", "measure", "run_metrics", "target_metrics"]
 
 # The per-target measurements stored with every run (runs.targets_json): the nightly, baseline
 # and report read them back rather than recomputing them without the counterfactual.
@@ -213,43 +215,84 @@ def colregs_scores(trajectory: Trajectory, encounters: Any, config: OracleConfig
     """(per-target score and penalty components (N, M), per-run score (N,)). See the module
     docstring for the formulas."""
     config = config or default_oracle_config()
-    sc = config.score
     an = analysis if analysis is not None else analyse(trajectory, config)
     types = normalise_encounters(encounters, an.present)
-    change = an.alteration_deg
-    entered = an.opened
-
     s_r = np.where(an.present, _safety_score(np.nan_to_num(an.min_dist_nm, nan=np.inf), config), 1.0)
+    give_way = _give_way_terms(trajectory, an, config, s_r)
+    stand_on = _stand_on_terms(an, types, config, s_r)
+    return _combine_scores(an, types, s_r, give_way, stand_on)
 
+
+@dataclass(frozen=True)
+class _GiveWayTerms:
+    """The give-way penalties and the rule scores built on them, (N, M) each."""
+
+    p_delay: np.ndarray
+    p_na: np.ndarray
+    p_nsb: np.ndarray
+    p_sts: np.ndarray
+    ahead_15: np.ndarray
+    ahead_13: np.ndarray
+    s_14: np.ndarray
+    s_15: np.ndarray
+    s_13: np.ndarray
+
+
+@dataclass(frozen=True)
+class _StandOnTerms:
+    p_chi: np.ndarray
+    p_v: np.ndarray
+    p_port: np.ndarray
+    s_17: np.ndarray
+
+
+def _delay_penalty(an: EncounterAnalysis) -> np.ndarray:
+    """Minne's range form of Woerner's delay penalty."""
     dist = np.nan_to_num(an.dist_nm, nan=np.inf)
     r_entry = take_t(dist, an.i_open)
     r_cpa = np.nan_to_num(an.min_dist_nm, nan=0.0)
     r_action = np.where(an.has_action, take_t(dist, an.i_action), r_cpa)
     span = r_entry - r_cpa
     with np.errstate(divide="ignore", invalid="ignore"):
-        p_delay = np.where(span > 0.0, np.clip((r_entry - r_action) / np.where(span > 0, span, 1.0),
-                                               0.0, 1.0), 0.0)
-    largest, _ = masked_max(np.abs(change), an.window)
-    largest = np.nan_to_num(largest, nan=0.0)
-    p_na = sc.non_apparent_weight * np.maximum(0.0, 1.0 - (largest / config.readily_apparent_deg) ** 2)
-    s_16 = s_r * (1.0 - p_delay) * (1.0 - p_na)
+        return np.where(span > 0.0, np.clip((r_entry - r_action) / np.where(span > 0, span, 1.0),
+                                            0.0, 1.0), 0.0)
 
+
+def _non_starboard_penalty(an: EncounterAnalysis, sc: ColregScoreConfig) -> np.ndarray:
+    change = an.alteration_deg
     change_at = take_t(change, an.i_action)
     most_stbd, _ = masked_max(change, an.window)
     most_stbd = np.nan_to_num(most_stbd, nan=0.0)
     port_first = ~an.has_action | (change_at < 0.0)
-    p_nsb = np.where(port_first, 1.0,
-                     1.0 - np.minimum(1.0, np.maximum(most_stbd, 0.0) / sc.starboard_manoeuvre_limit_deg))
+    return np.where(port_first, 1.0,
+                    1.0 - np.minimum(1.0, np.maximum(most_stbd, 0.0) / sc.starboard_manoeuvre_limit_deg))
 
-    # Geometry at the CPA step.
-    own_n = take_t(np.broadcast_to(trajectory.own_north_nm[:, None, :], change.shape), an.i_cpa)
-    own_e = take_t(np.broadcast_to(trajectory.own_east_nm[:, None, :], change.shape), an.i_cpa)
-    own_h = take_t(np.broadcast_to(trajectory.own_heading_deg[:, None, :], change.shape), an.i_cpa)
+
+def _bearings_at_cpa(trajectory: Trajectory, an: EncounterAnalysis) -> tuple[np.ndarray, np.ndarray]:
+    """(beta: the target seen from own ship, alpha: own ship seen from the target), relative
+    to the observer's heading (course for the target), deg, at the CPA step."""
+    shape = an.alteration_deg.shape
+    own_n = take_t(np.broadcast_to(trajectory.own_north_nm[:, None, :], shape), an.i_cpa)
+    own_e = take_t(np.broadcast_to(trajectory.own_east_nm[:, None, :], shape), an.i_cpa)
+    own_h = take_t(np.broadcast_to(trajectory.own_heading_deg[:, None, :], shape), an.i_cpa)
     tgt_n = take_t(trajectory.target_north_nm, an.i_cpa)
     tgt_e = take_t(trajectory.target_east_nm, an.i_cpa)
     tgt_c = take_t(trajectory.target_course_deg, an.i_cpa)
-    beta = _bearing_rel_deg(own_n, own_e, tgt_n, tgt_e, own_h)     # target seen from own ship
-    alpha = _bearing_rel_deg(tgt_n, tgt_e, own_n, own_e, tgt_c)    # own ship seen from target
+    beta = _bearing_rel_deg(own_n, own_e, tgt_n, tgt_e, own_h)
+    alpha = _bearing_rel_deg(tgt_n, tgt_e, own_n, own_e, tgt_c)
+    return beta, alpha
+
+
+def _give_way_terms(trajectory: Trajectory, an: EncounterAnalysis, config: OracleConfig,
+                    s_r: np.ndarray) -> _GiveWayTerms:
+    sc = config.score
+    p_delay = _delay_penalty(an)
+    largest, _ = masked_max(np.abs(an.alteration_deg), an.window)
+    largest = np.nan_to_num(largest, nan=0.0)
+    p_na = sc.non_apparent_weight * np.maximum(0.0, 1.0 - (largest / config.readily_apparent_deg) ** 2)
+    s_16 = s_r * (1.0 - p_delay) * (1.0 - p_na)
+    p_nsb = _non_starboard_penalty(an, sc)
+    beta, alpha = _bearings_at_cpa(trajectory, an)
     p_sts = ((1.0 + np.sin(np.radians(beta))) / 2.0) ** 2
     s_14 = (np.clip(1.0 - sc.head_on_non_starboard_weight * p_nsb - sc.head_on_delay_weight * p_delay
                     - sc.head_on_starboard_to_starboard_weight * p_sts, 0.0, 1.0)
@@ -258,7 +301,12 @@ def colregs_scores(trajectory: Trajectory, encounters: Any, config: OracleConfig
     ahead_13 = (np.abs(alpha) < sc.overtaking_ahead_limit_deg).astype(float)
     s_15 = np.clip(s_16 - sc.crossing_ahead_weight * ahead_15, 0.0, 1.0)
     s_13 = np.clip(s_16 - sc.overtaking_ahead_weight * ahead_13, 0.0, 1.0)
+    return _GiveWayTerms(p_delay, p_na, p_nsb, p_sts, ahead_15, ahead_13, s_14, s_15, s_13)
 
+
+def _stand_on_terms(an: EncounterAnalysis, types: np.ndarray, config: OracleConfig,
+                    s_r: np.ndarray) -> _StandOnTerms:
+    sc = config.score
     so_course, _ = masked_max(np.abs(an.stand_on_course_change_deg), an.obligation)
     so_course = np.nan_to_num(so_course, nan=0.0)
     md, app = sc.min_detectable_change_deg, config.readily_apparent_deg
@@ -270,13 +318,20 @@ def colregs_scores(trajectory: Trajectory, encounters: Any, config: OracleConfig
     p_port = ((types == CROSSING_STAND_ON)
               & (np.nan_to_num(most_port, nan=0.0) < -config.port_tolerance_deg)).astype(float)
     s_17 = np.clip(s_r - p_chi - p_v - sc.stand_on_port_turn_weight * p_port, 0.0, 1.0)
+    return _StandOnTerms(p_chi, p_v, p_port, s_17)
 
+
+def _combine_scores(an: EncounterAnalysis, types: np.ndarray, s_r: np.ndarray, gw: _GiveWayTerms,
+                    so: _StandOnTerms) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Each target's score by its role (s_r where no rule applies), the run's minimum, and
+    the components stored for the roles they belong to."""
+    entered = an.opened
+    head_on = entered & (types == HEAD_ON)
+    crossing = entered & (types == CROSSING_GIVE_WAY)
+    overtaking = entered & (types == OVERTAKING_GIVE_WAY)
     give_way = entered & np.isin(types, GIVE_WAY_TYPES)
     stand_on = entered & np.isin(types, STAND_ON_TYPES)
-    score = np.select(
-        [entered & (types == HEAD_ON), entered & (types == CROSSING_GIVE_WAY),
-         entered & (types == OVERTAKING_GIVE_WAY), stand_on],
-        [s_14, s_15, s_13, s_17], s_r)
+    score = np.select([head_on, crossing, overtaking, stand_on], [gw.s_14, gw.s_15, gw.s_13, so.s_17], s_r)
     score = np.where(an.present, score, np.nan)
     per_run = np.min(np.where(an.present, score, 1.0), axis=-1, initial=1.0)
 
@@ -286,32 +341,39 @@ def colregs_scores(trajectory: Trajectory, encounters: Any, config: OracleConfig
     components = {
         "colregs_score": score,
         "score_safety": np.where(an.present, s_r, np.nan),
-        "penalty_delay": only(give_way, p_delay),
-        "penalty_non_apparent": only(give_way, p_na),
-        "penalty_non_starboard": only(entered & (types == HEAD_ON), p_nsb),
-        "penalty_starboard_to_starboard": only(entered & (types == HEAD_ON), p_sts),
-        "penalty_ahead": np.where(entered & (types == CROSSING_GIVE_WAY) & an.present, ahead_15,
-                                  only(entered & (types == OVERTAKING_GIVE_WAY), ahead_13)),
-        "penalty_stand_on_course": only(stand_on, p_chi),
-        "penalty_stand_on_speed": only(stand_on, p_v),
-        "penalty_stand_on_port_turn": only(stand_on, p_port),
+        "penalty_delay": only(give_way, gw.p_delay),
+        "penalty_non_apparent": only(give_way, gw.p_na),
+        "penalty_non_starboard": only(head_on, gw.p_nsb),
+        "penalty_starboard_to_starboard": only(head_on, gw.p_sts),
+        "penalty_ahead": np.where(crossing & an.present, gw.ahead_15, only(overtaking, gw.ahead_13)),
+        "penalty_stand_on_course": only(stand_on, so.p_chi),
+        "penalty_stand_on_speed": only(stand_on, so.p_v),
+        "penalty_stand_on_port_turn": only(stand_on, so.p_port),
     }
     return components, per_run
 
 
-def _block_metrics(trajectory: Trajectory, encounters: Any, config: OracleConfig,
-                   analysis: EncounterAnalysis | None, counterfactual: Trajectory | None) -> Metrics:
-    an = analysis if analysis is not None else analyse(trajectory, config, counterfactual)
-    per_target = target_metrics(trajectory, config, an)
-    per_run = run_metrics(trajectory, None, config, an)
-    if encounters is not None:
-        components, per_run["colregs_score"] = colregs_scores(trajectory, encounters, config, an)
+def measure(evaluation: Evaluation) -> Metrics:
+    """Every metric of one evaluated block (harness.oracles.evaluation); with encounter types
+    also the COLREG score and its components per target."""
+    ev = evaluation
+    per_target = target_metrics(ev.trajectory, ev.config, ev.analysis)
+    per_run = run_metrics(ev.trajectory, None, ev.config, ev.analysis)
+    if ev.encounters is not None:
+        components, per_run["colregs_score"] = colregs_scores(ev.trajectory, ev.encounters, ev.config,
+                                                              ev.analysis)
         per_target.update(components)
     return Metrics(per_run=per_run, per_target=per_target)
 
 
-# Runs measured at once (see harness.oracles.evaluate.DEFAULT_BLOCK_RUNS).
-DEFAULT_BLOCK_RUNS = 256
+def concat_metrics(parts: Sequence[Metrics]) -> Metrics:
+    """The metrics of consecutive blocks as one batch's."""
+    if len(parts) == 1:
+        return parts[0]
+    return Metrics(
+        per_run={k: np.concatenate([p.per_run[k] for p in parts]) for k in parts[0].per_run},
+        per_target={k: np.concatenate([p.per_target[k] for p in parts]) for k in parts[0].per_target},
+    )
 
 
 def compute_metrics(trajectory: Trajectory, encounters: Any = None,
@@ -325,18 +387,7 @@ def compute_metrics(trajectory: Trajectory, encounters: Any = None,
     Large batches are measured `block_runs` runs at a time (unless an analysis of the whole
     batch is passed) to bound memory; the result is the same.
     """
-    config = config or default_oracle_config()
-    n = trajectory.n_scenarios
-    block_runs = max(1, block_runs)
-    if analysis is not None or n <= block_runs:
-        return _block_metrics(trajectory, encounters, config, analysis, counterfactual)
-    types = None if encounters is None else np.asarray(encounters, dtype=object)
-    parts = [_block_metrics(trajectory.select(slice(a, min(n, a + block_runs))),
-                            None if types is None else types[a:a + block_runs], config, None,
-                            None if counterfactual is None
-                            else counterfactual.select(slice(a, min(n, a + block_runs))))
-             for a in range(0, n, block_runs)]
-    return Metrics(
-        per_run={k: np.concatenate([p.per_run[k] for p in parts]) for k in parts[0].per_run},
-        per_target={k: np.concatenate([p.per_target[k] for p in parts]) for k in parts[0].per_target},
-    )
+    if analysis is not None:
+        return measure(Evaluation.build(trajectory, encounters, config, counterfactual, analysis))
+    return concat_metrics([measure(ev) for _, ev in evaluation_blocks(trajectory, encounters, config,
+                                                                      counterfactual, block_runs)])

@@ -27,8 +27,10 @@ from typing import Any
 import numpy as np
 
 from harness.encounters import ClassificationConfig, classify, decode_codes
-from harness.metrics import STORED_TARGET_METRICS, Metrics, compute_metrics
-from harness.oracles import OracleConfig, OracleResult, default_oracle_config, evaluate_all, run_passed
+from harness.metrics import STORED_TARGET_METRICS, Metrics, concat_metrics, measure
+from harness.oracles import (
+    OracleConfig, OracleResult, default_oracle_config, evaluation_blocks, judge_evaluation, renumber, run_passed,
+)
 from mvff import __version__
 from mvff.fuzzy.rulebase import load_rule_base
 from mvff.scenario import NavigatorKind, Scenario
@@ -213,13 +215,19 @@ def evaluate_batch(scenarios: Sequence[Scenario], ctx: HarnessContext) -> BatchR
 
 def judge(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | None = None) -> BatchResult:
     """Classify, judge and measure a simulated batch; `counterfactual` = its no-avoidance runs
-    (without it, alterations are measured against the course held when the risk began)."""
+    (without it, alterations are measured against the course held when the risk began).
+
+    Each block of runs is evaluated once (harness.oracles.evaluation) and that one Evaluation
+    is handed to every oracle and every metric."""
     encounters = classify_targets(traj, ctx.classification)
     oracle_input = np.where(traj.target_present, encounters, "no-risk")
-    results = evaluate_all(traj, oracle_input, ctx.oracles, counterfactual=counterfactual)
-    metrics = compute_metrics(traj, oracle_input, ctx.oracles, counterfactual=counterfactual)
+    results: list[list[OracleResult]] = []
+    measured = []
+    for start, evaluation in evaluation_blocks(traj, oracle_input, ctx.oracles, counterfactual):
+        results += renumber(judge_evaluation(evaluation), start)
+        measured.append(measure(evaluation))
     ids = [run_id(s, ctx.sim.rule_base_of(s).key, ctx.oracles.hash) for s in traj.scenarios]
-    return BatchResult(traj, encounters, results, metrics, ids, ctx, counterfactual)
+    return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, counterfactual)
 
 
 def evaluate_scenarios(scenarios: Sequence[Scenario], ctx: HarnessContext,

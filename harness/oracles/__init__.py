@@ -5,7 +5,9 @@ Each oracle has a `name` (OracleName), the `rule` it encodes and
 `encounters` is an (N, M) array of encounter-type strings (or enum members with those values):
 head-on, crossing-give-way, crossing-stand-on, overtaking-give-way, overtaking-stand-on, static,
 no-risk. Window and action definitions: harness.oracles.analysis; thresholds: an oracle
-profile (harness.oracles.config, default harness/data/oracles_default.toml).
+profile (harness.oracles.config, default harness/data/oracles_default.toml). A batch is
+evaluated once per block (harness.oracles.evaluation.Evaluation) and every oracle judges that
+one evaluation (`Oracle.judge`).
 """
 
 from harness.oracles.analysis import EncounterAnalysis, analyse
@@ -14,7 +16,8 @@ from harness.oracles.config import (
     ColregScoreConfig, OracleConfig, default_oracle_config, load_oracle_profile, oracle_config_from_dict,
     oracle_profile_option,
 )
-from harness.oracles.evaluate import default_oracles, evaluate_all, run_passed
+from harness.oracles.evaluate import default_oracles, evaluate_all, judge_evaluation, renumber, run_passed
+from harness.oracles.evaluation import Evaluation, evaluation_blocks
 from harness.oracles.give_way import EarlyAction, NoPortTurn, ReadilyApparent, StarboardFirstAction
 from harness.oracles.safety import MinPassingDistance, NoCollision
 from harness.oracles.stand_on import StandOnCourse, StandOnSpeed
@@ -26,6 +29,7 @@ __all__ = [
     "ENCOUNTER_TYPES",
     "EarlyAction",
     "EncounterAnalysis",
+    "Evaluation",
     "GoalReached",
     "MinPassingDistance",
     "NoCollision",
@@ -48,6 +52,9 @@ __all__ = [
     "oracle_profile_option",
     "default_oracles",
     "evaluate_all",
+    "evaluation_blocks",
+    "judge_evaluation",
     "normalise_encounters",
+    "renumber",
     "run_passed",
 ]

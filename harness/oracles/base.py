@@ -6,9 +6,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from harness.oracles.analysis import EncounterAnalysis, analyse
+from harness.oracles.analysis import EncounterAnalysis
 from harness.oracles.config import OracleConfig
-from harness.oracles.types import RULE_BY_TYPE, OracleName, OracleResult, normalise_encounters
+from harness.oracles.evaluation import Evaluation
+from harness.oracles.types import RULE_BY_TYPE, OracleName, OracleResult
+from mvff.errors import InputError
 from mvff.sim.trajectory import Trajectory
 
 
@@ -26,12 +28,18 @@ class Oracle:
 
         `encounters` is (N, M): encounter-type strings (or enum members) per target slot.
         `counterfactual`: the batch's no-avoidance runs (harness.oracles.analysis).
-        `analysis` may be passed to share one `analyse(...)` between oracles.
+        `analysis` may be passed to share one `analyse(...)` between oracles; the pipeline
+        shares a whole `Evaluation` through `judge`.
         """
-        if analysis is None:
-            analysis = analyse(trajectory, config, counterfactual)
-        types = normalise_encounters(encounters, analysis.present)
-        return self._evaluate(trajectory, types, config, analysis)
+        return self.judge(Evaluation.build(trajectory, encounters, config, counterfactual, analysis))
+
+    def judge(self, evaluation: Evaluation) -> list[OracleResult]:
+        """Results for one evaluated block (harness.oracles.evaluation), run by run."""
+        if evaluation.encounters is None:
+            raise InputError(f"oracle {self.name.value}", "encounters",
+                             "an evaluation built with encounter types", None)
+        return self._evaluate(evaluation.trajectory, evaluation.encounters, evaluation.config,
+                              evaluation.analysis)
 
     def _evaluate(self, trajectory: Trajectory, types: np.ndarray, config: OracleConfig,
                   analysis: EncounterAnalysis) -> list[OracleResult]:

@@ -6,11 +6,9 @@ import dataclasses
 from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
-
-from harness.oracles.analysis import analyse
 from harness.oracles.base import Oracle
-from harness.oracles.config import OracleConfig, default_oracle_config
+from harness.oracles.config import OracleConfig
+from harness.oracles.evaluation import DEFAULT_BLOCK_RUNS, Evaluation, evaluation_blocks
 from harness.oracles.give_way import EarlyAction, NoPortTurn, ReadilyApparent, StarboardFirstAction
 from harness.oracles.safety import MinPassingDistance, NoCollision
 from harness.oracles.stand_on import StandOnCourse, StandOnSpeed
@@ -26,9 +24,22 @@ def default_oracles() -> tuple[Oracle, ...]:
             GoalReached(), RudderAngleLimit(), RudderRateLimit())
 
 
-# Runs analysed at once: bounds the (runs, targets, steps) temporaries (about 250 bytes per
-# element in all) to a few hundred MB for 1000-step runs with a few targets.
-DEFAULT_BLOCK_RUNS = 256
+def judge_evaluation(evaluation: Evaluation, oracles: Sequence[Oracle] | None = None
+                     ) -> list[list[OracleResult]]:
+    """Results per run of one evaluated block (runs numbered within the block)."""
+    oracles = default_oracles() if oracles is None else tuple(oracles)
+    per_run: list[list[OracleResult]] = [[] for _ in range(evaluation.n_runs)]
+    for oracle in oracles:
+        for result in oracle.judge(evaluation):
+            per_run[result.run].append(result)
+    return per_run
+
+
+def renumber(results: Sequence[Sequence[OracleResult]], start: int) -> list[list[OracleResult]]:
+    """A block's results with their run numbers shifted by the block's first run."""
+    if not start:
+        return [list(rs) for rs in results]
+    return [[dataclasses.replace(r, run=r.run + start) for r in rs] for rs in results]
 
 
 def evaluate_all(trajectory: Trajectory, encounters: Any, config: OracleConfig | None = None,
@@ -36,25 +47,12 @@ def evaluate_all(trajectory: Trajectory, encounters: Any, config: OracleConfig |
                  block_runs: int = DEFAULT_BLOCK_RUNS,
                  counterfactual: Trajectory | None = None) -> list[list[OracleResult]]:
     """Results per run: element n lists every oracle's results for run n (oracle order, then
-    target order). The geometry is analysed once per block of `block_runs` runs and shared by
-    the oracles. `counterfactual`: the no-avoidance runs, one per run (harness.pipeline)."""
-    config = config or default_oracle_config()
-    oracles = default_oracles() if oracles is None else tuple(oracles)
-    types = np.asarray(encounters, dtype=object)
-    n = trajectory.n_scenarios
-    per_run: list[list[OracleResult]] = [[] for _ in range(n)]
-    for start in range(0, n, max(1, block_runs)):
-        stop = min(n, start + max(1, block_runs))
-        block = trajectory if (start, stop) == (0, n) else trajectory.select(slice(start, stop))
-        block_types = types if (start, stop) == (0, n) else types[start:stop]
-        block_cf = (counterfactual if counterfactual is None or (start, stop) == (0, n)
-                    else counterfactual.select(slice(start, stop)))
-        analysis = analyse(block, config, block_cf)
-        for oracle in oracles:
-            for result in oracle.evaluate(block, block_types, config, analysis=analysis):
-                if start:
-                    result = dataclasses.replace(result, run=result.run + start)
-                per_run[result.run].append(result)
+    target order). The batch is evaluated once per block of `block_runs` runs
+    (harness.oracles.evaluation) and shared by the oracles. `counterfactual`: the no-avoidance
+    runs, one per run (harness.pipeline)."""
+    per_run: list[list[OracleResult]] = []
+    for start, evaluation in evaluation_blocks(trajectory, encounters, config, counterfactual, block_runs):
+        per_run += renumber(judge_evaluation(evaluation, oracles), start)
     return per_run
 
 
