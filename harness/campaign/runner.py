@@ -225,21 +225,27 @@ class CampaignConfig:
         digest = hashlib.sha256(json.dumps(variant, sort_keys=True).encode()).hexdigest()[:8]
         return f"{base}-g{digest}"
 
+    def encounters(self) -> list[Any]:
+        """Every encounter of the campaign, in index order."""
+        return generate_encounters(self.n_encounters, self.seed, types=self.kinds, config=self.generation)
+
     @property
     def n_workers(self) -> int:
         return self.workers if self.workers is not None else default_workers()
 
-    def units(self) -> list[WorkUnit]:
+    def units(self, encounters: Sequence[Any] | None = None) -> list[WorkUnit]:
         """The work units: encounters ordered by their longest TCPA (hence run duration), cut
         into chunks of batch_size, the same chunks for every navigator.
 
         A batch is simulated to the end of its longest run and a run that has ended still costs
         its share of every step, so batches of similar durations are cheaper: measured 40% less
-        CPU than contiguous index ranges for 2,000 encounters in batches of 500. This generates
-        every encounter once (about 0.1 ms each); results do not depend on the chunking.
+        CPU than contiguous index ranges for 2,000 encounters in batches of 500. `encounters`:
+        the campaign's (`generate_encounters`), generated here when not given; results do not
+        depend on the chunking.
         """
         n, size = self.n_encounters, self.batch_size
-        encounters = generate_encounters(n, self.seed, types=self.kinds, config=self.generation)
+        if encounters is None:
+            encounters = self.encounters()
         order = sorted(range(n), key=lambda k: (max(t.params.tcpa_min for t in encounters[k].targets), k))
         chunks = [tuple(sorted(order[s:s + size])) for s in range(0, n, size)]
         return [WorkUnit(index=v * len(chunks) + c, navigator=nav, chunk=c, indices=chunk)
@@ -272,16 +278,17 @@ def mark_not_applicable(result: BatchResult, names: Collection[OracleName], note
 
 
 def run_unit(config: CampaignConfig, unit: WorkUnit,
-             ctx_factory: Callable[[], HarnessContext] = HarnessContext.default) -> UnitResult:
+             ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
+             encounters: Sequence[Any] | None = None) -> UnitResult:
     """Generate, simulate, judge (and store) one work unit; return its compact summaries.
 
     The context is built here, per unit: it takes milliseconds against seconds of simulation,
-    and keeps workers free of process-global state.
+    and keeps workers free of process-global state. `encounters`: the campaign's, when the
+    caller has them (in-process); a worker, which gets only indices, generates its unit's.
     """
     ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
     indices = unit.indices
-    encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
-                                     config=config.generation, indices=indices)
+    encounters = _unit_encounters(config, unit, encounters)
     scenarios = generate_scenarios(encounters, unit.navigator)
     result = mark_not_applicable(evaluate_batch(scenarios, ctx), config.not_applicable)
     rows = result.run_rows()
@@ -301,11 +308,19 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
     return UnitResult(unit.index, summaries, written, n_mcap)
 
 
+def _unit_encounters(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[Any] | None) -> list[Any]:
+    if encounters is not None:
+        return [encounters[k] for k in unit.indices]
+    return generate_encounters(config.n_encounters, config.seed, types=config.kinds,
+                               config=config.generation, indices=unit.indices)
+
+
 # --------------------------------------------------------------------------------- resume
 
 
 def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
-                  ctx_factory: Callable[[], HarnessContext]) -> dict[int, UnitResult]:
+                  ctx_factory: Callable[[], HarnessContext],
+                  encounters: Sequence[Any] | None = None) -> dict[int, UnitResult]:
     """Units whose runs are all committed to this campaign, with summaries read back."""
     from harness.storage import RunDataset, query
 
@@ -318,9 +333,7 @@ def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
     sim, oracles_hash = ctx_factory().sim, config.oracles.hash
     done: dict[int, UnitResult] = {}
     for unit in units:
-        encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
-                                         config=config.generation, indices=unit.indices)
-        scenarios = generate_scenarios(encounters, unit.navigator)
+        scenarios = generate_scenarios(_unit_encounters(config, unit, encounters), unit.navigator)
         ids = [run_id(s, sim.rule_base_of(s).key, oracles_hash) for s in scenarios]
         if all(i in rows for i in ids) and not missing_recordings(
                 config.out, config.name, ids, [json.loads(rows[i]["oracles_json"]) for i in ids],
@@ -380,7 +393,8 @@ def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
 
 
 def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
-             ctx_factory: Callable[[], HarnessContext]) -> Iterator[UnitResult]:
+             ctx_factory: Callable[[], HarnessContext],
+             encounters: Sequence[Any] | None = None) -> Iterator[UnitResult]:
     if config.scheduler is not None:
         client = _connect(config)
         try:
@@ -391,7 +405,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
     workers = min(config.n_workers, len(units))
     if workers <= 1:
         for unit in units:
-            yield run_unit(config, unit, ctx_factory)
+            yield run_unit(config, unit, ctx_factory, encounters)
         return
     # spawn: no inherited state (threads, open files, DuckDB handles) and the same on every OS.
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
@@ -448,17 +462,18 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
         from harness.atomic_files import remove_stale_temporaries
 
         remove_stale_temporaries(config.out)  # left by a killed run; never a live writer's
-    all_units = config.units()
+    encounters = config.encounters()    # once: planning, resume and in-process units share them
+    all_units = config.units(encounters)
     units = all_units
     if only_units is not None:
         wanted = set(only_units)
         units = [u for u in units if u.index in wanted]
-    done = _stored_units(config, units, ctx_factory) if config.out is not None else {}
+    done = _stored_units(config, units, ctx_factory, encounters) if config.out is not None else {}
     pending = [u for u in units if u.index not in done]
     results = dict(done)
     with tqdm(total=len(pending), desc=config.name, unit="unit", file=sys.stderr, disable=not progress,
               dynamic_ncols=True) as bar:
-        for res in _execute(config, pending, ctx_factory):
+        for res in _execute(config, pending, ctx_factory, encounters):
             results[res.unit] = res
             bar.update(1)
     ordered = [results[u.index] for u in units]
