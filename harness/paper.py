@@ -26,11 +26,11 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from harness.encounters import ENCOUNTER_TYPES_BY_CODE, classify
+from harness.encounters import ClassificationConfig
 from harness.metrics import TurnDirection, compute_metrics
-from harness.oracles.analysis import ca_circle_entry, own_velocity_kn
+from harness.oracles.analysis import ca_circle_entry
 from harness.oracles.config import OracleConfig, default_oracle_config
-from harness.pipeline import simulate_with_counterfactual
+from harness.pipeline import classify_targets, simulate_with_counterfactual
 from harness.plots import RunRef, figure_moving_obstacle, figure_simulation_a, figure_simulation_b
 from harness.atomic_files import write_bytes_atomic
 from mvff.errors import InputError
@@ -166,29 +166,6 @@ def simulate_cases_with_counterfactuals(cases: Sequence[PaperCase], ctx: SimCont
     return [r for r, _ in done], [c for _, c in done]
 
 
-def encounter_types(trajectory: Trajectory) -> np.ndarray:
-    """(N, M) encounter type strings, classified (harness.encounters.classify) at the step where
-    each target entered the collision-avoidance circle, where the navigator starts to avoid it;
-    at t = 0 for a target that never entered. Own course and speed are over ground."""
-    n, m = trajectory.target_present.shape
-    if m == 0:
-        return np.empty((n, 0), dtype=object)
-    _, step = ca_circle_entry(trajectory)      # (N, M), 0 where never inside
-    rows = np.arange(n)[:, None]
-    vn, ve = own_velocity_kn(trajectory)
-    codes = classify(
-        trajectory.own_north_nm[rows, step], trajectory.own_east_nm[rows, step],
-        np.degrees(np.arctan2(ve, vn))[rows, step] % 360.0, np.hypot(vn, ve)[rows, step],
-        np.take_along_axis(trajectory.target_north_nm, step[..., None], -1)[..., 0],
-        np.take_along_axis(trajectory.target_east_nm, step[..., None], -1)[..., 0],
-        np.take_along_axis(trajectory.target_course_deg, step[..., None], -1)[..., 0],
-        np.take_along_axis(trajectory.target_speed_kn, step[..., None], -1)[..., 0],
-        trajectory.target_static(),
-    )
-    types = np.array([[ENCOUNTER_TYPES_BY_CODE[c].value for c in row] for row in codes], dtype=object)
-    return np.where(trajectory.target_present, types, "")
-
-
 @dataclass(frozen=True)
 class SummaryRow:
     """One scenario's measured outcome (harness.metrics). NaN min distance without obstacles."""
@@ -201,7 +178,7 @@ class SummaryRow:
     final_time_min: float
     max_cross_track_nm: float
     collision: bool            # min distance <= OracleConfig.collision_dist_nm (0.1 nm)
-    encounter: str             # encounter type(s) at circle entry, ";"-joined
+    encounter: str             # encounter type(s) at t = 0 (harness.pipeline.classify_targets), ";"-joined
     entered_ca: bool           # some obstacle came inside the collision-avoidance circle
     colregs_score: float
 
@@ -211,17 +188,20 @@ def summarise(cases: Sequence[PaperCase], refs: Sequence[RunRef],
               oracles: OracleConfig | None = None) -> tuple[SummaryRow, ...]:
     """Measure every case; metrics are computed once per simulated batch. counterfactuals[k]:
     the no-avoidance batch of refs[k] (simulate_cases_with_counterfactuals); without them,
-    alterations are measured against the course held when the risk began."""
-    metrics = {}
+    alterations are measured against the course held when the risk began.
+
+    The encounter is the pipeline's, classified at t = 0 (`mvff run` reports and judges the
+    same scenario by the same types)."""
+    measured = {}
     for k, (traj, _) in enumerate(refs):
-        if id(traj) not in metrics:
-            types = encounter_types(traj)
+        if id(traj) not in measured:
+            types = classify_targets(traj, ClassificationConfig())
             cf = counterfactuals[k] if counterfactuals is not None else None
-            metrics[id(traj)] = (compute_metrics(traj, types, oracles, counterfactual=cf), types)
-    ca_entered = {key: ca_circle_entry(traj)[0] for traj, _ in refs if (key := id(traj)) in metrics}
+            measured[id(traj)] = (compute_metrics(traj, types, oracles, counterfactual=cf), types,
+                                  ca_circle_entry(traj)[0])
     rows = []
     for case, (traj, i) in zip(cases, refs):
-        met, types = metrics[id(traj)]
+        met, types, ca_entered = measured[id(traj)]
         run = met.per_run
         present = traj.target_present[i]
         turn = TurnDirection.NONE.value
@@ -229,7 +209,7 @@ def summarise(cases: Sequence[PaperCase], refs: Sequence[RunRef],
             t_act = np.where(present, met.per_target["t_first_action_min"][i], np.nan)
             if np.isfinite(t_act).any():
                 turn = str(met.per_target["first_turn"][i, int(np.nanargmin(t_act))])
-        entered = bool(np.any(ca_entered[id(traj)][i] & present)) if present.size else False
+        entered = bool(np.any(ca_entered[i] & present)) if present.size else False
         rows.append(SummaryRow(
             id=case.id,
             simulation=case.simulation.value,
@@ -271,7 +251,7 @@ _MD_HEADERS = {
     "id": "id", "simulation": "sim", "min_dist_nm": "min dist (nm)", "first_turn": "first turn",
     "goal_reached": "goal reached", "final_time_min": "final time (min)",
     "max_cross_track_nm": "max cross-track (nm)", "collision": "collision",
-    "encounter": "encounter at circle entry", "entered_ca": "entered CA circle",
+    "encounter": "encounter (t = 0)", "entered_ca": "entered CA circle",
     "colregs_score": "COLREG score",
 }
 _MD_FORMATS = {"min_dist_nm": "{:.3f}", "final_time_min": "{:.1f}", "max_cross_track_nm": "{:.2f}",
@@ -295,8 +275,10 @@ def summary_markdown(rows: Sequence[SummaryRow]) -> str:
             f"distance <= {cfg.collision_dist_nm:g} nm. First turn: direction of the first course "
             f"alteration > {cfg.action_detect_deg:g} deg against the same scenario run without "
             "avoidance (track keeping alone), from when the encounter first posed a risk to the "
-            "closest approach (harness.metrics). Entered CA circle: the obstacle came inside the "
-            "navigator's collision-avoidance circle.")
+            "closest approach (harness.metrics). Encounter: the COLREG situation at t = 0, as "
+            "`mvff run` and the stored runs classify it (a static obstacle off the initial course "
+            "is no-risk). Entered CA circle: the obstacle came inside the navigator's "
+            "collision-avoidance circle.")
     return "\n".join(["# Paper experiments: summary", "", note, "", head, rule, *body, ""])
 
 

@@ -391,10 +391,27 @@ def _case_table(entry: dict, cases: list[str]) -> list[str]:
 
 
 def report_markdown(summary: dict, setup: Setup, argv: list[str], ctx: SimContext) -> str:
-    h, cases, log = summary["headline"], summary["cases"], summary["log"]
+    cases, log = summary["cases"], summary["log"]
+    lines = _intro_and_cost(summary, argv)
+    ruspini = next((r for r in log if np.allclose(r["x"], family.ruspini_vector())), None)
+    feasible = summary["feasible"]
+    lines += _feasible_section(feasible, log, cases)
+    chosen = summary["chosen"]
+    if chosen is not None and not feasible:
+        lines += _conflict_section(chosen, log, cases)
+    if chosen is not None:
+        lines += _chosen_section(summary, chosen, cases)
+    if ruspini is not None:
+        lines += ["## The first reconstruction (Ruspini) under the same checks", "", *_case_table(ruspini, cases), ""]
+    lines += _EVIDENCE_NOTES
+    return "\n".join(lines) + "\n"
+
+
+def _intro_and_cost(summary: dict, argv: list[str]) -> list[str]:
+    h = summary["headline"]
     # File names only: the report is committed and must not carry this machine's paths.
     shown = " ".join(Path(a).name if "/" in a else a for a in argv)
-    lines = ["# Identifying the lost membership functions (issue 9)", "",
+    return ["# Identifying the lost membership functions (issue 9)", "",
              "Reproduce (each run's candidates are kept as JSON lines with `--log`):", "",
              "```",
              "python -m harness.experiments.identify_rule_base --maxiter 20 --popsize 40 --seed 0 --log run1.jsonl",
@@ -417,19 +434,26 @@ def report_markdown(summary: dict, setup: Setup, argv: list[str], ctx: SimContex
                                                   "`ruspini` member + uniform draws") +
                f": {r['evaluations']} evaluations, {r['wall_s']:.0f} s" for k, r in enumerate(summary.get("runs", []))],
              f"- wall time {h['wall_s']:.0f} s on a shared 2-core machine.", ""]
-    ruspini = next((r for r in log if np.allclose(r["x"], family.ruspini_vector())), None)
-    feasible = summary["feasible"]
-    lines += ["## Feasible set", ""]
+
+
+def _spread_table(xs: np.ndarray) -> list[str]:
+    """Min .. max of each continuous parameter over the members xs, with its bounds."""
+    lines = ["| parameter | min | max | bounds |", "|---|---|---|---|"]
+    for k, p in enumerate(family.PARAMS):
+        if not p.integer:
+            lines.append(f"| {p.name} | {xs[:, k].min():.3g} | {xs[:, k].max():.3g} | {p.lo:g} .. {p.hi:g} |")
+    return lines
+
+
+def _feasible_section(feasible: list, log: list, cases: list[str]) -> list[str]:
+    lines = ["## Feasible set", ""]
     if feasible:
         xs = np.array([r["x"] for r in feasible])
         discrete = sorted({tuple(int(round(v)) for v in x[family.INTEGRALITY]) for x in xs})
         lines += [f"{len(feasible)} of {len(log)} evaluated members satisfy every hard constraint of all "
                   f"{len(cases)} cases. Discrete choices among them (reading, phi_from, product, closing): "
                   f"{discrete}. Spread of the continuous parameters over the feasible members (min .. max):", "",
-                  "| parameter | min | max | bounds |", "|---|---|---|---|"]
-        for k, p in enumerate(family.PARAMS):
-            if not p.integer:
-                lines.append(f"| {p.name} | {xs[:, k].min():.3g} | {xs[:, k].max():.3g} | {p.lo:g} .. {p.hi:g} |")
+                  *_spread_table(xs)]
         lines.append("")
     else:
         never, joint = conflicts(log, cases)
@@ -439,50 +463,55 @@ def report_markdown(summary: dict, setup: Setup, argv: list[str], ctx: SimContex
                   "Pairs of (individually satisfiable) constraints no evaluated member satisfies together: "
                   + (", ".join(f"({a[0]} {a[1]}, {b[0]} {b[1]})" for a, b in joint[:30]) or "none")
                   + (f" ... ({len(joint)} pairs)" if len(joint) > 30 else "") + ".", ""]
-    chosen = summary["chosen"]
-    if chosen is not None and not feasible:
-        pairs = _pairs(cases)
-        flat = np.asarray(chosen["violations"]).reshape(-1)
-        lines += ["## The smallest conflicting constraint set found", ""]
-        for j in np.flatnonzero(flat > 0):
-            meeting = [r for r in log if np.asarray(r["violations"]).reshape(-1)[j] == 0]
-            lines.append(f"- **{pairs[j][0]} {pairs[j][1]}** is violated by the chosen member; "
-                         f"{len(meeting)} of {len(log)} evaluated members meet it, none together with all the "
-                         "other constraints.")
-            if meeting:
-                best = min(meeting, key=lambda r: np.sum(r["violations"]))
-                others = [f"{pairs[k][0]} {pairs[k][1]} ({np.asarray(best['violations']).reshape(-1)[k]:.2f})"
-                          for k in np.flatnonzero(np.asarray(best["violations"]).reshape(-1) > 0)]
-                lines.append(f"  The member meeting it with the fewest other violations violates: {', '.join(others)}; "
-                             f"its minimum distances (nm): "
-                             + ", ".join(f"{c} {d:.2f}" for c, d in zip(cases, best["min_dist_nm"])) + ".")
-        relaxed = [r for r in log if not np.any((np.asarray(r["violations"]).reshape(-1) > 0) & (flat == 0))]
-        xs = np.array([r["x"] for r in relaxed])
-        discrete = sorted({tuple(int(round(v)) for v in x[family.INTEGRALITY]) for x in xs})
-        lines += ["", f"**Feasible set without that constraint:** {len(relaxed)} of {len(log)} evaluated members meet "
-                  f"every other hard constraint ({sum(prior_ok(r['x']) for r in relaxed)} of them also the "
-                  f"plausibility prior). Their discrete choices (reading index into family.READINGS, phi_from, "
-                  f"product, closing): {discrete}; their minimum passing distance over the 12 cases ranges "
-                  f"{min(min(r['min_dist_nm']) for r in relaxed):.2f} .. {max(min(r['min_dist_nm']) for r in relaxed):.2f} nm. "
-                  "Spread of the continuous parameters (min .. max over these members):", "",
-                  "| parameter | min | max | bounds |", "|---|---|---|---|"]
-        for k, p in enumerate(family.PARAMS):
-            if not p.integer:
-                lines.append(f"| {p.name} | {xs[:, k].min():.3g} | {xs[:, k].max():.3g} | {p.lo:g} .. {p.hi:g} |")
-        lines.append("")
-    if chosen is not None:
-        rb = family.decode(np.array(chosen["x"]), name="chosen")
-        lines += ["## Chosen member", "",
-                  ("Among the " + ("feasible members" if feasible else "evaluated members (none is feasible)")
-                   + (", those the plausibility prior accepts (`prior_ok`: Side terms abeam, front terms narrower "
-                      "than the back terms)" if summary["chosen_plausible"] else
-                      " (none passes the plausibility prior)")
-                   + ": the one with the lowest objective (fewest hard violations, then fewest tick-axis "
-                     "excursions, then the largest worst-case passing distance)."), "",
-                  *_member_table(rb), "", *_case_table(chosen, cases), ""]
-    if ruspini is not None:
-        lines += ["## The first reconstruction (Ruspini) under the same checks", "", *_case_table(ruspini, cases), ""]
-    lines += ["## Notes on the evidence", "",
+    return lines
+
+
+def _conflict_section(chosen: dict, log: list, cases: list[str]) -> list[str]:
+    """The constraints the chosen (infeasible) member violates, and the set without them."""
+    pairs = _pairs(cases)
+    flat = np.asarray(chosen["violations"]).reshape(-1)
+    lines = ["## The smallest conflicting constraint set found", ""]
+    for j in np.flatnonzero(flat > 0):
+        meeting = [r for r in log if np.asarray(r["violations"]).reshape(-1)[j] == 0]
+        lines.append(f"- **{pairs[j][0]} {pairs[j][1]}** is violated by the chosen member; "
+                     f"{len(meeting)} of {len(log)} evaluated members meet it, none together with all the "
+                     "other constraints.")
+        if meeting:
+            best = min(meeting, key=lambda r: np.sum(r["violations"]))
+            others = [f"{pairs[k][0]} {pairs[k][1]} ({np.asarray(best['violations']).reshape(-1)[k]:.2f})"
+                      for k in np.flatnonzero(np.asarray(best["violations"]).reshape(-1) > 0)]
+            lines.append(f"  The member meeting it with the fewest other violations violates: {', '.join(others)}; "
+                         f"its minimum distances (nm): "
+                         + ", ".join(f"{c} {d:.2f}" for c, d in zip(cases, best["min_dist_nm"])) + ".")
+    relaxed = [r for r in log if not np.any((np.asarray(r["violations"]).reshape(-1) > 0) & (flat == 0))]
+    xs = np.array([r["x"] for r in relaxed])
+    discrete = sorted({tuple(int(round(v)) for v in x[family.INTEGRALITY]) for x in xs})
+    lines += ["", f"**Feasible set without that constraint:** {len(relaxed)} of {len(log)} evaluated members meet "
+              f"every other hard constraint ({sum(prior_ok(r['x']) for r in relaxed)} of them also the "
+              f"plausibility prior). Their discrete choices (reading index into family.READINGS, phi_from, "
+              f"product, closing): {discrete}; their minimum passing distance over the 12 cases ranges "
+              f"{min(min(r['min_dist_nm']) for r in relaxed):.2f} .. {max(min(r['min_dist_nm']) for r in relaxed):.2f} nm. "
+              "Spread of the continuous parameters (min .. max over these members):", "",
+              *_spread_table(xs)]
+    lines.append("")
+    return lines
+
+
+def _chosen_section(summary: dict, chosen: dict, cases: list[str]) -> list[str]:
+    feasible = summary["feasible"]
+    rb = family.decode(np.array(chosen["x"]), name="chosen")
+    lines = ["## Chosen member", "",
+              ("Among the " + ("feasible members" if feasible else "evaluated members (none is feasible)")
+               + (", those the plausibility prior accepts (`prior_ok`: Side terms abeam, front terms narrower "
+                  "than the back terms)" if summary["chosen_plausible"] else
+                  " (none passes the plausibility prior)")
+               + ": the one with the lowest objective (fewest hard violations, then fewest tick-axis "
+                 "excursions, then the largest worst-case passing distance)."), "",
+              *_member_table(rb), "", *_case_table(chosen, cases), ""]
+    return lines
+
+
+_EVIDENCE_NOTES = ["## Notes on the evidence", "",
               "- Figure axes. The tick lists of Figs. 23-30 are paired with the figures as in FIGURE_AXES "
               "(module docstring) and enter as a soft constraint: the ship's Y while its X is inside the "
               "figure's X range must lie inside the Y range widened by half a tick. The column shows how far "
@@ -500,7 +529,6 @@ def report_markdown(summary: dict, setup: Setup, argv: list[str], ctx: SimContex
               "head-on cases (above).",
               "- Only the 12 paper cases drove the identification; generated campaigns were run afterwards, "
               "for the README, and never fed back.", ""]
-    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

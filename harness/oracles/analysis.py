@@ -110,22 +110,11 @@ class EncounterAnalysis:
     obligation: np.ndarray         # (N, M, T) stand-on obligation window
     stand_on_course_change_deg: np.ndarray  # (N, M, T) alteration since the window opened
     stand_on_speed_change: np.ndarray       # (N, M, T) |speed difference change| / reference
-    target_ids: tuple[tuple[str, ...], ...]
+    target_ids: tuple[tuple[str, ...], ...]  # per run, slot j = Trajectory.target_ids(run)[j]
     counterfactual: bool           # alterations measured against a counterfactual run
 
     def time_at(self, index: np.ndarray) -> np.ndarray:
         return self.t_min[index]
-
-
-def _target_ids(traj: Trajectory) -> tuple[tuple[str, ...], ...]:
-    # The simulator fills target slots in the order of scenario.obstacles.
-    ids = []
-    for n, scen in enumerate(traj.scenarios):
-        row = []
-        for j in range(traj.max_targets):
-            row.append(scen.obstacles[j].id if j < len(scen.obstacles) else f"target-{j}")
-        ids.append(tuple(row))
-    return tuple(ids)
 
 
 def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
@@ -227,7 +216,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
         opened=opened, i_open=i_open, window=window, alteration_deg=alteration,
         has_action=has_action, i_action=i_action, reference_surge_kn=ref_surge,
         obligation=obligation, stand_on_course_change_deg=so_course, stand_on_speed_change=so_speed,
-        target_ids=_target_ids(traj),
+        target_ids=tuple(traj.target_ids(i) for i in range(n)),
         counterfactual=counterfactual is not None,
     )
 

@@ -257,19 +257,43 @@ ROUTE_RGBA = (1.0, 1.0, 1.0, 0.6)
 CIRCLE_RGBA = (0.2, 0.9, 0.35, 0.9)
 
 
-def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
-           events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any], o: McapOptions) -> None:
-    foxglove, ch, msg, MCAPWriteOptions = _fg()
+@dataclass(frozen=True)
+class _RunSteps:
+    """Run k's active steps as the recording draws them, vectorised, in metres (x = east,
+    y = north); target arrays are (present slots, steps)."""
+
+    steps: np.ndarray
+    t_min: np.ndarray
+    ns: np.ndarray
+    own_x: np.ndarray
+    own_y: np.ndarray
+    heading: np.ndarray
+    speed_over_ground_kn: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    tx: np.ndarray
+    ty: np.ndarray
+    tcourse: np.ndarray
+    tspeed: np.ndarray
+    tdist: np.ndarray
+    tcpa: np.ndarray
+    dcpa: np.ndarray
+    ids: list[str]
+    is_static: list[bool]
+    enc: list[str | None]
+    modes: np.ndarray
+    update_at: set[int]
+
+
+def _run_steps(traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
+               o: McapOptions) -> _RunSteps:
     sc = traj.scenarios[k]
     steps = np.flatnonzero(traj.active()[k])
     t_min = traj.t_min[steps]
     ns = o.start_time_ns + np.round(t_min * NS_PER_MIN).astype(np.int64)
-
-    # Everything per step, vectorised, in metres (x = east, y = north).
     own_x = traj.own_east_nm[k, steps] * METRES_PER_NM
     own_y = traj.own_north_nm[k, steps] * METRES_PER_NM
     heading = traj.own_heading_deg[k, steps]
-    speed_over_ground_kn = np.hypot(traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps])
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
     slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
@@ -277,120 +301,180 @@ def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: li
     ty = traj.target_north_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
     tcourse = traj.target_course_deg[k][np.ix_(slots, steps)]
     tspeed = traj.target_speed_kn[k][np.ix_(slots, steps)]
-    tdist = np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM
     tcpa, dcpa = cpa_from_states(
         traj.own_north_nm[k, steps], traj.own_east_nm[k, steps], heading,
         traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps],
         traj.target_north_nm[k][np.ix_(slots, steps)], traj.target_east_nm[k][np.ix_(slots, steps)],
         tcourse, tspeed)
-    ids = [sc.obstacles[m].id if m < len(sc.obstacles) else f"target-{m}" for m in slots]
-    is_static = [m < len(sc.obstacles) and sc.obstacles[m].kind is ObstacleKind.STATIC for m in slots]
-    enc = [encounters[m] for m in slots]
-    labels = {g.value: g.label for g in GuidanceMode}
-    modes = traj.mode[k, steps].astype(int)
     update_at = set(np.unique(np.round(np.linspace(0, steps.size - 1, min(steps.size, o.track_updates_max)))).astype(int).tolist())
+    return _RunSteps(
+        steps=steps, t_min=t_min, ns=ns, own_x=own_x, own_y=own_y, heading=heading,
+        speed_over_ground_kn=np.hypot(traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps]),
+        lat=lat, lon=lon, tx=tx, ty=ty, tcourse=tcourse, tspeed=tspeed,
+        tdist=np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM, tcpa=tcpa, dcpa=dcpa,
+        ids=[traj.target_ids(k)[m] for m in slots],
+        is_static=[m < len(sc.obstacles) and sc.obstacles[m].kind is ObstacleKind.STATIC for m in slots],
+        enc=[encounters[m] for m in slots], modes=traj.mode[k, steps].astype(int), update_at=update_at)
 
+
+class _Channels:
+    """The recording's channels (`topics`), in one foxglove context."""
+
+    def __init__(self, foxglove, ch, ctx):
+        self.tf = ch.FrameTransformChannel(TOPIC_TF, context=ctx)
+        self.static = ch.SceneUpdateChannel(TOPIC_SCENE_STATIC, context=ctx)
+        self.ships = ch.SceneUpdateChannel(TOPIC_SCENE_SHIPS, context=ctx)
+        self.tracks = ch.SceneUpdateChannel(TOPIC_SCENE_TRACKS, context=ctx)
+        self.path = ch.PosesInFrameChannel(TOPIC_PATH, context=ctx)
+        self.fix = ch.LocationFixChannel(TOPIC_FIX, context=ctx)
+        self.log = ch.LogChannel(TOPIC_ORACLE_LOG, context=ctx)
+        self.metrics = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
+
+
+class _EventLog:
+    """Oracle events (sorted by time, untimed last) logged as the timeline passes them."""
+
+    def __init__(self, events: list[dict[str, Any]], s: _Scene, log_ch, run: _RunSteps, start_time_ns: int):
+        self.events, self.s, self.log_ch, self.run, self.start_ns = events, s, log_ch, run, start_time_ns
+        self.next = 0
+
+    def flush(self, until_min: float | None) -> None:
+        """Log every pending event timed at or before `until_min` (None: all that remain)."""
+        events, msg, run = self.events, self.s.m, self.run
+        while self.next < len(events) and (until_min is None or (
+                events[self.next]["t_min"] is not None and events[self.next]["t_min"] <= until_min)):
+            ev = events[self.next]
+            t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
+            t_ns = max(int(run.ns[0]), self.start_ns + int(round(t_ev * NS_PER_MIN)))
+            level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
+            self.log_ch.log(msg.Log(timestamp=self.s.ts(t_ns), level=level, message=_event_text(ev),
+                                    name=f"oracle/{ev['name']}"),
+                            log_time=t_ns)
+            self.next += 1
+
+
+def _log_ships(chs: _Channels, s: _Scene, run: _RunSteps, j: int, t_ns: int, mode: str) -> list[dict[str, Any]]:
+    """Step j's own ship and targets on the ships topic; returns the targets' metrics."""
+    entities = [s.ship(t_ns, "own_ship", float(run.own_x[j]), float(run.own_y[j]), float(run.heading[j]),
+                       float(run.speed_over_ground_kn[j]), OWN_RGBA, f"own ship · {mode}")]
+    targets_json = []
+    for i, tid in enumerate(run.ids):
+        label = " · ".join(x for x in (tid, run.enc[i], f"{run.tdist[i, j]:.2f} nm") if x)
+        entities.append(s.ship(t_ns, f"target/{tid}", float(run.tx[i, j]), float(run.ty[i, j]),
+                               float(run.tcourse[i, j]), float(run.tspeed[i, j]),
+                               STATIC_RGBA if run.is_static[i] else TARGET_RGBA, label, static=run.is_static[i]))
+        targets_json.append({"id": tid, "encounter": run.enc[i], "distance_nm": _finite(run.tdist[i, j]),
+                             "dcpa_nm": _finite(run.dcpa[i, j]), "tcpa_min": _finite(run.tcpa[i, j])})
+    chs.ships.log(s.m.SceneUpdate(entities=entities), log_time=t_ns)
+    return targets_json
+
+
+def _step_metrics(traj: Trajectory, k: int, run: _RunSteps, j: int, mode: str,
+                  targets_json: list[dict[str, Any]]) -> dict[str, Any]:
+    """The metrics channel's message for step j (METRICS_JSON_SCHEMA)."""
+    step = run.steps[j]
+    nearest = int(np.argmin(run.tdist[:, j])) if run.ids else None
+    near = targets_json[nearest] if nearest is not None else None
+    return {
+        "t_min": float(run.t_min[j]),
+        "heading_deg": _finite(run.heading[j]),
+        "surge_kn": _finite(traj.own_surge_kn[k, step]),
+        "rudder_deg": _finite(traj.rudder_deg[k, step]),
+        "psi_tk_deg": _finite(traj.psi_tk_deg[k, step]),
+        "psi_ca_deg": _finite(traj.psi_ca_deg[k, step]),
+        "psi_d_deg": _finite(traj.psi_d_deg[k, step]),
+        "cross_track_nm": _finite(traj.cross_track_nm[k, step]),
+        "mode": mode,
+        "mode_code": int(run.modes[j]),
+        "nearest_target_id": run.ids[nearest] if nearest is not None else None,
+        "nearest_distance_nm": near["distance_nm"] if near is not None else None,
+        "nearest_dcpa_nm": near["dcpa_nm"] if near is not None else None,
+        "nearest_tcpa_min": near["tcpa_min"] if near is not None else None,
+        "targets": targets_json,
+    }
+
+
+class _Tracks:
+    """Tracks and the own path, re-sent in full at the update steps. Message objects are
+    immutable: each step's point and pose is built once and reused in every update (most of
+    the writing time otherwise)."""
+
+    def __init__(self, s: _Scene, run: _RunSteps):
+        self.s, self.run = s, run
+        self.own_pts = s.points(run.own_x, run.own_y)
+        self.own_poses = [s.pose(float(x), float(y), float(h)) for x, y, h in zip(run.own_x, run.own_y, run.heading)]
+        self.tgt_pts = [s.points(run.tx[i], run.ty[i]) for i in range(len(run.ids))]
+
+    def log(self, chs: _Channels, j: int, t_ns: int, o: McapOptions) -> None:
+        s, msg, run = self.s, self.s.m, self.run
+        keep = _decimate(j, o.track_points_max)
+        keep = keep.tolist()
+        lines = [msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="track/own_ship",
+                                 lines=[s.line([self.own_pts[q] for q in keep], OWN_RGBA)])]
+        for i, tid in enumerate(run.ids):
+            if not run.is_static[i]:
+                lines.append(msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id=f"track/{tid}",
+                                             lines=[s.line([self.tgt_pts[i][q] for q in keep], TARGET_RGBA)]))
+        chs.tracks.log(msg.SceneUpdate(entities=lines), log_time=t_ns)
+        chs.path.log(msg.PosesInFrame(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME,
+                                      poses=[self.own_poses[q] for q in keep]), log_time=t_ns)
+
+
+def _log_steps(chs: _Channels, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
+               events: _EventLog, o: McapOptions) -> None:
+    """Every active step, in time order: the events due, frame, ships, fix, metrics, tracks."""
+    msg = s.m
+    labels = {g.value: g.label for g in GuidanceMode}
+    tracks = _Tracks(s, run)
+    for j in range(run.steps.size):
+        t_ns = int(run.ns[j])
+        events.flush(float(run.t_min[j]) - 1e-9)
+        chs.tf.log(msg.FrameTransform(timestamp=s.ts(t_ns), parent_frame_id=WORLD_FRAME, child_frame_id=OWN_SHIP_FRAME,
+                                      translation=msg.Vector3(x=float(run.own_x[j]), y=float(run.own_y[j]), z=0.0),
+                                      rotation=s.quat(float(run.heading[j]))), log_time=t_ns)
+        mode = labels.get(int(run.modes[j]), str(int(run.modes[j])))
+        targets_json = _log_ships(chs, s, run, j, t_ns, mode)
+        chs.fix.log(msg.LocationFix(timestamp=s.ts(t_ns), frame_id=OWN_SHIP_FRAME, latitude=float(run.lat[j]),
+                                    longitude=float(run.lon[j]), altitude=0.0), log_time=t_ns)
+        chs.metrics.log(_step_metrics(traj, k, run, j, mode, targets_json), log_time=t_ns)
+        if j in run.update_at:
+            tracks.log(chs, j, t_ns, o)
+
+
+def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]) -> None:
+    """The scenario attachments and the metadata records (run, versions)."""
+    writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
+                  data=toml_text.encode("utf-8"))
+    writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
+                  data=sc.canonical_json().encode("utf-8"))
+    run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
+    writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
+                                       for key, v in run_meta.items()})
+    writer.write_metadata("mvff.versions", {
+        **{key: str(v) for key, v in versions().items()},
+        "mcap_format": str(MCAP_FORMAT_VERSION),
+        "foxglove_sdk": _dist_version("foxglove-sdk"),
+        "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
+        "time": "log_time = start_time_ns + t_min * 60 s",
+    })
+
+
+def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
+           events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any], o: McapOptions) -> None:
+    foxglove, ch, msg, MCAPWriteOptions = _fg()
+    sc = traj.scenarios[k]
+    run = _run_steps(traj, k, slots, encounters, o)
     s = _Scene(msg, o)
-    # Message objects are immutable: build each step's point and pose once and reuse them in
-    # every track and path update (most of the writing time otherwise).
-    own_pts = s.points(own_x, own_y)
-    own_poses = [s.pose(float(x), float(y), float(h)) for x, y, h in zip(own_x, own_y, heading)]
-    tgt_pts = [s.points(tx[i], ty[i]) for i in range(len(ids))]
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=MCAPWriteOptions())
     try:
-        tf_ch = ch.FrameTransformChannel(TOPIC_TF, context=ctx)
-        static_ch = ch.SceneUpdateChannel(TOPIC_SCENE_STATIC, context=ctx)
-        ships_ch = ch.SceneUpdateChannel(TOPIC_SCENE_SHIPS, context=ctx)
-        tracks_ch = ch.SceneUpdateChannel(TOPIC_SCENE_TRACKS, context=ctx)
-        path_ch = ch.PosesInFrameChannel(TOPIC_PATH, context=ctx)
-        fix_ch = ch.LocationFixChannel(TOPIC_FIX, context=ctx)
-        log_ch = ch.LogChannel(TOPIC_ORACLE_LOG, context=ctx)
-        metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
-
-        ev_i = 0
-
-        def flush_events(until_min: float | None) -> None:
-            nonlocal ev_i
-            while ev_i < len(events) and (until_min is None or
-                                          (events[ev_i]["t_min"] is not None and events[ev_i]["t_min"] <= until_min)):
-                ev = events[ev_i]
-                t_ev = ev["t_min"] if ev["t_min"] is not None else float(t_min[-1])
-                t_ns = max(int(ns[0]), o.start_time_ns + int(round(t_ev * NS_PER_MIN)))
-                level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
-                log_ch.log(msg.Log(timestamp=s.ts(t_ns), level=level, message=_event_text(ev),
-                                   name=f"oracle/{ev['name']}"),
-                           log_time=t_ns)
-                ev_i += 1
-
-        static_ch.log(_static_scene(s, sc, int(ns[0]), own_x[0], own_y[0]), log_time=int(ns[0]))
-        for j in range(steps.size):
-            t_ns = int(ns[j])
-            flush_events(float(t_min[j]) - 1e-9)
-            tf_ch.log(msg.FrameTransform(timestamp=s.ts(t_ns), parent_frame_id=WORLD_FRAME, child_frame_id=OWN_SHIP_FRAME,
-                                         translation=msg.Vector3(x=float(own_x[j]), y=float(own_y[j]), z=0.0),
-                                         rotation=s.quat(float(heading[j]))), log_time=t_ns)
-            mode = labels.get(int(modes[j]), str(int(modes[j])))
-            entities = [s.ship(t_ns, "own_ship", float(own_x[j]), float(own_y[j]), float(heading[j]),
-                               float(speed_over_ground_kn[j]), OWN_RGBA, f"own ship · {mode}")]
-            targets_json = []
-            for i, tid in enumerate(ids):
-                label = " · ".join(x for x in (tid, enc[i], f"{tdist[i, j]:.2f} nm") if x)
-                entities.append(s.ship(t_ns, f"target/{tid}", float(tx[i, j]), float(ty[i, j]), float(tcourse[i, j]),
-                                       float(tspeed[i, j]), STATIC_RGBA if is_static[i] else TARGET_RGBA, label,
-                                       static=is_static[i]))
-                targets_json.append({"id": tid, "encounter": enc[i], "distance_nm": _finite(tdist[i, j]),
-                                     "dcpa_nm": _finite(dcpa[i, j]), "tcpa_min": _finite(tcpa[i, j])})
-            ships_ch.log(msg.SceneUpdate(entities=entities), log_time=t_ns)
-            fix_ch.log(msg.LocationFix(timestamp=s.ts(t_ns), frame_id=OWN_SHIP_FRAME, latitude=float(lat[j]),
-                                       longitude=float(lon[j]), altitude=0.0), log_time=t_ns)
-            nearest = int(np.argmin(tdist[:, j])) if ids else None
-            metrics_ch.log({
-                "t_min": float(t_min[j]),
-                "heading_deg": _finite(heading[j]),
-                "surge_kn": _finite(traj.own_surge_kn[k, steps[j]]),
-                "rudder_deg": _finite(traj.rudder_deg[k, steps[j]]),
-                "psi_tk_deg": _finite(traj.psi_tk_deg[k, steps[j]]),
-                "psi_ca_deg": _finite(traj.psi_ca_deg[k, steps[j]]),
-                "psi_d_deg": _finite(traj.psi_d_deg[k, steps[j]]),
-                "cross_track_nm": _finite(traj.cross_track_nm[k, steps[j]]),
-                "mode": mode,
-                "mode_code": int(modes[j]),
-                "nearest_target_id": ids[nearest] if nearest is not None else None,
-                "nearest_distance_nm": targets_json[nearest]["distance_nm"] if nearest is not None else None,
-                "nearest_dcpa_nm": targets_json[nearest]["dcpa_nm"] if nearest is not None else None,
-                "nearest_tcpa_min": targets_json[nearest]["tcpa_min"] if nearest is not None else None,
-                "targets": targets_json,
-            }, log_time=t_ns)
-            if j in update_at:
-                keep = _decimate(j, o.track_points_max)
-                keep = keep.tolist()
-                lines = [msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="track/own_ship",
-                                         lines=[s.line([own_pts[q] for q in keep], OWN_RGBA)])]
-                for i, tid in enumerate(ids):
-                    if not is_static[i]:
-                        lines.append(msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id=f"track/{tid}",
-                                                     lines=[s.line([tgt_pts[i][q] for q in keep], TARGET_RGBA)]))
-                tracks_ch.log(msg.SceneUpdate(entities=lines), log_time=t_ns)
-                path_ch.log(msg.PosesInFrame(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME,
-                                             poses=[own_poses[q] for q in keep]), log_time=t_ns)
-        flush_events(None)
-
-        t0 = int(ns[0])
-        writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
-                      data=toml_text.encode("utf-8"))
-        writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
-                      data=sc.canonical_json().encode("utf-8"))
-        run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
-        writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
-                                           for key, v in run_meta.items()})
-        writer.write_metadata("mvff.versions", {
-            **{key: str(v) for key, v in versions().items()},
-            "mcap_format": str(MCAP_FORMAT_VERSION),
-            "foxglove_sdk": _dist_version("foxglove-sdk"),
-            "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
-            "time": "log_time = start_time_ns + t_min * 60 s",
-        })
+        chs = _Channels(foxglove, ch, ctx)
+        event_log = _EventLog(events, s, chs.log, run, o.start_time_ns)
+        t0 = int(run.ns[0])
+        chs.static.log(_static_scene(s, sc, t0, run.own_x[0], run.own_y[0]), log_time=t0)
+        _log_steps(chs, s, traj, k, run, event_log, o)
+        event_log.flush(None)
+        _write_records(writer, sc, t0, toml_text, run_meta)
     finally:
         writer.close()
 
