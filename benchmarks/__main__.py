@@ -1,8 +1,10 @@
-"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|campaign]`: one markdown table.
+"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|campaign|evaluation] [--ref-tree DIR]`: one markdown table.
 
 Every row of the table is measured in this run, side by side, so the ratio columns compare
 numbers taken on the same machine under the same load. Exit code 1 if simpful disagrees with
 mvff beyond its tolerance (the comparison would then not be of the same controller).
+`--ref-tree DIR` (another checkout, e.g. a git worktree of main) adds that checkout's campaign
+CPU time to the evaluation part, measured alternately with this one's (benchmarks.evaluation).
 """
 
 from __future__ import annotations
@@ -11,25 +13,30 @@ import argparse
 import sys
 import time
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 from benchmarks.campaign import run_campaign_section
 from benchmarks.config import BenchConfig
+from benchmarks.evaluation import EvaluationBenchConfig, run_evaluation
 from benchmarks.fuzzy import SIMPFUL_TOLERANCE_DEG, run_fuzzy
 from benchmarks.fuzzy_engines import run_fuzzy_engines
 from benchmarks.navigators import run_navigators
 from benchmarks.results import Section, machine_info, machine_lines, markdown_table
 from benchmarks.simulator import run_simulator
 
-PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "campaign")
+PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "campaign", "evaluation")
 
 
-def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Section]:
+def run(cfg: BenchConfig, only: str | None = None, progress=None,
+        evaluation: EvaluationBenchConfig | None = None) -> list[Section]:
     """The sections selected by `only` (all when None), in the table's order."""
+    evaluation = evaluation or EvaluationBenchConfig()
     runners = {"fuzzy": lambda: run_fuzzy(cfg.fuzzy),
                "fuzzy-engines": lambda: run_fuzzy_engines(cfg.fuzzy),
                "simulator": lambda: run_simulator(cfg.simulator),
                "navigators": lambda: run_navigators(cfg.navigators),
-               "campaign": lambda: run_campaign_section(cfg.campaign)}
+               "campaign": lambda: run_campaign_section(cfg.campaign),
+               "evaluation": lambda: run_evaluation(evaluation)}
     sections = []
     for part in PARTS:
         if only is None or only == part:
@@ -58,11 +65,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, for a smoke run")
     parser.add_argument("--only", choices=PARTS, help="run one part only")
+    parser.add_argument("--ref-tree", type=Path, metavar="DIR",
+                        help="another checkout whose campaign CPU time the evaluation part measures too")
     args = parser.parse_args(argv)
+    if args.ref_tree is not None and not (args.ref_tree / "harness" / "campaign").is_dir():
+        parser.error(f"--ref-tree {args.ref_tree}: expected a checkout with harness/campaign/")
     cfg = BenchConfig.quick() if args.quick else BenchConfig()
+    evaluation = (EvaluationBenchConfig.quick(args.ref_tree) if args.quick
+                  else EvaluationBenchConfig(ref_tree=args.ref_tree))
     info = machine_info()  # before the run: the load average is that of the machine we were given
     start = time.perf_counter()
-    sections = run(cfg, args.only, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    sections = run(cfg, args.only, progress=lambda msg: print(msg, file=sys.stderr, flush=True),
+                   evaluation=evaluation)
     print(render(sections, "quick" if args.quick else "full", time.perf_counter() - start, info))
     failures = agreement_failures(sections)
     for failure in failures:

@@ -117,3 +117,20 @@ def test_navigator_section_times_mvff_and_sbmpc_side_by_side():
         assert set(row.measures) == {Engine.MVFF, Engine.SBMPC}
         assert all(m.value > 0 for m in row.measures.values())
     assert "mvff ÷ sbmpc" in markdown_table([section])
+
+
+def test_evaluation_rows_compare_judging_and_time_a_reference_checkout(tmp_path):
+    from benchmarks.evaluation import THIS_TREE, EvaluationBenchConfig, run_evaluation
+
+    cfg = EvaluationBenchConfig(batch_encounters=7, repeats=1, campaign_encounters=7, campaign_repeats=1,
+                                ref_tree=THIS_TREE)
+    section = run_evaluation(cfg)
+    assert section.available, section.reason
+    assert [r.benchmark.split(":")[0] for r in section.rows] == ["judge a batch"] * 2 + ["campaign CPU time, 1 worker"] * 2
+    assert section.rows[2].measures[Engine.MVFF].timed == 7
+    for key in ("evaluation.judge.separate_cpu_s", "evaluation.judge.shared_cpu_s",
+                "evaluation.campaign_cpu_s.this checkout", "evaluation.campaign_cpu_s.reference checkout (--ref-tree)"):
+        assert section.facts[key] > 0
+    bad = run_evaluation(EvaluationBenchConfig(batch_encounters=7, repeats=1, campaign_encounters=7,
+                                               campaign_repeats=1, ref_tree=tmp_path))
+    assert not bad.available and "expected a checkout" in bad.reason
