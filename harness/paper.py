@@ -35,7 +35,7 @@ from harness.plots import RunRef, figure_moving_obstacle, figure_simulation_a, f
 from harness.atomic_files import write_bytes_atomic
 from mvff.errors import InputError
 from mvff.scenario import Scenario, load_scenario
-from mvff.sim import SimContext, Trajectory, group_for_batching, simulate
+from mvff.sim import SimContext, Trajectory, group_for_batching
 
 __all__ = [
     "FIGURE_CAPTIONS",
