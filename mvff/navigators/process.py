@@ -38,7 +38,6 @@ import os
 import queue
 import signal
 import subprocess
-import sys
 import threading
 import weakref
 from collections.abc import Mapping, Sequence
@@ -232,6 +231,13 @@ class _Child:
         proc.wait()
 
 
+def _shut_down(child: _Child, grace_s: float) -> None:
+    """The end of a child that did nothing wrong: `shutdown`, then closed within grace_s."""
+    if not child.closed:
+        child.send(encode(Shutdown()))
+        child.close(grace_s=grace_s)
+
+
 class ProcessNavigator(Navigator):
     """A navigator whose `step` runs in a child process speaking docs/navigator_protocol.md.
 
@@ -312,9 +318,8 @@ class ProcessNavigator(Navigator):
         if self._finalizer is not None:
             self._finalizer.detach()
             self._finalizer = None
-        if child is not None and not child.closed:
-            child.send(encode(Shutdown()))
-            child.close(grace_s=self.shutdown_grace_s)
+        if child is not None:
+            _shut_down(child, self.shutdown_grace_s)
 
     def __enter__(self) -> "ProcessNavigator":
         return self
@@ -335,7 +340,7 @@ class ProcessNavigator(Navigator):
         self._child = child
         # Killed when the navigator is collected or at exit; the callback holds the child, not
         # the navigator, so it never keeps the navigator alive.
-        self._finalizer = weakref.finalize(self, _Child.close, child, cls.shutdown_grace_s)
+        self._finalizer = weakref.finalize(self, _shut_down, child, cls.shutdown_grace_s)
         hello = Hello(mvff_version=__version__, navigator=cls.name, navigator_version=cls.version)
         reply: HelloReply = self._request(hello, self._all_ids(), cls.startup_timeout_s)
         if reply.protocol != PROTOCOL_VERSION:

@@ -236,12 +236,15 @@ def test_a_dropped_navigator_takes_its_child_with_it(fake_navigator, batch, tmp_
 
     scenarios, observations = batch
     monkeypatch.setenv("FAKE_PID_FILE", str(tmp_path / "pid"))
+    monkeypatch.setenv("FAKE_RECORD", str(tmp_path / "received"))
     cls = make_process_navigator([sys.executable, str(FAKE), "ok"])
     nav = cls(scenarios, [cls.Params()] * len(scenarios), SimContext.default())
     _run(nav, observations[:1], len(scenarios))
     del nav
     gc.collect()
     assert _wait_gone(_pids(tmp_path / "pid")[0])
+    # It was told to shut down, not only killed.
+    assert (tmp_path / "received").read_text().splitlines()[-1] == '{"type":"shutdown"}'
 
 
 def test_params_are_validated_and_sent_in_reset(batch, tmp_path, monkeypatch):
