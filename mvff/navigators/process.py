@@ -51,8 +51,8 @@ from mvff import __version__
 from mvff.errors import RULE_BROKEN, InputError, echo, validation_errors
 from mvff.navigators.api import Command, Navigator, Observation, StepResult
 from mvff.navigators.protocol import (
-    PROTOCOL_VERSION, REPLY_TO, CommandReply, Hello, HelloReply, Leg, MessageType, OwnShip, Point, Ready,
-    Reset, RowObservation, RunSpec, Shutdown, Step, Target, encode,
+    PROTOCOL_VERSION, REPLY_TO, CommandReply, Hello, HelloReply, MessageType, Ready, Reset, RunSpec, Shutdown,
+    encode,
 )
 from mvff.sim.trajectory import GuidanceMode
 from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn, wrap_pi
@@ -284,7 +284,8 @@ class ProcessNavigator(Navigator):
         runs = [RunSpec(row=i, scenario_id=s.id, seed=s.seed, dt_min=s.dt_min, duration_min=s.duration_min,
                         params=p.model_dump(mode="json"))
                 for i, (s, p) in enumerate(zip(self.scenarios, self.params))]
-        reply: Ready = self._request(Reset(batch=self._batch, runs=runs), self._all_ids(), self.timeout_s)
+        reply: Ready = self._request(MessageType.RESET, encode(Reset(batch=self._batch, runs=runs)), self._all_ids(),
+                                     self.timeout_s, "reset reply")
         if reply.batch != self._batch:
             self._fail(FailureKind.OUT_OF_ORDER, self._all_ids(), "reset reply.batch",
                        f"the batch of the reset ({self._batch})", reply.batch)
@@ -295,9 +296,9 @@ class ProcessNavigator(Navigator):
             raise RuntimeError(f"{type(self).__qualname__}.step without a running child: before init_state, "
                                "or after close or a failure")
         ids = tuple(obs.scenario_ids)
-        message = Step(batch=self._batch, step=self._step, rows=observation_rows(obs))
         what = f"step {self._step} reply"
-        reply: CommandReply = self._request(message, ids, self.timeout_s)
+        reply: CommandReply = self._request(MessageType.STEP, step_line(self._batch, self._step, obs), ids,
+                                            self.timeout_s, what)
         if (reply.batch, reply.step) != (self._batch, self._step):
             self._fail(FailureKind.OUT_OF_ORDER, ids, f"{what}.batch, step",
                        f"batch {self._batch}, step {self._step}", _Said(f"batch {reply.batch}, step {reply.step}"))
@@ -342,7 +343,8 @@ class ProcessNavigator(Navigator):
         # the navigator, so it never keeps the navigator alive.
         self._finalizer = weakref.finalize(self, _shut_down, child, cls.shutdown_grace_s)
         hello = Hello(mvff_version=__version__, navigator=cls.name, navigator_version=cls.version)
-        reply: HelloReply = self._request(hello, self._all_ids(), cls.startup_timeout_s)
+        reply: HelloReply = self._request(MessageType.HELLO, encode(hello), self._all_ids(), cls.startup_timeout_s,
+                                          "hello reply")
         if reply.protocol != PROTOCOL_VERSION:
             self._fail(FailureKind.MISMATCH, self._all_ids(), "hello reply.protocol",
                        f"protocol version {PROTOCOL_VERSION} (the version mvff speaks)", reply.protocol)
@@ -353,14 +355,13 @@ class ProcessNavigator(Navigator):
 
     # --- one exchange --------------------------------------------------------------------------
 
-    def _request(self, message, ids: Sequence[str], timeout_s: float):
-        kind = MessageType(message.type)
+    def _request(self, kind: MessageType, line: bytes, ids: Sequence[str], timeout_s: float, what: str):
+        """Send one request line and return its validated reply (or fail, the child killed)."""
         reply_type, model = REPLY_TO[kind]
-        what = f"step {message.step} reply" if kind is MessageType.STEP else f"{kind.value} reply"
         child = self._child
         if child is None:
             raise RuntimeError(f"{type(self).__qualname__}: a request without a running child (after close or a failure)")
-        child.send(encode(message))
+        child.send(line)
         line = child.receive(timeout_s)
         if line is None:
             self._fail(FailureKind.TIMED_OUT, ids, what, f"a {reply_type.value!r} reply within {timeout_s:g} s",
@@ -439,32 +440,42 @@ def _course_speed(vel_nm_per_min: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return course, nm_per_min_to_kn(np.hypot(vel_nm_per_min[..., 0], vel_nm_per_min[..., 1]))
 
 
-def observation_rows(obs: Observation) -> list[RowObservation]:
-    """The `rows` of a step message: the observation in degrees, knots and nm."""
-    heading = compass_deg(obs.own_heading_rad)
-    own_course, own_speed = _course_speed(obs.own_vel_nm_per_min)
-    service = nm_per_min_to_kn(obs.service_speed_nm_per_min)
-    tgt_course, tgt_speed = _course_speed(obs.target_vel_nm_per_min)
+def step_line(batch: int, step: int, obs: Observation) -> bytes:
+    """The `step` message of an observation, as one line: degrees, knots and nm.
+
+    Written from the arrays' `tolist()` with json, not through the pydantic models (the cost per
+    row of building six models was most of a step's time, benchmarks/process_navigator.py); the
+    keys are those of `protocol.Step`, and a test validates the lines against it. Python writes
+    a float as its shortest round-trip decimal, and refuses NaN (the simulator stops a
+    non-finite run before it is observed).
+    """
+    heading = compass_deg(obs.own_heading_rad).tolist()
+    own_course, own_speed = (a.tolist() for a in _course_speed(obs.own_vel_nm_per_min))
+    service = nm_per_min_to_kn(obs.service_speed_nm_per_min).tolist()
+    tgt_course, tgt_speed = (a.tolist() for a in _course_speed(obs.target_vel_nm_per_min))
+    pos, tgt_pos = obs.own_pos_nm.tolist(), obs.target_pos_nm.tolist()
     leg = obs.leg
+    start, end = leg.start.tolist(), leg.end.tolist()
+    length, along, cross, to_end = (a.tolist() for a in (leg.length_nm, leg.along_nm, leg.cross_nm, leg.to_end_nm))
+    present = obs.target_present.tolist()
     rows = []
-    for k in range(len(obs.rows)):
-        slots = np.flatnonzero(obs.target_present[k])
-        if len(slots) != len(obs.target_ids[k]):
-            raise ValueError(f"row {k}: {len(slots)} present target slots but {len(obs.target_ids[k])} target ids")
-        targets = [Target(id=tid, north_nm=float(obs.target_pos_nm[k, j, 0]), east_nm=float(obs.target_pos_nm[k, j, 1]),
-                          course_deg=float(tgt_course[k, j]), speed_kn=float(tgt_speed[k, j]))
-                   for tid, j in zip(obs.target_ids[k], slots)]
-        rows.append(RowObservation(
-            row=int(obs.rows[k]), scenario_id=obs.scenario_ids[k], t_min=float(obs.t_min[k]),
-            own=OwnShip(north_nm=float(obs.own_pos_nm[k, 0]), east_nm=float(obs.own_pos_nm[k, 1]),
-                        heading_deg=float(heading[k]), course_deg=float(own_course[k]),
-                        speed_kn=float(own_speed[k]), service_speed_kn=float(service[k])),
-            leg=Leg(start=Point(north_nm=float(leg.start[k, 0]), east_nm=float(leg.start[k, 1])),
-                    end=Point(north_nm=float(leg.end[k, 0]), east_nm=float(leg.end[k, 1])),
-                    length_nm=float(leg.length_nm[k]), along_nm=float(leg.along_nm[k]),
-                    cross_track_nm=float(leg.cross_nm[k]), to_end_nm=float(leg.to_end_nm[k])),
-            targets=targets))
-    return rows
+    for k, (row, t) in enumerate(zip(obs.rows.tolist(), obs.t_min.tolist())):
+        slots = [j for j, p in enumerate(present[k]) if p]
+        ids = obs.target_ids[k]
+        if len(slots) != len(ids):
+            raise ValueError(f"row {row}: {len(slots)} present target slots but {len(ids)} target ids")
+        rows.append({
+            "row": row, "scenario_id": obs.scenario_ids[k], "t_min": t,
+            "own": {"north_nm": pos[k][0], "east_nm": pos[k][1], "heading_deg": heading[k],
+                    "course_deg": own_course[k], "speed_kn": own_speed[k], "service_speed_kn": service[k]},
+            "leg": {"start": {"north_nm": start[k][0], "east_nm": start[k][1]},
+                    "end": {"north_nm": end[k][0], "east_nm": end[k][1]},
+                    "length_nm": length[k], "along_nm": along[k], "cross_track_nm": cross[k], "to_end_nm": to_end[k]},
+            "targets": [{"id": tid, "north_nm": tgt_pos[k][j][0], "east_nm": tgt_pos[k][j][1],
+                         "course_deg": tgt_course[k][j], "speed_kn": tgt_speed[k][j]} for tid, j in zip(ids, slots)],
+        })
+    message = {"type": MessageType.STEP.value, "batch": batch, "step": step, "rows": rows}
+    return json.dumps(message, separators=(",", ":"), allow_nan=False).encode("utf-8") + b"\n"
 
 
 def command_from_reply(reply: CommandReply) -> Command:

@@ -121,6 +121,21 @@ def test_floats_reach_the_child_exactly(fake_navigator, batch, tmp_path, monkeyp
     assert [[t["id"] for t in r["targets"]] for r in step["rows"]] == [list(t) for t in obs.target_ids]
 
 
+def test_step_lines_follow_the_step_schema(paper_batch, campaign_batch):
+    import json
+
+    from mvff.navigators.process import step_line
+    from mvff.navigators.protocol import Step, encode
+
+    for obs in (paper_batch.observations[0], paper_batch.observations[-1], campaign_batch.observations[5]):
+        line = step_line(3, 7, obs)
+        assert line.endswith(b"\n") and line.count(b"\n") == 1
+        data = json.loads(line)
+        model = Step.model_validate(data)  # strict: every key known, every type exact
+        assert json.loads(encode(model)) == data
+        assert (model.batch, model.step, [r.row for r in model.rows]) == (3, 7, obs.rows.tolist())
+
+
 # --- failures: a clear error, the child gone, nothing hanging ------------------------------
 
 
