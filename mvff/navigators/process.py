@@ -339,6 +339,7 @@ class ProcessNavigator(Navigator):
                                         f"an executable command (argv {echo(list(cls.command))})",
                                         _Said(exc.strerror or str(exc))) from None
         self._child = child
+        self._batch = -1  # batches are numbered per child
         # Killed when the navigator is collected or at exit; the callback holds the child, not
         # the navigator, so it never keeps the navigator alive.
         self._finalizer = weakref.finalize(self, _shut_down, child, cls.shutdown_grace_s)
