@@ -24,6 +24,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[2]
 CLIENT_SPEC = f"{ROOT / 'examples' / 'navigators' / 'starboard_process.py'}:StarboardProcess"
 REFERENCE_SPEC = f"{HERE / 'starboard_reference.py'}:StarboardReference"
+PLUGIN_FILE = ROOT / "examples" / "navigators" / "starboard_rule.py"
 COUNT = 7  # one encounter of each kind, one work unit per navigator
 
 
@@ -31,9 +32,15 @@ def _by_index(result, navigator: str) -> dict:
     return {s.index: s for s in result.summaries if s.navigator == navigator}
 
 
-def test_campaign_through_the_client_gives_the_reference_verdicts(tmp_path):
-    result = api.run_campaign(count=COUNT, navigators=[REFERENCE_SPEC, CLIENT_SPEC], workers=2, out=tmp_path / "out")
-    ref, out = _by_index(result, "starboard-reference"), _by_index(result, "starboard-rule-client")
+@pytest.mark.parametrize("in_process, name", [
+    (REFERENCE_SPEC, "starboard-reference"),
+    (f"{PLUGIN_FILE}:StarboardRule", "starboard-rule"),
+], ids=["test-reference", "example-plugin"])
+def test_campaign_through_the_client_gives_the_in_process_verdicts(tmp_path, in_process, name):
+    if not Path(in_process.rsplit(":", 1)[0]).is_file():
+        pytest.skip(f"{in_process} is not in this tree")
+    result = api.run_campaign(count=COUNT, navigators=[in_process, CLIENT_SPEC], workers=2, out=tmp_path / "out")
+    ref, out = _by_index(result, name), _by_index(result, "starboard-rule-client")
     assert sorted(ref) == sorted(out) == list(range(COUNT))
     for k in range(COUNT):
         a, b = ref[k], out[k]
@@ -41,7 +48,7 @@ def test_campaign_through_the_client_gives_the_reference_verdicts(tmp_path):
         assert (a.passed, a.collision) == (b.passed, b.collision), k
         assert [(v.name, v.passed) for v in a.oracles] == [(v.name, v.passed) for v in b.oracles], k
         assert math.isclose(a.min_dist_nm, b.min_dist_nm, rel_tol=0, abs_tol=1e-9), k
-    # Both branches of the rule ran: some runs avoided a collision the other kinds did not.
+    # Both outcomes occur, so agreement is not the trivial all-pass or all-fail.
     assert any(s.passed for s in ref.values()) and not all(s.passed for s in ref.values())
 
 
