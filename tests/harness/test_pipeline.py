@@ -92,7 +92,7 @@ def test_counterfactual_pairs_each_run_with_its_baseline_in_a_mixed_batch():
     traj, cf = simulate_with_counterfactual(scenarios, ctx)
     assert traj.n_scenarios == cf.n_scenarios == 3
     assert [s.id for s in cf.scenarios] == [s.id for s in scenarios]
-    assert all(s.own_ship.navigator.kind is BASELINE_NAVIGATOR for s in cf.scenarios)
+    assert all(s.own_ship.navigator.kind == BASELINE_NAVIGATOR.value for s in cf.scenarios)
     # the run under test equals the run simulated alone (runs in a batch are independent)
     for i, s in enumerate(scenarios):
         alone = simulate([s], ctx)
