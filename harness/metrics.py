@@ -54,7 +54,8 @@ import numpy as np
 from harness.oracles.analysis import (
     EncounterAnalysis, analyse, masked_max, masked_min, own_course_deg, take_t,
 )
-from harness.oracles.config import OracleConfig, default_oracle_config
+from harness.oracles.collision import min_clearance_nm
+from harness.oracles.config import CollisionRule, OracleConfig, default_oracle_config
 from harness.oracles.types import (
     CROSSING_GIVE_WAY, CROSSING_STAND_ON, GIVE_WAY_TYPES, HEAD_ON, OVERTAKING_GIVE_WAY,
     STAND_ON_TYPES, normalise_encounters,
@@ -137,8 +138,8 @@ def run_metrics(trajectory: Trajectory, encounters: Any = None, config: OracleCo
                 analysis: EncounterAnalysis | None = None) -> dict[str, np.ndarray]:
     """Per run (N,):
 
-    min_dist_nm (over all targets; NaN without targets), collision (min range <= the collision
-    distance), goal_reached, goal_time_min, final_time_min (last active step);
+    min_dist_nm (over all targets; NaN without targets), collision (under the profile's collision rule,
+    harness.oracles.collision: by default min range <= the collision distance), goal_reached, goal_time_min, final_time_min (last active step);
     path_length_nm (sum of step lengths over active steps), planned_length_nm (start through
     every waypoint), path_length_ratio; cross_track_rms_nm and max_cross_track_nm over active
     steps; max_course_deviation_deg: max |course over ground - bearing of the active leg|;
@@ -181,7 +182,7 @@ def run_metrics(trajectory: Trajectory, encounters: Any = None, config: OracleCo
         ratio = np.where(planned > 0.0, path / np.where(planned > 0.0, planned, 1.0), np.nan)
     return {
         "min_dist_nm": min_dist,
-        "collision": np.nan_to_num(min_dist, nan=np.inf) <= config.collision_dist_nm,
+        "collision": _collided(trajectory, an, config, min_dist),
         "goal_reached": trajectory.goal_reached.astype(bool),
         "goal_time_min": trajectory.goal_time_min.astype(float),
         "final_time_min": an.t_min[last],
@@ -193,6 +194,17 @@ def run_metrics(trajectory: Trajectory, encounters: Any = None, config: OracleCo
         "max_course_deviation_deg": max_dev,
         "colregs_score": score,
     }
+
+
+def _collided(trajectory: Trajectory, an: EncounterAnalysis, config: OracleConfig,
+              min_dist: np.ndarray) -> np.ndarray:
+    """(N,) whether a run collided with any target under the profile's collision rule."""
+    if config.collision.rule is CollisionRule.CENTRE_DISTANCE:
+        return np.nan_to_num(min_dist, nan=np.inf) <= config.collision_dist_nm
+    if not trajectory.max_targets:
+        return np.zeros(trajectory.n_scenarios, dtype=bool)
+    _, least, _ = min_clearance_nm(trajectory, an.dist_nm, an.valid, config)
+    return np.any(np.nan_to_num(least, nan=np.inf) <= 0.0, axis=-1)
 
 
 def _safety_score(r: np.ndarray, config: OracleConfig) -> np.ndarray:

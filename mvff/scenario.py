@@ -212,7 +212,32 @@ class NavigatorSpec(Spec):
         return self
 
 
-class OwnShipSpec(Spec):
+# Ship size. The longest ships afloat are about 400 m long and 62 m wide; the bounds leave room.
+PLAUSIBLE_LENGTH_M = 500.0
+# Optional fields added after schema version 1 that are left out of `canonical_json` when
+# absent, so the content hashes and run ids of scenarios without them do not change.
+OPTIONAL_REALISM_KEYS = ("length_m", "beam_m", "environment", "sensors")
+PLAUSIBLE_BEAM_M = 100.0
+
+
+class HullSize(Spec):
+    """Optional length and beam of a ship (metres), as trafficgen's `static.dimensions` gives
+    them. Both or neither; without them a collision rule that needs a hull uses the oracle
+    profile's assumed size (harness.oracles.collision)."""
+
+    length_m: Annotated[Number, Field(gt=0.0, le=PLAUSIBLE_LENGTH_M, allow_inf_nan=False)] | None = None
+    beam_m: Annotated[Number, Field(gt=0.0, le=PLAUSIBLE_BEAM_M, allow_inf_nan=False)] | None = None
+
+    @model_validator(mode="after")
+    def _both_or_neither(self) -> "HullSize":
+        if (self.length_m is None) != (self.beam_m is None):
+            raise FieldsError(("length_m", "beam_m"), "give both length_m and beam_m, or neither")
+        if self.length_m is not None and self.beam_m > self.length_m:
+            raise FieldsError(("length_m", "beam_m"), f"beam_m ({self.beam_m}) must not exceed length_m ({self.length_m})")
+        return self
+
+
+class OwnShipSpec(HullSize):
     """The own ship: start position, heading and service speed, and its route. The first
     waypoint is the start of the first leg (see the module's docstring), not a goal."""
 
@@ -231,7 +256,7 @@ class OwnShipSpec(Spec):
     navigator: NavigatorSpec = NavigatorSpec()
 
 
-class ObstacleSpec(Spec):
+class ObstacleSpec(HullSize):
     """A static obstacle, or a moving one with a constant course and speed, or a moving one that
     follows a route of waypoints (the first route point is its start)."""
 
@@ -265,6 +290,75 @@ class ObstacleSpec(Spec):
         return self
 
 
+# Environment. The strongest tidal streams run at 10-20 kn in a few narrows (Saltstraumen,
+# Moskstraumen); 15 kn bounds any sea area a COLREG encounter is tested in. Wind drift (leeway)
+# is a few per cent of the wind speed: 5 kn is a hurricane on a high-sided ship.
+PLAUSIBLE_CURRENT_KN = 15.0
+PLAUSIBLE_WIND_DRIFT_KN = 5.0
+MAX_BREAKPOINTS = 1000
+
+
+CurrentKn = Annotated[Number, Field(ge=0.0, le=PLAUSIBLE_CURRENT_KN, allow_inf_nan=False)]
+WindDriftKn = Annotated[Number, Field(ge=0.0, le=PLAUSIBLE_WIND_DRIFT_KN, allow_inf_nan=False)]
+BreakpointTime = Annotated[Number, Field(ge=0.0, le=24 * 60.0, allow_inf_nan=False)]
+
+
+class _Flow(Spec):
+    """A uniform flow: the compass direction it flows TOWARD (set_deg) and its speed (drift_kn),
+    either constant or given at breakpoints (t_min, set_deg, drift_kn), between which its north
+    and east components are interpolated linearly (held before the first and after the last), so
+    a set that reverses passes through slack water as a tide does."""
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        constant = self.set_deg is not None or self.drift_kn is not None
+        if constant and self.breakpoints is not None:
+            raise FieldsError(("set_deg", "drift_kn", "breakpoints"),
+                              "give set_deg and drift_kn, or breakpoints, not both")
+        if self.breakpoints is None and (self.set_deg is None or self.drift_kn is None):
+            raise FieldsError(("set_deg", "drift_kn"), "a constant flow needs both set_deg and drift_kn")
+        if self.breakpoints is not None:
+            times = [p.t_min for p in self.breakpoints]
+            if any(b <= a for a, b in zip(times, times[1:])):
+                raise FieldsError(("breakpoints.*.t_min",), f"breakpoint times must increase strictly, got {times[:10]}")
+        return self
+
+
+class CurrentPoint(Spec):
+    t_min: BreakpointTime
+    set_deg: CompassDeg
+    drift_kn: CurrentKn
+
+
+class CurrentSpec(_Flow):
+    __doc__ = "The current. " + _Flow.__doc__
+    set_deg: CompassDeg | None = None
+    drift_kn: CurrentKn | None = None
+    breakpoints: Annotated[list[CurrentPoint], Field(min_length=1, max_length=MAX_BREAKPOINTS)] | None = None
+
+
+class WindDriftPoint(Spec):
+    t_min: BreakpointTime
+    set_deg: CompassDeg
+    drift_kn: WindDriftKn
+
+
+class WindDriftSpec(_Flow):
+    __doc__ = "The wind drift (the leeway the wind gives the ship). " + _Flow.__doc__
+    set_deg: CompassDeg | None = None
+    drift_kn: WindDriftKn | None = None
+    breakpoints: Annotated[list[WindDriftPoint], Field(min_length=1, max_length=MAX_BREAKPOINTS)] | None = None
+
+
+class EnvironmentSpec(Spec):
+    """Current and wind drift over the scenario's area (mvff.world.environment). They move own
+    ship: its velocity over ground is its velocity through the water plus both. Targets move as
+    scripted, over ground (trafficgen's sog/cog are over ground), whatever the environment."""
+
+    current: CurrentSpec | None = None
+    wind_drift: WindDriftSpec | None = None
+
+
 class Scenario(Spec):
     """One scenario: own ship, its route and navigator, the obstacles, duration and time step."""
 
@@ -279,6 +373,7 @@ class Scenario(Spec):
     origin: Origin = Origin()
     own_ship: OwnShipSpec
     obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
+    environment: EnvironmentSpec | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> "Scenario":
@@ -326,6 +421,11 @@ class Scenario(Spec):
         data = self.model_dump(mode="json")
         if data["own_ship"]["navigator"]["rule_base"] is None:
             del data["own_ship"]["navigator"]["rule_base"]
+        # Likewise the realism fields (ship size, environment, sensors) when absent.
+        for table in (data, data["own_ship"], *data["obstacles"]):
+            for key in OPTIONAL_REALISM_KEYS:
+                if key in table and table[key] is None:
+                    del table[key]
         return json.dumps(data, sort_keys=True, separators=(",", ":"))
 
     def content_hash(self) -> str:

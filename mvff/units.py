@@ -32,6 +32,10 @@ def min_to_s(t_min):
     return t_min * SECONDS_PER_MINUTE
 
 
+def m_to_nm(length_m):
+    return length_m / METRES_PER_NM
+
+
 def wrap_pi(angle_rad):
     """Wrap to [-pi, pi)."""
     return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi

@@ -19,6 +19,9 @@ Conversion:
   speed keeps the previous leg's speed (the start speed for the first leg). Speed interpolation
   between legs (interpStart/interpEnd, mBeforeLegChange) is not modelled: speeds change at the
   waypoint.
+- Ship dimensions (trafficgen's `static.dimensions.length/width`, 0.0.7's `static.length/width`,
+  metres) become the ship's `length_m` and `beam_m`; `harness.interop.situation_export` writes
+  them back.
 - Consecutive waypoints closer than `_SAME_POINT_NM` are merged (trafficgen writes a target with
   sog 0 as two identical waypoints; a zero-length leg has no direction).
 """
@@ -164,6 +167,7 @@ def _own_ship(track: Track, origin: tuple[float, float], settings: ImportSetting
         "speed_kn": speed.value_kn,
         "waypoints": [{"north_nm": n, "east_nm": e} for n, e in goals],
     }
+    spec.update(_size(track))
     path_pts = [(route.north_nm[0], route.east_nm[0]), *goals]
     route_nm = sum(math.hypot(n1 - n0, e1 - e0) for (n0, e0), (n1, e1) in zip(path_pts, path_pts[1:]))
     return spec, route_nm / (speed.value_kn / MINUTES_PER_HOUR)
@@ -180,7 +184,7 @@ def _target(track: Track, index: int, origin: tuple[float, float], source: str) 
             for n, e, s in zip(route.north_nm, route.east_nm, route.speeds)
         ]
         points.append({"north_nm": route.north_nm[-1], "east_nm": route.east_nm[-1]})
-        return {"id": ident, "kind": "moving", "route": points}
+        return {"id": ident, "kind": "moving", "route": points, **_size(track)}
     speed = track.start_speed
     if speed is None:
         # A merged (zero-length) route still says how fast the ship went: not at all.
@@ -202,7 +206,15 @@ def _target(track: Track, index: int, origin: tuple[float, float], source: str) 
         "east_nm": route.east_nm[0],
         "course_deg": course,
         "speed_kn": speed.value_kn,
+        **_size(track),
     }
+
+
+def _size(track: Track) -> dict[str, float]:
+    """The ship's length_m and beam_m when the situation gives its dimensions."""
+    if track.length_m is None:
+        return {}
+    return {"length_m": track.length_m, "beam_m": track.beam_m}
 
 
 def _slug(text: str) -> str:
@@ -224,6 +236,14 @@ def _scenario(body: dict[str, Any], source: str) -> Scenario:
     raise AssertionError("unreachable")
 
 
+def _without_sizes(scenario: Scenario) -> Scenario:
+    """The scenario without ship sizes: what the id hash is taken over, so a situation keeps the
+    id it had before dimensions were imported (the sizes are still part of every run id)."""
+    own = scenario.own_ship.model_copy(update={"length_m": None, "beam_m": None})
+    obstacles = [o.model_copy(update={"length_m": None, "beam_m": None}) for o in scenario.obstacles]
+    return scenario.model_copy(update={"own_ship": own, "obstacles": obstacles})
+
+
 def situation_to_scenario(
     data: dict[str, Any],
     source: str,
@@ -239,7 +259,8 @@ def situation_to_scenario(
     whole minutes and clamped to [`duration_floor_min`, `duration_cap_min`] (trafficgen's 30 min
     own-ship route -> 45 min).
     The id is `ms-<title slug>-<hash>`, the hash taken over the scenario's content with the
-    navigator kind left out, so one situation keeps one id under every navigator.
+    navigator kind and the ship sizes left out, so one situation keeps one id under every
+    navigator and the id it had before sizes were imported.
     """
     try:
         kind = NavigatorKind(navigator)
@@ -273,7 +294,7 @@ def situation_to_scenario(
         "obstacles": obstacles,
     }
     draft = _scenario({**body, "id": "pending"}, source)
-    digest = draft.with_navigator(NavigatorKind.MVFF).content_hash()[:SITUATION_ID_HASH_LEN]
+    digest = _without_sizes(draft.with_navigator(NavigatorKind.MVFF)).content_hash()[:SITUATION_ID_HASH_LEN]
     scenario = _scenario({**body, "id": f"{SITUATION_ID_PREFIX}-{_slug(title)}-{digest}"}, source)
     return scenario.with_navigator(kind)
 

@@ -14,6 +14,7 @@ on every waypoint of a ship, so for its files the two readings agree.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from enum import Enum
@@ -50,6 +51,9 @@ class Track:
     leg_speed_paths: tuple[str, ...]
     cog_deg: float | None
     heading_deg: float | None
+    # Length and beam in metres, both or neither (`_dimensions`).
+    length_m: float | None = None
+    beam_m: float | None = None
 
 
 # --- form detection ----------------------------------------------------------------------------
@@ -133,6 +137,28 @@ def _ident(ship: TgShip | MsShip) -> str | None:
     return ship.static.id
 
 
+def _dimensions(ship: TgShip | MsShip, path: str, source: str) -> dict[str, float]:
+    """{length_m, beam_m} from `static.dimensions` (trafficgen 0.9) or `static.length/width`
+    (0.0.7), {} when the ship has none; one without the other is an error naming it."""
+    static = ship.static
+    if static is None:
+        return {}
+    dims = static.dimensions
+    length = dims.length if dims is not None and dims.length is not None else static.length
+    width = dims.width if dims is not None and dims.width is not None else static.width
+    if length is None and width is None:
+        return {}
+    if length is None or width is None:
+        where = "dimensions." if dims is not None else ""
+        missing = "length" if length is None else "width"
+        raise InputError(source, f"{path}.static.{where}{missing}",
+                         "both length and width (beam) in metres, or neither", "only the other one")
+    if width > length:
+        raise InputError(source, f"{path}.static.dimensions.width" if dims is not None else f"{path}.static.width",
+                         f"a width (beam) not above the length ({length} m)", width)
+    return {"length_m": float(length), "beam_m": float(width)}
+
+
 def _tg_track(ship: TgShip, path: str) -> Track:
     wps = ship.waypoints or []
     initial = ship.initial
@@ -210,6 +236,10 @@ def parse_situation(data: dict[str, Any], source: str) -> ParsedSituation:
     else:
         sit = validate_model(MsSituation, data, source)
         to_track = _ms_track
-    own = to_track(sit.ownShip, "ownShip")
-    targets = [to_track(t, f"targetShips.{i}") for i, t in enumerate(sit.targetShips or [])]
+
+    def track(ship, path: str) -> Track:
+        return dataclasses.replace(to_track(ship, path), **_dimensions(ship, path, source))
+
+    own = track(sit.ownShip, "ownShip")
+    targets = [track(t, f"targetShips.{i}") for i, t in enumerate(sit.targetShips or [])]
     return ParsedSituation(form, sit.title or "", sit.description or "", own, tuple(targets))

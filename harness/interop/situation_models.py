@@ -4,7 +4,7 @@ Every key of the schema is declared and any other key is an error, so a misspelt
 (`targetShip` for `targetShips`, `sgo` for `sog` in one leg) is reported rather than read as
 "absent". The fields the converter uses are typed strictly (real JSON numbers, no numeric strings,
 finite, latitude in [-90, 90], longitude in [-180, 180], speeds in [0, PLAUSIBLE_SPEED_KN],
-angles in [0, 360]); descriptive fields it does not use (dimensions, ship type, navStatus,
+angles in [0, 360], ship dimensions within mvff's bounds); descriptive fields it does not use (ship type, navStatus,
 turn radius, XTDs, interpolation settings, ...) are accepted with any value and ignored.
 
 Field names are the JSON (camelCase) keys, so pydantic's error locations are JSON paths.
@@ -24,7 +24,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from mvff.scenario import PLAUSIBLE_SPEED_KN
+from mvff.scenario import PLAUSIBLE_BEAM_M, PLAUSIBLE_LENGTH_M, PLAUSIBLE_SPEED_KN
 
 LatDeg = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
 LonDeg = Annotated[float, Field(ge=-180.0, le=180.0, allow_inf_nan=False)]
@@ -37,8 +37,27 @@ class _Json(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
+# Ship dimensions in metres, bounded like a scenario's length_m / beam_m.
+LengthM = Annotated[float, Field(gt=0.0, le=PLAUSIBLE_LENGTH_M, allow_inf_nan=False)]
+BeamM = Annotated[float, Field(gt=0.0, le=PLAUSIBLE_BEAM_M, allow_inf_nan=False)]
+
+
+class TgDimensions(_Json):
+    """trafficgen 0.9's `static.dimensions`: length and width (beam) are read; a, b, c, d (the
+    AIS antenna offsets from bow, stern, port and starboard) are accepted and not used."""
+
+    length: LengthM | None = None
+    width: BeamM | None = None
+    a: Any = None
+    b: Any = None
+    c: Any = None
+    d: Any = None
+
+
 class _Static(_Json):
-    """Static ship data; only the identifier and the name are used (to name the obstacle).
+    """Static ship data; the identifier and name (to name the obstacle) and the dimensions
+    (trafficgen 0.9: `dimensions.length/width`, maritime-schema 0.0.7: `length`, `width`) are
+    used, as the ship's length_m and beam_m.
 
     Declared: the keys of trafficgen 0.9's ShipStatic and maritime-schema 0.0.7's ShipStatic.
     """
@@ -48,9 +67,9 @@ class _Static(_Json):
     mmsi: Any = None
     imo: Any = None
     callSign: Any = None
-    dimensions: Any = None
-    length: Any = None
-    width: Any = None
+    dimensions: TgDimensions | None = None
+    length: LengthM | None = None
+    width: BeamM | None = None
     height: Any = None
     draught: Any = None
     speedMax: Any = None

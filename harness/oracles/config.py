@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
+from enum import Enum
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -69,6 +70,48 @@ class ColregScoreConfig(_Strict):
         return self
 
 
+class CollisionRule(str, Enum):
+    """How the no-collision oracle and the `collision` metric decide that two ships collided."""
+
+    CENTRE_DISTANCE = "centre-distance"  # centres within collision_dist_nm (ships as points)
+    HULL_OVERLAP = "hull-overlap"        # the ships' rectangles (length x beam, on their headings) touch
+    SHIP_DOMAIN = "ship-domain"          # the target's centre enters own ship's elliptical domain
+
+
+class CollisionConfig(_Strict):
+    """The collision rule (harness.oracles.collision) and what it needs. Only the centre-distance
+    rule reads `collision_dist_nm`; the other two judge a clearance whose limit is 0 nm.
+
+    assumed_length_m / assumed_beam_m: the hull of a ship whose scenario gives no length_m and
+    beam_m. domain_ahead_lengths / domain_abeam_lengths: semi-axes of own ship's elliptical domain
+    along and across its heading, in own ship lengths, centred on own ship.
+    """
+
+    rule: CollisionRule = CollisionRule.CENTRE_DISTANCE
+    assumed_length_m: Annotated[Number, Field(gt=0.0, le=500.0, allow_inf_nan=False)] = 185.0
+    assumed_beam_m: Annotated[Number, Field(gt=0.0, le=100.0, allow_inf_nan=False)] = 30.0
+    domain_ahead_lengths: Annotated[Number, Field(gt=0.0, le=50.0, allow_inf_nan=False)] = 4.0
+    domain_abeam_lengths: Annotated[Number, Field(gt=0.0, le=50.0, allow_inf_nan=False)] = 1.6
+
+    @model_validator(mode="after")
+    def _beam_within_length(self) -> "CollisionConfig":
+        if self.assumed_beam_m > self.assumed_length_m:
+            raise ValueError(f"assumed_beam_m ({self.assumed_beam_m}) must not exceed assumed_length_m "
+                             f"({self.assumed_length_m})")
+        return self
+
+    def describe(self, collision_dist_nm: float) -> str:
+        """One line for reports: which rule judged collisions, with its numbers."""
+        if self.rule is CollisionRule.CENTRE_DISTANCE:
+            return f"centre distance <= {collision_dist_nm:g} nm"
+        if self.rule is CollisionRule.HULL_OVERLAP:
+            return (f"hull overlap (length x beam rectangles on the headings; ships without a size: "
+                    f"{self.assumed_length_m:g} m x {self.assumed_beam_m:g} m)")
+        return (f"ship domain (ellipse {self.domain_ahead_lengths:g} x {self.domain_abeam_lengths:g} own "
+                f"lengths, semi-axes along x across the heading; own ship without a size: "
+                f"{self.assumed_length_m:g} m)")
+
+
 class OracleConfig(_Strict):
     """An oracle profile. Frozen; `with_changes(...)` gives a validated copy with some fields
     changed.
@@ -104,6 +147,8 @@ class OracleConfig(_Strict):
     rudder_tolerance_deg: Positive
     starboard_rule_for_overtaking: bool
     score: ColregScoreConfig
+    # Optional, so profiles written before it stay valid: the centre-distance rule by default.
+    collision: CollisionConfig = CollisionConfig()
 
     @model_validator(mode="after")
     def _consistent(self) -> "OracleConfig":
@@ -124,7 +169,12 @@ class OracleConfig(_Strict):
 
     def thresholds(self) -> dict[str, Any]:
         """Every threshold (the profile without its name and description)."""
-        return self.model_dump(mode="json", exclude={"name", "description"})
+        data = self.model_dump(mode="json", exclude={"name", "description"})
+        # Under the centre-distance rule the collision table judges nothing beyond
+        # collision_dist_nm: left out, so the hash of every profile before it stays.
+        if self.collision.rule is CollisionRule.CENTRE_DISTANCE:
+            del data["collision"]
+        return data
 
     @property
     def hash(self) -> str:

@@ -6,16 +6,20 @@ import numpy as np
 
 from harness.oracles.analysis import EncounterAnalysis, first_true
 from harness.oracles.base import Oracle
-from harness.oracles.config import OracleConfig
+from harness.oracles.collision import min_clearance_nm
+from harness.oracles.config import CollisionRule, OracleConfig
 from harness.oracles.types import OracleName, OracleResult
 from mvff.sim.trajectory import Trajectory
 
 
 class NoCollision(Oracle):
-    """The achieved minimum range over active steps exceeds `collision_dist_nm`.
+    """No collision under the profile's collision rule (harness.oracles.collision).
 
-    actual: achieved minimum range, nm; margin = actual - collision_dist_nm; t_min: first step
-    with range <= collision_dist_nm, or the CPA when passed.
+    centre-distance (the default): the achieved minimum range over active steps exceeds
+    `collision_dist_nm`; actual: achieved minimum range, nm; margin = actual - collision_dist_nm.
+    hull-overlap / ship-domain: the minimum signed clearance (hull to hull, or range beyond own
+    ship's domain) over active steps is > 0; actual = margin = that clearance, nm.
+    t_min: the first step that collided, or the step of the minimum when passed.
     """
 
     name = OracleName.NO_COLLISION
@@ -24,13 +28,22 @@ class NoCollision(Oracle):
 
     def _evaluate(self, traj: Trajectory, types: np.ndarray, config: OracleConfig,
                   an: EncounterAnalysis) -> list[OracleResult]:
-        limit = config.collision_dist_nm
-        passed = an.min_dist_nm > limit
-        _, i_hit = first_true(an.valid & (np.nan_to_num(an.dist_nm, nan=np.inf) <= limit))
+        if config.collision.rule is CollisionRule.CENTRE_DISTANCE:
+            limit = config.collision_dist_nm
+            passed = an.min_dist_nm > limit
+            _, i_hit = first_true(an.valid & (np.nan_to_num(an.dist_nm, nan=np.inf) <= limit))
+            return self._per_target(
+                traj, an, types, applicable=an.present, passed=passed, actual=an.min_dist_nm,
+                margin=an.min_dist_nm - limit, t_index=np.where(passed, an.i_cpa, i_hit),
+                expected=f"> {limit:g}", threshold=limit)
+        clearance, least, i_hit = min_clearance_nm(traj, an.dist_nm, an.valid, config)
+        i_least = np.argmin(np.where(an.valid, clearance, np.inf), axis=-1)
+        passed = least > 0.0
         return self._per_target(
-            traj, an, types, applicable=an.present, passed=passed, actual=an.min_dist_nm,
-            margin=an.min_dist_nm - limit, t_index=np.where(passed, an.i_cpa, i_hit),
-            expected=f"> {limit:g}", threshold=limit)
+            traj, an, types, applicable=an.present, passed=passed, actual=least, margin=least,
+            t_index=np.where(passed, i_least, i_hit),
+            expected=f"{config.collision.rule.value} clearance > 0", threshold=0.0,
+            note=config.collision.describe(config.collision_dist_nm))
 
 
 class MinPassingDistance(Oracle):

@@ -334,7 +334,7 @@ def _distributions_section(stored: StoredRuns, oracles: OracleConfig) -> str:
             "of the same scenario run without avoidance) from when the encounter first posed a risk up "
             "to the closest approach (harness.metrics); DCPA at first action: the predicted miss distance "
             f"when own ship first altered course by more than {oracles.action_detect_deg:g} deg. Threshold "
-            f"lines: oracle profile '{escape(oracles.name)}' ({oracles.hash}).</p>")
+            f"lines: oracle profile '{escape(oracles.name)}' ({oracles.hash}); collision rule: {escape(oracles.collision.describe(oracles.collision_dist_nm))}.</p>")
     return _section("distributions", "Distributions", note, '<div class="figures">' + "".join(svgs) + "</div>")
 
 

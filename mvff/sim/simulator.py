@@ -33,6 +33,7 @@ from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004P
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn
+from mvff.world import build_world
 
 
 @dataclass(frozen=True)
@@ -258,17 +259,19 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext,
 
     psi_tk = np.zeros(n)
     psi_ca = np.zeros(n)
+    world = build_world(batch.scenarios, batch.dt_min)
     for k, t in enumerate(t_grid):
         ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
         tgt_pos, tgt_vel = batch.obstacles.at(t)
+        seen_pos, seen_vel, seen_present = world.sensed_targets(k, t, pos, tgt_pos, tgt_vel, batch.obstacles.present)
         leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
         newly = reached & ~finished
         goal_time[newly] = t
         finished |= newly | (t >= batch.duration_min - 1e-9)
         geom = leg_geometry(pos, batch.waypoints, leg)
-        inputs = GuidanceInputs(pos, x[PSI], _velocity_over_ground(x), geom, tgt_pos, tgt_vel,
-                                batch.obstacles.present, np.full(n, t))
+        inputs = GuidanceInputs(pos, x[PSI], world.over_ground(t, _velocity_over_ground(x)), geom, seen_pos,
+                                seen_vel, seen_present, np.full(n, t))
         # A run that has ended keeps its last commands: they must not depend on what the other
         # runs of the batch still do (a batch of N equals N batches of one).
         idx_live = np.flatnonzero(~ended_before)
@@ -325,6 +328,9 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext,
             error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
             ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
             xs = rk4_step(xs, ds, ship, dt_inner)
+        drift = world.drift_nm(t, batch.dt_min, None if whole else live)
+        if drift is not None:
+            xs[NORTH], xs[EAST] = xs[NORTH] + drift[:, 0], xs[EAST] + drift[:, 1]
         _check_finite(xs, ds, live, batch, t)
         xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
         if whole:

@@ -402,7 +402,7 @@ def test_bad_arguments_are_input_errors() -> None:
 
 def test_descriptive_schema_keys_are_accepted_and_ignored() -> None:
     data = _tg_situation()
-    data["targetShips"][0]["static"]["dimensions"] = {"length": 1.0}
+    data["targetShips"][0]["static"]["dimensions"] = {"a": 1.0, "c": 2.0}  # antenna offsets: not used
     data["targetShips"][0]["waypoints"][0]["turnRadius"] = 0.2
     data["ownShip"]["initial"] = {**data["ownShip"].get("initial", {}), "navStatus": "Under way using engine"}
     base = situation_to_scenario(_tg_situation(), "t")
