@@ -29,6 +29,7 @@ import numpy as np
 from harness.encounters import ClassificationConfig, classify, decode_codes
 from harness.metrics import STORED_TARGET_METRICS, Metrics, compute_metrics
 from harness.oracles import OracleConfig, OracleResult, default_oracle_config, evaluate_all, run_passed
+from harness.oracles.analysis import own_start_course_speed
 from mvff import __version__
 from mvff.fuzzy.rulebase import load_rule_base
 from mvff.scenario import NavigatorKind, Scenario
@@ -92,11 +93,13 @@ def classify_targets(traj: Trajectory, config: ClassificationConfig) -> np.ndarr
     """(N, M) encounter type strings per target, from the initial situation (t = 0).
 
     The initial situation is what a generator constructs and what trafficgen labels; the
-    classification is the encounter the scenario poses, before anyone manoeuvres.
+    classification is the encounter the scenario poses, before anyone manoeuvres. It uses own
+    ship's course and speed over ground (harness.oracles.analysis.own_start_course_speed), as
+    the targets' courses and speeds are over ground.
     """
+    course, speed = own_start_course_speed(traj)   # over ground: with current, not the heading
     codes = classify(
-        traj.own_north_nm[:, None, 0], traj.own_east_nm[:, None, 0], traj.own_heading_deg[:, None, 0],
-        traj.own_surge_kn[:, None, 0],
+        traj.own_north_nm[:, None, 0], traj.own_east_nm[:, None, 0], course[:, None], speed[:, None],
         traj.target_north_nm[..., 0], traj.target_east_nm[..., 0], traj.target_course_deg[..., 0],
         traj.target_speed_kn[..., 0], traj.target_static(), config)
     types = np.asarray(decode_codes(codes), dtype=object)

@@ -5,7 +5,8 @@ Everything is vectorised over (N runs, M targets, T steps). Definitions (per run
 - valid step: the target slot is present and the run is active at that step (Trajectory.active);
 - range: own ship to target, nm; achieved minimum over valid steps, its first step = the CPA;
 - TCPA / DCPA: constant-velocity prediction at each step from own ship's velocity over ground
-  (heading, surge and sway) and the target's recorded course and speed (REFERENCE 2);
+  (heading, surge and sway through the water, plus the scenario's current and wind drift) and
+  the target's recorded course and speed (REFERENCE 2);
   TCPA = 0 and DCPA = range where the relative speed is (nearly) zero;
 - counterfactual: the same scenario steered by the no-avoidance baseline (the track-keeping
   navigator), simulated in the same batch (harness.pipeline). It is what own ship would have
@@ -46,6 +47,7 @@ from harness.oracles.config import OracleConfig
 from mvff.errors import InputError
 from mvff.sim.trajectory import Trajectory
 from mvff.units import body_to_ne_velocity
+from mvff.world.environment import drift_kn
 
 
 # Positions are float sums: a target exactly on a range threshold counts as inside.
@@ -62,9 +64,29 @@ def take_t(values: np.ndarray, index: np.ndarray) -> np.ndarray:
     return np.take_along_axis(values, index[..., None], axis=-1)[..., 0]
 
 
+def own_drift_kn(traj: Trajectory) -> tuple[np.ndarray, np.ndarray] | None:
+    """(north, east) current + wind drift acting on own ship, kn, (N, T); None in still water.
+    Recomputed from the scenarios (mvff.world.environment), so stored runs need no column."""
+    return drift_kn(traj.scenarios, traj.t_min)
+
+
 def own_velocity_kn(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """(north, east) velocity over ground of own ship, kn, (N, T)."""
-    return body_to_ne_velocity(traj.own_heading_deg, traj.own_surge_kn, traj.own_sway_kn)
+    """(north, east) velocity over ground of own ship, kn, (N, T): through the water (heading,
+    surge, sway) plus the current and wind drift of its scenario."""
+    vn, ve = body_to_ne_velocity(traj.own_heading_deg, traj.own_surge_kn, traj.own_sway_kn)
+    drift = own_drift_kn(traj)
+    if drift is None:
+        return vn, ve
+    return vn + drift[0], ve + drift[1]
+
+
+def own_start_course_speed(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(course over ground deg, speed over ground kn), each (N,), at t = 0: what the encounter
+    classification uses. In still water that is the start heading and surge, exactly."""
+    if own_drift_kn(traj) is None:
+        return traj.own_heading_deg[:, 0], traj.own_surge_kn[:, 0]
+    vn, ve = own_velocity_kn(traj)
+    return np.degrees(np.arctan2(ve[:, 0], vn[:, 0])) % 360.0, np.hypot(vn[:, 0], ve[:, 0])
 
 
 def own_course_deg(traj: Trajectory) -> np.ndarray:
@@ -138,8 +160,12 @@ def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
         own.own_north_nm[:, None, :], own.own_east_nm[:, None, :], own.own_heading_deg[:, None, :],
         own.own_surge_kn[:, None, :], own.own_sway_kn[:, None, :],
         targets.target_north_nm, targets.target_east_nm, targets.target_course_deg,
-        targets.target_speed_kn)
+        targets.target_speed_kn, _per_target(own_drift_kn(own)))
     return dist, np.where(valid, tcpa, np.nan), np.where(valid, dcpa, np.nan)
+
+
+def _per_target(drift: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray] | None:
+    return None if drift is None else (drift[0][:, None, :], drift[1][:, None, :])
 
 
 def risk_steps(dist_nm: np.ndarray, tcpa_min: np.ndarray, dcpa_nm: np.ndarray,
