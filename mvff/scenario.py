@@ -359,6 +359,24 @@ class EnvironmentSpec(Spec):
     wind_drift: WindDriftSpec | None = None
 
 
+class SensorSpec(Spec):
+    """How own ship's navigator sees the targets (mvff.world.sensors); the oracles judge the true
+    states. Each target is reported every update_interval_s (AIS: 2-10 s under way; None = at
+    every guidance step), each report taken latency_s before it arrives, lost with probability
+    dropout_probability, with Gaussian noise on position (per axis), course and speed; targets
+    beyond detection_range_nm (true range now; None = no limit) are not seen. The navigator sees
+    the latest report it has, as reported (not extrapolated). Noise, dropouts and report phases
+    are drawn from the scenario's seed and id, so a run repeats whatever batch it is in."""
+
+    position_sigma_nm: Annotated[Number, Field(ge=0.0, le=1.0, allow_inf_nan=False)] = 0.0
+    course_sigma_deg: Annotated[Number, Field(ge=0.0, le=45.0, allow_inf_nan=False)] = 0.0
+    speed_sigma_kn: Annotated[Number, Field(ge=0.0, le=10.0, allow_inf_nan=False)] = 0.0
+    update_interval_s: Annotated[Number, Field(gt=0.0, le=600.0, allow_inf_nan=False)] | None = None
+    latency_s: Annotated[Number, Field(ge=0.0, le=600.0, allow_inf_nan=False)] = 0.0
+    dropout_probability: Annotated[Number, Field(ge=0.0, le=0.9, allow_inf_nan=False)] = 0.0
+    detection_range_nm: Annotated[Number, Field(gt=0.0, le=PLAUSIBLE_POSITION_NM, allow_inf_nan=False)] | None = None
+
+
 class Scenario(Spec):
     """One scenario: own ship, its route and navigator, the obstacles, duration and time step."""
 
@@ -374,6 +392,7 @@ class Scenario(Spec):
     own_ship: OwnShipSpec
     obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
     environment: EnvironmentSpec | None = None
+    sensors: SensorSpec | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> "Scenario":

@@ -32,6 +32,10 @@ def min_to_s(t_min):
     return t_min * SECONDS_PER_MINUTE
 
 
+def s_to_min(t_s):
+    return t_s / SECONDS_PER_MINUTE
+
+
 def m_to_nm(length_m):
     return length_m / METRES_PER_NM
 

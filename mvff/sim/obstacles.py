@@ -23,13 +23,15 @@ class ObstacleBatch:
     leg_vel: np.ndarray       # (N, M, L, 2) nm/min
     present: np.ndarray       # (N, M)
 
-    def at(self, t_min: float) -> tuple[np.ndarray, np.ndarray]:
-        """(position (N, M, 2), velocity (N, M, 2)) at time t_min."""
-        idx = np.maximum((self.leg_t0_min <= t_min).sum(axis=-1) - 1, 0)[..., None]
+    def at(self, t_min: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(position (N, M, 2), velocity (N, M, 2)) at time t_min: one time, or one per target
+        slot (N, M) (the sensor model's report times)."""
+        t = np.asarray(t_min, dtype=float)
+        idx = np.maximum((self.leg_t0_min <= t[..., None]).sum(axis=-1) - 1, 0)[..., None]
         t0 = np.take_along_axis(self.leg_t0_min, idx, axis=-1)[..., 0]
         p0 = np.take_along_axis(self.leg_pos0, idx[..., None], axis=-2)[..., 0, :]
         vel = np.take_along_axis(self.leg_vel, idx[..., None], axis=-2)[..., 0, :]
-        return p0 + vel * (t_min - t0)[..., None], vel
+        return p0 + vel * (t - t0)[..., None], vel
 
 
 def _legs(ob: ObstacleSpec) -> list[tuple[float, tuple[float, float], tuple[float, float]]]:

@@ -85,3 +85,27 @@ def test_the_schema_shows_the_new_fields() -> None:
     text = json.dumps(scenario_json_schema())
     for name in ("length_m", "beam_m", "environment", "CurrentSpec", "WindDriftSpec", "breakpoints"):
         assert name in text, name
+
+
+def test_sensors_are_read_with_defaults() -> None:
+    s = scenario_from_dict(_base(sensors={"position_sigma_nm": 0.02, "update_interval_s": 10.0}))
+    assert s.sensors.position_sigma_nm == 0.02 and s.sensors.latency_s == 0.0
+    assert s.sensors.detection_range_nm is None
+
+
+@pytest.mark.parametrize("sensors, field", [
+    ({"position_sigma_nm": -0.1}, "sensors.position_sigma_nm"),
+    ({"update_interval_s": 0.0}, "sensors.update_interval_s"),
+    ({"dropout_probability": 1.0}, "sensors.dropout_probability"),
+    ({"latency_s": "5"}, "sensors.latency_s"),
+    ({"detection_range_nm": 0.0}, "sensors.detection_range_nm"),
+    ({"noise": 1.0}, "sensors.noise"),
+])
+def test_bad_sensors_are_errors_naming_the_field(sensors, field) -> None:
+    assert field in _error(_base(sensors=sensors))
+
+
+def test_the_schema_shows_the_sensors() -> None:
+    text = json.dumps(scenario_json_schema())
+    for name in ("SensorSpec", "update_interval_s", "latency_s", "dropout_probability", "detection_range_nm"):
+        assert name in text, name
