@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from harness.campaign.generate import ALL_KINDS, encounter_kind, generate_encounters, generate_scenarios, parse_kinds
 from harness.campaign.summary import RunSummary, summary_from_row
@@ -54,7 +54,10 @@ from harness.oracles import OracleConfig, OracleName, OracleResult, default_orac
 from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, primary_encounter, run_id
 from harness.store import McapSelection, missing_recordings, run_columns, store_batch
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind
+from mvff.scenario import NavigatorKind, Scenario
+
+if TYPE_CHECKING:
+    from harness.campaign.generation_profile import Realism
 
 __all__ = [
     "DATASET_DIR",
@@ -163,6 +166,7 @@ class CampaignConfig:
     not_applicable: DEFAULT_NOT_APPLICABLE, oracles whose results are marked not applicable
         (with a note) before judging and storing.
     oracles: the oracle profile that judges every run (default: the packaged default profile).
+    realism: None; a generation profile's realism factors (harness.campaign.generation_profile).
     """
 
     profile: Profile = Profile.CI
@@ -180,6 +184,9 @@ class CampaignConfig:
     generation: GenerationConfig = field(default_factory=GenerationConfig)
     not_applicable: tuple[OracleName, ...] = DEFAULT_NOT_APPLICABLE
     oracles: OracleConfig = field(default_factory=default_oracle_config)
+    # Current, wind drift, sensors and ship size drawn per encounter (a generation profile's
+    # [realism]); None = still water, exact sensors, point ships.
+    realism: Realism | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731  (frozen)
@@ -220,6 +227,8 @@ class CampaignConfig:
         default = (ALL_KINDS, dataclasses.asdict(GenerationConfig()), [o.value for o in DEFAULT_NOT_APPLICABLE])
         if self.oracles.hash != default_oracle_config().hash:
             variant += (self.oracles.hash,)     # (a default-profile name keeps the old names)
+        if self.realism is not None and not self.realism.is_empty():
+            variant += (self.realism.model_dump(mode="json"),)
         if variant == default:
             return base
         digest = hashlib.sha256(json.dumps(variant, sort_keys=True).encode()).hexdigest()[:8]
@@ -271,6 +280,20 @@ def mark_not_applicable(result: BatchResult, names: Collection[OracleName], note
     return dataclasses.replace(result, oracle_results=[[mark(r) for r in rs] for rs in result.oracle_results])
 
 
+def unit_scenarios(config: CampaignConfig, unit: WorkUnit) -> list[Scenario]:
+    """The scenarios of a work unit: its encounters for its navigator, with the realism of the
+    generation profile drawn per encounter (harness.campaign.generation_profile)."""
+    encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
+                                     config=config.generation, indices=unit.indices)
+    scenarios = generate_scenarios(encounters, unit.navigator)
+    if config.realism is None or config.realism.is_empty():
+        return scenarios
+    from harness.campaign.generation_profile import realism_fields, with_realism
+
+    return [with_realism(s, realism_fields(config.realism, config.seed, k, len(e.targets)))
+            for s, e, k in zip(scenarios, encounters, unit.indices)]
+
+
 def run_unit(config: CampaignConfig, unit: WorkUnit,
              ctx_factory: Callable[[], HarnessContext] = HarnessContext.default) -> UnitResult:
     """Generate, simulate, judge (and store) one work unit; return its compact summaries.
@@ -280,9 +303,7 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
     """
     ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
     indices = unit.indices
-    encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
-                                     config=config.generation, indices=indices)
-    scenarios = generate_scenarios(encounters, unit.navigator)
+    scenarios = unit_scenarios(config, unit)
     result = mark_not_applicable(evaluate_batch(scenarios, ctx), config.not_applicable)
     rows = result.run_rows()
     primary = primary_encounter(result.encounters)
@@ -318,9 +339,7 @@ def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
     sim, oracles_hash = ctx_factory().sim, config.oracles.hash
     done: dict[int, UnitResult] = {}
     for unit in units:
-        encounters = generate_encounters(config.n_encounters, config.seed, types=config.kinds,
-                                         config=config.generation, indices=unit.indices)
-        scenarios = generate_scenarios(encounters, unit.navigator)
+        scenarios = unit_scenarios(config, unit)
         ids = [run_id(s, sim.rule_base_of(s).key, oracles_hash) for s in scenarios]
         if all(i in rows for i in ids) and not missing_recordings(
                 config.out, config.name, ids, [json.loads(rows[i]["oracles_json"]) for i in ids],

@@ -36,6 +36,12 @@ def register(sub) -> None:
     p.add_argument("--mcap", default=McapSelection.WORST.value, metavar="|".join(m.value for m in McapSelection),
                    help="which runs get an MCAP recording with --out (default worst: every safety failure plus the 5 most severe runs of each work unit)")
     add_oracles_option(p)
+    p.add_argument("--generation", type=Path, metavar="FILE",
+                   help="a generation profile (TOML): encounter types, parameter ranges and realism factors "
+                        "(current, wind drift, sensors, ship size); see harness/campaign/generation_profile.py")
+    p.add_argument("--types", metavar="TYPE,...",
+                   help="only these encounter kinds, comma-separated (e.g. head-on,crossing-give-way); "
+                        "with --generation, a subset of its types")
     p.set_defaults(handler=main)
 
 
@@ -45,10 +51,15 @@ def main(args) -> int:
     from harness.campaign.runner import DEFAULT_NAVIGATORS
     from harness.oracles import oracle_profile_option
 
+    from harness.campaign.generation_profile import GenerationProfile, load_generation_profile, narrow_kinds
+
     if args.out is not None:
         check_output_dir(args.out)  # before simulating, not after
-
+    source = str(args.generation) if args.generation is not None else "--generation"
+    generation = load_generation_profile(args.generation) if args.generation is not None else GenerationProfile()
     config = CampaignConfig(oracles=oracle_profile_option(args.oracles),
+        kinds=narrow_kinds(generation.kinds(), args.types), generation=generation.generation_config(source),
+        realism=None if generation.realism.is_empty() else generation.realism,
         profile=args.profile, seed=args.seed, count=args.count,
         navigators=tuple(args.navigator) if args.navigator else DEFAULT_NAVIGATORS,
         batch_size=args.batch_size, workers=args.workers, scheduler=args.scheduler, out=args.out,

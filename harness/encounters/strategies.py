@@ -29,7 +29,8 @@ from harness.encounters.situation import Encounter, TargetSpec, encounter_to_sce
 from harness.encounters.types import EncounterType, parse_encounter_type
 from mvff.errors import InputError
 
-__all__ = ["GenerationConfig", "encounter_to_scenario", "encounters", "multi_target_encounters"]
+__all__ = ["GenerationConfig", "encounter_to_scenario", "encounters", "environments", "flows",
+           "multi_target_encounters", "realistic_scenarios", "sensor_specs", "ship_sizes"]
 
 NOMINAL_OWN_SPEED_KN = 15.0  # the paper's model's steady speed (REFERENCE section 1)
 NOMINAL_TCPA_MIN = 20.0
@@ -109,3 +110,76 @@ def multi_target_encounters(*, config: GenerationConfig | None = None, min_targe
     )
     kinds = st.lists(st.sampled_from(pool), min_size=min_targets, max_size=max_targets)
     return kinds.flatmap(lambda ks: _encounter(tuple(ks), cfg))
+
+
+# --- realism: ship size, environment, sensors (they shrink to none: point ships, still water,
+# exact sensors) -----------------------------------------------------------------------------
+
+
+@st.composite
+def ship_sizes(draw) -> tuple[float, float]:
+    """(length_m, beam_m): 20-400 m (1 m grid, shrinking to 100 m), beam 10-20 % of it."""
+    length = float(100 + draw(st.integers(-80, 300)))
+    beam = round(length * draw(st.integers(10, 20)) / 100.0, 1)
+    return length, beam
+
+
+@st.composite
+def flows(draw, max_kn: float) -> dict:
+    """A current or wind drift table: constant, or two breakpoints (0.1 kn, 1 deg, 1 min grids)."""
+    def point(t_min: float) -> dict:
+        return {"t_min": t_min, "set_deg": float(draw(st.integers(0, 359))),
+                "drift_kn": draw(st.integers(0, int(max_kn * 10))) / 10.0}
+    if draw(st.booleans()):
+        start, later = point(0.0), point(float(draw(st.integers(1, 60))))
+        return {"breakpoints": [start, later]}
+    p = point(0.0)
+    return {"set_deg": p["set_deg"], "drift_kn": p["drift_kn"]}
+
+
+@st.composite
+def environments(draw) -> dict:
+    """An `environment` table: a current of up to 3 kn and/or a wind drift of up to 1 kn."""
+    env = {}
+    if draw(st.booleans()):
+        env["current"] = draw(flows(3.0))
+    if draw(st.booleans()):
+        env["wind_drift"] = draw(flows(1.0))
+    return env
+
+
+@st.composite
+def sensor_specs(draw) -> dict:
+    """A `sensors` table: noise, AIS interval 1-30 s, latency up to 10 s, dropouts up to 30 %,
+    detection range 3-20 nm or none."""
+    spec = {
+        "position_sigma_nm": draw(st.integers(0, 50)) / 1000.0,
+        "course_sigma_deg": draw(st.integers(0, 50)) / 10.0,
+        "speed_sigma_kn": draw(st.integers(0, 10)) / 10.0,
+        "latency_s": float(draw(st.integers(0, 10))),
+        "dropout_probability": draw(st.integers(0, 30)) / 100.0,
+    }
+    if draw(st.booleans()):
+        spec["update_interval_s"] = float(draw(st.integers(1, 30)))
+    if draw(st.booleans()):
+        spec["detection_range_nm"] = float(draw(st.integers(3, 20)))
+    return spec
+
+
+@st.composite
+def realistic_scenarios(draw, encounter_type: EncounterType | str | None = None, *,
+                        navigator: str = "mvff", config: GenerationConfig | None = None):
+    """Scenarios of `encounters(encounter_type)` with drawn ship sizes, environment and sensors
+    (each may be absent), attached by `harness.encounters.realism.with_realism`."""
+    from harness.encounters.realism import with_realism
+
+    enc = draw(encounters(encounter_type, config=config))
+    fields: dict = {}
+    if draw(st.booleans()):
+        fields["sizes"] = [draw(ship_sizes()) for _ in range(1 + len(enc.targets))]
+    env = draw(environments())
+    if env:
+        fields["environment"] = env
+    if draw(st.booleans()):
+        fields["sensors"] = draw(sensor_specs())
+    return with_realism(encounter_to_scenario(enc, navigator=navigator), fields)
