@@ -1,4 +1,4 @@
-"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|campaign]`: one markdown table.
+"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|campaign|realism]`: one markdown table.
 
 Every row of the table is measured in this run, side by side, so the ratio columns compare
 numbers taken on the same machine under the same load. Exit code 1 if simpful disagrees with
@@ -18,9 +18,10 @@ from benchmarks.fuzzy import SIMPFUL_TOLERANCE_DEG, run_fuzzy
 from benchmarks.fuzzy_engines import run_fuzzy_engines
 from benchmarks.navigators import run_navigators
 from benchmarks.results import Section, machine_info, machine_lines, markdown_table
+from benchmarks.realism import run_realism
 from benchmarks.simulator import run_simulator
 
-PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "campaign")
+PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "campaign", "realism")
 
 
 def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Section]:
@@ -29,7 +30,8 @@ def run(cfg: BenchConfig, only: str | None = None, progress=None) -> list[Sectio
                "fuzzy-engines": lambda: run_fuzzy_engines(cfg.fuzzy),
                "simulator": lambda: run_simulator(cfg.simulator),
                "navigators": lambda: run_navigators(cfg.navigators),
-               "campaign": lambda: run_campaign_section(cfg.campaign)}
+               "campaign": lambda: run_campaign_section(cfg.campaign),
+               "realism": lambda: run_realism(cfg.realism)}
     sections = []
     for part in PARTS:
         if only is None or only == part:

@@ -71,11 +71,21 @@ class NavigatorBenchConfig:
 
 
 @dataclass(frozen=True)
+class RealismBenchConfig:
+    """benchmarks.realism: head-on scenarios x duration, each variant timed `repeats` times."""
+
+    scenarios: int = 500
+    duration_min: float = 10.0
+    repeats: int = 3
+
+
+@dataclass(frozen=True)
 class BenchConfig:
     fuzzy: FuzzyConfig = field(default_factory=FuzzyConfig)
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     navigators: NavigatorBenchConfig = field(default_factory=NavigatorBenchConfig)
     campaign: CampaignConfig = field(default_factory=CampaignConfig)
+    realism: RealismBenchConfig = field(default_factory=RealismBenchConfig)
 
     @staticmethod
     def quick() -> "BenchConfig":
@@ -88,4 +98,5 @@ class BenchConfig:
                                       repeats=2),
             navigators=NavigatorBenchConfig(batch_sizes=(1, 100), repeat_s=0.02, repeats=2),
             campaign=CampaignConfig(encounters=20, workers=(1, 2), memory_encounters=(10, 20)),
+            realism=RealismBenchConfig(scenarios=20, duration_min=2.0, repeats=2),
         )
