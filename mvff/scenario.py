@@ -214,10 +214,10 @@ class NavigatorSpec(Spec):
 
 # Ship size. The longest ships afloat are about 400 m long and 62 m wide; the bounds leave room.
 PLAUSIBLE_LENGTH_M = 500.0
+PLAUSIBLE_BEAM_M = 100.0
 # Optional fields added after schema version 1 that are left out of `canonical_json` when
 # absent, so the content hashes and run ids of scenarios without them do not change.
 OPTIONAL_REALISM_KEYS = ("length_m", "beam_m", "environment", "sensors")
-PLAUSIBLE_BEAM_M = 100.0
 
 
 class HullSize(Spec):
