@@ -1,4 +1,4 @@
-"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|scalar-adapter|campaign|evaluation] [--ref-tree DIR]`: one markdown table.
+"""`python -m benchmarks [--quick] [--only fuzzy|fuzzy-engines|simulator|navigators|scalar-adapter|campaign|evaluation|realism] [--ref-tree DIR]`: one markdown table.
 
 Every row of the table is measured in this run, side by side, so the ratio columns compare
 numbers taken on the same machine under the same load. Exit code 1 if simpful disagrees with
@@ -22,9 +22,10 @@ from benchmarks.fuzzy import SIMPFUL_TOLERANCE_DEG, run_fuzzy
 from benchmarks.fuzzy_engines import run_fuzzy_engines
 from benchmarks.navigators import run_navigators, run_scalar_adapter
 from benchmarks.results import Section, machine_info, machine_lines, markdown_table
+from benchmarks.realism import run_realism
 from benchmarks.simulator import run_simulator
 
-PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "scalar-adapter", "campaign", "evaluation")
+PARTS = ("fuzzy", "fuzzy-engines", "simulator", "navigators", "scalar-adapter", "campaign", "evaluation", "realism")
 
 
 def run(cfg: BenchConfig, only: str | None = None, progress=None,
@@ -37,7 +38,8 @@ def run(cfg: BenchConfig, only: str | None = None, progress=None,
                "navigators": lambda: run_navigators(cfg.navigators),
                "scalar-adapter": lambda: run_scalar_adapter(cfg.navigators),
                "campaign": lambda: run_campaign_section(cfg.campaign),
-               "evaluation": lambda: run_evaluation(evaluation)}
+               "evaluation": lambda: run_evaluation(evaluation),
+               "realism": lambda: run_realism(cfg.realism)}
     sections = []
     for part in PARTS:
         if only is None or only == part:

@@ -44,6 +44,7 @@ from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004P
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn
+from mvff.world import build_world
 
 
 @dataclass(frozen=True)
@@ -414,16 +415,18 @@ def step_group(group: NavigatorGroup, obs: Observation, t: float) -> Command:
 
 
 def guide(groups: Sequence[NavigatorGroup], commands: Commands, live: np.ndarray, t: float, x: np.ndarray,
-          geom: LegGeometry, batch: ScenarioBatch, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
-    """Step every group on its rows that are live (bool (N,)) and write their commands."""
+          geom: LegGeometry, batch: ScenarioBatch, tgt_pos: np.ndarray, tgt_vel: np.ndarray,
+          present: np.ndarray, world) -> None:
+    """Step every group on its rows that are live (bool (N,)) and write their commands.
+    tgt_*/present: the targets as sensed; the own velocity is over ground (current and wind)."""
     pos = np.stack([x[NORTH], x[EAST]], axis=1)
-    vel = _velocity_over_ground(x)
+    vel = world.over_ground(t, _velocity_over_ground(x))
     for group in groups:
         local = np.flatnonzero(live[group.rows])
         if not local.size:
             continue
         obs = observe(group, local, t, pos, x, vel, geom, batch.service_speed_nm_per_min, tgt_pos, tgt_vel,
-                      batch.obstacles.present)
+                      present)
         commands.set(group.rows[local], step_group(group, obs, t))
 
 
@@ -431,7 +434,7 @@ def guide(groups: Sequence[NavigatorGroup], commands: Commands, live: np.ndarray
 
 
 def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: np.ndarray,
-              commands: Commands, finished: np.ndarray, t: float) -> None:
+              commands: Commands, finished: np.ndarray, t: float, world) -> None:
     """Advance the runs still going by one guidance step (in place): the course controller, the
     rudder and the ship model `inner_steps` times. Ended runs drop out of the arithmetic instead
     of being computed and discarded (each element's arithmetic is the same either way)."""
@@ -451,7 +454,10 @@ def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: 
         error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
         ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
         xs = rk4_step(xs, ds, ship, dt_inner)
-    # (Drift over ground from current and wind belongs here, added to the integrated position.)
+    # Current and wind set the ship over ground; the ship model moves it through the water.
+    drift = world.drift_nm(t, batch.dt_min, None if whole else live)
+    if drift is not None:
+        xs[NORTH], xs[EAST] = xs[NORTH] + drift[:, 0], xs[EAST] + drift[:, 1]
     _check_finite(xs, ds, live, batch, t)
     xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
     x[:, live], delta[live], integral[live] = xs, ds, integ
@@ -555,13 +561,14 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
     finished = np.zeros(n, dtype=bool)
     goal_time = np.full(n, np.nan)
     t_grid = np.arange(n_steps) * batch.dt_min
+    world = build_world(batch.scenarios, batch.dt_min)
 
     for k, t in enumerate(t_grid):
         ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
         tgt_pos, tgt_vel = batch.obstacles.at(t)
-        # (What the navigators observe of the targets is built from these two arrays below, so
-        # a sensor model transforms them here, once, for every navigator.)
+        # The navigators see the targets through the sensor model; the recording keeps the truth.
+        seen_pos, seen_vel, seen_present = world.sensed_targets(k, t, pos, tgt_pos, tgt_vel, batch.obstacles.present)
         leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
         newly = reached & ~finished
         goal_time[newly] = t
@@ -569,7 +576,7 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
         geom = leg_geometry(pos, batch.waypoints, leg)
         # A run that has ended keeps its last commands: they must not depend on what the other
         # runs of the batch still do (a batch of N equals N batches of one).
-        guide(groups, commands, ~ended_before, t, x, geom, batch, tgt_pos, tgt_vel)
+        guide(groups, commands, ~ended_before, t, x, geom, batch, seen_pos, seen_vel, seen_present, world)
         commands.mode[ended_before | finished] = GuidanceMode.FINISHED
         recorder.sample(k, x, delta, commands, geom.cross_nm, leg, tgt_pos, tgt_vel)
         if finished.all():
@@ -579,5 +586,5 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
                 recorder.targets(j, *batch.obstacles.at(t_grid[j]))
             break
         if k < n_steps - 1:
-            integrate(batch, x, delta, integral, commands, finished, t)
+            integrate(batch, x, delta, integral, commands, finished, t, world)
     return recorder.trajectory(batch, t_grid, goal_time)
