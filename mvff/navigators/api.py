@@ -117,3 +117,7 @@ class Navigator(ABC):
     @abstractmethod
     def step(self, obs: Observation, state: Any) -> StepResult:
         ...
+
+    def close(self) -> None:
+        """Release what the navigator holds (a child process, a connection). The simulator
+        calls it once the batch has run, or failed; the default holds nothing."""

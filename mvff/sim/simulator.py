@@ -551,8 +551,17 @@ def simulate(scenarios: Sequence[Scenario] | ScenarioBatch, ctx: SimContext) -> 
 
     Each navigator gets its rule bases, if it needs any, from ctx (`SimContext.rules_for`)."""
     batch = scenarios if isinstance(scenarios, ScenarioBatch) else build_batch(scenarios)
-    n, n_steps = batch.x0.shape[1], batch.n_steps
     groups = navigator_groups(batch, ctx)
+    try:
+        return _run(batch, groups)
+    finally:
+        for group in groups:
+            group.navigator.close()
+
+
+def _run(batch: ScenarioBatch, groups: Sequence[NavigatorGroup]) -> Trajectory:
+    """The time loop of `simulate`: guidance every dt_min, the ship model in between."""
+    n, n_steps = batch.x0.shape[1], batch.n_steps
     recorder = Recorder(n, batch.obstacles.present.shape[1], n_steps)
     x = batch.x0.copy()
     commands = Commands.initial(x)
