@@ -3,9 +3,15 @@
 - `previous (2 terms)`: the engine mvff had before rule bases could overlap freely: each input
   located by a binary search among its Ruspini breakpoints, two candidate terms per input, 16
   corner rules. Kept here, compactly, only as the yardstick the new engine is measured against.
-- `windowed, <rule base>`: the present engine (`SugenoController.evaluate`) on each packaged rule
-  base: a window of `max_firing` adjacent terms per input (2 for Ruspini; more where the identified
-  terms overlap), prod(max_firing) corner rules.
+- `windowed v1, <rule base>`: the first windowed engine (as committed with the identified rule
+  base): a window of `max_firing` adjacent terms per input, one (batch,) pass per corner rule with
+  its own gather from the 210-rule table. Kept compactly as the yardstick of the present one.
+- `windowed, <rule base>`: the present engine (`SugenoController.evaluate`): the same windows,
+  the corner strengths as one (corners, batch) array, their consequents one gather from a table
+  per window position, blocks sized to the number of corners. On each packaged rule base (2 terms
+  per input for Ruspini; 2x3x5x2 for `identified`) and on `overlap-4`, a synthetic base whose
+  terms reach across both neighbours' cores (up to 4 terms firing per input, 2x3x4x4 = 96
+  corners) with the Ruspini consequents.
 - `stacked, 2 rule bases`: `RuleBaseStack` (every rule dense, per-input rule base), the path the
   simulator takes when one batch mixes rule bases and the identification takes for candidates.
 
@@ -20,6 +26,7 @@ from benchmarks.config import FuzzyConfig
 from benchmarks.results import Engine, Measure, Row, Section
 from benchmarks.timing import best_time
 from mvff.fuzzy import SugenoController, TNorm, load_rule_base, rule_base_names
+from mvff.fuzzy.partition import Partition
 from mvff.fuzzy.stack import RuleBaseStack
 
 BLOCK = 1 << 14
@@ -55,6 +62,54 @@ def previous_engine(controller: SugenoController, xs: list[np.ndarray]) -> np.nd
     return out
 
 
+def _window_v1(part: Partition, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first windowed engine's memberships: (batch, max_firing), four parameter gathers."""
+    x = np.clip(x, *part.domain)
+    a, rise, d, fall, last = part._fast
+    first = np.minimum(np.searchsorted(last, x, side="left"), len(part.terms) - part.max_firing)
+    cols = first[:, None] + np.arange(part.max_firing)
+    xc = x[:, None]
+    mu = np.minimum((xc - a.take(cols)) * rise.take(cols), (d.take(cols) - xc) * fall.take(cols))
+    return first, np.clip(mu, 0.0, 1.0, out=mu)
+
+
+def windowed_v1_engine(controller: SugenoController, xs: list[np.ndarray]) -> np.ndarray:
+    """The first windowed engine (one pass and one table gather per corner rule)."""
+    out = np.empty(xs[0].size)
+    strides = np.array(controller.consequents.strides) // controller.consequents.itemsize
+    table = controller.consequents.reshape(-1)
+    both = np.minimum if controller.t_norm is TNorm.MIN else np.multiply
+    for start in range(0, out.size, BLOCK):
+        stop = min(start + BLOCK, out.size)
+        groups = []
+        for part, x, stride in zip(controller.inputs, xs, strides):
+            first, mu = _window_v1(part, x[start:stop])
+            groups.append([((first + j) * stride, mu[:, j]) for j in range(part.max_firing)])
+        while len(groups) > 1:
+            merged = [[(oa + ob, both(sa, sb)) for oa, sa in a for ob, sb in b]
+                      for a, b in zip(groups[0::2], groups[1::2])]
+            groups = merged + ([groups[-1]] if len(groups) % 2 else [])
+        num = np.zeros(stop - start)
+        den = np.zeros(stop - start)
+        for offset, strength in groups[0]:
+            num += strength * table[offset]
+            den += strength
+        out[start:stop] = num / den
+    return out
+
+
+def wide_overlap(part: Partition) -> Partition:
+    """Term k of a Ruspini partition stretched from the core of term k-2 to that of k+2.
+
+    Inside a core three terms fire, on a ramp four (partitions of four or more terms).
+    """
+    cores = part.cores
+    traps = tuple((cores[k - 2][1] if k >= 2 else cores[0][0], lo, hi,
+                   cores[k + 2][0] if k + 2 < len(cores) else cores[-1][1])
+                  for k, (lo, hi) in enumerate(cores))
+    return Partition(part.name, part.units, part.terms, traps)
+
+
 def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
     rng = np.random.default_rng(cfg.seed)
     bases = [load_rule_base(n) for n in rule_base_names()]
@@ -64,8 +119,10 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
     pool = [rng.uniform(*p.domain, n) for p in ruspini.collision.inputs]
     stack = RuleBaseStack.of(bases[:2]) if len(bases) > 1 else RuleBaseStack.of([ruspini, ruspini])
     rows_of = rng.integers(0, len(stack.members), n)
+    controllers = {b.name: b.collision for b in bases}
+    controllers["overlap-4"] = SugenoController(tuple(wide_overlap(p) for p in ruspini.collision.inputs),
+                                                ruspini.collision.consequents, ruspini.collision.t_norm)
     rows, details, facts = [], [], {}
-    label = "fuzzy engines: collision avoidance, 210 rules"
     for size in cfg.batch_sizes:
         xs = [x[:size] for x in pool]
         measures: dict[str, Measure] = {}
@@ -75,9 +132,10 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             return Measure(size / t.seconds_per_call, size * t.calls)
 
         measures["previous (2 terms), ruspini"] = rate(lambda: previous_engine(ruspini.collision, xs))
-        for b in bases:
-            firing = "x".join(str(p.max_firing) for p in b.collision.inputs)
-            measures[f"windowed, {b.name} ({firing} terms)"] = rate(lambda b=b: b.collision.evaluate(*xs))
+        for name, c in controllers.items():
+            firing = "x".join(str(p.max_firing) for p in c.inputs)
+            measures[f"windowed v1, {name} ({firing} terms)"] = rate(lambda c=c: windowed_v1_engine(c, xs))
+            measures[f"windowed, {name} ({firing} terms)"] = rate(lambda c=c: c.evaluate(*xs))
         if size <= 100_000:
             measures[f"stacked, {len(stack.members)} rule bases"] = rate(
                 lambda: stack.psi_ca_deg(*xs, rows_of[:size]))
@@ -86,13 +144,24 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             facts[f"engines.{size}.{name}"] = m.value
         details.append(f"batch {size:,}: " + "; ".join(
             f"{name} {m.value / 1e6:.2f} M evals/s ({m.value / ref:.2f}x previous)" for name, m in measures.items()))
-        rows.append(Row(label, size, "evals/s", {Engine.MVFF: measures[f"windowed, {ruspini.name} "
-                                                                          f"(2x2x2x2 terms)"]}, ""))
-    agree = float(np.abs(previous_engine(ruspini.collision, [x[:10_000] for x in pool])
-                         - ruspini.collision.evaluate(*[x[:10_000] for x in pool])).max())
+        for name, c in controllers.items():
+            firing = "x".join(str(p.max_firing) for p in c.inputs)
+            now, before = measures[f"windowed, {name} ({firing} terms)"], measures[f"windowed v1, {name} ({firing} terms)"]
+            rows.append(Row(f"fuzzy engine: collision avoidance, {name} ({firing} terms firing)", size, "evals/s",
+                            {Engine.MVFF: now}, f"{now.value / before.value:.2f}x windowed v1; "
+                            f"{now.value / ref:.2f}x the previous 2-term engine on ruspini"))
+    sample = [x[:10_000] for x in pool]
+    agree = float(np.abs(previous_engine(ruspini.collision, sample) - ruspini.collision.evaluate(*sample)).max())
     details.append(f"previous vs windowed engine on the Ruspini rule base: max |difference| {agree:.1e} deg "
                    "on 10,000 random inputs")
     facts["engines.previous_vs_windowed_max_abs"] = agree
+    for name, c in controllers.items():
+        v1 = float(np.abs(windowed_v1_engine(c, sample) - c.evaluate(*sample)).max())
+        dense = float(np.abs(c.evaluate_dense(*sample) - c.evaluate(*sample)).max())
+        details.append(f"windowed v1 vs windowed on {name}: max |difference| {v1:.1e} deg; against every rule "
+                       f"fired densely {dense:.1e} deg (10,000 random inputs)")
+        facts[f"engines.{name}.v1_vs_windowed_max_abs"] = v1
+        facts[f"engines.{name}.dense_vs_windowed_max_abs"] = dense
     return Section("fuzzy-engines", tuple(rows), tuple(details), facts)
 
 

@@ -120,19 +120,43 @@ class Partition:
         lo, hi = self.domain
         return trapezoid_memberships(np.clip(np.asarray(x, dtype=float), lo, hi), self.array)
 
-    def window(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(first term index, memberships of terms first .. first + max_firing - 1) per input.
+    def clip(self, x: np.ndarray) -> np.ndarray:
+        """Inputs clipped to the domain (the end terms are shoulders)."""
+        return np.clip(np.asarray(x, dtype=float), *self.domain)
+
+    def window_start(self, x: np.ndarray) -> np.ndarray:
+        """First term of each (clipped) input's window of `max_firing` adjacent terms.
 
         Every term outside the window has membership 0 (the firing terms are contiguous and at
-        most `max_firing` of them fire), so a rule outside it cannot contribute.
+        most `max_firing` of them fire), so a rule outside it cannot contribute. A window that
+        spans every term never moves (0).
         """
-        lo, hi = self.domain
-        x = np.clip(np.asarray(x, dtype=float), lo, hi)
-        a, rise, d, fall, last = self._fast
+        if self.max_firing == len(self.terms):
+            return np.zeros(np.shape(x), dtype=np.intp)
         # Term k is zero right of its last non-zero point (d, or c for a vertical right side);
         # those points are non-decreasing, so the first possibly firing term is a binary search.
-        start = np.minimum(np.searchsorted(last, x, side="left"), len(self.terms) - self.max_firing)
-        cols = start[..., None] + np.arange(self.max_firing)
-        xc = x[..., None]
-        mu = np.minimum((xc - a.take(cols)) * rise.take(cols), (d.take(cols) - xc) * fall.take(cols))
-        return start.astype(np.intp), np.clip(mu, 0.0, 1.0, out=mu)
+        last = self._fast[4]
+        return np.minimum(np.searchsorted(last, x, side="left"), len(self.terms) - self.max_firing)
+
+    def window_at(self, x: np.ndarray, start: int) -> np.ndarray:
+        """Memberships (max_firing, n) of terms start .. start + max_firing - 1 at clipped inputs x."""
+        return self._rows(x, start, start + self.max_firing)
+
+    def window_memberships(self, x: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Memberships (max_firing, n) of each clipped input's own window (first terms `start`)."""
+        if self.max_firing == len(self.terms):
+            return self._rows(x, 0, self.max_firing)
+        rows = start + np.arange(self.max_firing)[:, None]
+        return np.take_along_axis(self._rows(x, 0, len(self.terms)), rows, axis=0)
+
+    def window(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(first term per input, memberships (max_firing, n) of its window) for 1-D inputs x."""
+        x = self.clip(x)
+        start = self.window_start(x)
+        return start, self.window_memberships(x, start)
+
+    def _rows(self, x: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        # The fast form of terms lo .. hi - 1, one row per term (a contiguous pass over the batch).
+        a, rise, d, fall = (v[lo:hi, None] for v in self._fast[:4])
+        mu = np.minimum((x - a) * rise, (d - x) * fall)
+        return np.clip(mu, 0.0, 1.0, out=mu)

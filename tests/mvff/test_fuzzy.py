@@ -50,7 +50,7 @@ def test_overlapping_terms_fire_three_at_once_and_the_window_holds_them():
     start, mu = part.window(x)
     dense = part.memberships(x)
     rebuilt = np.zeros_like(dense)
-    np.put_along_axis(rebuilt, start[:, None] + np.arange(part.max_firing), mu, axis=-1)
+    np.put_along_axis(rebuilt, start[:, None] + np.arange(part.max_firing), mu.T, axis=-1)
     assert np.allclose(rebuilt, dense, atol=1e-9)
 
 
@@ -153,3 +153,44 @@ def test_broken_rules_file_is_rejected_naming_file_and_line(tmp_path):
     (tmp_path / "ca_rules.csv").write_text("\n".join(lines) + "\n")
     with pytest.raises(InputError, match=r"ca_rules.csv.*exactly once"):
         load_rule_base(tmp_path)
+
+
+def _wide(part: Partition) -> Partition:
+    # Term k stretched from the core of term k-2 to that of k+2: 3 terms fire in a core, 4 on a ramp.
+    c = part.cores
+    return Partition(part.name, part.units, part.terms,
+                     tuple((c[k - 2][1] if k >= 2 else c[0][0], lo, hi, c[k + 2][0] if k + 2 < len(c) else c[-1][1])
+                           for k, (lo, hi) in enumerate(c)))
+
+
+WIDE = SugenoController(tuple(_wide(p) for p in CA.inputs), CA.consequents)
+
+
+def test_a_moving_window_holds_every_firing_term():
+    part = WIDE.inputs[2]
+    assert part.max_firing == 4 < len(part.terms)
+    x = np.linspace(-200, 200, 8001)
+    start, mu = part.window(x)
+    assert set(np.unique(start)) == set(range(len(part.terms) - part.max_firing + 1))
+    rebuilt = np.zeros((x.size, len(part.terms)))
+    np.put_along_axis(rebuilt, start[:, None] + np.arange(part.max_firing), mu.T, axis=-1)
+    assert np.allclose(rebuilt, part.memberships(x), atol=1e-12, rtol=0)
+
+
+@pytest.mark.parametrize("engine", [r.collision for r in ALL] + [WIDE], ids=[r.name for r in ALL] + ["wide"])
+def test_engine_result_does_not_depend_on_the_batch(engine):
+    # Inputs are grouped by window position inside the engine: a value must not depend on its
+    # neighbours, their order or the batch size (determinism across workers and batches).
+    rng = np.random.default_rng(3)
+    # 20,000 inputs take the grouped path, 7 or 1 the gathered one.
+    n = 20_000
+    x = [rng.uniform(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo), n) for lo, hi in (p.domain for p in engine.inputs)]
+    whole = engine.evaluate(*x)
+    perm = rng.permutation(n)
+    assert np.array_equal(engine.evaluate(*[v[perm] for v in x]), whole[perm])
+    assert np.array_equal(np.concatenate([engine.evaluate(*[v[i:i + 7] for v in x]) for i in range(0, 3500, 7)]),
+                          whole[:3500])
+    assert all(engine.evaluate(*[v[i] for v in x]) == whole[i] for i in range(0, n, 797))
+    for t_norm in TNorm:
+        eng = dataclasses.replace(engine, t_norm=t_norm)
+        assert np.allclose(eng.evaluate(*x), eng.evaluate_dense(*x), atol=1e-9)
