@@ -69,15 +69,18 @@ class SugenoController:
     def _evaluate_block(self, xs: list[np.ndarray]) -> np.ndarray:
         corners = self._corners
         xs = [p.clip(x) for p, x in zip(self.inputs, xs)]
+        n = xs[0].size
+        chunks = [slice(lo, min(lo + corners.block, n)) for lo in range(0, n, corners.block)]
         if corners.table.shape[1] == 1:
-            return self._evaluate_group(xs, 0)
+            return np.concatenate([self._evaluate_group([x[c] for x in xs], 0) for c in chunks] or [np.empty(0)])
         starts = [part.window_start(x) for part, x in zip(self.inputs, xs)]
-        position = np.zeros(xs[0].size, dtype=corners.position_dtype)
+        position = np.zeros(n, dtype=corners.position_dtype)
         for start, stride in zip(starts, corners.position_strides):
             if stride:
                 position += (start * stride).astype(corners.position_dtype)
-        if xs[0].size < GROUP_MIN * corners.table.shape[1]:
-            return self._evaluate_gathered(xs, starts, position)
+        if n < GROUP_MIN * corners.table.shape[1]:
+            return np.concatenate([self._evaluate_gathered([x[c] for x in xs], [s[c] for s in starts], position[c])
+                                   for c in chunks] or [np.empty(0)])
         # Grouped by window position (a stable radix sort on a small integer): in a group every
         # window is a plain slice of terms and the corners' consequents one column of a table,
         # so the hot loop has no per-input gathers. Worth it when the groups are long.

@@ -8,8 +8,9 @@ case never exercises avoidance, though Fig. 21 shows it doing so).
 
 The checks run on the default rule base (the member identified from the paper's evidence,
 docs/rule_base_identification.md). What it still fails is marked xfail(strict=True) with the
-numbers measured on a real run, so a fix makes the test fail loudly and the mark must be
-removed. The first reconstruction (`ruspini`) stays selectable; its known Fig. 30 collision is
+numbers measured on a real run, asserted within a stated tolerance (tests/measured_xfail.py), so
+a fix makes the test fail loudly and the mark must be removed, and a moved number or another
+error is not taken for the known failure. The first reconstruction (`ruspini`) stays selectable; its known Fig. 30 collision is
 checked as such below.
 """
 
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import pytest
 
+from measured_xfail import Measured, quote
 from harness.paper import (
     FIGURE_CAPTIONS,
     PaperCase,
@@ -49,23 +51,28 @@ MIN_PASSING_NM = 0.5
 CA_RADIUS_NM = 4.0
 
 
-def xfail(reason: str):
-    return pytest.mark.xfail(strict=True, reason=reason)
-
-
-# Measured with the default rule base (see the module docstring).
-KNOWN_FAILURES = {
-    ("enters_circle", "paper-b-b"): xfail(
-        "Sim B (b): the escape and return pass the obstacle at (22, 16) nm at 5.746 nm "
-        "(t = 39.4 min), so it never enters the 4 nm circle and avoidance is never exercised "
-        "(Fig. 21b shows it is); no evaluated member of the family meets this together with the "
-        "other cases (docs/rule_base_identification.md)"),
+# Measured with the default rule base (see the module docstring): (check, case) -> the failure.
+KNOWN_FAILURES: dict[tuple[str, str], Measured] = {
+    ("enters_circle", "paper-b-b"): Measured(
+        "Sim B (b): the escape and return pass the obstacle at (22, 16) nm at {min_dist_nm:.3f} nm, so it "
+        "never enters the 4 nm circle and avoidance is never exercised (Fig. 21b shows it is); no "
+        "evaluated member of the family meets this together with the other cases "
+        "(docs/rule_base_identification.md)",
+        {"min_dist_nm": quote(5.746, 0.001, "nm")}),
 }
 
 
 def cases_for(check: str, ids: list[str]) -> list:
-    return [pytest.param(i, marks=KNOWN_FAILURES[(check, i)]) if (check, i) in KNOWN_FAILURES
+    return [pytest.param(i, marks=KNOWN_FAILURES[(check, i)].mark()) if (check, i) in KNOWN_FAILURES
             else i for i in ids]
+
+
+def _holds(check: str, row: SummaryRow, holds: bool, detail: str) -> None:
+    """Assert one paper check; a known failure is confirmed at its quoted numbers instead."""
+    known = KNOWN_FAILURES.get((check, row.id))
+    if known is not None and not holds:
+        known.confirm({"min_dist_nm": row.min_dist_nm, "final_time_min": row.final_time_min}, f"{row.id}: {check}")
+    assert holds, f"{row.id}: {check}: {detail}"
 
 
 @pytest.fixture(scope="module")
@@ -86,33 +93,35 @@ def rows() -> dict[str, SummaryRow]:
 @pytest.mark.parametrize("case_id", cases_for("no_collision", [SIM_A_CASE, *WITH_OBSTACLE]))
 def test_no_collision(rows, case_id):
     row = rows[case_id]
-    assert not row.collision
-    if case_id != SIM_A_CASE:        # Sim A has no obstacle: no distance to measure
-        assert row.min_dist_nm > COLLISION_NM
+    # Sim A has no obstacle: no distance to measure
+    _holds("no_collision", row, not row.collision and (case_id == SIM_A_CASE or row.min_dist_nm > COLLISION_NM),
+           f"collision {row.collision}, minimum distance {row.min_dist_nm} nm")
 
 
 @pytest.mark.parametrize("case_id", cases_for("min_passing_distance", WITH_OBSTACLE))
 def test_min_passing_distance(rows, case_id):
-    assert rows[case_id].min_dist_nm >= MIN_PASSING_NM
+    row = rows[case_id]
+    _holds("min_passing_distance", row, row.min_dist_nm >= MIN_PASSING_NM, f"{row.min_dist_nm} nm")
 
 
 @pytest.mark.parametrize("case_id", cases_for("starboard_first", SIM_C))
 def test_first_turn_starboard_for_moving_obstacles(rows, case_id):
-    assert rows[case_id].first_turn == "starboard"
+    row = rows[case_id]
+    _holds("starboard_first", row, row.first_turn == "starboard", f"first turn {row.first_turn}")
 
 
 @pytest.mark.parametrize("case_id", cases_for("goal_reached", [SIM_A_CASE, *WITH_OBSTACLE]))
 def test_final_waypoint_reached(rows, case_id):
     row = rows[case_id]
-    assert row.goal_reached
-    assert math.isfinite(row.final_time_min)
+    _holds("goal_reached", row, row.goal_reached and math.isfinite(row.final_time_min),
+           f"goal reached {row.goal_reached}, final time {row.final_time_min} min")
 
 
 @pytest.mark.parametrize("case_id", cases_for("enters_circle", WITH_OBSTACLE))
 def test_obstacle_enters_collision_avoidance_circle(rows, case_id):
     row = rows[case_id]
-    assert row.entered_ca
-    assert row.min_dist_nm <= CA_RADIUS_NM
+    _holds("enters_circle", row, row.entered_ca and row.min_dist_nm <= CA_RADIUS_NM,
+           f"entered {row.entered_ca}, minimum distance {row.min_dist_nm} nm")
 
 
 def test_first_reconstruction_stays_selectable_and_still_collides_in_fig30():

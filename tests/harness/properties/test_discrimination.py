@@ -18,6 +18,7 @@ from harness.encounters.types import EncounterType
 from harness.oracles import OracleName
 from harness.pipeline import evaluate_batch, evaluate_scenarios
 from harness.regressions import default_regressions_dir
+from measured_xfail import Measured
 from mvff.scenario import NavigatorKind, load_scenario
 
 DT_MIN = 0.2
@@ -95,8 +96,9 @@ def test_mvff_passes_where_track_keeping_fails(both_navigators, k):
 
 PAPER_CASES = [f"paper-c-fig{n}" for n in range(23, 31)]
 # Fig. 30 (overtaking a slower vessel dead ahead) collided under the first rule base (`ruspini`);
-# the identified default passes it (0.88 nm).
-PAPER_KNOWN_FAILURES: dict[str, str] = {}
+# the identified default passes it (0.88 nm). A known failure quotes the minimum range
+# ("min_dist_nm") within a tolerance (tests/measured_xfail.py).
+PAPER_KNOWN_FAILURES: dict[str, Measured] = {}
 
 
 @pytest.fixture(scope="module")
@@ -110,11 +112,13 @@ def paper_results(harness_ctx):
 
 
 @pytest.mark.parametrize("name", [
-    pytest.param(n, marks=[pytest.mark.xfail(strict=True, reason=PAPER_KNOWN_FAILURES[n])]
-                 if n in PAPER_KNOWN_FAILURES else []) for n in PAPER_CASES])
+    pytest.param(n, marks=[PAPER_KNOWN_FAILURES[n].mark()] if n in PAPER_KNOWN_FAILURES else [])
+    for n in PAPER_CASES])
 def test_mvff_avoids_collision_in_paper_cases(paper_results, name):
     summary = paper_results[name]
     assert summary["navigator"] == "mvff"
     (r,) = [o for o in summary["oracles"] if o["name"] == OracleName.NO_COLLISION.value]
-    assert r["passed"], f"{name}: minimum range {r['actual']} nm"
-    assert not summary["collision"]
+    avoided = r["passed"] and not summary["collision"]
+    if not avoided and name in PAPER_KNOWN_FAILURES:
+        PAPER_KNOWN_FAILURES[name].confirm({"min_dist_nm": summary["min_distance_nm"]}, name)
+    assert avoided, f"{name}: minimum range {r['actual']} nm, collision {summary['collision']}"

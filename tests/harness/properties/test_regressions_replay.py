@@ -10,13 +10,26 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import sys
 
 import pytest
 
 from harness.cli import main as mvff_main
 from harness.regressions import default_regressions_dir, load_regression, replay, replay_summary
 
-FILES = sorted(default_regressions_dir().glob("*.toml"))
+
+def _regression_files() -> list:
+    """The committed regressions; none found is an error, not a run of zero tests (a moved or
+    renamed folder would otherwise replay nothing and pass)."""
+    folder = default_regressions_dir()
+    files = sorted(folder.glob("*.toml")) if folder.is_dir() else []
+    if not files:
+        raise pytest.UsageError(f"{folder}: expected the committed regression scenarios (*.toml with "
+                                f"their .expected.json sidecars), found {'no such folder' if not folder.is_dir() else 'none'}")
+    return files
+
+
+FILES = _regression_files()
 
 
 def _explain(res) -> str:
@@ -60,3 +73,13 @@ def test_folder_is_complete():
     assert not missing, f"known failures without a kept regression: {missing}"
     for path in FILES:
         assert load_regression(path).expected.passed is False
+
+
+def test_a_missing_or_empty_folder_is_an_error(tmp_path, monkeypatch):
+    module = sys.modules[__name__]
+    monkeypatch.setattr(module, "default_regressions_dir", lambda: tmp_path / "moved")
+    with pytest.raises(pytest.UsageError, match="no such folder"):
+        module._regression_files()
+    (tmp_path / "moved").mkdir()
+    with pytest.raises(pytest.UsageError, match="found none"):
+        module._regression_files()
