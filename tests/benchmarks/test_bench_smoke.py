@@ -117,3 +117,16 @@ def test_navigator_section_times_mvff_and_sbmpc_side_by_side():
         assert set(row.measures) == {Engine.MVFF, Engine.SBMPC}
         assert all(m.value > 0 for m in row.measures.values())
     assert "mvff ÷ sbmpc" in markdown_table([section])
+
+
+def test_fuzzy_engines_compare_each_rule_base_and_a_high_overlap_one_with_the_first_windowed_engine():
+    from benchmarks.fuzzy_engines import run_fuzzy_engines, wide_overlap
+    from mvff.fuzzy import load_rule_base
+
+    assert max(wide_overlap(p).max_firing for p in load_rule_base("ruspini").collision.inputs) == 4
+    section = run_fuzzy_engines(FuzzyConfig(batch_sizes=(1, 300), repeat_s=0.0, repeats=1))
+    names = {r.benchmark.split(", ")[1].split(" (")[0] for r in section.rows}
+    assert names == {"identified", "ruspini", "overlap-4"} and {r.size for r in section.rows} == {1, 300}
+    for name in names:
+        assert section.facts[f"engines.{name}.v1_vs_windowed_max_abs"] == 0.0
+        assert section.facts[f"engines.{name}.dense_vs_windowed_max_abs"] < 1e-9
