@@ -10,8 +10,8 @@ The checks run on the default rule base (the member identified from the paper's 
 docs/rule_base_identification.md). What it still fails is marked xfail(strict=True) with the
 numbers measured on a real run, asserted within a stated tolerance (tests/measured_xfail.py), so
 a fix makes the test fail loudly and the mark must be removed, and a moved number or another
-error is not taken for the known failure. The first reconstruction (`ruspini`) stays selectable; its known Fig. 30 collision is
-checked as such below.
+error is not taken for the known failure. The first reconstruction (`ruspini`) stays
+selectable; its known Fig. 30 collision is checked as such below.
 """
 
 from __future__ import annotations

@@ -24,8 +24,10 @@ failing call, and the last write wins: Hypothesis executes the shrunk, minimal e
 (to report it), and keeping a per-test name means the shrinking steps before it just overwrite
 each other instead of leaving a trail of intermediate files.
 
-Known failures of the reconstructed navigator are strict xfails with the shrunk example's
-numbers; the shrunk examples are committed under scenarios/regressions/ and replayed by
+Known failures of the reconstructed navigator are strict xfails (`raises=KnownFailure`,
+tests/measured_xfail.py) whose quoted numbers are asserted within a stated tolerance on the
+failing run: a moved number or any other error fails the test instead of passing as the known
+failure. The shrunk examples are committed under scenarios/regressions/ and replayed by
 test_regressions_replay.py. Each case first checks its committed example (an explicit example,
 so a known failure is confirmed whatever the random draw finds: several are boundary cases,
 0.001 min or 0.1 deg past a threshold), then searches. Unless failures are being promoted
@@ -51,6 +53,7 @@ from harness.encounters.types import EncounterType
 from harness.oracles import OracleName, OracleResult
 from harness.pipeline import BatchResult
 from harness.regressions import default_regressions_dir, promote_failure
+from measured_xfail import KnownFailure, Measured, quote
 from mvff.scenario import NavigatorKind, load_scenario
 
 BATCH_MAX = 8
@@ -75,59 +78,90 @@ PROPERTIES: dict[EncounterType, tuple[OracleName, ...]] = {
     ET.STATIC: RANGE,
 }
 
-# The reconstructed navigator's known failures, measured on the shrunk examples kept as
-# scenarios/regressions/prop-mvff-<type>-<oracle>.toml (dt 0.2; own ship 15 kn unless stated).
-_NO_OVERTAKING_AVOIDANCE = ("Table 1 gives no avoidance for a slower vessel dead ahead: own 15 kn, "
-                            "target 7.5 kn 5.03 nm ahead, same course, DCPA 0: no turn, ")
-_RAMMED = ("no action in extremis (Rule 17(b)) against a 22.5 kn vessel overtaking from dead astern "
-           "(DCPA 0, 5.03 nm): ")
-# Measured with the first rule base (`ruspini`). Under the identified default the overtaking
-# give-way no-collision and early-action, overtaking stand-on no-collision and static passing
-# distance cases pass (their marks were removed); the numbers of the marks kept are those of
-# the committed examples as first recorded (re-shrinking under the new default not yet done).
-KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], str] = {
-    (ET.HEAD_ON, ON.NO_COLLISION):
-        "collides (minimum range 0.093 nm) with an 18.3 kn target that would pass starboard to "
-        "starboard (DCPA -0.47 nm): the 25.4 deg starboard turn, begun at TCPA 5.85 min, "
-        "closes the gap",
-    (ET.HEAD_ON, ON.MIN_PASSING_DISTANCE):
-        "passes at 0.492 nm (< 0.5) with DCPA -0.08 nm (target 0.08 nm to starboard of the "
-        "reciprocal track); 0.558 nm at DCPA 0",
-    (ET.HEAD_ON, ON.READILY_APPARENT):
-        "course change 22.6 deg (< 30) in the nominal head-on (15 kn each, DCPA 0, TCPA 20 min)",
-    (ET.HEAD_ON, ON.EARLY_ACTION):
-        "first action at TCPA 5.999 min (< 6) against a 16.5 kn target (closing 31.5 kn): the "
-        "turn begins at the 4 nm circle and passes 5 deg too late when closing faster than ~31 kn",
-    (ET.CROSSING_GIVE_WAY, ON.NO_COLLISION):
-        "collides (minimum range 0.0997 nm) with a 7.5 kn crossing target that would pass "
-        "astern (DCPA -0.44 nm, crossing angle 75 deg): the 12.5 deg starboard turn heads "
-        "into its track",
-    (ET.CROSSING_GIVE_WAY, ON.MIN_PASSING_DISTANCE):
-        "passes at 0.493 nm (< 0.5) in a 90 deg crossing with DCPA -0.28 nm (target would pass astern)",
-    (ET.CROSSING_GIVE_WAY, ON.READILY_APPARENT):
-        "course change 29.91 deg (< 30) in the nominal 90 deg crossing (15 kn each, DCPA 0)",
-    (ET.CROSSING_GIVE_WAY, ON.EARLY_ACTION):
-        "first action at TCPA 5.999 min (< 6): own 19.7 kn, crossing angle 105 deg",
-    (ET.OVERTAKING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _NO_OVERTAKING_AVOIDANCE + "minimum range 0.005 nm",
-    (ET.OVERTAKING_GIVE_WAY, ON.READILY_APPARENT): _NO_OVERTAKING_AVOIDANCE + "course change 0 deg",
-    # Found after merging the identified default with the encounter-defined risk window (not
-    # shrunk): the risk window of a slow overtaking opens at TCPA 12 min, long before MVFF's 4 nm
-    # circle matters, and its first alteration counts at TCPA 0.
-    (ET.OVERTAKING_GIVE_WAY, ON.EARLY_ACTION):
-        "first action at TCPA 0.0 min (< 6), t 67.4 min: own 15 kn overtaking a 10.8 kn vessel "
-        "5.03 nm dead ahead on the same course (DCPA 0, TCPA 71.8 min); passes at 0.724 nm",
-    (ET.CROSSING_STAND_ON, ON.NO_COLLISION):
-        "manoeuvres as stand-on vessel (29.5 deg) and collides: minimum range 0.093 nm with a "
-        "19.6 kn target from port, own 15.7 kn, DCPA -0.46 nm",
-    (ET.CROSSING_STAND_ON, ON.MIN_PASSING_DISTANCE):
-        "passes at 0.494 nm (< 0.5) in the 90 deg crossing from port with DCPA -0.34 nm",
-    (ET.CROSSING_STAND_ON, ON.STAND_ON_COURSE):
-        "manoeuvres as stand-on vessel: heading change 44.7 deg (> 5) in the nominal crossing "
-        "from port (15 kn each, DCPA 0)",
-    (ET.OVERTAKING_STAND_ON, ON.MIN_PASSING_DISTANCE): _RAMMED + "minimum range 0.005 nm",
-    (ET.OVERTAKING_STAND_ON, ON.STAND_ON_COURSE):
-        "heading change 5.11 deg (> 5) while being overtaken by a 22.5 kn vessel from 144.7 deg "
-        "relative, DCPA +0.43 nm",
+# The navigator's known failures under the default (identified) rule base. Each quotes, within a
+# stated tolerance, what `_measured` finds on the failing run: the oracle's actual value
+# ("actual"), the time of its first violation ("t_min") and the minimum distance ("min_dist_nm").
+# Where the committed example scenarios/regressions/prop-mvff-<type>-<oracle>.toml fails the
+# property, the numbers are that example's (dt 0.2; own ship 15 kn unless stated). The examples
+# were shrunk under the first rule base (`ruspini`) and their sidecars re-recorded under the
+# identified one; where the kept example no longer fails the property (it is kept because it
+# still fails other oracles), the numbers are those of the first failing draw of the ci
+# profile's derandomized search (not shrunk; marked "search:"), until the lead re-shrinks them.
+NM, DEG, MIN = "nm", "deg", "min"
+
+
+def _m(text: str, **quotes) -> Measured:
+    return Measured(text, {name: quote(*q) for name, q in quotes.items()})
+
+
+KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
+    (ET.HEAD_ON, ON.NO_COLLISION): _m(
+        "search: collides, minimum range {actual:.3f} nm, with a 12.0 kn head-on target 11.63 nm away at "
+        "bearing 2.1 deg that would pass starboard to starboard (DCPA -0.43 nm, TCPA 23.1 min)",
+        actual=(0.014, 0.001, NM)),
+    (ET.HEAD_ON, ON.MIN_PASSING_DISTANCE): _m(
+        "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min, target 0.08 nm to starboard of the "
+        "reciprocal track (DCPA -0.08 nm)",
+        actual=(0.489, 0.001, NM), t_min=(19.8, 0.05, MIN)),
+    (ET.HEAD_ON, ON.READILY_APPARENT): _m(
+        "search: course change {actual:.2f} deg (< 30) against a 12.0 kn head-on target at bearing 2.1 deg, "
+        "DCPA -0.43 nm, TCPA 23.1 min (the no-collision case's example)",
+        actual=(23.50, 0.01, DEG)),
+    (ET.HEAD_ON, ON.EARLY_ACTION): _m(
+        "first action at TCPA {actual:.3f} min (< 6) against a 16.5 kn target (closing 31.5 kn): "
+        "the turn begins at the 4 nm circle; passes at {min_dist_nm:.3f} nm",
+        actual=(5.195, 0.001, MIN), min_dist_nm=(0.570, 0.001, NM)),
+    (ET.CROSSING_GIVE_WAY, ON.NO_COLLISION): _m(
+        "search: collides, minimum range {actual:.3f} nm, with an 18.0 kn crossing target 6.74 nm away at "
+        "bearing 47.2 deg (relative course 257.9 deg, DCPA -0.20 nm, TCPA 16.4 min)",
+        actual=(0.022, 0.001, NM)),
+    (ET.CROSSING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
+        "passes at {actual:.3f} nm (< 0.5, a collision) at t {t_min:.1f} min in a 90 deg crossing with "
+        "DCPA -0.28 nm (target would pass astern)",
+        actual=(0.028, 0.001, NM), t_min=(18.2, 0.05, MIN)),
+    (ET.CROSSING_GIVE_WAY, ON.READILY_APPARENT): _m(
+        "course change {actual:.2f} deg (< 30) in the nominal 90 deg crossing (15 kn each, DCPA 0); "
+        "passes at {min_dist_nm:.3f} nm",
+        actual=(14.57, 0.01, DEG), min_dist_nm=(0.285, 0.001, NM)),
+    (ET.CROSSING_GIVE_WAY, ON.EARLY_ACTION): _m(
+        "first action at TCPA {actual:.3f} min (< 6): own 19.7 kn, crossing angle 105 deg; passes at "
+        "{min_dist_nm:.3f} nm",
+        actual=(4.688, 0.001, MIN), min_dist_nm=(0.234, 0.001, NM)),
+    (ET.OVERTAKING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
+        "search: passes at {actual:.3f} nm (< 0.5) overtaking an 11.0 kn vessel 5.03 nm ahead at bearing "
+        "346.6 deg (relative course 6.6 deg, DCPA -0.30 nm, TCPA 69.1 min)",
+        actual=(0.376, 0.001, NM)),
+    (ET.OVERTAKING_GIVE_WAY, ON.READILY_APPARENT): _m(
+        "course change {actual:.2f} deg (< 30) overtaking a 7.5 kn vessel 5.03 nm dead ahead on the same "
+        "course (DCPA 0); passes at {min_dist_nm:.3f} nm",
+        actual=(11.54, 0.01, DEG), min_dist_nm=(0.760, 0.001, NM)),
+    # Found after merging the identified default with the encounter-defined risk window: the
+    # risk window of a slow overtaking opens at TCPA 12 min, long before MVFF's 4 nm circle
+    # matters, and its first alteration counts at TCPA 0.
+    (ET.OVERTAKING_GIVE_WAY, ON.EARLY_ACTION): _m(
+        "search: first action at TCPA {actual:.3f} min (< 6), t {t_min:.1f} min, overtaking a 7.3 kn vessel "
+        "5.02 nm ahead at bearing 345.3 deg (relative course 8.1 deg, DCPA -0.12 nm, TCPA 81.1 min)",
+        actual=(0.0, 0.001, MIN), t_min=(80.0, 0.05, MIN)),
+    (ET.CROSSING_STAND_ON, ON.NO_COLLISION): _m(
+        "manoeuvres as stand-on vessel and collides: minimum range {actual:.3f} nm at t {t_min:.1f} min "
+        "with a 19.6 kn target from port, own 15.7 kn, DCPA -0.46 nm",
+        actual=(0.064, 0.001, NM), t_min=(21.8, 0.05, MIN)),
+    (ET.CROSSING_STAND_ON, ON.MIN_PASSING_DISTANCE): _m(
+        "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min in the 90 deg crossing from port with "
+        "DCPA -0.34 nm",
+        actual=(0.242, 0.001, NM), t_min=(20.8, 0.05, MIN)),
+    (ET.CROSSING_STAND_ON, ON.STAND_ON_COURSE): _m(
+        "manoeuvres as stand-on vessel: heading change {actual:.2f} deg (> 5) at t {t_min:.1f} min in the "
+        "nominal crossing from port (15 kn each, DCPA 0)",
+        actual=(19.15, 0.01, DEG), t_min=(11.8, 0.05, MIN)),
+    (ET.OVERTAKING_STAND_ON, ON.MIN_PASSING_DISTANCE): _m(
+        "search: passes at {actual:.3f} nm (< 0.5) while being overtaken by a 24.3 kn vessel 5.03 nm away at "
+        "bearing 192.2 deg (relative course 6.7 deg, DCPA +0.12 nm, TCPA 25.0 min)",
+        actual=(0.419, 0.001, NM)),
+    (ET.OVERTAKING_STAND_ON, ON.STAND_ON_COURSE): _m(
+        "heading change {actual:.2f} deg (> 5) at t {t_min:.1f} min while being overtaken by a 22.5 kn "
+        "vessel from 144.7 deg relative (DCPA +0.43 nm); then collides at {min_dist_nm:.3f} nm",
+        actual=(24.72, 0.01, DEG), t_min=(21.6, 0.05, MIN), min_dist_nm=(0.024, 0.001, NM)),
 }
 
 
@@ -138,7 +172,7 @@ def regression_id(encounter_type: EncounterType, oracle: OracleName) -> str:
 def _case(encounter_type: EncounterType, oracle: OracleName):
     marks = []
     if (encounter_type, oracle) in KNOWN_FAILURES:
-        marks.append(pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[(encounter_type, oracle)]))
+        marks.append(KNOWN_FAILURES[(encounter_type, oracle)].mark())
     return pytest.param(encounter_type, oracle, marks=marks, id=f"{encounter_type.value}/{oracle.value}")
 
 
@@ -227,23 +261,41 @@ def _settings(test_name: str, known_failure: bool, promoting: bool) -> settings:
                     database=None if db is None else _KeyedDatabase(db, test_name.encode()))
 
 
-def _check_committed(encounter_type: EncounterType, oracle: OracleName, batch_cache) -> None:
-    """The property on the case's committed regression, if there is one (an explicit example)."""
-    path = default_regressions_dir() / f"{regression_id(encounter_type, oracle)}.toml"
+def _measured(result: BatchResult, i: int, oracle: OracleName) -> dict[str, float]:
+    """The quantities a known failure quotes, on run i: the oracle's actual value and the time
+    of its first violation (first failing result of the oracle), and the minimum distance."""
+    measured = {"min_dist_nm": float(result.metrics.per_target["min_dist_nm"][i, 0])}
+    results = _results(result, i, oracle)
+    failing = [r for r in results if r.applicable and not r.passed] or results
+    if failing:
+        measured.update(actual=float(failing[0].actual), t_min=float(failing[0].t_min))
+    return measured
+
+
+def _check_committed(encounter_type: EncounterType, oracle: OracleName, batch_cache,
+                     directory: Path | None = None) -> None:
+    """The property on the case's committed regression, if there is one (an explicit example).
+
+    A known failure found there is confirmed at its quoted numbers (KnownFailure)."""
+    path = (directory or default_regressions_dir()) / f"{regression_id(encounter_type, oracle)}.toml"
     if not path.exists():
         return
     scenario = load_scenario(path)
-    found = _violation(batch_cache.evaluate([scenario]), oracle, encounter_type)
-    if found is not None:
-        summary = batch_cache.evaluate([scenario]).summary(0)
-        raise AssertionError(f"MVFF {encounter_type.value}: {oracle.value} {found[1]} on the kept "
-                             f"regression {path.name}; {_describe(summary, oracle)}")
+    result = batch_cache.evaluate([scenario])
+    found = _violation(result, oracle, encounter_type)
+    if found is None:
+        return
+    where = f"MVFF {encounter_type.value}: {oracle.value} {found[1]} on the kept regression {path.name}"
+    known = KNOWN_FAILURES.get((encounter_type, oracle))
+    if known is not None:
+        known.confirm(_measured(result, 0, oracle), where)
+    raise AssertionError(f"{where}; {_describe(result.summary(0), oracle)}")
 
 
 @pytest.mark.parametrize(("encounter_type", "oracle"), CASES)
 def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_out, promoting):
     test_name = f"{Path(__file__).name}::test_mvff_colreg_property[{encounter_type.value}/{oracle.value}]"
-    known = (encounter_type, oracle) in KNOWN_FAILURES
+    known = KNOWN_FAILURES.get((encounter_type, oracle))
     # The kept regression first, as an explicit example: a known failure is then confirmed
     # whatever the random draw finds (an edit of `check` below changes the derandomized
     # sequence). When promoting, search first so a simpler example can replace it.
@@ -251,7 +303,7 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
         _check_committed(encounter_type, oracle, batch_cache)
 
     # One inner function for every case: derandomized, all cases of a type draw the same batches.
-    @_settings(test_name, known, promoting)
+    @_settings(test_name, known is not None, promoting)
     @given(data=st.data())
     def check(data):
         batch = data.draw(st.lists(encounters(encounter_type), min_size=1, max_size=BATCH_MAX,
@@ -268,10 +320,20 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
             regression_id=regression_id(encounter_type, oracle), test_name=test_name,
             title=f"Regression: MVFF, {encounter_type.value}, {oracle.value} {why}",
             alone=result if len(scenarios) == 1 else None)
+        where = f"MVFF {encounter_type.value}: {oracle.value} {why} on {scenarios[i].id} ({scenarios[i].description})"
+        if known is not None and not promoting:
+            # Not shrunk: the first failing draw of the derandomized search, kept as `path`.
+            known.confirm(_measured(result, i, oracle), f"{where}, kept as {path}")
         raise AssertionError(f"MVFF {encounter_type.value}: {oracle.value} {why} on {scenarios[i].id} "
                              f"({scenarios[i].description}); {_describe(summary, oracle)}; kept as {path}")
 
-    check()
+    try:
+        check()
+    except AssertionError:
+        if known is not None and promoting:
+            # The search shrank the failure and kept it: confirm the quote on the kept example.
+            _check_committed(encounter_type, oracle, batch_cache, directory=regressions_out)
+        raise
     if promoting:
         _check_committed(encounter_type, oracle, batch_cache)
 
