@@ -96,25 +96,25 @@ def _m(text: str, **quotes) -> Measured:
 
 KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
     (ET.HEAD_ON, ON.NO_COLLISION): _m(
-        "search: collides, minimum range {actual:.3f} nm, with a 12.0 kn head-on target 11.63 nm away at "
-        "bearing 2.1 deg that would pass starboard to starboard (DCPA -0.43 nm, TCPA 23.1 min)",
-        actual=(0.014, 0.001, NM)),
+        "search: collides, minimum range {actual:.3f} nm at t {t_min:.1f} min, with a 16.6 kn head-on target "
+        "7.98 nm away at bearing 2.1 deg that would pass starboard to starboard (DCPA -0.34 nm, TCPA 14.5 min)",
+        actual=(0.072, 0.001, NM), t_min=(14.6, 0.05, MIN)),
     (ET.HEAD_ON, ON.MIN_PASSING_DISTANCE): _m(
         "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min, target 0.08 nm to starboard of the "
         "reciprocal track (DCPA -0.08 nm)",
         actual=(0.489, 0.001, NM), t_min=(19.8, 0.05, MIN)),
     (ET.HEAD_ON, ON.READILY_APPARENT): _m(
-        "search: course change {actual:.2f} deg (< 30) against a 12.0 kn head-on target at bearing 2.1 deg, "
-        "DCPA -0.43 nm, TCPA 23.1 min (the no-collision case's example)",
-        actual=(23.50, 0.01, DEG)),
+        "search: course change {actual:.2f} deg (< 30) against an 18.0 kn head-on target 15.10 nm away at "
+        "bearing 1.1 deg (DCPA -0.45 nm, TCPA 26.8 min); passes at {min_dist_nm:.3f} nm",
+        actual=(23.14, 0.01, DEG), min_dist_nm=(0.114, 0.001, NM)),
     (ET.HEAD_ON, ON.EARLY_ACTION): _m(
         "first action at TCPA {actual:.3f} min (< 6) against a 16.5 kn target (closing 31.5 kn): "
         "the turn begins at the 4 nm circle; passes at {min_dist_nm:.3f} nm",
         actual=(5.195, 0.001, MIN), min_dist_nm=(0.570, 0.001, NM)),
     (ET.CROSSING_GIVE_WAY, ON.NO_COLLISION): _m(
-        "search: collides, minimum range {actual:.3f} nm, with an 18.0 kn crossing target 6.74 nm away at "
-        "bearing 47.2 deg (relative course 257.9 deg, DCPA -0.20 nm, TCPA 16.4 min)",
-        actual=(0.022, 0.001, NM)),
+        "search: collides, minimum range {actual:.3f} nm at t {t_min:.1f} min, with a 25.1 kn crossing target "
+        "5.48 nm away at bearing 73.0 deg (relative course 296.2 deg, DCPA -0.07 nm, TCPA 13.9 min)",
+        actual=(0.042, 0.001, NM), t_min=(13.0, 0.05, MIN)),
     (ET.CROSSING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
         "passes at {actual:.3f} nm (< 0.5, a collision) at t {t_min:.1f} min in a 90 deg crossing with "
         "DCPA -0.28 nm (target would pass astern)",
@@ -128,9 +128,9 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "{min_dist_nm:.3f} nm",
         actual=(4.688, 0.001, MIN), min_dist_nm=(0.234, 0.001, NM)),
     (ET.OVERTAKING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
-        "search: passes at {actual:.3f} nm (< 0.5) overtaking an 11.0 kn vessel 5.03 nm ahead at bearing "
-        "346.6 deg (relative course 6.6 deg, DCPA -0.30 nm, TCPA 69.1 min)",
-        actual=(0.376, 0.001, NM)),
+        "search: passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min overtaking a 10.0 kn vessel 5.04 nm "
+        "away at bearing 16.9 deg (relative course 349.3 deg, DCPA -0.42 nm, TCPA 34.0 min)",
+        actual=(0.445, 0.001, NM), t_min=(33.0, 0.05, MIN)),
     (ET.OVERTAKING_GIVE_WAY, ON.READILY_APPARENT): _m(
         "course change {actual:.2f} deg (< 30) overtaking a 7.5 kn vessel 5.03 nm dead ahead on the same "
         "course (DCPA 0); passes at {min_dist_nm:.3f} nm",
@@ -139,9 +139,10 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
     # risk window of a slow overtaking opens at TCPA 12 min, long before MVFF's 4 nm circle
     # matters, and its first alteration counts at TCPA 0.
     (ET.OVERTAKING_GIVE_WAY, ON.EARLY_ACTION): _m(
-        "search: first action at TCPA {actual:.3f} min (< 6), t {t_min:.1f} min, overtaking a 7.3 kn vessel "
-        "5.02 nm ahead at bearing 345.3 deg (relative course 8.1 deg, DCPA -0.12 nm, TCPA 81.1 min)",
-        actual=(0.0, 0.001, MIN), t_min=(80.0, 0.05, MIN)),
+        "search: first action at TCPA {actual:.3f} min (< 6), t {t_min:.1f} min, overtaking a 10.7 kn vessel "
+        "5.04 nm away at bearing 341.3 deg (relative course 5.2 deg, DCPA +0.43 nm, TCPA 74.2 min); passes at "
+        "{min_dist_nm:.3f} nm",
+        actual=(0.0, 0.001, MIN), t_min=(71.2, 0.05, MIN), min_dist_nm=(1.164, 0.001, NM)),
     (ET.CROSSING_STAND_ON, ON.NO_COLLISION): _m(
         "manoeuvres as stand-on vessel and collides: minimum range {actual:.3f} nm at t {t_min:.1f} min "
         "with a 19.6 kn target from port, own 15.7 kn, DCPA -0.46 nm",
@@ -155,9 +156,9 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "nominal crossing from port (15 kn each, DCPA 0)",
         actual=(19.15, 0.01, DEG), t_min=(11.8, 0.05, MIN)),
     (ET.OVERTAKING_STAND_ON, ON.MIN_PASSING_DISTANCE): _m(
-        "search: passes at {actual:.3f} nm (< 0.5) while being overtaken by a 24.3 kn vessel 5.03 nm away at "
-        "bearing 192.2 deg (relative course 6.7 deg, DCPA +0.12 nm, TCPA 25.0 min)",
-        actual=(0.419, 0.001, NM)),
+        "search: passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min while being overtaken by a 19.4 kn "
+        "vessel 5.04 nm away at bearing 150.1 deg (relative course 349.7 deg, DCPA +0.36 nm, TCPA 37.8 min)",
+        actual=(0.112, 0.001, NM), t_min=(30.6, 0.05, MIN)),
     (ET.OVERTAKING_STAND_ON, ON.STAND_ON_COURSE): _m(
         "heading change {actual:.2f} deg (> 5) at t {t_min:.1f} min while being overtaken by a 22.5 kn "
         "vessel from 144.7 deg relative (DCPA +0.43 nm); then collides at {min_dist_nm:.3f} nm",
@@ -295,7 +296,7 @@ def _check_committed(encounter_type: EncounterType, oracle: OracleName, batch_ca
 @pytest.mark.parametrize(("encounter_type", "oracle"), CASES)
 def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_out, promoting):
     test_name = f"{Path(__file__).name}::test_mvff_colreg_property[{encounter_type.value}/{oracle.value}]"
-    known = KNOWN_FAILURES.get((encounter_type, oracle))
+    known = (encounter_type, oracle) in KNOWN_FAILURES
     # The kept regression first, as an explicit example: a known failure is then confirmed
     # whatever the random draw finds (an edit of `check` below changes the derandomized
     # sequence). When promoting, search first so a simpler example can replace it.
@@ -303,7 +304,7 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
         _check_committed(encounter_type, oracle, batch_cache)
 
     # One inner function for every case: derandomized, all cases of a type draw the same batches.
-    @_settings(test_name, known is not None, promoting)
+    @_settings(test_name, known, promoting)
     @given(data=st.data())
     def check(data):
         batch = data.draw(st.lists(encounters(encounter_type), min_size=1, max_size=BATCH_MAX,
@@ -320,18 +321,15 @@ def test_mvff_colreg_property(encounter_type, oracle, batch_cache, regressions_o
             regression_id=regression_id(encounter_type, oracle), test_name=test_name,
             title=f"Regression: MVFF, {encounter_type.value}, {oracle.value} {why}",
             alone=result if len(scenarios) == 1 else None)
-        where = f"MVFF {encounter_type.value}: {oracle.value} {why} on {scenarios[i].id} ({scenarios[i].description})"
-        if known is not None and not promoting:
-            # Not shrunk: the first failing draw of the derandomized search, kept as `path`.
-            known.confirm(_measured(result, i, oracle), f"{where}, kept as {path}")
         raise AssertionError(f"MVFF {encounter_type.value}: {oracle.value} {why} on {scenarios[i].id} "
                              f"({scenarios[i].description}); {_describe(summary, oracle)}; kept as {path}")
 
     try:
         check()
     except AssertionError:
-        if known is not None and promoting:
-            # The search shrank the failure and kept it: confirm the quote on the kept example.
+        if known:
+            # The failing example the search kept (shrunk when promoting; else its first failing
+            # draw): confirm the known failure's quote on it.
             _check_committed(encounter_type, oracle, batch_cache, directory=regressions_out)
         raise
     if promoting:
