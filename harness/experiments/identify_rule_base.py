@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution
 
+from harness.atomic_files import write_text_atomic
 from harness.metrics import target_metrics
 from harness.oracles.analysis import ca_circle_entry
 from mvff.fuzzy import family
@@ -283,17 +284,13 @@ def main(argv: list[str] | None = None) -> int:
     summary["runs"] = runs
     print(json.dumps(summary["headline"], indent=2))
     if args.log and not args.from_log:
-        tmp = args.log.with_suffix(".tmp")
-        tmp.write_text("\n".join(json.dumps(r) for r in objective.log) + "\n")
-        tmp.replace(args.log)
+        write_text_atomic(args.log, "\n".join(json.dumps(r) for r in objective.log) + "\n")
         args.log.with_suffix(".meta.json").write_text(json.dumps(
             {"evaluations": objective.evaluations, "simulated": objective.simulated, "wall_s": wall,
              "maxiter": setup.maxiter, "popsize": setup.popsize, "seed": setup.seed}))
     if args.report:
         text = report_markdown(summary, setup, argv if argv is not None else sys.argv[1:], ctx)
-        tmp = args.report.with_name(f".{args.report.name}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(args.report)
+        write_text_atomic(args.report, text)
     if args.write and summary["chosen"] is not None:
         rb = family.decode(np.array(summary["chosen"]["x"]), name=args.write)
         directory = ROOT / "mvff" / "data" / "rule_bases" / args.write

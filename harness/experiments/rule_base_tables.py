@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from harness.experiments.readme_block import write_block
+from mvff.errors import InputError
 from harness.campaign import CampaignConfig, run_campaign
 from harness.paper import load_paper_cases, simulate_cases_with_counterfactuals, summarise
 from harness.pipeline import HarnessContext
@@ -95,13 +97,6 @@ def build(count: int, workers: int) -> str:
     return "\n".join(lines)
 
 
-def replace_block(text: str, block: str, source: str) -> str:
-    if text.count(START) != 1 or text.count(END) != 1:
-        raise SystemExit(f"{source}: expected one line each of\n{START}\n{END}")
-    head, rest = text.split(START)
-    _, tail = rest.split(END)
-    return head + block + tail
-
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -113,11 +108,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.write is None:
         print(block)
         return 0
-    text = replace_block(args.write.read_text(encoding="utf-8"), block, str(args.write))
-    tmp = args.write.with_name(f".{args.write.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(args.write)
-    print(f"updated {args.write}", file=sys.stderr)
+    try:
+        write_block(args.write, block, START, END)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -135,9 +135,6 @@ class EncounterAnalysis:
     target_ids: tuple[tuple[str, ...], ...]  # per run, slot j = Trajectory.target_ids(run)[j]
     counterfactual: bool           # alterations measured against a counterfactual run
 
-    def time_at(self, index: np.ndarray) -> np.ndarray:
-        return self.t_min[index]
-
 
 def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -362,11 +362,11 @@ def _diagnostics_map(diagnostics: Mapping[str, np.ndarray], at, n_rows: int) -> 
 
 
 def _target_ids(traj: Trajectory) -> np.ndarray:
+    """(N, M) the id of every target slot ("" for padding), from `Trajectory.target_ids`."""
     ids = np.full((traj.n_scenarios, traj.max_targets), "", dtype=object)
-    for k, sc in enumerate(traj.scenarios):
-        # Target slot m holds the scenario's m-th obstacle (the Trajectory contract pads after).
-        for m, ob in enumerate(sc.obstacles[: traj.max_targets]):
-            ids[k, m] = ob.id
+    for k in range(traj.n_scenarios):
+        names = traj.target_ids(k)[: traj.max_targets]
+        ids[k, : len(names)] = names
     return ids
 
 

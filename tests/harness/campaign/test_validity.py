@@ -14,6 +14,7 @@ from harness.campaign import CampaignConfig, run_campaign
 from harness.campaign.summary import OracleVerdict, RunSummary
 from harness.campaign.validity import oracle_validity
 from harness.oracles import OracleName as ON
+from measured_xfail import Measured, quote
 from mvff.scenario import NavigatorKind
 
 # (passes, fails), from the 10,000-encounter table.
@@ -29,17 +30,25 @@ DISCRIMINATION: dict[ON, tuple[str, str]] = {
     # docs/oracle_validity.md predates sbmpc.
     ON.EARLY_ACTION: ("sbmpc", "track-keeping"),
 }
-GAPS: dict[ON, str] = {
-    ON.MIN_PASSING_DISTANCE: "no navigator passes: on the ci campaign best sbmpc 94.3% (66/70; sbmpc "
-                             "steers around MVFF's track-keeping course, so it moves with the rule base), "
-                             "vff 65/70, mvff 43/70, track-keeping 0/70; on 10,000 encounters (before "
-                             "sbmpc) best vff 91.1%",
-    ON.STAND_ON_SPEED: "no navigator fails: none changes speed (the ship model holds its thrust), "
-                       "3782/3782 for mvff and track-keeping, 3726/3726 for vff",
-    ON.RUDDER_ANGLE_LIMIT: "no navigator fails: the simulator's actuator saturates at the limit "
-                           "(10000/10000 each); scripted trajectories fail it (tests/harness/oracles)",
-    ON.RUDDER_RATE_LIMIT: "no navigator fails: the simulator's actuator limits the rate "
-                          "(10000/10000 each); scripted trajectories fail it (tests/harness/oracles)",
+# Oracles without a discriminating pair on the ci campaign, with the number that makes the gap:
+# the best pass rate where no navigator passes (>= 95 %), the worst where none fails (<= 80 %).
+GAPS: dict[ON, Measured] = {
+    ON.MIN_PASSING_DISTANCE: Measured(
+        "no navigator passes on the ci campaign: best sbmpc at {best} (66/70; vff 65/70, mvff 43/70, "
+        "track-keeping 0/70); on 10,000 encounters sbmpc passes (95.3 %, docs/oracle_validity.md)",
+        {"best": quote(66 / 70, 1e-9, "fraction of runs")}),
+    ON.STAND_ON_SPEED: Measured(
+        "no navigator fails: the worst is sbmpc at {worst} (25/26, it slows in a stand-on crossing); "
+        "the others never change speed. On 10,000 encounters sbmpc passes 92.7 %",
+        {"worst": quote(25 / 26, 1e-9, "fraction of runs")}),
+    ON.RUDDER_ANGLE_LIMIT: Measured(
+        "no navigator fails: the simulator's actuator saturates at the limit (worst pass rate {worst}); "
+        "scripted trajectories fail it (tests/harness/oracles)",
+        {"worst": quote(1.0, 0.0, "fraction of runs")}),
+    ON.RUDDER_RATE_LIMIT: Measured(
+        "no navigator fails: the simulator's actuator limits the rate (worst pass rate {worst}); "
+        "scripted trajectories fail it (tests/harness/oracles)",
+        {"worst": quote(1.0, 0.0, "fraction of runs")}),
 }
 
 
@@ -62,11 +71,19 @@ def test_oracle_has_a_passing_and_a_failing_navigator(table, oracle):
     assert fails in row.failing, (row.counts, row.failing)
 
 
-@pytest.mark.parametrize("oracle", [pytest.param(o, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
-                                                                             reason=why))
-                                    for o, why in GAPS.items()], ids=lambda o: o.value)
+@pytest.mark.parametrize("oracle", [pytest.param(o, marks=gap.mark()) for o, gap in GAPS.items()],
+                         ids=lambda o: o.value)
 def test_oracle_without_a_discriminating_pair_today(table, oracle):
-    assert table.row(oracle.value).discriminates, table.row(oracle.value).counts
+    row = table.row(oracle.value)
+    if row.discriminates:
+        return  # the gap is closed: the strict mark reports XPASS, and GAPS must be updated
+    rates = [r for r in (row.rate(n) for n in table.navigators) if r is not None]
+    measured = {}
+    if not row.passing:
+        measured["best"] = max(rates)
+    if not row.failing:
+        measured["worst"] = min(rates)
+    GAPS[oracle].confirm(measured, oracle.value)
 
 
 def _summary(navigator: str, passed: bool) -> RunSummary:
