@@ -8,7 +8,7 @@
     runs = api.read_runs("runs")
 
 Each function wraps the module that implements it (harness.commands.common for loading,
-harness.pipeline for evaluation, harness.campaign for campaigns, harness.store and
+harness.pipeline for evaluation, harness.campaign for campaigns, harness.storage.store and
 harness.storage for storage, harness.oracles.config for oracle profiles), so a script and the
 command line give the same verdicts and the same run ids. Bad input raises
 `mvff.errors.InputError` (the command line's exit code 2) naming the file, the field, what was
@@ -138,7 +138,7 @@ def evaluate(scenarios: Sequence[Scenario], *, oracles: OracleConfig | None = No
     out: store the runs as `mvff run --out` does (Parquet under out/dataset, MCAP recordings
     chosen by `mcap` under out/mcap/run); a run already stored is skipped and counted.
     """
-    from harness.store import McapSelection, StoredBatch, store_batch
+    from harness.storage.store import McapSelection, StoredBatch, store_batch
 
     if harness_context is not None and (oracles is not None or rule_base is not None):
         raise InputError("evaluate", "harness_context", "either harness_context or oracles/rule_base", "both")

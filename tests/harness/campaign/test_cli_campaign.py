@@ -45,7 +45,12 @@ def test_out_stores_runs_and_a_rerun_reads_them_back(tmp_path, capsys):
     (["--mcap", "best"], "mcap"),
 ])
 def test_bad_input_exits_2_naming_the_field(args, field, capsys):
-    assert main(["campaign", *args]) == 2
+    # A navigator spec is checked by argparse (it exits 2 itself); the other fields by the command.
+    try:
+        code = main(["campaign", *args])
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
     assert f"field '{field}'" in capsys.readouterr().err
 
 
