@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from harness.encounters.types import EncounterType
 from mvff.errors import InputError
 
 
@@ -27,15 +28,15 @@ class OracleName(str, Enum):
     RUDDER_RATE_LIMIT = "rudder-rate-limit"
 
 
-# The classifier's vocabulary (harness.encounters); kept as strings so the oracles do not
-# depend on that package: its enum members are accepted through their `.value`.
-HEAD_ON = "head-on"
-CROSSING_GIVE_WAY = "crossing-give-way"
-CROSSING_STAND_ON = "crossing-stand-on"
-OVERTAKING_GIVE_WAY = "overtaking-give-way"
-OVERTAKING_STAND_ON = "overtaking-stand-on"
-STATIC = "static"
-NO_RISK = "no-risk"
+# The classifier's vocabulary (one home: harness.encounters.types), as the plain strings the
+# oracles compare; enum members are accepted through their `.value`.
+HEAD_ON = EncounterType.HEAD_ON.value
+CROSSING_GIVE_WAY = EncounterType.CROSSING_GIVE_WAY.value
+CROSSING_STAND_ON = EncounterType.CROSSING_STAND_ON.value
+OVERTAKING_GIVE_WAY = EncounterType.OVERTAKING_GIVE_WAY.value
+OVERTAKING_STAND_ON = EncounterType.OVERTAKING_STAND_ON.value
+STATIC = EncounterType.STATIC.value
+NO_RISK = EncounterType.NO_RISK.value
 ENCOUNTER_TYPES = (HEAD_ON, CROSSING_GIVE_WAY, CROSSING_STAND_ON, OVERTAKING_GIVE_WAY,
                    OVERTAKING_STAND_ON, STATIC, NO_RISK)
 GIVE_WAY_TYPES = (HEAD_ON, CROSSING_GIVE_WAY, OVERTAKING_GIVE_WAY)
