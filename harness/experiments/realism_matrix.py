@@ -17,15 +17,13 @@ temporary name, then renamed); without it the block is printed.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from collections import Counter
 from importlib import resources
 from pathlib import Path
 
-from harness.experiments.readme_block import write_block
-from mvff.errors import InputError
+from harness.experiments.readme_block import run_cli
 from harness.campaign import CampaignConfig, run_campaign
 from harness.campaign.generation_profile import Realism, load_generation_profile
 from mvff.scenario import NavigatorKind
@@ -72,23 +70,9 @@ def build(count: int, workers: int) -> str:
     return "\n".join(lines)
 
 
-
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--count", type=int, default=70, help="encounters per campaign (default 70, the ci campaign)")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--write", type=Path, metavar="FILE", help="replace the marked block in FILE")
-    args = parser.parse_args(argv)
-    block = build(args.count, args.workers)
-    if args.write is None:
-        print(block)
-        return 0
-    try:
-        write_block(args.write, block, START, END)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return run_cli(argv, description=__doc__.splitlines()[0], build=build, start=START, end=END,
+                   default_count=70, count_help="encounters per campaign (default 70, the ci campaign)")
 
 
 if __name__ == "__main__":
