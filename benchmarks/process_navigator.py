@@ -16,15 +16,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from benchmarks.simulator import head_on_scenarios
+from benchmarks.navigators import first_step
 from benchmarks.timing import best_time
-from mvff.guidance.route import leg_geometry
-from mvff.navigators.api import NavigatorParams, Observation
+from mvff.navigators.api import NavigatorParams
 from mvff.navigators.process import ProcessNavigator, step_line
-from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE
-from mvff.sim import SimContext, build_batch
+from mvff.sim import SimContext
 
 CLIENT = Path(__file__).resolve().parents[1] / "examples" / "navigators" / "starboard_client.py"
 
@@ -40,23 +36,6 @@ class _Client(ProcessNavigator):
     command = (sys.executable, str(CLIENT))
 
 
-def first_step_observation(n: int):
-    scenarios = head_on_scenarios(n, 10.0)
-    batch = build_batch(scenarios)
-    x = batch.x0
-    pos = np.stack([x[NORTH], x[EAST]], axis=1)
-    vel = np.stack([x[SURGE] * np.cos(x[PSI]), x[SURGE] * np.sin(x[PSI])], axis=1)
-    tgt_pos, tgt_vel = batch.obstacles.at(0.0)
-    geom = leg_geometry(pos, batch.waypoints, np.zeros(n, dtype=np.intp))
-    obs = Observation(
-        rows=np.arange(n, dtype=np.intp), t_min=np.zeros(n), scenario_ids=tuple(s.id for s in scenarios),
-        own_pos_nm=pos, own_heading_rad=x[PSI].copy(), own_vel_nm_per_min=vel,
-        service_speed_nm_per_min=x[SURGE].copy(), leg=geom,
-        target_ids=tuple(tuple(o.id for o in s.obstacles) for s in scenarios),
-        target_pos_nm=tgt_pos, target_vel_nm_per_min=tgt_vel, target_present=batch.obstacles.present)
-    return scenarios, obs
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.process_navigator", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, for a smoke run")
@@ -65,7 +44,7 @@ def main(argv=None) -> int:
     print("| rows per step | encode (rows/s) | round trip (rows/s) | encode share | round trip per step (ms) |")
     print("|---:|---:|---:|---:|---:|")
     for n in sizes:
-        scenarios, obs = first_step_observation(n)
+        scenarios, obs = first_step(n)
         enc = best_time(lambda: step_line(0, 0, obs), repeat_s, 3)
         with _Client(scenarios, [_Params()] * n, SimContext.default()) as nav:
             nav.init_state(n)
