@@ -32,6 +32,21 @@ from mvff.fuzzy.stack import RuleBaseStack
 BLOCK = 1 << 14
 
 
+
+def _corner_average(groups, table, both, n: int) -> np.ndarray:
+    """The Sugeno weighted average over every corner rule: per input a list of (table offset,
+    membership) pairs, combined pairwise by the t-norm `both` (offsets add, strengths combine)."""
+    while len(groups) > 1:
+        merged = [[(oa + ob, both(sa, sb)) for oa, sa in a for ob, sb in b]
+                  for a, b in zip(groups[0::2], groups[1::2])]
+        groups = merged + ([groups[-1]] if len(groups) % 2 else [])
+    num = np.zeros(n)
+    den = np.zeros(n)
+    for offset, strength in groups[0]:
+        num += strength * table[offset]
+        den += strength
+    return num / den
+
 def previous_engine(controller: SugenoController, xs: list[np.ndarray]) -> np.ndarray:
     """The former two-term fast path (Ruspini partitions only)."""
     out = np.empty(xs[0].size)
@@ -49,16 +64,7 @@ def previous_engine(controller: SugenoController, xs: list[np.ndarray]) -> np.nd
             lo = seg // 2
             w = np.where(on_ramp, (x - b[seg]) / np.where(on_ramp, b[seg + 1] - b[seg], 1.0), 0.0)
             groups.append([(lo * stride, 1.0 - w), (np.minimum(lo + 1, size - 1) * stride, w)])
-        while len(groups) > 1:
-            merged = [[(oa + ob, both(sa, sb)) for oa, sa in a for ob, sb in b]
-                      for a, b in zip(groups[0::2], groups[1::2])]
-            groups = merged + ([groups[-1]] if len(groups) % 2 else [])
-        num = np.zeros(stop - start)
-        den = np.zeros(stop - start)
-        for offset, strength in groups[0]:
-            num += strength * table[offset]
-            den += strength
-        out[start:stop] = num / den
+        out[start:stop] = _corner_average(groups, table, both, stop - start)
     return out
 
 
@@ -85,16 +91,7 @@ def windowed_v1_engine(controller: SugenoController, xs: list[np.ndarray]) -> np
         for part, x, stride in zip(controller.inputs, xs, strides):
             first, mu = _window_v1(part, x[start:stop])
             groups.append([((first + j) * stride, mu[:, j]) for j in range(part.max_firing)])
-        while len(groups) > 1:
-            merged = [[(oa + ob, both(sa, sb)) for oa, sa in a for ob, sb in b]
-                      for a, b in zip(groups[0::2], groups[1::2])]
-            groups = merged + ([groups[-1]] if len(groups) % 2 else [])
-        num = np.zeros(stop - start)
-        den = np.zeros(stop - start)
-        for offset, strength in groups[0]:
-            num += strength * table[offset]
-            den += strength
-        out[start:stop] = num / den
+        out[start:stop] = _corner_average(groups, table, both, stop - start)
     return out
 
 
