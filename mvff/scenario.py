@@ -264,7 +264,11 @@ PLAUSIBLE_LENGTH_M = 500.0
 PLAUSIBLE_BEAM_M = 100.0
 # Optional fields added after schema version 1 that are left out of `canonical_json` when
 # absent, so the content hashes and run ids of scenarios without them do not change.
-OPTIONAL_REALISM_KEYS = ("length_m", "beam_m", "environment", "sensors")
+OPTIONAL_REALISM_KEYS = ("length_m", "beam_m", "environment", "sensors", "navigator", "model",
+                         "controller", "view_of")
+# The id the own ship carries as a target in the scenario as seen from a navigating target
+# (mvff.sim.traffic); no obstacle of a scenario with navigating targets may use it.
+OWN_SHIP_ID = "own-ship"
 
 
 class HullSize(Spec):
@@ -305,7 +309,14 @@ class OwnShipSpec(HullSize):
 
 class ObstacleSpec(HullSize):
     """A static obstacle, or a moving one with a constant course and speed, or a moving one that
-    follows a route of waypoints (the first route point is its start)."""
+    follows a route of waypoints (the first route point is its start).
+
+    A moving obstacle with a `navigator` is a ship that navigates: the simulator steps it like
+    own ship (mvff.sim.traffic), with that navigator, the ship model `model` and the controller
+    `controller` (the defaults when absent; the controller's inner_steps must be own ship's),
+    from its start position, heading its course (or its route's first leg) at its speed (or the
+    first leg's) as service speed, following its route, or straight on along its course when it
+    has none. Without a navigator it moves as scripted and never reacts."""
 
     id: Annotated[str, Field(min_length=1, max_length=64)]
     kind: ObstacleKind
@@ -314,6 +325,26 @@ class ObstacleSpec(HullSize):
     course_deg: CompassDeg | None = None
     speed_kn: SpeedKn | None = None
     route: Annotated[list[RoutePoint], Field(max_length=MAX_WAYPOINTS)] | None = None
+    navigator: NavigatorSpec | None = None
+    model: ShipModelSpec | None = None
+    controller: ControllerSpec | None = None
+
+    @model_validator(mode="after")
+    def _navigates(self) -> "ObstacleSpec":
+        if self.navigator is None:
+            if self.model is not None or self.controller is not None:
+                raise FieldsError(("model", "controller", "navigator"),
+                                  "model and controller belong to a navigating obstacle: give it a navigator, or omit them")
+            return self
+        if self.kind is not ObstacleKind.MOVING:
+            raise FieldsError(("kind", "navigator"), "only a moving obstacle can navigate (kind = \"moving\")")
+        first = self.route[0].speed_kn if self.route else None
+        speed = first if first is not None else self.speed_kn
+        if not speed:
+            raise FieldsError(("speed_kn", "navigator"),
+                              f"a navigating obstacle needs a service speed above 0 kn (its speed_kn, or its route's "
+                              f"first leg's), got {speed}")
+        return self
 
     @model_validator(mode="after")
     def _consistent(self) -> "ObstacleSpec":
@@ -424,6 +455,15 @@ class SensorSpec(Spec):
     detection_range_nm: Annotated[Number, Field(gt=0.0, le=PLAUSIBLE_POSITION_NM, allow_inf_nan=False)] | None = None
 
 
+class ViewOf(Spec):
+    """Which ship of which scenario a scenario is the view of (mvff.sim.traffic): set by the
+    simulator on the scenario as seen from a navigating target, whose own ship is that target.
+    It is provenance: a file holding it runs as an ordinary scenario."""
+
+    scenario_id: Annotated[str, Field(pattern=SCENARIO_ID_PATTERN)]
+    ship_id: Annotated[str, Field(min_length=1, max_length=64)]
+
+
 class Scenario(Spec):
     """One scenario: own ship, its route and navigator, the obstacles, duration and time step."""
 
@@ -440,6 +480,30 @@ class Scenario(Spec):
     obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
     environment: EnvironmentSpec | None = None
     sensors: SensorSpec | None = None
+    view_of: ViewOf | None = None
+
+    @model_validator(mode="after")
+    def _navigating_obstacles(self) -> "Scenario":
+        ships = [(j, o) for j, o in enumerate(self.obstacles) if o.navigator is not None]
+        if not ships:
+            return self
+        inner = self.own_ship.controller.inner_steps
+        for j, o in ships:
+            if o.id == OWN_SHIP_ID:
+                raise FieldsError((f"obstacles.{j}.id",), f"the obstacle id {OWN_SHIP_ID!r} is own ship's in a "
+                                  "scenario with navigating obstacles; choose another id")
+            if o.controller is not None and o.controller.inner_steps != inner:
+                raise FieldsError((f"obstacles.{j}.controller.inner_steps", "own_ship.controller.inner_steps"),
+                                  f"a navigating obstacle's controller.inner_steps must be own ship's ({inner}), "
+                                  f"got {o.controller.inner_steps}")
+            model, inner_dt = o.model or ShipModelSpec(), self.dt_min / inner
+            for name in ("a_per_min", "f_per_min", "sway_damping_per_min"):
+                rate = getattr(model, name)
+                if rate is not None and rate * inner_dt > MAX_DAMPING_TIMES_STEP:
+                    raise FieldsError((f"obstacles.{j}.model.{name}", "dt_min"),
+                                      f"obstacles.{j}.model.{name} x inner time step = {rate * inner_dt:.3g}; at most "
+                                      f"{MAX_DAMPING_TIMES_STEP} for a stable integration (lower dt_min)")
+        return self
 
     @model_validator(mode="after")
     def _consistent(self) -> "Scenario":

@@ -126,6 +126,11 @@ def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
     scenarios = tuple(scenarios)
     if not scenarios:
         raise ValueError("a batch needs at least one scenario")
+    for s in scenarios:
+        for j, ob in enumerate(s.obstacles):
+            if ob.navigator is not None:
+                raise InputError(s.id, f"obstacles.{j}.navigator", "scripted obstacles (targets that navigate are "
+                                 "being built: mvff.sim.traffic)", ob.navigator.kind)
     dts = {s.dt_min for s in scenarios}
     inner = {s.own_ship.controller.inner_steps for s in scenarios}
     if len(dts) != 1 or len(inner) != 1:
