@@ -19,6 +19,7 @@ N batches of one), so the extra runs do not change the runs under test.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Sequence
@@ -38,6 +39,8 @@ from mvff.fuzzy.rulebase import load_rule_base
 from mvff.navigators.registry import navigator_identity
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.sim import SimContext, Trajectory, group_for_batching, simulate
+from mvff.sim.simulator import build_batch
+from mvff.sim.traffic import expand, with_ship_navigator
 
 NO_TARGETS = "none"
 SEVERAL_TYPES = "multi"
@@ -86,16 +89,40 @@ def run_id(scenario: Scenario, rule_base_key: str, oracle_profile_hash: str) -> 
 def simulate_with_counterfactual(scenarios: Sequence[Scenario], sim: SimContext
                                  ) -> tuple[Trajectory, Trajectory]:
     """(the runs, their counterfactuals): one `simulate()` batch holding the scenarios and a
-    baseline-navigator copy of each one that is not already steered by the baseline."""
-    scenarios = list(scenarios)
-    n = len(scenarios)
-    need = [i for i, s in enumerate(scenarios) if s.own_ship.navigator.kind != BASELINE_NAVIGATOR.value]
-    traj = simulate(scenarios + [scenarios[i].with_navigator(BASELINE_NAVIGATOR) for i in need], sim)
-    cf_index = np.arange(n)
-    cf_index[need] = n + np.arange(len(need))
-    if not need:
-        return traj, traj
-    return traj.select(slice(0, n)), traj.select(cf_index)
+    baseline-navigator copy of each one that is not already steered by the baseline.
+
+    The runs are the scenarios, then the navigating targets' views (mvff.sim.traffic.expand).
+    The counterfactual of a view is its ship steered by the baseline in the same traffic: a copy
+    of the scenario with that ship's navigator swapped, seen from that ship."""
+    traj, counterfactual, _ = simulate_runs(scenarios, sim)
+    return traj, counterfactual
+
+
+def simulate_runs(scenarios: Sequence[Scenario], sim: SimContext
+                  ) -> tuple[Trajectory, Trajectory, np.ndarray]:
+    """`simulate_with_counterfactual`, and the given row each run row belongs to (-1: itself)."""
+    given = list(scenarios)
+    n = len(given)
+    runs = expand(given)
+    extra: list[Scenario] = []
+    cf_of: list[tuple[int, str | None]] = []     # per run row: (batch scenario, ship) of its counterfactual
+    ships = [(r, None) if runs.parent[r] < 0 else (int(runs.parent[r]), runs.ship_id[r])
+             for r in range(len(runs.rows))]      # per run row: (given scenario, ship)
+    for scenario, (home, ship) in zip(runs.rows, ships):
+        if scenario.own_ship.navigator.kind == BASELINE_NAVIGATOR.value:
+            cf_of.append((home, ship))
+            continue
+        base = given[home]
+        extra.append(base.with_navigator(BASELINE_NAVIGATOR) if ship is None
+                     else with_ship_navigator(base, ship, BASELINE_NAVIGATOR))
+        cf_of.append((n + len(extra) - 1, ship))
+    batch = build_batch(given + extra)
+    traj = simulate(batch, sim)
+    if not extra and len(runs.rows) == n:
+        return traj, traj, runs.parent
+    rows = [batch.traffic.row_of(home, ship) for home, ship in ships]
+    cf_rows = [batch.traffic.row_of(home, ship) for home, ship in cf_of]
+    return traj.select(np.asarray(rows)), traj.select(np.asarray(cf_rows)), runs.parent
 
 
 def classify_targets(traj: Trajectory, config: ClassificationConfig) -> np.ndarray:
@@ -133,6 +160,17 @@ class BatchResult:
     run_ids: list[str]
     context: HarnessContext
     counterfactual: Trajectory | None = None   # the no-avoidance runs, one per run
+    # Per run: -1 for a scenario given, else the given run whose navigating target it is the
+    # view of (mvff.sim.traffic); empty = every run was given.
+    parent: tuple[int, ...] = ()
+
+    @property
+    def n_given(self) -> int:
+        return sum(1 for p in self.parent if p < 0) if self.parent else self.trajectory.n_scenarios
+
+    def views_of(self, i: int) -> list[int]:
+        """The runs of given run i's navigating targets."""
+        return [k for k, p in enumerate(self.parent) if p == i]
 
     @property
     def passed(self) -> list[bool]:
@@ -219,8 +257,9 @@ def _num(x: Any) -> float | None:
 
 def evaluate_batch(scenarios: Sequence[Scenario], ctx: HarnessContext) -> BatchResult:
     """Simulate one batch (shared dt_min) with its counterfactual and judge it."""
-    traj, counterfactual = simulate_with_counterfactual(scenarios, ctx.sim)
-    return judge(traj, ctx, counterfactual)
+    traj, counterfactual, parent = simulate_runs(scenarios, ctx.sim)
+    result = judge(traj, ctx, counterfactual)
+    return dataclasses.replace(result, parent=tuple(int(p) for p in parent))
 
 
 def judge(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | None = None) -> BatchResult:

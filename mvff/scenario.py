@@ -489,7 +489,8 @@ class Scenario(Spec):
             return self
         inner = self.own_ship.controller.inner_steps
         for j, o in ships:
-            if o.id == OWN_SHIP_ID:
+            # In a view (mvff.sim.traffic) the target of that id is the viewed scenario's own ship.
+            if o.id == OWN_SHIP_ID and self.view_of is None:
                 raise FieldsError((f"obstacles.{j}.id",), f"the obstacle id {OWN_SHIP_ID!r} is own ship's in a "
                                   "scenario with navigating obstacles; choose another id")
             if o.controller is not None and o.controller.inner_steps != inner:

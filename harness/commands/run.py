@@ -36,7 +36,7 @@ def main(args) -> int:
     oracles = oracle_profile_option(args.oracles)
     scenarios = load_inputs(args.files, args.navigator)
     ctx = dataclasses.replace(context_factory(args)(), oracles=oracles)
-    summaries: dict[int, dict] = {}
+    summaries: dict[int, list[dict]] = {}
     dataset = None
     stored = StoredBatch(0, 0, ())
     if args.out is not None:
@@ -48,12 +48,13 @@ def main(args) -> int:
         dataset = RunDataset(args.out / "dataset")
     for idx, result in evaluate_scenarios(scenarios, ctx):
         for k, i in enumerate(idx):
-            summaries[i] = result.summary(k)
+            # A scenario's navigating targets are runs too: each right after its scenario.
+            summaries[i] = [result.summary(r) for r in (k, *result.views_of(k))]
         if dataset is not None:
             b = store_batch(args.out, dataset, result, campaign="run", mcap=McapSelection(args.mcap))
             stored = StoredBatch(stored.runs_written + b.runs_written, stored.runs_skipped + b.runs_skipped,
                                  stored.mcap_files + b.mcap_files, stored.mcap_existing + b.mcap_existing)
-    ordered = [summaries[i] for i in range(len(scenarios))]
+    ordered = [s for i in range(len(scenarios)) for s in summaries[i]]
     for s in ordered:
         if args.json:
             print(json.dumps(s, separators=(",", ":")))

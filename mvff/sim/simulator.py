@@ -42,6 +42,7 @@ from mvff.navigators.registry import resolve_navigator, validate_params
 from mvff.scenario import ControllerKind, Scenario
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params, rk4_step
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
+from mvff.sim.traffic import TargetMotion, Traffic, expand
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn
 from mvff.world import build_world
@@ -88,6 +89,10 @@ class SimContext:
     def rules_for(self, scenarios: Sequence[Scenario]) -> tuple[RuleBase | RuleBaseStack, np.ndarray]:
         """(the rule bases of these scenarios, stacked when several, and each one's row in them)."""
         if self.rule_stack is not None:
+            if any(s.view_of is not None for s in scenarios) or any(
+                    ob.navigator is not None for s in scenarios for ob in s.obstacles):
+                raise ValueError("an explicit rule stack (rule_stack, rule_rows) is for scenarios whose "
+                                 "targets do not navigate")
             rows = np.zeros(len(scenarios), dtype=np.intp) if self.rule_rows is None else self.rule_rows
             return self.rule_stack, np.asarray(rows, dtype=np.intp)
         names = [s.own_ship.navigator.rule_base for s in scenarios]
@@ -114,6 +119,7 @@ class ScenarioBatch:
     waypoints: np.ndarray             # (N, W, 2)
     n_waypoints: np.ndarray           # (N,)
     obstacles: ObstacleBatch
+    traffic: Traffic                  # the rows: the scenarios given, then the navigating targets
 
 
 def _arr(values) -> np.ndarray:
@@ -121,16 +127,14 @@ def _arr(values) -> np.ndarray:
 
 
 def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
-    """Arrays of shape (N, ...) from frozen specs. All scenarios must share dt_min and inner_steps
-    (`group_for_batching` splits a mixed list)."""
+    """Arrays of shape (N, ...) from frozen specs: one row per scenario given, then one per
+    navigating target, the scenario seen from it (mvff.sim.traffic.expand). All scenarios must
+    share dt_min and inner_steps (`group_for_batching` splits a mixed list)."""
     scenarios = tuple(scenarios)
     if not scenarios:
         raise ValueError("a batch needs at least one scenario")
-    for s in scenarios:
-        for j, ob in enumerate(s.obstacles):
-            if ob.navigator is not None:
-                raise InputError(s.id, f"obstacles.{j}.navigator", "scripted obstacles (targets that navigate are "
-                                 "being built: mvff.sim.traffic)", ob.navigator.kind)
+    traffic = expand(scenarios)
+    scenarios = traffic.rows
     dts = {s.dt_min for s in scenarios}
     inner = {s.own_ship.controller.inner_steps for s in scenarios}
     if len(dts) != 1 or len(inner) != 1:
@@ -191,6 +195,7 @@ def build_batch(scenarios: Sequence[Scenario]) -> ScenarioBatch:
         waypoints=waypoints,
         n_waypoints=n_wp,
         obstacles=build_obstacles(list(scenarios)),
+        traffic=traffic,
     )
 
 
@@ -575,12 +580,15 @@ def _run(batch: ScenarioBatch, groups: Sequence[NavigatorGroup]) -> Trajectory:
     finished = np.zeros(n, dtype=bool)
     goal_time = np.full(n, np.nan)
     t_grid = np.arange(n_steps) * batch.dt_min
-    world = build_world(batch.scenarios, batch.dt_min)
+    motion = TargetMotion(batch.obstacles, batch.traffic.coupled, batch.dt_min, n_steps)
+    world = build_world(batch.scenarios, batch.dt_min, motion)
 
     for k, t in enumerate(t_grid):
         ended_before = finished.copy()
         pos = np.stack([x[NORTH], x[EAST]], axis=1)
-        tgt_pos, tgt_vel = batch.obstacles.at(t)
+        if motion.coupling:
+            motion.update(k, pos, world.over_ground(t, _velocity_over_ground(x)), ended_before)
+        tgt_pos, tgt_vel = motion.at(t)
         # The navigators see the targets through the sensor model; the recording keeps the truth.
         seen_pos, seen_vel, seen_present = world.sensed_targets(k, t, pos, tgt_pos, tgt_vel, batch.obstacles.present)
         leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
@@ -597,7 +605,8 @@ def _run(batch: ScenarioBatch, groups: Sequence[NavigatorGroup]) -> Trajectory:
             # Every run has ended: own ships stay frozen, targets still move on the clock.
             recorder.hold_after(k)
             for j in range(k + 1, n_steps):
-                recorder.targets(j, *batch.obstacles.at(t_grid[j]))
+                motion.sail_on(j)
+                recorder.targets(j, *motion.at(t_grid[j]))
             break
         if k < n_steps - 1:
             integrate(batch, x, delta, integral, commands, finished, t, world)

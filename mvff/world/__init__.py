@@ -50,8 +50,10 @@ class World:
         return self.sensors.sense(step, t_min, own_pos, tgt_pos, tgt_vel, present)
 
 
-def build_world(scenarios: Sequence[Scenario], dt_min: float) -> World:
-    """The world of a batch (`World.still()` when no scenario has an environment or sensors)."""
+def build_world(scenarios: Sequence[Scenario], dt_min: float, motion=None) -> World:
+    """The world of a batch (`World.still()` when no scenario has an environment or sensors).
+    motion: the targets' true motion the sensors report from, `at(t)` (mvff.sim.traffic.
+    TargetMotion); None = the scenarios' scripted motion."""
     from mvff.world.sensors import build_sensors
 
-    return World(environment=build_environment(scenarios), sensors=build_sensors(scenarios, dt_min))
+    return World(environment=build_environment(scenarios), sensors=build_sensors(scenarios, dt_min, motion))

@@ -97,7 +97,7 @@ class SensorBatch:
     latency_min: np.ndarray
     dropout: np.ndarray
     range_nm: np.ndarray          # inf = no limit
-    obstacles: ObstacleBatch
+    obstacles: ObstacleBatch      # the true target motion, `at(t)` (or mvff.sim.traffic.TargetMotion)
 
     def _col(self, a: np.ndarray) -> np.ndarray:
         return a[:, None]
@@ -144,7 +144,7 @@ class SensorBatch:
                 np.where(on, seen, present))
 
 
-def build_sensors(scenarios: Sequence[Scenario], dt_min: float) -> SensorBatch | None:
+def build_sensors(scenarios: Sequence[Scenario], dt_min: float, motion=None) -> SensorBatch | None:
     """The batch's sensor model, or None when no scenario has sensors (the navigator then sees
     the true states, computed exactly as before)."""
     specs = [s.sensors for s in scenarios]
@@ -165,5 +165,5 @@ def build_sensors(scenarios: Sequence[Scenario], dt_min: float) -> SensorBatch |
         latency_min=arr(lambda p: s_to_min(p.latency_s), 0.0),
         dropout=arr(lambda p: p.dropout_probability, 0.0),
         range_nm=arr(lambda p: np.inf if p.detection_range_nm is None else p.detection_range_nm, np.inf),
-        obstacles=build_obstacles(list(scenarios)),
+        obstacles=build_obstacles(list(scenarios)) if motion is None else motion,
     )
