@@ -119,9 +119,11 @@ class Evaluation:
     runs_skipped: int = 0        # already in `out` (same run id), left as they were
 
     def summaries(self) -> list[dict[str, Any]]:
-        """One summary per scenario, in the order given: the object `mvff run --json` prints."""
-        by_index = {i: result.summary(k) for idx, result in self.batches for k, i in enumerate(idx)}
-        return [by_index[i] for i in range(len(by_index))]
+        """One summary per run, the object `mvff run --json` prints: each scenario's in the order
+        given, followed by those of its navigating targets (mvff.sim.traffic)."""
+        by_index = {i: [result.summary(r) for r in (k, *result.views_of(k))]
+                    for idx, result in self.batches for k, i in enumerate(idx)}
+        return [s for i in range(len(by_index)) for s in by_index[i]]
 
     @property
     def passed(self) -> bool:

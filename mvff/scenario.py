@@ -430,8 +430,9 @@ class WindDriftSpec(_Flow):
 
 class EnvironmentSpec(Spec):
     """Current and wind drift over the scenario's area (mvff.world.environment). They move own
-    ship: its velocity over ground is its velocity through the water plus both. Targets move as
-    scripted, over ground (trafficgen's sog/cog are over ground), whatever the environment."""
+    ship: its velocity over ground is its velocity through the water plus both. Scripted targets
+    move as scripted, over ground (trafficgen's sog/cog are over ground), whatever the
+    environment; targets that navigate are ships in the same water and drift like own ship."""
 
     current: CurrentSpec | None = None
     wind_drift: WindDriftSpec | None = None

@@ -127,7 +127,7 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
                     if stored.runs_skipped:
                         print(f"mvff nightly: {suite.name}: skipped {stored.runs_skipped} run(s) already stored: "
                               f"{SKIP_REASON}", file=sys.stderr)
-                    bar.update(result.trajectory.n_scenarios)
+                    bar.update(result.n_given)
             records.append(CampaignRecord(campaign=suite.campaign, group=suite.campaign, kind="suite",
                                           source=suite.directory.as_posix(), n_scenarios=len(scenarios)))
     return records
