@@ -32,7 +32,12 @@ def histogram_svg(values: Sequence[float], prefix: str, *, xlabel: str, title: s
     # A range too wide for the bins' float arithmetic (1e308 apart) cannot be binned: say so.
     binnable = data.size and np.isfinite(float(data.max()) - float(data.min()))
     if data.size and binnable:
-        ax.hist(data, bins=bins, color="#4c78a8", edgecolor="white", linewidth=0.5)
+        lo, hi = float(data.min()), float(data.max())
+        # Values a few ulps apart (two ships of one encounter measure the same CPA) leave no
+        # room for finite bins: bin them as equal values, over a range of +-0.5 as numpy does.
+        equal = hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi))
+        span = (lo - 0.5, hi + 0.5) if equal else None
+        ax.hist(data, bins=bins, range=span, color="#4c78a8", edgecolor="white", linewidth=0.5)
     elif data.size:
         ax.text(0.5, 0.5, f"values span {data.min():.3g} to {data.max():.3g}: too wide to bin",
                 ha="center", va="center", transform=ax.transAxes, fontsize=8)

@@ -2,7 +2,9 @@
 
 Arrays are indexed (scenario, step) for own ship and (scenario, target, step) for targets, one
 step per guidance (outer-loop) sample, t_min[0] = 0 being the initial state. Targets are padded to
-the largest count in the batch; `target_present` says which slots are real.
+the largest count in the batch; `target_present` says which slots are real. The rows of a
+simulated batch are the scenarios given, then one per navigating target (the scenario seen from
+that ship, `Scenario.view_of`; mvff.sim.traffic).
 """
 
 from __future__ import annotations
