@@ -46,3 +46,18 @@ def test_both_ships_trajectories_are_stored(tmp_path):
     assert sorted(runs["scenario_id"]) == [HEAD_ON.id, f"{HEAD_ON.id}.other"]
     steps = read_runs(tmp_path, table="steps")
     assert steps.groupby("run_id").size().min() > 100
+
+
+def test_each_ship_is_judged_in_its_own_role():
+    crossing = load_scenario(ROOT / "scenarios" / "traffic" / "crossing-mvff-gives-way-to-sbmpc.toml")
+    result = evaluate_batch([crossing], HarnessContext.default())
+    own, other = result.summary(0), result.summary(1)
+    assert own["targets"][0]["encounter"] == "crossing-give-way"
+    assert other["targets"][0]["encounter"] == "crossing-stand-on"
+    applied = {name: {o["name"] for o in s["oracles"]} for name, s in (("own", own), ("other", other))}
+    assert "give-way-starboard-first" in applied["own"] and "stand-on-course" not in applied["own"]
+    assert {"stand-on-course", "stand-on-speed"} <= applied["other"]
+    assert "give-way-starboard-first" not in applied["other"]
+    # Measured (docs/traffic.md): SB-MPC has no stand-on term, and alters 19.5 deg while standing on.
+    course = next(o for o in other["oracles"] if o["name"] == "stand-on-course")
+    assert course["passed"] is False and course["margin"] == pytest.approx(-14.54, abs=0.01)
