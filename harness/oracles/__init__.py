@@ -20,7 +20,7 @@ from harness.oracles.evaluate import default_oracles, evaluate_all, judge_evalua
 from harness.oracles.evaluation import Evaluation, evaluation_blocks
 from harness.oracles.give_way import EarlyAction, NoPortTurn, ReadilyApparent, StarboardFirstAction
 from harness.oracles.safety import MinPassingDistance, NoCollision
-from harness.oracles.stand_on import StandOnCourse, StandOnSpeed
+from harness.oracles.stand_on import StandOnCourse, StandOnMustAct, StandOnNoPortTurn, StandOnSpeed
 from harness.oracles.types import ENCOUNTER_TYPES, OracleName, OracleResult, normalise_encounters
 from harness.oracles.voyage import GoalReached, ReturnToTrack, RudderAngleLimit, RudderRateLimit
 
@@ -43,6 +43,8 @@ __all__ = [
     "RudderAngleLimit",
     "RudderRateLimit",
     "StandOnCourse",
+    "StandOnMustAct",
+    "StandOnNoPortTurn",
     "StandOnSpeed",
     "StarboardFirstAction",
     "analyse",

@@ -26,6 +26,11 @@ Everything is vectorised over (N runs, M targets, T steps). Definitions (per run
   measured), the first step of that excursion, so an early action is dated and measured in full;
 - stand-on obligation window: window steps before the in-extremis point, the first step where
   TCPA < stand_on_overdue_tcpa_min or range < stand_on_imminent_range_nm;
+- standing-on geometry: range, TCPA and DCPA to the target's true track had own ship stood on,
+  i.e. of the counterfactual (the track-keeping baseline keeps course and speed); without a
+  counterfactual, own ship dead-reckoned from the window's opening at its velocity over ground
+  there. The Rule 17(b) must-act point is read on it, so it is the same instant whichever
+  navigator steers;
 - stand-on change: the course alteration, and the speed difference from the counterfactual as a
   fraction of its speed, each minus its value when the window opened. Rule 17 asks the stand-on
   vessel to keep the course and speed it has when the risk begins: an alteration still held from
@@ -42,11 +47,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.encounters.cpa import cpa_from_states
+from harness.encounters.cpa import cpa, cpa_from_states
 from harness.oracles.config import OracleConfig
 from mvff.errors import InputError
 from mvff.sim.trajectory import Trajectory
-from mvff.units import body_to_ne_velocity
+from mvff.units import body_to_ne_velocity, course_to_velocity, kn_to_nm_per_min
 from mvff.world.environment import drift_kn
 
 
@@ -132,6 +137,9 @@ class EncounterAnalysis:
     obligation: np.ndarray         # (N, M, T) stand-on obligation window
     stand_on_course_change_deg: np.ndarray  # (N, M, T) alteration since the window opened
     stand_on_speed_change: np.ndarray       # (N, M, T) |speed difference change| / reference
+    standing_on_dist_nm: np.ndarray         # (N, M, T) range had own ship stood on, NaN where not valid
+    standing_on_tcpa_min: np.ndarray        # (N, M, T)
+    standing_on_dcpa_nm: np.ndarray         # (N, M, T)
     target_ids: tuple[tuple[str, ...], ...]  # per run, slot j = Trajectory.target_ids(run)[j]
     counterfactual: bool           # alterations measured against a counterfactual run
 
@@ -152,6 +160,38 @@ def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
 
 def _per_target(drift: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray] | None:
     return None if drift is None else (drift[0][:, None, :], drift[1][:, None, :])
+
+
+def _dead_reckoned_geometry(traj: Trajectory, valid: np.ndarray, i_open: np.ndarray
+                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(range, TCPA, DCPA) to the targets of own ship held from the window's opening at its
+    velocity over ground there (the stand-on reference without a counterfactual); NaN where not
+    valid."""
+    n, m, t = valid.shape
+    vn, ve = (kn_to_nm_per_min(v) for v in own_velocity_kn(traj))
+
+    def at_open(values: np.ndarray) -> np.ndarray:
+        return take_t(np.broadcast_to(values[:, None, :], (n, m, t)), i_open)[:, :, None]
+
+    elapsed = traj.t_min[None, None, :] - traj.t_min[i_open][:, :, None]
+    vn0, ve0 = at_open(vn), at_open(ve)
+    north = at_open(traj.own_north_nm) + vn0 * elapsed
+    east = at_open(traj.own_east_nm) + ve0 * elapsed
+    v_tgt = course_to_velocity(traj.target_course_deg, traj.target_speed_kn)
+    rn, re = traj.target_north_nm - north, traj.target_east_nm - east
+    tcpa, dcpa = cpa(rn, re, v_tgt[..., 0] - vn0, v_tgt[..., 1] - ve0)
+    return (np.where(valid, np.hypot(rn, re), np.nan), np.where(valid, tcpa, np.nan),
+            np.where(valid, dcpa, np.nan))
+
+
+def first_excursion(beyond: np.ndarray, window: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(found, step) of the first window step where `beyond` holds; when it already held as the
+    window opened (an action taken before the risk was measured), the first step of that
+    excursion, so an early action is dated in full. Step 0 where none."""
+    steps = np.arange(beyond.shape[-1])
+    found, i_first = first_true(window & beyond)
+    quiet_before = ~beyond & (steps <= i_first[..., None])
+    return found, np.where(found, np.max(np.where(quiet_before, steps, -1), axis=-1) + 1, 0)
 
 
 def risk_steps(dist_nm: np.ndarray, tcpa_min: np.ndarray, dcpa_nm: np.ndarray,
@@ -199,13 +239,16 @@ def analyse(traj: Trajectory, config: OracleConfig,
     if counterfactual is not None:
         _check_counterfactual(traj, counterfactual)
         cf_valid = valid & counterfactual.active()[:, None, :]
-        risk = risk | risk_steps(*_geometry(counterfactual, traj, cf_valid), config)
+        standing = _geometry(counterfactual, traj, cf_valid)
+        risk = risk | risk_steps(*standing, config)
     steps = np.arange(t)
     _, i_open = first_true(valid & risk)
     window = valid & risk.any(axis=-1, keepdims=True) & (steps >= i_open[:, :, None]) \
         & (steps <= i_cpa[:, :, None])
     opened = window.any(axis=-1)
     i_open = np.where(opened, i_open, 0)
+    if counterfactual is None:
+        standing = _dead_reckoned_geometry(traj, valid, i_open)
 
     if counterfactual is not None:
         reference = np.unwrap(counterfactual.own_heading_deg, period=360.0, axis=-1)
@@ -217,11 +260,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
         surge = np.broadcast_to(traj.own_surge_kn[:, None, :], (n, m, t))
         ref_surge = np.broadcast_to(take_t(surge, i_open)[:, :, None], (n, m, t))
 
-    beyond = np.abs(alteration) > config.action_detect_deg
-    has_action, i_first = first_true(window & beyond)
-    # An excursion already under way when the window opened is dated from its start.
-    quiet_before = ~beyond & (steps <= i_first[:, :, None])
-    i_action = np.where(has_action, np.max(np.where(quiet_before, steps, -1), axis=-1) + 1, 0)
+    has_action, i_action = first_excursion(np.abs(alteration) > config.action_detect_deg, window)
 
     free = window & ((tcpa_min < config.stand_on_overdue_tcpa_min)
                      | (dist < config.stand_on_imminent_range_nm))
@@ -239,6 +278,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
         opened=opened, i_open=i_open, window=window, alteration_deg=alteration,
         has_action=has_action, i_action=i_action, reference_surge_kn=ref_surge,
         obligation=obligation, stand_on_course_change_deg=so_course, stand_on_speed_change=so_speed,
+        standing_on_dist_nm=standing[0], standing_on_tcpa_min=standing[1], standing_on_dcpa_nm=standing[2],
         target_ids=tuple(traj.target_ids(i) for i in range(n)),
         counterfactual=counterfactual is not None,
     )

@@ -23,7 +23,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from mvff.errors import InputError, read_input_bytes, validate_model
+from mvff.errors import FieldsError, InputError, read_input_bytes, validate_model
 from mvff.scenario import SCENARIO_ID_PATTERN, Number
 
 DEFAULT_PROFILE_RESOURCE = "oracles_default.toml"
@@ -124,7 +124,11 @@ class OracleConfig(_Strict):
     - judging window: from the first risk step to the CPA (first step of the achieved minimum
       range) inclusive;
     - stand-on obligation: judging-window steps before the in-extremis point, the first step
-      where TCPA < stand_on_overdue_tcpa_min or range < stand_on_imminent_range_nm.
+      where TCPA < stand_on_overdue_tcpa_min or range < stand_on_imminent_range_nm (Rule
+      17(a)(ii): from there own ship may act);
+    - stand-on must-act point (Rule 17(b)): the first judging-window step where, had own ship
+      stood on, TCPA < stand_on_must_act_tcpa_min or range < stand_on_must_act_range_nm (the
+      CPA at the latest); own ship must have acted by then when the give-way vessel has not.
     """
 
     name: Annotated[str, Field(pattern=SCENARIO_ID_PATTERN)]
@@ -142,6 +146,8 @@ class OracleConfig(_Strict):
     stand_on_speed_tol_fraction: Annotated[Number, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
     stand_on_overdue_tcpa_min: NonNegative
     stand_on_imminent_range_nm: NonNegative
+    stand_on_must_act_tcpa_min: NonNegative
+    stand_on_must_act_range_nm: NonNegative
     return_xte_nm: Positive
     return_within_min: Positive
     rudder_tolerance_deg: Positive
@@ -162,6 +168,16 @@ class OracleConfig(_Strict):
         if self.action_detect_deg >= self.readily_apparent_deg:
             raise ValueError(f"action_detect_deg ({self.action_detect_deg}) must be less than "
                              f"readily_apparent_deg ({self.readily_apparent_deg})")
+        if self.stand_on_must_act_tcpa_min > self.stand_on_overdue_tcpa_min:
+            raise FieldsError(("stand_on_must_act_tcpa_min", "stand_on_overdue_tcpa_min"),
+                              f"stand_on_must_act_tcpa_min ({self.stand_on_must_act_tcpa_min}) must not exceed "
+                              f"stand_on_overdue_tcpa_min ({self.stand_on_overdue_tcpa_min}): Rule 17(b)'s "
+                              "must-act point comes no earlier than 17(a)(ii)'s may-act point")
+        if self.stand_on_must_act_range_nm > self.stand_on_imminent_range_nm:
+            raise FieldsError(("stand_on_must_act_range_nm", "stand_on_imminent_range_nm"),
+                              f"stand_on_must_act_range_nm ({self.stand_on_must_act_range_nm}) must not exceed "
+                              f"stand_on_imminent_range_nm ({self.stand_on_imminent_range_nm}): Rule 17(b)'s "
+                              "must-act point comes no earlier than 17(a)(ii)'s may-act point")
         if self.early_tcpa_min > self.risk_tcpa_min:
             raise ValueError(f"early_tcpa_min ({self.early_tcpa_min}) must not exceed risk_tcpa_min "
                              f"({self.risk_tcpa_min}): an action cannot be early before the risk exists")

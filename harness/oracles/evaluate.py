@@ -11,7 +11,7 @@ from harness.oracles.config import OracleConfig
 from harness.oracles.evaluation import DEFAULT_BLOCK_RUNS, Evaluation, evaluation_blocks
 from harness.oracles.give_way import EarlyAction, NoPortTurn, ReadilyApparent, StarboardFirstAction
 from harness.oracles.safety import MinPassingDistance, NoCollision
-from harness.oracles.stand_on import StandOnCourse, StandOnSpeed
+from harness.oracles.stand_on import StandOnCourse, StandOnMustAct, StandOnNoPortTurn, StandOnSpeed
 from harness.oracles.types import OracleResult
 from harness.oracles.voyage import GoalReached, ReturnToTrack, RudderAngleLimit, RudderRateLimit
 from mvff.sim.trajectory import Trajectory
@@ -20,7 +20,8 @@ from mvff.sim.trajectory import Trajectory
 def default_oracles() -> tuple[Oracle, ...]:
     """The surveyor's full set, in report order."""
     return (NoCollision(), MinPassingDistance(), StarboardFirstAction(), NoPortTurn(),
-            ReadilyApparent(), EarlyAction(), StandOnCourse(), StandOnSpeed(), ReturnToTrack(),
+            ReadilyApparent(), EarlyAction(), StandOnCourse(), StandOnSpeed(), StandOnMustAct(),
+            StandOnNoPortTurn(), ReturnToTrack(),
             GoalReached(), RudderAngleLimit(), RudderRateLimit())
 
 

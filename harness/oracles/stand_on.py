@@ -1,21 +1,26 @@
-"""Stand-on oracles (Rule 17(a)(i)): keep course and speed while the obligation holds.
+"""Stand-on oracles (Rule 17): keep course and speed while the obligation holds, act when the
+give-way vessel alone can no longer avoid collision, and not to port for a vessel on own port side.
 
 The obligation window (harness.oracles.analysis) runs from the first step at which the encounter
 poses a risk of collision up to, not including, the first step at which the give-way vessel's action is overdue
 (TCPA < stand_on_overdue_tcpa_min) or collision is imminent (range <
-stand_on_imminent_range_nm), and at the latest to the CPA. After that own ship may (17(a)(ii))
-or must (17(b)) act, so nothing is checked there. They apply to crossing and overtaking
-stand-on targets whose window is not empty.
+stand_on_imminent_range_nm), and at the latest to the CPA: StandOnCourse and StandOnSpeed
+(17(a)(i)) judge it, for crossing and overtaking stand-on targets whose window is not empty.
+After it own ship may act (17(a)(ii)); StandOnNoPortTurn (17(c)) judges the direction of what
+it does there in a crossing. StandOnMustAct (17(b)) judges that it has acted by the must-act
+point, where the give-way vessel has not given way.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from harness.oracles.analysis import EncounterAnalysis, first_true, masked_max, no_risk_note
+from harness.oracles.analysis import (
+    EncounterAnalysis, first_excursion, first_true, masked_max, masked_min, no_risk_note, take_t,
+)
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
-from harness.oracles.types import STAND_ON_TYPES, OracleName, OracleResult
+from harness.oracles.types import CROSSING_STAND_ON, STAND_ON_TYPES, OracleName, OracleResult
 from mvff.sim.trajectory import Trajectory
 
 
@@ -90,3 +95,157 @@ class StandOnSpeed(Oracle):
             margin=tol - largest, t_index=np.where(passed, i_largest, i_viol),
             expected=f"<= {tol:g} (|speed change| / reference speed while standing on)",
             threshold=tol, not_applicable_note=why, rule_by_type=True)
+
+
+def _wrap180(deg: np.ndarray) -> np.ndarray:
+    return (deg + 180.0) % 360.0 - 180.0
+
+
+def must_act_point(an: EncounterAnalysis, config: OracleConfig) -> np.ndarray:
+    """(N, M) step of the Rule 17(b) must-act point: the first judging-window step where, had
+    own ship stood on (analysis: the standing-on geometry), TCPA < stand_on_must_act_tcpa_min or
+    range < stand_on_must_act_range_nm; the CPA where the window closes first."""
+    with np.errstate(invalid="ignore"):
+        close = (an.standing_on_tcpa_min < config.stand_on_must_act_tcpa_min) \
+            | (an.standing_on_dist_nm < config.stand_on_must_act_range_nm)
+    reached, i_must = first_true(an.window & close)
+    return np.where(reached, i_must, an.i_cpa)
+
+
+def target_gave_way(traj: Trajectory, an: EncounterAnalysis, config: OracleConfig, until: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Whether the target's true recorded track left its course or speed at the window's opening
+    by more than the stand-on tolerances (the standard own ship is held to as "keeping course and
+    speed") at some window step up to `until`: (gave way (N, M), its first step, largest course
+    change deg, largest speed change as a fraction of its speed then)."""
+    steps = np.arange(traj.n_steps)
+    span = an.window & (steps <= until[:, :, None])
+    course0 = take_t(traj.target_course_deg, an.i_open)[:, :, None]
+    speed0 = take_t(traj.target_speed_kn, an.i_open)[:, :, None]
+    course_change = np.abs(_wrap180(traj.target_course_deg - course0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed_change = np.abs(traj.target_speed_kn - speed0) / np.where(speed0 > 0.0, speed0, np.nan)
+    speed_change = np.where(speed0 > 0.0, speed_change, np.where(traj.target_speed_kn > 0.0, np.inf, 0.0))
+    left = (course_change > config.stand_on_course_tol_deg) | (speed_change > config.stand_on_speed_tol_fraction)
+    gave_way, i_gave = first_true(span & left)
+    largest_course, _ = masked_max(course_change, span)
+    largest_speed, _ = masked_max(speed_change, span)
+    return gave_way, i_gave, largest_course, largest_speed
+
+
+class StandOnMustAct(Oracle):
+    """Rule 17(b): when the give-way vessel has not given way, own ship has acted by the
+    must-act point (`must_act_point`).
+
+    Own ship's action: the first judging-window step at which its course alteration (against
+    the counterfactual, + = starboard) exceeds stand_on_course_tol_deg or its speed differs from
+    the counterfactual's by more than stand_on_speed_tol_fraction of it, dated from the start of
+    an excursion already under way when the window opened (analysis.first_excursion). An action
+    taken before the 17(a)(ii) point counts here (StandOnCourse judges its prematurity).
+
+    actual: the lead of that action on the must-act point, min (t_must - t_action; negative =
+    late); without an action before the CPA, t_must - t_cpa - dt (the action came after the CPA
+    at best). passed iff an action came and actual >= 0; margin = actual. t_min: the action when
+    passed, else the must-act point. Applies to crossing and overtaking stand-on targets whose
+    window opened, whose true track kept course and speed within the stand-on tolerances from
+    the window's opening to the must-act point (`target_gave_way`), and which, standing on, would
+    pass inside min_passing_dist_nm (the DCPA at the must-act point).
+    """
+
+    name = OracleName.STAND_ON_MUST_ACT
+    rule = "Rule 17(b)"
+    units = "min"
+
+    def _evaluate(self, traj: Trajectory, types: np.ndarray, config: OracleConfig,
+                  an: EncounterAnalysis) -> list[OracleResult]:
+        course_tol, speed_tol = config.stand_on_course_tol_deg, config.stand_on_speed_tol_fraction
+        i_must = must_act_point(an, config)
+        gave_way, i_gave, gw_course, gw_speed = target_gave_way(traj, an, config, i_must)
+        dcpa_must = take_t(an.standing_on_dcpa_nm, i_must)
+        tcpa_must = take_t(an.standing_on_tcpa_min, i_must)
+        range_must = take_t(an.standing_on_dist_nm, i_must)
+        with np.errstate(invalid="ignore"):
+            threat = dcpa_must < config.min_passing_dist_nm
+        role = np.isin(types, STAND_ON_TYPES) & an.present
+        applicable = role & an.opened & ~gave_way & threat
+
+        surge = np.broadcast_to(traj.own_surge_kn[:, None, :], an.reference_surge_kn.shape)
+        ref = an.reference_surge_kn
+        with np.errstate(divide="ignore", invalid="ignore"):
+            speed_diff = np.where(ref > 0.0, np.abs(surge - ref) / np.where(ref > 0.0, ref, 1.0), 0.0)
+        beyond = (np.abs(an.alteration_deg) > course_tol) | (speed_diff > speed_tol)
+        acted, i_act = first_excursion(beyond, an.window)
+        t = an.t_min
+        dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+        actual = np.where(acted, t[i_must] - t[i_act], t[i_must] - t[an.i_cpa] - dt)
+        passed = acted & (actual >= 0.0)
+
+        why = np.full(types.shape, "", dtype=object)
+        note = np.full(types.shape, "", dtype=object)
+        for n, j in zip(*np.nonzero(an.present)):
+            if not role[n, j]:
+                why[n, j] = f"encounter type '{types[n, j]}' is not stand-on"
+            elif not an.opened[n, j]:
+                why[n, j] = no_risk_note(config)
+            elif gave_way[n, j]:
+                why[n, j] = (f"the target gave way: from the risk's start its course changed by up to "
+                             f"{gw_course[n, j]:.1f} deg and its speed by up to {gw_speed[n, j]:.2f} of it "
+                             f"(tolerances {course_tol:g} deg, {speed_tol:g}), first at t "
+                             f"{t[i_gave[n, j]]:.1f} min; Rule 17(b) is not judged")
+            elif not threat[n, j]:
+                why[n, j] = (f"standing on, the target would pass at {dcpa_must[n, j]:.2f} nm (DCPA at the "
+                             f"must-act point, >= {config.min_passing_dist_nm:g} nm): no collision to avoid")
+            point = (f"must-act point t {t[i_must[n, j]]:.1f} min (standing on: TCPA {tcpa_must[n, j]:.2f} min, "
+                     f"range {range_must[n, j]:.2f} nm)")
+            note[n, j] = point if acted[n, j] else f"{point}; no action before the CPA"
+        return self._per_target(
+            traj, an, types, applicable=applicable, passed=passed, actual=actual, margin=actual,
+            t_index=np.where(passed, i_act, i_must),
+            expected=(f">= 0 (min by which the first course alteration beyond {course_tol:g} deg or speed "
+                      f"change beyond {speed_tol:g} precedes the must-act point: TCPA < "
+                      f"{config.stand_on_must_act_tcpa_min:g} min or range < "
+                      f"{config.stand_on_must_act_range_nm:g} nm standing on)"),
+            threshold=0.0, not_applicable_note=why, note=note)
+
+
+class StandOnNoPortTurn(Oracle):
+    """Rule 17(c): a stand-on vessel acting in a crossing does not alter course to port for the
+    vessel on her own port side (the give-way vessel of a crossing always is).
+
+    actual: the most port course alteration (against the counterfactual, + = starboard) from the
+    17(a)(ii) point, where the obligation to stand on ends, to the CPA, deg. passed iff actual >=
+    -port_tolerance_deg; margin = actual + port_tolerance_deg. t_min: the first step beyond the
+    tolerance, or where the most port alteration occurred when passed. Applies to crossing
+    stand-on targets whose window opened and reached the 17(a)(ii) point before the CPA,
+    whatever the give-way vessel did (two ships turning towards each other is the case 17(c)
+    is written for). "If the circumstances of the case admit" is not judged.
+    """
+
+    name = OracleName.STAND_ON_NO_PORT_TURN
+    rule = "Rule 17(c)"
+    units = "deg"
+
+    def _evaluate(self, traj: Trajectory, types: np.ndarray, config: OracleConfig,
+                  an: EncounterAnalysis) -> list[OracleResult]:
+        tol = config.port_tolerance_deg
+        free = an.window & ~an.obligation
+        role = (types == CROSSING_STAND_ON) & an.present
+        applicable = role & an.opened & free.any(axis=-1)
+        most_port, i_most = masked_min(an.alteration_deg, free)
+        _, i_viol = first_true(free & (an.alteration_deg < -tol))
+        passed = most_port >= -tol
+        why = np.full(types.shape, "", dtype=object)
+        for n, j in zip(*np.nonzero(an.present & ~applicable)):
+            if not role[n, j]:
+                why[n, j] = f"encounter type '{types[n, j]}' is not {CROSSING_STAND_ON}"
+            elif not an.opened[n, j]:
+                why[n, j] = no_risk_note(config)
+            else:
+                why[n, j] = (f"the CPA came before the stand-on obligation ended (TCPA < "
+                             f"{config.stand_on_overdue_tcpa_min:g} min or range < "
+                             f"{config.stand_on_imminent_range_nm:g} nm)")
+        return self._per_target(
+            traj, an, types, applicable=applicable, passed=passed, actual=most_port,
+            margin=most_port + tol, t_index=np.where(passed, i_most, i_viol),
+            expected=f">= {-tol:g} (most port course alteration after the stand-on obligation ends)",
+            threshold=-tol, not_applicable_note=why)

@@ -22,6 +22,8 @@ class OracleName(str, Enum):
     EARLY_ACTION = "action-early"
     STAND_ON_COURSE = "stand-on-course"
     STAND_ON_SPEED = "stand-on-speed"
+    STAND_ON_MUST_ACT = "stand-on-must-act"
+    STAND_ON_NO_PORT_TURN = "stand-on-no-port-turn"
     RETURN_TO_TRACK = "return-to-track"
     GOAL_REACHED = "goal-reached"
     RUDDER_ANGLE_LIMIT = "rudder-angle-limit"

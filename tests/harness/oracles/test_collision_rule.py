@@ -14,8 +14,10 @@ from mvff.scenario import scenario_from_dict
 from mvff.sim import SimContext
 from mvff.units import m_to_nm
 
-# The hash of the default profile before the collision rule existed (stored with every run).
-DEFAULT_PROFILE_HASH_BEFORE = "46b6b48b1d4c"
+# The hash of the default profile (stored with every run), which the centre-distance collision
+# table leaves as it was. It moves when a threshold is added: 46b6b48b1d4c before the Rule 17(b)
+# must-act keys (stand_on_must_act_tcpa_min, stand_on_must_act_range_nm), a6001837153d with them.
+DEFAULT_PROFILE_HASH_BEFORE = "a6001837153d"
 
 
 def _box(cn, ce, half_n, half_e):

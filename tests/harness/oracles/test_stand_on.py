@@ -43,7 +43,7 @@ def test_small_corrections_within_tolerance_pass_with_their_margin():
 def test_imminent_range_ends_the_obligation():
     # with the overdue TCPA at 1 min, only the 1 nm range frees own ship: sqrt(2)(5.02 - 0.25 t)
     # < 1 from about t = 17.2, so a turn at 16 is a violation and one at 18 is not
-    config = default_oracle_config().with_changes(stand_on_overdue_tcpa_min=1.0)
+    config = default_oracle_config().with_changes(stand_on_overdue_tcpa_min=1.0, stand_on_must_act_tcpa_min=1.0)
     early = only(run_oracle(StandOnCourse(), [_run("a", turns=((16.0, 40.0, 20.0),))],
                             [("crossing-stand-on",)], config))
     late = only(run_oracle(StandOnCourse(), [_run("b", turns=((18.0, 40.0, 20.0),))],
