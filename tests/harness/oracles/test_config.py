@@ -92,3 +92,13 @@ def test_profile_file_round_trip(tmp_path):
     c = load_oracle_profile(path)
     assert c.name == "strict" and c.readily_apparent_deg == 35.0
     assert c == default_oracle_config().with_changes(name="strict", readily_apparent_deg=35.0)
+
+
+def test_the_must_act_point_comes_no_earlier_than_the_may_act_point():
+    with pytest.raises(InputError) as err:
+        default_oracle_config().with_changes(stand_on_must_act_tcpa_min=6.5)
+    assert "stand_on_must_act_tcpa_min" in err.value.field and "stand_on_overdue_tcpa_min" in err.value.field
+    with pytest.raises(InputError, match="stand_on_imminent_range_nm"):
+        default_oracle_config().with_changes(stand_on_must_act_range_nm=1.5)
+    same = default_oracle_config().with_changes(stand_on_must_act_tcpa_min=6.0, stand_on_must_act_range_nm=1.0)
+    assert same.hash != default_oracle_config().hash

@@ -3,7 +3,8 @@ profiles changes its verdict where the threshold crosses the measured value.
 
 Standard head-on target (fakes): the risk window opens at t = 8.1 min (TCPA <= 12 min), the CPA
 is at 20 min; the standard crossing target from port: the stand-on obligation ends at the
-in-extremis point, TCPA < 6 min from 14.1 min. goal-reached has no profile threshold (the
+in-extremis point, TCPA < 6 min from 14.1 min, and the Rule 17(b) must-act point is t = 17.1 min
+(TCPA standing on < 3 min). goal-reached has no profile threshold (the
 acceptance radius is the scenario's own).
 """
 
@@ -12,7 +13,8 @@ from fakes import OwnScript, RunScript, crossing_target, head_on_target, only, r
 
 from harness.oracles import (
     EarlyAction, MinPassingDistance, NoCollision, NoPortTurn, ReadilyApparent, ReturnToTrack,
-    RudderAngleLimit, RudderRateLimit, StandOnCourse, StandOnSpeed, StarboardFirstAction,
+    RudderAngleLimit, RudderRateLimit, StandOnCourse, StandOnMustAct, StandOnNoPortTurn, StandOnSpeed,
+    StarboardFirstAction,
     default_oracle_config,
 )
 
@@ -94,6 +96,42 @@ def test_in_extremis_point_ends_the_stand_on_obligation():
     # the imminent-range part of the in-extremis point: range < 3.6 nm from t = 12.5 - 2.4 / 0.354
     flips(StandOnCourse(), late, STAND_ON, {"stand_on_imminent_range_nm": 4.0},
           {"stand_on_imminent_range_nm": 1.0})
+
+
+def test_must_act_tcpa():
+    # a 30 deg starboard turn from t = 15, beyond the 5 deg tolerance at 15.3 (TCPA 4.7 min):
+    # in time for a must-act point at TCPA 4.5 min (t = 15.6), late for one at 5 min (t = 15.1)
+    act = RunScript("so-act", own=OwnScript(turns=((15.0, 30.0, 20.0),)), targets=(crossing_target("gw", -1),))
+    ok, bad = flips(StandOnMustAct(), act, STAND_ON, {"stand_on_must_act_tcpa_min": 4.5},
+                    {"stand_on_must_act_tcpa_min": 5.0})
+    assert ok.actual == pytest.approx(0.3) and bad.actual == pytest.approx(-0.2)
+    assert bad.t_min == pytest.approx(15.1)
+
+
+def test_must_act_range():
+    # with the TCPA part at 0.5 min, the range decides: the turn from 17.1 is beyond 5 deg at
+    # 17.4 (range 0.95 nm standing on), in time for a 0.93 nm point (17.5), late for 1 nm (17.3)
+    act = RunScript("so-act", own=OwnScript(turns=((17.1, 30.0, 20.0),)), targets=(crossing_target("gw", -1),))
+    ok, bad = flips(StandOnMustAct(), act, STAND_ON,
+                    {"stand_on_must_act_tcpa_min": 0.5, "stand_on_must_act_range_nm": 0.93},
+                    {"stand_on_must_act_tcpa_min": 0.5, "stand_on_must_act_range_nm": 1.0})
+    assert ok.actual == pytest.approx(0.1) and bad.actual == pytest.approx(-0.1)
+
+
+def test_stand_on_port_tolerance():
+    port = RunScript("so-port", own=OwnScript(turns=((15.0, -8.0, 20.0),)), targets=(crossing_target("gw", -1),))
+    flips(StandOnNoPortTurn(), port, STAND_ON, {"port_tolerance_deg": 8.5}, {"port_tolerance_deg": 7.5})
+
+
+def test_may_act_point_bounds_the_17c_check():
+    # an 8 deg port turn from t = 13 (the obligation ends at 14.1): judged by 17(c) under the
+    # default may-act point, not when the obligation runs to TCPA 4 min (t = 16.1) and the turn
+    # has been reversed by then (back from 14.5 to 14.9)
+    port = RunScript("so-port", own=OwnScript(turns=((13.0, -8.0, 20.0), (14.5, 8.0, 20.0))),
+                     targets=(crossing_target("gw", -1),))
+    bad = verdict(StandOnNoPortTurn(), port, STAND_ON)
+    ok = verdict(StandOnNoPortTurn(), port, STAND_ON, stand_on_overdue_tcpa_min=4.0)
+    assert ok.applicable and ok.passed and bad.applicable and not bad.passed
 
 
 @pytest.mark.parametrize("field,value", [("risk_dcpa_nm", 3.0), ("risk_range_nm", 4.5)])
