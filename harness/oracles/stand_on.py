@@ -101,15 +101,16 @@ def _wrap180(deg: np.ndarray) -> np.ndarray:
     return (deg + 180.0) % 360.0 - 180.0
 
 
-def must_act_point(an: EncounterAnalysis, config: OracleConfig) -> np.ndarray:
-    """(N, M) step of the Rule 17(b) must-act point: the first judging-window step where, had
-    own ship stood on (analysis: the standing-on geometry), TCPA < stand_on_must_act_tcpa_min or
-    range < stand_on_must_act_range_nm; the CPA where the window closes first."""
+def must_act_point(an: EncounterAnalysis, config: OracleConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(reached (N, M), step (N, M)) of the Rule 17(b) must-act point: the first judging-window
+    step where, had own ship stood on (analysis: the standing-on geometry), TCPA <
+    stand_on_must_act_tcpa_min or range < stand_on_must_act_range_nm; the CPA (reached False)
+    where the window closes first."""
     with np.errstate(invalid="ignore"):
         close = (an.standing_on_tcpa_min < config.stand_on_must_act_tcpa_min) \
             | (an.standing_on_dist_nm < config.stand_on_must_act_range_nm)
     reached, i_must = first_true(an.window & close)
-    return np.where(reached, i_must, an.i_cpa)
+    return reached, np.where(reached, i_must, an.i_cpa)
 
 
 def target_gave_way(traj: Trajectory, an: EncounterAnalysis, config: OracleConfig, until: np.ndarray
@@ -146,7 +147,8 @@ class StandOnMustAct(Oracle):
     actual: the lead of that action on the must-act point, min (t_must - t_action; negative =
     late); without an action before the CPA, t_must - t_cpa - dt (the action came after the CPA
     at best). passed iff an action came and actual >= 0; margin = actual. t_min: the action when
-    passed, else the must-act point. Applies to crossing and overtaking stand-on targets whose
+    passed, else the must-act point. Where own ship's CPA comes before the must-act point (it
+    passed early), the CPA stands for it. Applies to crossing and overtaking stand-on targets whose
     window opened, whose true track kept course and speed within the stand-on tolerances from
     the window's opening to the must-act point (`target_gave_way`), and which, standing on, would
     pass inside min_passing_dist_nm (the DCPA at the must-act point).
@@ -159,7 +161,7 @@ class StandOnMustAct(Oracle):
     def _evaluate(self, traj: Trajectory, types: np.ndarray, config: OracleConfig,
                   an: EncounterAnalysis) -> list[OracleResult]:
         course_tol, speed_tol = config.stand_on_course_tol_deg, config.stand_on_speed_tol_fraction
-        i_must = must_act_point(an, config)
+        reached, i_must = must_act_point(an, config)
         gave_way, i_gave, gw_course, gw_speed = target_gave_way(traj, an, config, i_must)
         dcpa_must = take_t(an.standing_on_dcpa_nm, i_must)
         tcpa_must = take_t(an.standing_on_tcpa_min, i_must)
@@ -196,7 +198,8 @@ class StandOnMustAct(Oracle):
                 why[n, j] = (f"standing on, the target would pass at {dcpa_must[n, j]:.2f} nm (DCPA at the "
                              f"must-act point, >= {config.min_passing_dist_nm:g} nm): no collision to avoid")
             point = (f"must-act point t {t[i_must[n, j]]:.1f} min (standing on: TCPA {tcpa_must[n, j]:.2f} min, "
-                     f"range {range_must[n, j]:.2f} nm)")
+                     f"range {range_must[n, j]:.2f} nm)" if reached[n, j] else
+                     f"the CPA at t {t[i_must[n, j]]:.1f} min came before the must-act point and stands for it")
             note[n, j] = point if acted[n, j] else f"{point}; no action before the CPA"
         return self._per_target(
             traj, an, types, applicable=applicable, passed=passed, actual=actual, margin=actual,
