@@ -4,7 +4,15 @@ in the oracle docs (docs/oracle_validity.md, "Stand-on against a target that doe
 The track-keeping baseline keeps course and speed and never acts (passes 17(a)(i), fails 17(b)
 and collides); the avoiding navigators all act (pass 17(b)), in the crossing before the give-way
 vessel's action is overdue (fail 17(a)(i)). A navigator or oracle change that moves one of these
-fails here, so the page is re-measured rather than left stale."""
+fails here, so the page is re-measured rather than left stale.
+
+None of the built-ins stands on and then acts, so the last tests steer the crossing with the
+starboard-rule test plugin (tests/mvff/navigators/starboard_reference.py: a fixed starboard turn
+held while a target's TCPA is in (0, tcpa_max_min) with DCPA < dcpa_max_nm). With tcpa_max_min
+between the may-act point (6 min) and the must-act point (3 min) it keeps course and speed
+through the obligation, acts, and passes every Rule 17 oracle; with it after the must-act point
+it passes 17(a)(i) and 17(c), fails 17(b), and collides. That is the plugin's rule, not a
+navigator of the package: it shows what the oracles tell apart."""
 
 from pathlib import Path
 
@@ -99,3 +107,41 @@ def test_the_must_act_point_is_the_encounters_and_the_baseline_fails_there(summa
     baseline = summaries[(scenario_id, "track-keeping")]
     assert baseline["collision"] and "no action before the CPA" in [
         o for o in baseline["oracles"] if o["name"] == "stand-on-must-act"][0]["note"]
+
+
+REFERENCE = Path(__file__).resolve().parents[2] / "mvff" / "navigators" / "starboard_reference.py"
+# (turn_deg, tcpa_max_min) -> {oracle: (passed, margin)}, min distance nm, collision
+STAND_ON_THEN_ACT = {
+    (90.0, 4.5): ({"stand-on-course": (True, 5.00), "stand-on-speed": (True, 0.10),
+                   "stand-on-must-act": (True, 0.70), "stand-on-no-port-turn": (True, 5.00)}, 0.461, False),
+    (60.0, 2.5): ({"stand-on-course": (True, 5.00), "stand-on-speed": (True, 0.10),
+                   "stand-on-must-act": (False, -1.50), "stand-on-no-port-turn": (True, 5.00)}, 0.075, True),
+}
+
+
+@pytest.fixture(scope="module")
+def reference_summaries():
+    (crossing,) = load_inputs([str(FOLDER / "stand-on-crossing-port.toml")], None)
+    scenarios = []
+    for turn, tcpa_max in STAND_ON_THEN_ACT:
+        nav = crossing.own_ship.navigator.model_copy(update={
+            "kind": f"{REFERENCE}:StarboardReference",
+            "params": {"turn_deg": turn, "tcpa_max_min": tcpa_max, "dcpa_max_nm": 1.0}})
+        scenarios.append(crossing.model_copy(update={"own_ship": crossing.own_ship.model_copy(update={"navigator": nav})}))
+    out = {}
+    for idx, result in evaluate_scenarios(scenarios, HarnessContext.default()):
+        for k, i in enumerate(idx):
+            out[list(STAND_ON_THEN_ACT)[i]] = result.summary(k)
+    return out
+
+
+@pytest.mark.parametrize("case", sorted(STAND_ON_THEN_ACT), ids=lambda c: f"turn{c[0]:g}-tcpa{c[1]:g}")
+def test_standing_on_then_acting_before_or_after_the_must_act_point(reference_summaries, case):
+    expected, min_dist_nm, collision = STAND_ON_THEN_ACT[case]
+    summary = reference_summaries[case]
+    assert summary["min_distance_nm"] == pytest.approx(min_dist_nm, abs=0.001)
+    assert summary["collision"] is collision
+    results = {o["name"]: o for o in summary["oracles"] if o["name"] in STAND_ON_ORACLES}
+    for name, (passed, margin) in expected.items():
+        assert results[name]["applicable"] and results[name]["passed"] is passed, (name, results[name])
+        assert results[name]["margin"] == pytest.approx(margin, abs=MARGIN_TOL), name
