@@ -28,6 +28,9 @@ DISCRIMINATION: dict[ON, tuple[str, str]] = {
     ON.GOAL_REACHED: ("mvff", "vff"),
     # Closed by sbmpc: 38/39 on the ci campaign, 99.2 % on 10,000 encounters (docs/oracle_validity.md).
     ON.EARLY_ACTION: ("sbmpc", "track-keeping"),
+    # Rule 17(b), measured on the ci campaign only (mvff 27/27, sbmpc 27/27, vff 26/27,
+    # track-keeping 0/27; docs/oracle_validity.md).
+    ON.STAND_ON_MUST_ACT: ("mvff", "track-keeping"),
 }
 # Oracles without a discriminating pair on the ci campaign, with the number that makes the gap:
 # the best pass rate where no navigator passes (>= 95 %), the worst where none fails (<= 80 %).
@@ -40,6 +43,10 @@ GAPS: dict[ON, Measured] = {
         "no navigator fails: the worst is sbmpc at {worst} (25/26, it slows in a stand-on crossing); "
         "the others never change speed. On 10,000 encounters sbmpc passes 92.7 %",
         {"worst": quote(25 / 26, 1e-9, "fraction of runs")}),
+    ON.STAND_ON_NO_PORT_TURN: Measured(
+        "no navigator fails (Rule 17(c)): the worst is sbmpc at {worst} (12/14; mvff and vff 13/14, "
+        "track-keeping 14/14); scripted trajectories fail it (tests/harness/oracles/test_stand_on.py)",
+        {"worst": quote(12 / 14, 1e-9, "fraction of runs")}),
     ON.RUDDER_ANGLE_LIMIT: Measured(
         "no navigator fails: the simulator's actuator saturates at the limit (worst pass rate {worst}); "
         "scripted trajectories fail it (tests/harness/oracles)",
