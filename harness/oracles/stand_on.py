@@ -22,6 +22,7 @@ from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
 from harness.oracles.types import CROSSING_STAND_ON, STAND_ON_TYPES, OracleName, OracleResult
 from mvff.sim.trajectory import Trajectory
+from mvff.units import wrap_180
 
 
 def _applicability(types: np.ndarray, an: EncounterAnalysis, config: OracleConfig
@@ -97,10 +98,6 @@ class StandOnSpeed(Oracle):
             threshold=tol, not_applicable_note=why, rule_by_type=True)
 
 
-def _wrap180(deg: np.ndarray) -> np.ndarray:
-    return (deg + 180.0) % 360.0 - 180.0
-
-
 def must_act_point(an: EncounterAnalysis, config: OracleConfig) -> tuple[np.ndarray, np.ndarray]:
     """(reached (N, M), step (N, M)) of the Rule 17(b) must-act point: the first judging-window
     step where, had own ship stood on (analysis: the standing-on geometry), TCPA <
@@ -123,7 +120,7 @@ def target_gave_way(traj: Trajectory, an: EncounterAnalysis, config: OracleConfi
     span = an.window & (steps <= until[:, :, None])
     course0 = take_t(traj.target_course_deg, an.i_open)[:, :, None]
     speed0 = take_t(traj.target_speed_kn, an.i_open)[:, :, None]
-    course_change = np.abs(_wrap180(traj.target_course_deg - course0))
+    course_change = np.abs(wrap_180(traj.target_course_deg - course0))
     with np.errstate(divide="ignore", invalid="ignore"):
         speed_change = np.abs(traj.target_speed_kn - speed0) / np.where(speed0 > 0.0, speed0, np.nan)
     speed_change = np.where(speed0 > 0.0, speed_change, np.where(traj.target_speed_kn > 0.0, np.inf, 0.0))
