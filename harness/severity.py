@@ -41,6 +41,8 @@ FAILURE_ORDER: tuple[str, ...] = tuple(n.value for n in (
     OracleName.EARLY_ACTION,
     OracleName.STAND_ON_COURSE,
     OracleName.STAND_ON_SPEED,
+    OracleName.STAND_ON_MUST_ACT,
+    OracleName.STAND_ON_NO_PORT_TURN,
     OracleName.RETURN_TO_TRACK,
     OracleName.GOAL_REACHED,
     OracleName.RUDDER_ANGLE_LIMIT,

@@ -6,7 +6,7 @@ matrix also counts collisions per (navigator, kind).
 
 `frame()` is the brief's orientation (rows = (navigator, kind), columns = (oracle, statistic));
 `grid(navigator)` is one navigator's table with oracles as rows and kinds as columns, which fits
-a terminal better (12 oracles, 7 kinds); `render()` prints those tables as markdown (`mvff
+a terminal better (14 oracles, 7 kinds); `render()` prints those tables as markdown (`mvff
 campaign`), the HTML report draws the same tables, and `comparison()` sets the navigators side
 by side. One matrix serves the campaign, the README and the report.
 """
