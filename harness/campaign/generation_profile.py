@@ -18,11 +18,26 @@ reversed ranges are errors naming the file and the field).
     [realism.sensors]                             # mvff.world.sensors; each key a range
     [realism.ship_size]                           # length_m range and beam as a share of it
 
+    [realism.reactive]                            # moving targets that navigate (mvff.sim.traffic)
+    probability = 0.5                             # chance that each moving target navigates
+    navigator = "own-ship"                        # own ship's navigator, or a spec: "sbmpc", or a
+                                                  # table [realism.reactive.navigator] kind = ...
+
 Every range [lo, hi] is drawn uniformly (lo = hi fixes the value). The realism of encounter k
 of a campaign with seed s is drawn from its own generator `np.random.default_rng([s, k,
 REALISM_STREAM])`, apart from the encounter's geometry (`harness.campaign.generate`), so the
 same encounters come with and without realism, and realism is deterministic for any count,
-chunking, worker count or backend. A scenario that gets realism fields gets an id whose hash
+chunking, worker count or backend. Each factor draws from its own generator split off that one,
+and draws the same number of values whether it applies or not, so adding or changing one factor
+never moves another's draws.
+
+Reactive targets: every target slot of the encounter draws one number; a moving target (speed
+above 0 kn) whose number is below `probability` navigates, steered by `navigator`. "own-ship"
+(the default) gives it own ship's navigator spec, whatever that is in the unit being generated,
+so in a campaign of several navigators each meets copies of itself; a spec string or a table
+gives every navigating target that navigator. It sails straight on along its generated course at
+its generated speed (its service speed), with the default ship model and controller, and the
+simulator steps it like own ship (`ObstacleSpec.navigator`). A scenario that gets realism fields gets an id whose hash
 covers them (`gen-<label>-<12 hex>`), so ids never name two different scenarios.
 """
 
@@ -32,14 +47,14 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_serializer, model_validator
 
 from harness.campaign.generate import ALL_KINDS, parse_kinds
 from harness.encounters import GenerationConfig
-from harness.encounters.realism import with_realism
+from harness.encounters.realism import OWN_SHIP_NAVIGATOR, with_realism
 from mvff.errors import FieldsError, InputError, parse_toml, read_input_bytes, validate_model
 from mvff.scenario import (PLAUSIBLE_BEAM_M, PLAUSIBLE_CURRENT_KN, PLAUSIBLE_LENGTH_M, PLAUSIBLE_WIND_DRIFT_KN,
-                           Number)
+                           NavigatorSpec, Number)
 
 # The third seed word of the realism generator (the encounter's own is [seed, k]).
 REALISM_STREAM = 14
@@ -115,14 +130,47 @@ class ShipSizeRealism(_Ranged):
         return self
 
 
+def _navigator_shorthand(value: Any) -> Any:
+    # "own-ship" is the absence of a given spec; any other string is a spec's kind.
+    if value == OWN_SHIP_NAVIGATOR:
+        return None
+    return {"kind": value} if isinstance(value, str) else value
+
+
+class ReactiveRealism(_Strict):
+    """Moving targets that navigate: each with this probability, steered by `navigator`
+    ("own-ship", the default: own ship's navigator spec; or a spec string or table)."""
+
+    probability: Probability = 1.0
+    navigator: Annotated[NavigatorSpec | None, BeforeValidator(_navigator_shorthand)] = Field(
+        default=None, description=f'"{OWN_SHIP_NAVIGATOR}" (own ship\'s navigator), a navigator spec string '
+                                  "or a navigator table")
+
+    def navigator_fields(self) -> str | dict[str, Any]:
+        """What a navigating target gets: the own-ship marker, or the given spec as a table."""
+        if self.navigator is None:
+            return OWN_SHIP_NAVIGATOR
+        return self.navigator.model_dump(mode="json", exclude_none=True)
+
+
 class Realism(_Strict):
     current: CurrentRealism | None = None
     wind_drift: WindDriftRealism | None = None
     sensors: SensorRealism | None = None
     ship_size: ShipSizeRealism | None = None
+    reactive: ReactiveRealism | None = None
 
     def is_empty(self) -> bool:
         return all(getattr(self, name) is None for name in type(self).model_fields)
+
+    @model_serializer(mode="wrap")
+    def _absent_reactive_left_out(self, handler):
+        # Campaign names hash this dump: a profile without reactive targets keeps the name it
+        # had before the factor existed, so its stored campaigns resume under it.
+        data = handler(self)
+        if self.reactive is None:
+            data.pop("reactive", None)
+        return data
 
 
 class Ranges(_Strict):
@@ -201,7 +249,9 @@ def _flow(rng: np.random.Generator, spec) -> dict[str, float] | None:
 
 def realism_fields(realism: Realism, seed: int, k: int, n_targets: int) -> dict[str, Any]:
     """The realism fields drawn for encounter k of the campaign with `seed`: top-level
-    `environment` / `sensors` and `sizes` (own ship first, then each target)."""
+    `environment` / `sensors`, `sizes` (own ship first, then each target) and `navigating` (per
+    target: the navigator it gets if it moves, or None; `with_realism` applies it to the moving
+    ones)."""
     rng = np.random.default_rng([int(seed), int(k), REALISM_STREAM])
     out: dict[str, Any] = {}
     # Each factor draws a fixed number of values, present or not, so one factor's settings never
@@ -231,8 +281,16 @@ def realism_fields(realism: Realism, seed: int, k: int, n_targets: int) -> dict[
             length = _draw(sub, size.length_m)
             sizes.append((length, round(length * _draw(sub, size.beam_fraction), 1) or 0.1))
         out["sizes"] = sizes
+    sub = np.random.default_rng(rng.integers(2**63))
+    reactive = realism.reactive
+    if reactive is not None:
+        draws = sub.random(n_targets)
+        fields = reactive.navigator_fields()
+        navigating = [{"navigator": fields} if u < reactive.probability else None for u in draws]
+        if any(n is not None for n in navigating):
+            out["navigating"] = navigating
     return out
 
 
-__all__ = ["GenerationProfile", "Realism", "load_generation_profile", "narrow_kinds", "realism_fields",
+__all__ = ["OWN_SHIP_NAVIGATOR", "GenerationProfile", "ReactiveRealism", "Realism", "load_generation_profile", "narrow_kinds", "realism_fields",
            "with_realism"]

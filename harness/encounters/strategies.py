@@ -28,9 +28,12 @@ from harness.encounters.construct import (
 from harness.encounters.situation import Encounter, TargetSpec, encounter_to_scenario
 from harness.encounters.types import EncounterType, parse_encounter_type
 from mvff.errors import InputError
+from mvff.fuzzy.rulebase import rule_base_names
+from mvff.scenario import ControllerKind, NavigatorKind
 
-__all__ = ["GenerationConfig", "encounter_to_scenario", "encounters", "environments", "flows",
-           "multi_target_encounters", "realistic_scenarios", "sensor_specs", "ship_sizes"]
+__all__ = ["GenerationConfig", "controller_specs", "encounter_to_scenario", "encounters", "environments", "flows",
+           "multi_target_encounters", "navigating_fields", "navigator_tables", "realistic_scenarios",
+           "sensor_specs", "ship_model_specs", "ship_sizes"]
 
 NOMINAL_OWN_SPEED_KN = 15.0  # the paper's model's steady speed (REFERENCE section 1)
 NOMINAL_TCPA_MIN = 20.0
@@ -166,14 +169,72 @@ def sensor_specs(draw) -> dict:
     return spec
 
 
+# --- targets that navigate (they shrink to scripted targets; a navigating one to own ship's
+# navigator with the default model and controller) -------------------------------------------
+
+
+@st.composite
+def navigator_tables(draw) -> dict:
+    """A `navigator` table of a built-in navigator, maybe on a named rule base and with its own
+    collision-avoidance radius (0.1 nm grid, 2-8 nm)."""
+    table: dict = {"kind": draw(st.sampled_from([k.value for k in NavigatorKind]))}
+    if draw(st.booleans()):
+        table["rule_base"] = draw(st.sampled_from(sorted(rule_base_names())))
+    if draw(st.booleans()):
+        table["ca_radius_nm"] = draw(st.integers(20, 80)) / 10.0
+    return table
+
+
+@st.composite
+def ship_model_specs(draw) -> dict:
+    """A `model` table: the paper's ship (mvff.ships.lee2004) with its yaw and speed responses
+    scaled by 0.5-2 (0.01 grid) and a rudder limit of 20-35 deg."""
+    def scaled(value: float) -> float:
+        return round(value * draw(st.integers(50, 200)) / 100.0, 4)
+    return {"a_per_min": scaled(1.084), "c_per_min": scaled(3.553), "f_per_min": scaled(0.86),
+            "rudder_limit_deg": float(draw(st.integers(20, 35)))}
+
+
+@st.composite
+def controller_specs(draw, inner_steps: int = 10) -> dict:
+    """A `controller` table (P or PID, gains on 0.01 grids) with the given inner_steps (a
+    navigating target's must be own ship's)."""
+    kind = draw(st.sampled_from([k.value for k in ControllerKind]))
+    table = {"kind": kind, "kp": draw(st.integers(2, 30)) / 100.0, "inner_steps": inner_steps}
+    if kind == ControllerKind.PID.value:
+        table["ki_per_min"] = draw(st.integers(0, 5)) / 100.0
+        table["kd_min"] = draw(st.integers(0, 50)) / 100.0
+    return table
+
+
+@st.composite
+def navigating_fields(draw, inner_steps: int = 10) -> dict:
+    """The fields that make a moving obstacle navigate: `navigator` ("own-ship": own ship's, or
+    a drawn table) and maybe `model` and `controller` (harness.encounters.realism.with_realism)."""
+    from harness.encounters.realism import OWN_SHIP_NAVIGATOR
+
+    fields: dict = {"navigator": draw(st.one_of(st.just(OWN_SHIP_NAVIGATOR), navigator_tables()))}
+    if draw(st.booleans()):
+        fields["model"] = draw(ship_model_specs())
+    if draw(st.booleans()):
+        fields["controller"] = draw(controller_specs(inner_steps))
+    return fields
+
+
 @st.composite
 def realistic_scenarios(draw, encounter_type: EncounterType | str | None = None, *,
-                        navigator: str = "mvff", config: GenerationConfig | None = None):
-    """Scenarios of `encounters(encounter_type)` with drawn ship sizes, environment and sensors
-    (each may be absent), attached by `harness.encounters.realism.with_realism`."""
+                        navigator: str = "mvff", config: GenerationConfig | None = None,
+                        reactive: bool = True, multi: bool = False):
+    """Scenarios of `encounters(encounter_type)` (of `multi_target_encounters()` with multi) with
+    drawn ship sizes, environment, sensors and, with reactive, moving targets that navigate (each
+    may be absent), attached by `harness.encounters.realism.with_realism`."""
     from harness.encounters.realism import with_realism
 
-    enc = draw(encounters(encounter_type, config=config))
+    if multi:
+        pool = None if encounter_type is None else (encounter_type,)
+        enc = draw(multi_target_encounters(config=config, types=pool))
+    else:
+        enc = draw(encounters(encounter_type, config=config))
     fields: dict = {}
     if draw(st.booleans()):
         fields["sizes"] = [draw(ship_sizes()) for _ in range(1 + len(enc.targets))]
@@ -182,4 +243,9 @@ def realistic_scenarios(draw, encounter_type: EncounterType | str | None = None,
         fields["environment"] = env
     if draw(st.booleans()):
         fields["sensors"] = draw(sensor_specs())
+    if reactive:
+        navigating = [draw(navigating_fields()) if not t.static and draw(st.booleans()) else None
+                      for t in enc.targets]
+        if any(n is not None for n in navigating):
+            fields["navigating"] = navigating
     return with_realism(encounter_to_scenario(enc, navigator=navigator), fields)

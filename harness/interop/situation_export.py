@@ -12,6 +12,15 @@ The inverse of `harness.interop.maritime_schema` for what that reads:
   scenario gives none).
 What trafficgen has no field for (duration, time step, ship model, navigator, environment,
 sensors) is not written; the importer chooses its own defaults for those.
+
+Targets that navigate (`ObstacleSpec.navigator`): trafficgen's targets only follow their
+`initial` velocity or their waypoints, so a navigating target would read back as a scripted one
+that never reacts: a different test, not a default. Exporting one is an InputError naming the
+obstacle, unless the caller asks for `scripted_targets=True`: then each navigating target is
+written as the motion it starts with (its start, course and speed, or its route and leg speeds),
+exactly as a scripted target, and the situation's `description` lists which targets navigated
+and with which navigator, so the loss is stated in the file. Their ship model and controller
+are dropped like own ship's.
 """
 
 from __future__ import annotations
@@ -20,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomic_files import write_json_atomic
+from mvff.errors import InputError
 from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario
 from mvff.units import ne_nm_to_latlon
 
@@ -64,17 +74,40 @@ def _target(scenario: Scenario, ob: ObstacleSpec) -> dict[str, Any]:
     return ship
 
 
-def scenario_to_situation(scenario: Scenario) -> dict[str, Any]:
-    """The scenario as trafficgen 0.9 TrafficSituation JSON data (see the module docstring)."""
+def _scripted_note(scenario: Scenario, scripted_targets: bool) -> str:
+    """The description's note on navigating targets written as scripted ones ('' for none);
+    without scripted_targets, an InputError for the first navigating target."""
+    navigating = [(j, ob) for j, ob in enumerate(scenario.obstacles) if ob.navigator is not None]
+    if not navigating:
+        return ""
+    if not scripted_targets:
+        j, ob = navigating[0]
+        raise InputError(
+            f"scenario {scenario.id}", f"obstacles.{j}.navigator",
+            "a scripted target: trafficgen has no field for a target's navigator, and the target would "
+            "read back as one that never reacts (export with scripted_targets=True to write the motion "
+            f"it starts with and state the loss in the description; {len(navigating)} target(s) navigate)",
+            ob.navigator.kind)
+    ships = ", ".join(f"{ob.id} ({ob.navigator.kind})" for _, ob in navigating)
+    return f"Exported by mvff with these targets scripted; in the scenario they navigate: {ships}."
+
+
+def scenario_to_situation(scenario: Scenario, *, scripted_targets: bool = False) -> dict[str, Any]:
+    """The scenario as trafficgen 0.9 TrafficSituation JSON data (see the module docstring).
+
+    scripted_targets: write navigating targets as the scripted motion they start with (and say
+    so in `description`) instead of raising InputError for them."""
+    note = _scripted_note(scenario, scripted_targets)
     return {
         "schemaVersion": SCHEMA_VERSION,
         "title": scenario.title or scenario.id,
-        "description": scenario.description,
+        "description": " ".join(text for text in (scenario.description, note) if text),
         "ownShip": _own_ship(scenario),
         "targetShips": [_target(scenario, ob) for ob in scenario.obstacles],
     }
 
 
-def write_situation_json(scenario: Scenario, path: str | Path) -> Path:
-    """Write `scenario_to_situation(scenario)` to `path` atomically (harness.atomic_files)."""
-    return write_json_atomic(Path(path), scenario_to_situation(scenario))
+def write_situation_json(scenario: Scenario, path: str | Path, *, scripted_targets: bool = False) -> Path:
+    """Write `scenario_to_situation(scenario)` to `path` atomically (harness.atomic_files);
+    nothing is written when it raises."""
+    return write_json_atomic(Path(path), scenario_to_situation(scenario, scripted_targets=scripted_targets))

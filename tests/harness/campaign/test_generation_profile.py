@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from harness.campaign import CampaignConfig, run_campaign
-from harness.campaign.generation_profile import (GenerationProfile, load_generation_profile, narrow_kinds,
+from harness.campaign.generation_profile import (GenerationProfile, Realism, load_generation_profile, narrow_kinds,
                                                  realism_fields)
 from harness.campaign.runner import unit_scenarios
 from harness.cli import main
@@ -112,3 +112,110 @@ def test_cli_generation_and_types(tmp_path: Path, capsys) -> None:
                  "--navigator", "track-keeping", "--workers", "1"])
     out = capsys.readouterr().out
     assert code in (0, 1) and "static" in out and "head-on" not in out
+
+
+# --- reactive targets ([realism.reactive]) ---------------------------------------------------
+
+
+@pytest.mark.parametrize("text, field", [
+    ('[realism.reactive]\nnavigator = "mvf"', "realism.reactive.navigator.kind"),
+    ("[realism.reactive]\nprobability = 1.5", "realism.reactive.probability"),
+    ('[realism.reactive]\nnavigators = "own-ship"', "realism.reactive.navigators"),
+    ('[realism.reactive]\nprobability = "0.5"', "realism.reactive.probability"),
+    ('[realism.reactive.navigator]\nkind = "mvff"\nca_radius = 3.0', "realism.reactive.navigator.ca_radius"),
+    ('[realism.reactive.navigator]\nkind = "sbmpc"\nparams = { no_such_param = 1 }',
+     "realism.reactive.navigator.params"),
+    ('[realism.reactive.navigator]\nkind = "mvff"\nrule_base = "nope"', "realism.reactive.navigator.rule_base"),
+])
+def test_bad_reactive_factors_are_errors_naming_file_and_field(tmp_path: Path, text: str, field: str) -> None:
+    path = _write(tmp_path, text)
+    with pytest.raises(InputError) as info:
+        load_generation_profile(path)
+    assert str(path) in str(info.value) and field in str(info.value), str(info.value)
+
+
+def _reactive(tmp_path: Path, body: str) -> GenerationProfile:
+    return load_generation_profile(_write(tmp_path, "[realism.reactive]\n" + body))
+
+
+def _scenarios(config: CampaignConfig) -> list:
+    """The campaign's scenarios (its first navigator's) in encounter index order."""
+    by_index = {}
+    for unit in config.units():
+        if unit.navigator == config.navigators[0]:
+            by_index.update(zip(unit.indices, unit_scenarios(config, unit)))
+    return [by_index[k] for k in sorted(by_index)]
+
+
+def _navigators(config: CampaignConfig) -> list[list[str | None]]:
+    return [[o.navigator.kind if o.navigator else None for o in s.obstacles] for s in _scenarios(config)]
+
+
+def test_reactive_targets_get_own_ships_navigator_or_the_given_one(tmp_path: Path) -> None:
+    own = _reactive(tmp_path, 'navigator = "own-ship"').realism
+    given = _reactive(tmp_path, 'navigator = "track-keeping"').realism
+    for nav in ("mvff", "sbmpc"):
+        for s in _scenarios(CampaignConfig(count=14, workers=1, navigators=(nav,), realism=own)):
+            for o in s.obstacles:
+                if o.kind.value == "moving":
+                    assert o.navigator == s.own_ship.navigator and o.navigator.kind == nav
+                else:
+                    assert o.navigator is None
+        names = _navigators(CampaignConfig(count=14, workers=1, navigators=(nav,), realism=given))
+        assert {n for ns in names for n in ns} == {"track-keeping", None}
+    table = load_generation_profile(_write(tmp_path, '[realism.reactive.navigator]\nkind = "mvff"\n'
+                                                     'rule_base = "ruspini"\nca_radius_nm = 3.0'))
+    config = CampaignConfig(count=1, workers=1, navigators=("sbmpc",), realism=table.realism)
+    (s,) = unit_scenarios(config, config.units()[0])
+    assert s.own_ship.navigator.kind == "sbmpc"
+    assert (s.obstacles[0].navigator.kind, s.obstacles[0].navigator.rule_base,
+            s.obstacles[0].navigator.ca_radius_nm) == ("mvff", "ruspini", 3.0)
+
+
+def test_reactive_share_is_drawn_per_moving_target_reproducibly(tmp_path: Path) -> None:
+    half = _reactive(tmp_path, "probability = 0.5").realism
+    config = CampaignConfig(count=210, workers=1, navigators=("mvff",), kinds=("multi",), realism=half)
+    first = _navigators(config)
+    assert first == _navigators(config)          # the same for the same seed
+    assert first != _navigators(dataclasses.replace(config, seed=1))
+    # Per encounter, not per campaign: encounter 5 of a campaign of 210 is encounter 5 of one of 7.
+    assert _navigators(dataclasses.replace(config, count=7, batch_size=3)) == first[:7]
+    moving = [(k, j) for k, s in enumerate(_scenarios(dataclasses.replace(config, realism=None)))
+              for j, o in enumerate(s.obstacles) if o.kind.value == "moving"]
+    navigating = sum(first[k][j] is not None for k, j in moving)
+    # 210 multi encounters hold ~400 moving targets: a share of 0.5 lies within 0.40-0.60 unless
+    # the draws are broken (5 standard deviations).
+    assert 0.40 * len(moving) < navigating < 0.60 * len(moving), (navigating, len(moving))
+    assert all(first[k][j] is None for k, ns in enumerate(first) for j, _ in enumerate(ns) if (k, j) not in moving)
+    none = _reactive(tmp_path, "probability = 0.0").realism
+    assert all(n is None for ns in _navigators(dataclasses.replace(config, realism=none)) for n in ns)
+
+
+def test_reactive_leaves_geometry_and_the_other_factors_draws(tmp_path: Path) -> None:
+    base = load_generation_profile(EXAMPLE).realism
+    without = base.model_copy(update={"reactive": None})
+    a = CampaignConfig(count=7, workers=1, navigators=("mvff",), realism=without)
+    b = dataclasses.replace(a, realism=base)
+    for s, r in zip(unit_scenarios(a, a.units()[0]), unit_scenarios(b, b.units()[0]), strict=True):
+        assert (s.environment, s.sensors) == (r.environment, r.sensors)
+        assert s.own_ship == r.own_ship
+        for o, p in zip(s.obstacles, r.obstacles, strict=True):
+            assert o.model_dump(exclude={"navigator"}) == p.model_dump(exclude={"navigator"})
+            assert o.navigator is None and (p.navigator is not None) == (p.kind.value == "moving")
+        assert (s.id == r.id) == all(o.navigator is None for o in r.obstacles)
+    assert a.name != b.name
+
+
+def test_a_profile_without_reactive_keeps_its_campaign_names() -> None:
+    # The names the README's realism matrix quotes for its current / sensor rows.
+    realism = load_generation_profile(EXAMPLE).realism
+    current = Realism(current=realism.current)
+    assert "reactive" not in current.model_dump(mode="json")
+    assert CampaignConfig(profile="ci", count=70, navigators=("mvff",), realism=current).name == "ci-s0-n70-g9fa57804"
+
+
+def test_cli_reports_a_bad_reactive_navigator(tmp_path: Path, capsys) -> None:
+    bad = _write(tmp_path, '[realism.reactive]\nnavigator = "no.such.module:Navigator"')
+    assert main(["campaign", "--generation", str(bad), "--count", "1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "realism.reactive.navigator.kind" in err

@@ -1,18 +1,25 @@
-"""The Hypothesis strategies cover ship size, environment and sensors."""
+"""The Hypothesis strategies cover ship size, environment, sensors and targets that navigate."""
 
 from __future__ import annotations
 
 import json
+import tempfile
+from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+import pytest
+from hypothesis import HealthCheck, Phase, find, given, settings
 from hypothesis import strategies as st
 
 from harness.encounters.situation import GENERATED_ID_RE
-from harness.encounters.strategies import environments, realistic_scenarios, sensor_specs, ship_sizes
+from harness.encounters.realism import with_realism
+from harness.encounters.strategies import (encounters, environments, navigating_fields, realistic_scenarios,
+                                           sensor_specs, ship_sizes)
+from harness.encounters.situation import encounter_to_scenario
 from harness.oracles import default_oracle_config
 from harness.pipeline import HarnessContext, evaluate_batch
-from mvff.scenario import scenario_from_dict
+from mvff.errors import InputError
+from mvff.scenario import OWN_SHIP_ID, Scenario, load_scenario, scenario_from_dict, scenario_to_toml
 from mvff.sim import SimContext
 from mvff.sim.obstacles import build_obstacles
 
@@ -39,7 +46,7 @@ def test_each_drawn_table_validates(size, env, sensors) -> None:
 
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(["head-on", "crossing-give-way"]).flatmap(realistic_scenarios))
+@given(st.sampled_from(["head-on", "crossing-give-way"]).flatmap(lambda t: realistic_scenarios(t, reactive=False)))
 def test_oracles_judge_the_true_tracks_of_realistic_runs(scenario) -> None:
     config = default_oracle_config().with_changes(collision={"rule": "hull-overlap"})
     result = evaluate_batch([scenario], HarnessContext(sim=SimContext.default(), oracles=config))
@@ -49,3 +56,55 @@ def test_oracles_judge_the_true_tracks_of_realistic_runs(scenario) -> None:
         np.testing.assert_allclose(traj.target_north_nm[:, :, k], true_pos[..., 0], atol=1e-9)
     collision = next(o for o in result.summary(0)["oracles"] if o["name"] == "no-collision")
     assert np.isfinite(collision["margin"])
+
+
+def _navigating(scenario: Scenario) -> list:
+    return [o for o in scenario.obstacles if o.navigator is not None]
+
+
+@settings(max_examples=60, deadline=None)
+@given(realistic_scenarios(multi=True))
+def test_scenarios_with_navigating_targets_validate_and_round_trip_through_toml(scenario) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "s.toml"
+        path.write_text(scenario_to_toml(scenario))
+        assert load_scenario(path) == scenario
+    assert scenario_from_dict(json.loads(scenario.canonical_json()), "json round trip") == scenario
+    inner = scenario.own_ship.controller.inner_steps
+    for o in _navigating(scenario):
+        assert o.kind.value == "moving" and o.speed_kn > 0 and o.id != OWN_SHIP_ID
+        assert o.controller is None or o.controller.inner_steps == inner
+    for o in scenario.obstacles:
+        if o.navigator is None:
+            assert o.model is None and o.controller is None
+
+
+def test_the_strategies_reach_every_new_field() -> None:
+    # Each field is drawn by some example (not only the shrunk, scripted one); no shrinking, so
+    # the first example found is returned.
+    first = settings(max_examples=1000, deadline=None, phases=[Phase.generate], database=None)
+    found = find(realistic_scenarios(multi=True),
+                 lambda s: any(o.model is not None and o.controller is not None and o.navigator.kind != "mvff"
+                               for o in _navigating(s)) and len(_navigating(s)) >= 2, settings=first)
+    assert len(_navigating(found)) >= 2
+    own = find(realistic_scenarios(), lambda s: any(o.navigator == s.own_ship.navigator for o in _navigating(s)),
+               settings=first)
+    assert _navigating(own)[0].navigator.kind == own.own_ship.navigator.kind
+
+
+def test_navigating_fields_shrink_to_own_ships_navigator_with_the_defaults() -> None:
+    assert find(navigating_fields(), lambda f: True, settings=settings(database=None)) == {"navigator": "own-ship"}
+
+
+@settings(max_examples=20, deadline=None)
+@given(encounters("static"), navigating_fields())
+def test_navigating_fields_leave_static_targets_scripted(encounter, fields) -> None:
+    scenario = encounter_to_scenario(encounter)
+    assert with_realism(scenario, {"navigating": [fields]}) == scenario
+
+
+def test_navigating_fields_need_one_entry_per_target() -> None:
+    scenario = encounter_to_scenario(find(encounters("head-on"), lambda e: True))
+    with pytest.raises(InputError) as info:
+        with_realism(scenario, {"navigating": [None, None]})
+    assert info.value.field == "navigating"
