@@ -11,6 +11,7 @@ import pytest
 from harness.interop import load_situation, situation_to_scenario
 from harness.interop.situation_export import scenario_to_situation, write_situation_json
 from mvff.errors import InputError
+from mvff.scenario import scenario_from_dict
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"
 FIXTURES = sorted(DATA.glob("*.json"))
@@ -92,3 +93,36 @@ def test_implausible_or_non_numeric_length_is_an_error(value) -> None:
     with pytest.raises(InputError) as info:
         situation_to_scenario(data, "sit.json")
     assert "ownShip.static.dimensions.length" in str(info.value)
+
+
+# --- targets that navigate: trafficgen cannot carry a navigator ------------------------------
+
+
+def _navigating(scenario, index: int = 0, kind: str = "mvff"):
+    data = scenario.model_dump(mode="json", exclude_none=True)
+    data["obstacles"][index]["navigator"] = {"kind": kind}
+    return scenario_from_dict(data, "test")
+
+
+def test_exporting_a_navigating_target_is_an_error_naming_it(tmp_path: Path) -> None:
+    scenario = _navigating(load_situation(DATA / "tg_head_on.json"))
+    with pytest.raises(InputError) as info:
+        scenario_to_situation(scenario)
+    assert info.value.field == "obstacles.0.navigator" and scenario.id in str(info.value)
+    assert "scripted_targets=True" in str(info.value) and info.value.got == "mvff"
+    with pytest.raises(InputError):
+        write_situation_json(scenario, tmp_path / "s.json")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scripted_targets_writes_the_motion_they_start_with_and_states_the_loss() -> None:
+    scripted = load_situation(DATA / "tg_two_targets_route.json")
+    scenario = _navigating(_navigating(scripted, 0, "sbmpc"), 1, "mvff")
+    data = scenario_to_situation(scenario, scripted_targets=True)
+    assert data["targetShips"] == scenario_to_situation(scripted)["targetShips"]
+    assert data["ownShip"] == scenario_to_situation(scripted)["ownShip"]
+    ids = [o.id for o in scenario.obstacles]
+    assert f"{ids[0]} (sbmpc), {ids[1]} (mvff)" in data["description"]
+    back = situation_to_scenario(data, "exported")
+    assert all(o.navigator is None for o in back.obstacles)
+    assert _sizes(back) == _sizes(scenario)
