@@ -4,7 +4,9 @@ Simulation: the head-on batch of `benchmarks.simulator` (N scenarios, targets in
 circle from the first step, no run ending early), simulated as is and with each factor added
 to every scenario: a constant current, a time-varying current (3 breakpoints) with a wind drift,
 AIS-like sensors (noise on everything, 10 s reports, 3 s latency, 10 % dropouts, 20 nm range),
-and all of them at once. Judging: the same plain trajectory judged by the full pipeline
+all of them at once, and reactive: the target navigates with own ship's navigator (MVFF), so
+the simulator steps two ships and returns, after each scenario's run, the run seen from the
+target (mvff.sim.traffic). Judging: the same plain trajectory judged by the full pipeline
 (`harness.pipeline.judge`: classification, every oracle, metrics) under each collision rule.
 Variants are timed in turns (best of `repeats` rounds, each variant once per round), so load
 from other processes falls on all of them alike. Ratios are to the plain variant.
@@ -53,6 +55,15 @@ def _with(scenarios: list[Scenario], **fields) -> list[Scenario]:
     return out
 
 
+def _reactive(scenarios: list[Scenario]) -> list[Scenario]:
+    """The scenarios with every moving target navigating with own ship's navigator (the
+    generation profile's [realism.reactive] navigator = "own-ship")."""
+    from harness.encounters.realism import OWN_SHIP_NAVIGATOR, with_realism
+
+    return [with_realism(s, {"navigating": [{"navigator": OWN_SHIP_NAVIGATOR}] * len(s.obstacles)})
+            for s in scenarios]
+
+
 def _in_turns(cases: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
     """Best seconds per call of each case, the cases called in turns (one untimed warm-up each)."""
     for fn in cases.values():
@@ -84,6 +95,7 @@ def run_realism(cfg: RealismBenchConfig, ctx: SimContext | None = None) -> Secti
         "varying current + wind drift": _with(plain, environment=VARYING_ENVIRONMENT),
         "sensors": _with(plain, sensors=SENSORS),
         "all factors": _with(plain, environment=VARYING_ENVIRONMENT, sensors=SENSORS),
+        "reactive (target runs mvff)": _reactive(plain),
     }
     batches = {name: build_batch(s) for name, s in variants.items()}
     sim_s = _in_turns({name: (lambda b=b: simulate(b, ctx)) for name, b in batches.items()}, cfg.repeats)

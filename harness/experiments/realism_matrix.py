@@ -1,13 +1,18 @@
-"""The README's realism matrix: each navigator with and without current and sensor noise.
+"""The README's realism matrix: each navigator with and without current, sensor noise and targets
+that navigate.
 
 Run: `python -m harness.experiments.realism_matrix [--count 70] [--workers 2] [--write README.md]`
 
-The ci campaign's encounters (seed 0, every kind) for MVFF and SB-MPC, four times: as
-generated (still water, exact sensors), with a current, with AIS-like sensor noise, and with
-both; the factors are those of the packaged generation profile
+The ci campaign's encounters (seed 0, every kind) for MVFF and SB-MPC, five times: as
+generated (still water, exact sensors, scripted targets), with a current, with AIS-like sensor
+noise, with both, and reactive (every moving target navigates with own ship's navigator, so MVFF
+meets MVFF and SB-MPC meets SB-MPC); the factors are those of the packaged generation profile
 `harness/data/generation_realism.toml` (current 0.5-2 kn from any direction; sensors: GNSS
-position noise, course and speed noise, 2-10 s reports, latency, dropouts), drawn per encounter
-from their own seed stream, so the four variants share every encounter's geometry. Judged by
+position noise, course and speed noise, 2-10 s reports, latency, dropouts; reactive: probability
+1, navigator "own-ship"), drawn per encounter from their own seed stream, so the variants share
+every encounter's geometry. The table counts own ship's runs (the campaign's encounters); under
+reactive, each navigating target's own run (the scenario seen from it, judged by the same
+oracles) is counted in a second table. Judged by
 the default oracle profile (centre-distance collisions). Campaigns are out-of-sample results:
 reported, never used to tune a navigator.
 
@@ -42,6 +47,7 @@ def variants() -> dict[str, Realism | None]:
         "current": Realism(current=realism.current),
         "sensor noise": Realism(sensors=realism.sensors),
         "current + sensor noise": Realism(current=realism.current, sensors=realism.sensors),
+        "reactive": Realism(reactive=realism.reactive),
     }
 
 
