@@ -22,7 +22,9 @@ temporary name, then renamed); without it the block is printed.
 
 from __future__ import annotations
 
+import json
 import sys
+import tempfile
 import time
 from collections import Counter
 from importlib import resources
@@ -30,6 +32,7 @@ from pathlib import Path
 
 from harness.experiments.readme_block import run_cli
 from harness.campaign import CampaignConfig, run_campaign
+from harness.campaign.runner import DATASET_DIR
 from harness.campaign.generation_profile import Realism, load_generation_profile
 from mvff.scenario import NavigatorKind
 
@@ -51,28 +54,63 @@ def variants() -> dict[str, Realism | None]:
     }
 
 
+def _row(cells: list[object]) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def _most_failed(oracle_lists: list[list[tuple[str, bool]]]) -> str:
+    failing = Counter(name for oracles in oracle_lists for name, passed in oracles if not passed)
+    return ", ".join(f"{name} {n}" for name, n in failing.most_common(3)) or "none"
+
+
+def _target_runs(dataset: Path, campaign: str) -> list[dict]:
+    """The stored runs of a campaign that are navigating targets' views (`view_of` set)."""
+    from harness.storage import query
+
+    runs = query(dataset, f"SELECT scenario_json, passed, collision, min_dist_nm, oracles_json FROM runs "
+                          f"WHERE campaign = '{campaign}'").to_dict("records")
+    return [r for r in runs if json.loads(r["scenario_json"]).get("view_of") is not None]
+
+
 def build(count: int, workers: int) -> str:
-    rows = []
+    rows, target_rows = [], []
     for nav in NAVIGATORS:
         for label, realism in variants().items():
-            config = CampaignConfig(profile="ci", count=count, navigators=(nav,), workers=workers, realism=realism)
-            start = time.perf_counter()
-            result = run_campaign(config)
-            wall = time.perf_counter() - start
+            reactive = realism is not None and realism.reactive is not None
+            with tempfile.TemporaryDirectory() as tmp:
+                # Own ship's runs come back as summaries; the targets' runs only as stored runs.
+                out = Path(tmp) if reactive else None
+                config = CampaignConfig(profile="ci", count=count, navigators=(nav,), workers=workers,
+                                        realism=realism, out=out, mcap="none")
+                start = time.perf_counter()
+                result = run_campaign(config)
+                wall = time.perf_counter() - start
+                views = _target_runs(out / DATASET_DIR, result.name) if reactive else []
             s = result.summaries
-            failing = Counter(o.name for r in s for o in r.oracles if not o.passed)
-            top = ", ".join(f"{name} {n}" for name, n in failing.most_common(3)) or "none"
+            top = _most_failed([[(o.name, o.passed) for o in r.oracles] for r in s])
             near = sum(r.min_dist_nm is not None and r.min_dist_nm < MIN_PASSING_NM for r in s)
-            rows.append(f"| {nav.value} | {label} | {len(s)} | {sum(r.passed for r in s)} | "
-                        f"{sum(r.collision for r in s)} | {near} | {top} | {result.name}, {wall:.0f} s |")
+            rows.append(_row([nav.value, label, len(s), sum(r.passed for r in s), sum(r.collision for r in s),
+                              near, top, f"{result.name}, {wall:.0f} s"]))
             print(rows[-1], file=sys.stderr, flush=True)
+            if reactive:
+                top = _most_failed([[(o["name"], o["passed"]) for o in json.loads(v["oracles_json"])] for v in views])
+                near = sum(v["min_dist_nm"] == v["min_dist_nm"] and v["min_dist_nm"] < MIN_PASSING_NM for v in views)
+                target_rows.append(_row([nav.value, label, len(views), sum(bool(v["passed"]) for v in views),
+                                         sum(bool(v["collision"]) for v in views), near, top]))
+                print(target_rows[-1], file=sys.stderr, flush=True)
     lines = [START, "",
              f"The ci campaign's {count} encounters (seed 0, every kind) per navigator and realism factor "
              f"(`python -m harness.experiments.realism_matrix --count {count} --workers {workers}`; factors "
-             f"from `harness/data/generation_realism.toml`, default oracle profile):", "",
+             f"from `harness/data/generation_realism.toml`, default oracle profile). Own ship's runs; under "
+             f"`reactive` every moving target navigates with own ship's navigator:", "",
              "| navigator | realism | runs | passing every oracle | collisions | min dist < 0.5 nm | "
              "most failed oracles (runs failing them) | campaign, wall time |",
-             "|---|---|---:|---:|---:|---:|---|---|", *rows, "", END]
+             "|---|---|---:|---:|---:|---:|---|---|", *rows, "",
+             "The navigating targets' own runs in the same campaigns (each the scenario seen from that "
+             "target, judged by the same oracles; a collision is counted once here and once above):", "",
+             "| navigator (own ship and targets) | realism | target runs | passing every oracle | collisions | "
+             "min dist < 0.5 nm | most failed oracles (runs failing them) |",
+             "|---|---|---:|---:|---:|---:|---|", *target_rows, "", END]
     return "\n".join(lines)
 
 
