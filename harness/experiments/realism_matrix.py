@@ -107,7 +107,8 @@ def build(count: int, workers: int) -> str:
              "most failed oracles (runs failing them) | campaign, wall time |",
              "|---|---|---:|---:|---:|---:|---|---|", *rows, "",
              "The navigating targets' own runs in the same campaigns (each the scenario seen from that "
-             "target, judged by the same oracles; a collision is counted once here and once above):", "",
+             "target, judged by the same oracles; a collision of own ship with a target counts in both tables, one "
+             "between two targets only here):", "",
              "| navigator (own ship and targets) | realism | target runs | passing every oracle | collisions | "
              "min dist < 0.5 nm | most failed oracles (runs failing them) |",
              "|---|---|---:|---:|---:|---:|---|", *target_rows, "", END]

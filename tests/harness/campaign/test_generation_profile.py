@@ -219,3 +219,41 @@ def test_cli_reports_a_bad_reactive_navigator(tmp_path: Path, capsys) -> None:
     assert main(["campaign", "--generation", str(bad), "--count", "1", "--workers", "1"]) == 2
     err = capsys.readouterr().err
     assert str(bad) in err and "realism.reactive.navigator.kind" in err
+
+
+def test_reactive_campaign_is_identical_with_one_and_two_workers_and_stores_every_ship(tmp_path: Path) -> None:
+    from harness.storage import query
+
+    profile = load_generation_profile(_write(tmp_path, """
+types = ["head-on", "crossing-stand-on", "multi"]
+[realism.reactive]
+probability = 0.7
+"""))
+    base = CampaignConfig(count=3, batch_size=2, navigators=("mvff",), kinds=profile.kinds(),
+                          realism=profile.realism, workers=1, out=tmp_path / "one", mcap="none")
+    one = run_campaign(base)
+    two = run_campaign(dataclasses.replace(base, workers=2, out=tmp_path / "two"))
+    key = lambda r: sorted((s.index, s.run_id, s.passed, s.min_dist_nm, s.colregs_score) for s in r.summaries)  # noqa: E731
+    assert key(one) == key(two) and len(one.summaries) == 3
+    sql = "SELECT run_id, scenario_id, passed, min_dist_nm FROM runs ORDER BY run_id"
+    stored = [query(tmp_path / d / "dataset", sql).to_dict("records") for d in ("one", "two")]
+    assert stored[0] == stored[1]
+    navigating = sum(o.navigator is not None for s in _scenarios(base) for o in s.obstacles)
+    assert navigating > 0
+    # Own ship's run of each encounter and one run per navigating target (its view).
+    assert len(stored[0]) == 3 + navigating
+    assert sum("." in r["scenario_id"] for r in stored[0]) == navigating
+
+
+def test_cli_campaign_with_reactive_targets(tmp_path: Path, capsys) -> None:
+    from harness.storage import query
+
+    good = _write(tmp_path, 'types = ["head-on"]\n[realism.reactive]\nnavigator = "track-keeping"')
+    code = main(["campaign", "--generation", str(good), "--count", "1", "--navigator", "mvff", "--workers", "1",
+                 "--out", str(tmp_path / "out"), "--mcap", "none"])
+    captured = capsys.readouterr()
+    assert code in (0, 1) and "head-on" in captured.out and "stored 2 new run(s)" in captured.err, captured.err
+    runs = query(tmp_path / "out" / "dataset", "SELECT scenario_id, navigator FROM runs ORDER BY scenario_id")
+    own, target = runs.to_dict("records")
+    assert own["navigator"] == "mvff" and target["navigator"] == "track-keeping"
+    assert target["scenario_id"] == own["scenario_id"] + ".t1"

@@ -108,3 +108,23 @@ def test_navigating_fields_need_one_entry_per_target() -> None:
     with pytest.raises(InputError) as info:
         with_realism(scenario, {"navigating": [None, None]})
     assert info.value.field == "navigating"
+
+
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(realistic_scenarios("head-on", navigator="track-keeping"))
+def test_every_navigating_target_is_judged_and_sees_own_ships_true_track(scenario) -> None:
+    result = evaluate_batch([scenario], HarnessContext(sim=SimContext.default(), oracles=default_oracle_config()))
+    traj = result.trajectory
+    ships = _navigating(scenario)
+    assert result.n_given == 1 and len(result.views_of(0)) == len(ships)
+    for r in result.views_of(0):
+        view = traj.scenarios[r]
+        assert view.view_of.scenario_id == scenario.id and view.view_of.ship_id in [o.id for o in ships]
+        # The view's own ship is the target's track in the scenario's run, and its target
+        # "own-ship" is own ship's track, step for step.
+        slot = traj.target_ids(0).index(view.view_of.ship_id)
+        np.testing.assert_array_equal(traj.own_north_nm[r], traj.target_north_nm[0, slot])
+        mine = traj.target_ids(r).index(OWN_SHIP_ID)
+        np.testing.assert_array_equal(traj.target_east_nm[r, mine], traj.own_east_nm[0])
+        names = [o["name"] for o in result.summary(r)["oracles"]]
+        assert "no-collision" in names
