@@ -109,8 +109,11 @@ def run_realism(cfg: RealismBenchConfig, ctx: SimContext | None = None) -> Secti
     judge_s = _in_turns({f"judge, {rule}": (lambda c=c: judge(traj, c)) for rule, c in contexts.items()},
                         cfg.repeats)
 
+    reactive = batches["reactive (target runs mvff)"]
     details = (_table(f"Simulation, {cfg.scenarios} head-on scenarios x {batch.n_steps - 1} guidance steps "
                       f"(best of {cfg.repeats} rounds in turns):", "ship-steps/s", sim_s, ship_steps)
+               + [f"Ship-steps count own ships; reactive steps {reactive.x0.shape[1]} ships (each navigating "
+                  f"target one more batch row) for the same {batch.x0.shape[1]} scenarios.", ""]
                + _table(f"Judging the same {cfg.scenarios} runs (150 m x 25 m ships) under each collision rule:",
                         "runs/s", judge_s, cfg.scenarios))
     facts = {f"sim.{name}.ratio": s / sim_s["plain"] for name, s in sim_s.items()}
