@@ -27,9 +27,9 @@ Every range [lo, hi] is drawn uniformly (lo = hi fixes the value). The realism o
 of a campaign with seed s is drawn from its own generator `np.random.default_rng([s, k,
 REALISM_STREAM])`, apart from the encounter's geometry (`harness.campaign.generate`), so the
 same encounters come with and without realism, and realism is deterministic for any count,
-chunking, worker count or backend. Each factor draws from its own generator split off that one,
-and draws the same number of values whether it applies or not, so adding or changing one factor
-never moves another's draws.
+chunking, worker count or backend. Each factor draws from its own generator split off that one
+(one split per factor, whether the profile has it or not), so adding or changing one factor never
+moves another's draws.
 
 Reactive targets: every target slot of the encounter draws one number; a moving target (speed
 above 0 kn) whose number is below `probability` navigates, steered by `navigator`. "own-ship"
@@ -37,8 +37,11 @@ above 0 kn) whose number is below `probability` navigates, steered by `navigator
 so in a campaign of several navigators each meets copies of itself; a spec string or a table
 gives every navigating target that navigator. It sails straight on along its generated course at
 its generated speed (its service speed), with the default ship model and controller, and the
-simulator steps it like own ship (`ObstacleSpec.navigator`). A scenario that gets realism fields gets an id whose hash
-covers them (`gen-<label>-<12 hex>`), so ids never name two different scenarios.
+simulator steps it like own ship (`ObstacleSpec.navigator`).
+
+A scenario that gets realism fields gets an id whose hash covers them (`gen-<label>-<12 hex>`),
+so ids never name two different encounters; "own-ship" enters the hash unresolved, so like the
+plain scenario's id it leaves the navigator under test to the run id.
 """
 
 from __future__ import annotations
@@ -292,5 +295,5 @@ def realism_fields(realism: Realism, seed: int, k: int, n_targets: int) -> dict[
     return out
 
 
-__all__ = ["OWN_SHIP_NAVIGATOR", "GenerationProfile", "ReactiveRealism", "Realism", "load_generation_profile", "narrow_kinds", "realism_fields",
-           "with_realism"]
+__all__ = ["OWN_SHIP_NAVIGATOR", "GenerationProfile", "ReactiveRealism", "Realism", "load_generation_profile",
+           "narrow_kinds", "realism_fields", "with_realism"]
