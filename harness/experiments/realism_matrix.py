@@ -59,7 +59,9 @@ def _row(cells: list[object]) -> str:
 
 
 def _most_failed(oracle_lists: list[list[tuple[str, bool]]]) -> str:
-    failing = Counter(name for oracles in oracle_lists for name, passed in oracles if not passed)
+    """The three oracles most runs fail, each with its count of runs (an oracle judged per target
+    counts once per run)."""
+    failing = Counter(name for oracles in oracle_lists for name in {n for n, passed in oracles if not passed})
     return ", ".join(f"{name} {n}" for name, n in failing.most_common(3)) or "none"
 
 
