@@ -69,7 +69,8 @@ def main(args) -> int:
     print(matrix.render())
     n = len(result.summaries)
     failed = sum(not s.passed for s in result.summaries)
-    print(f"campaign {result.name}: {n} run(s) in {result.units_total} unit(s) "
+    # The encounters are own ship's: targets that navigate are stored and reported, not counted here.
+    print(f"campaign {result.name}: {n} own-ship run(s) in {result.units_total} unit(s) "
           f"({result.units_from_store} read back from --out), {failed} failed, "
           f"{matrix.total_collisions} collision(s)", file=sys.stderr)
     from harness.severity import most_severe
@@ -78,7 +79,8 @@ def main(args) -> int:
     if worst is not None and worst[0].severity.oracle is not None:
         print(f"most severe run: {worst[0].run_id} ({worst[1].describe()})", file=sys.stderr)
     if args.out is not None:
-        print(f"stored {result.runs_written} new run(s) and {result.mcap_files} MCAP recording(s) under {args.out}"
+        print(f"stored {result.runs_written} new run(s) (navigating targets' runs included) and "
+              f"{result.mcap_files} MCAP recording(s) under {args.out}"
               + (f"; {result.units_from_store} unit(s) were complete already (runs and recordings), "
                  "nothing rewritten" if result.units_from_store else ""), file=sys.stderr)
         if result.runs_skipped:
