@@ -22,6 +22,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+COUNT_BLOCK = 1 << 14
+
+
+def _count(points: np.ndarray, x: np.ndarray, mask: np.ndarray, strict: bool) -> np.ndarray:
+    """How many of the (sorted) points are < x (strict) or <= x, per input: searchsorted's
+    side="left" / "right" (a NaN input counts 0 points)."""
+    count = np.zeros(x.size, dtype=np.int16)
+    compare = np.greater if strict else np.greater_equal
+    for p in points.tolist():
+        compare(x, p, out=mask)
+        count += mask
+    return count
+
+
 def trapezoid_memberships(x: np.ndarray, traps: np.ndarray) -> np.ndarray:
     """Memberships, shape x.shape + (k,), of inputs x under trapezoids `traps` (..., k, 4).
 
@@ -43,6 +57,7 @@ class Partition:
     trapezoids: tuple[tuple[float, float, float, float], ...]
     max_firing: int = field(init=False)
     _fast: tuple = field(init=False, repr=False, compare=False)
+    _support: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.terms) != len(self.trapezoids) or len(self.terms) < 2:
@@ -73,6 +88,11 @@ class Partition:
         d_eff = np.where(t[:, 3] > t[:, 2], t[:, 3], t[:, 2] + eps)
         last = np.where(t[:, 3] > t[:, 2], t[:, 3], t[:, 2])
         object.__setattr__(self, "_fast", (a_eff, 1.0 / (t[:, 1] - a_eff), d_eff, 1.0 / (d_eff - t[:, 2]), last))
+        # Monotone envelopes of the fast form's supports (a_eff need not be monotone within eps
+        # of a vertical side): term k can be non-zero in the fast form only where
+        # support_lo[k] < x < support_hi[k].
+        object.__setattr__(self, "_support", (np.minimum.accumulate(a_eff[::-1])[::-1],
+                                              np.maximum.accumulate(d_eff)))
 
     @staticmethod
     def from_cores(name: str, units: str, terms: tuple[str, ...],
@@ -138,16 +158,44 @@ class Partition:
         last = self._fast[4]
         return np.minimum(np.searchsorted(last, x, side="left"), len(self.terms) - self.max_firing)
 
-    def window_at(self, x: np.ndarray, start: int) -> np.ndarray:
-        """Memberships (max_firing, n) of terms start .. start + max_firing - 1 at clipped inputs x."""
-        return self._rows(x, start, start + self.max_firing)
+    def firing_pair(self, x: np.ndarray, narrow: bool) -> np.ndarray:
+        """first * n_terms + last per clipped input: the terms of its window to evaluate.
+
+        Not narrow: the whole window (`window_start` .. + max_firing - 1). Narrow: the part of
+        the window that may fire at x, which holds every term whose window membership is
+        non-zero (it may also hold terms that are zero there, and is never empty). A rule
+        outside it has strength exactly 0 in the window engine (min or product with a zero
+        membership), so leaving it out of the weighted average's sums changes no bit of them.
+        """
+        n_terms, width = len(self.terms), self.max_firing
+        lo, hi = self._support
+        out = np.empty(np.shape(x), dtype=np.int16)
+        below = np.empty(min(out.size, COUNT_BLOCK), dtype=bool)
+        # Counting the points below x, comparison by comparison, beats a binary search over a
+        # handful of points on unsorted inputs (no branch to mispredict), block by block in cache.
+        for begin in range(0, out.size, COUNT_BLOCK):
+            xb = x[begin:begin + COUNT_BLOCK]
+            mask = below[:xb.size]
+            start = _count(self._fast[4], xb, mask, strict=True) if width < n_terms else np.zeros(xb.size, np.int16)
+            np.minimum(start, n_terms - width, out=start)
+            if not narrow:
+                np.add(start * n_terms, start + (width - 1), out=out[begin:begin + COUNT_BLOCK])
+                continue
+            first = _count(hi, xb, mask, strict=False)
+            last = _count(lo, xb, mask, strict=True)
+            last -= 1
+            np.clip(first, start, start + (width - 1), out=first)
+            np.clip(last, first, start + (width - 1), out=last)
+            first *= n_terms
+            np.add(first, last, out=out[begin:begin + COUNT_BLOCK])
+        return out
 
     def window_memberships(self, x: np.ndarray, start: np.ndarray) -> np.ndarray:
         """Memberships (max_firing, n) of each clipped input's own window (first terms `start`)."""
         if self.max_firing == len(self.terms):
-            return self._rows(x, 0, self.max_firing)
+            return self.rows(x, 0, self.max_firing)
         rows = start + np.arange(self.max_firing)[:, None]
-        return np.take_along_axis(self._rows(x, 0, len(self.terms)), rows, axis=0)
+        return np.take_along_axis(self.rows(x, 0, len(self.terms)), rows, axis=0)
 
     def window(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(first term per input, memberships (max_firing, n) of its window) for 1-D inputs x."""
@@ -155,8 +203,9 @@ class Partition:
         start = self.window_start(x)
         return start, self.window_memberships(x, start)
 
-    def _rows(self, x: np.ndarray, lo: int, hi: int) -> np.ndarray:
-        # The fast form of terms lo .. hi - 1, one row per term (a contiguous pass over the batch).
+    def rows(self, x: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        """Memberships (hi - lo, n) of terms lo .. hi - 1 at clipped inputs x, in the window's
+        fast form, one row per term (a contiguous pass over the batch)."""
         a, rise, d, fall = (v[lo:hi, None] for v in self._fast[:4])
         mu = np.minimum((x - a) * rise, (d - x) * fall)
         return np.clip(mu, 0.0, 1.0, out=mu)

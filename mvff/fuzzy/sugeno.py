@@ -3,16 +3,21 @@
 A rule base is a full table: one crisp consequent for every combination of input terms. At most
 `max_firing` adjacent terms of input i fire (2 for a Ruspini partition, more where terms overlap
 further), so only the prod_i max_firing_i "corner" rules around the input can have non-zero
-strength (16 of 210 for the Ruspini reconstruction). The engine evaluates exactly those,
-for a whole array of inputs at once, and defuzzifies by the weighted average of the singletons
-(the standard zero-order Sugeno / singleton Mamdani defuzzifier). `evaluate_dense` runs the whole
-table and is the reference the fast path is tested against.
+strength (16 of 210 for the Ruspini reconstruction). The engine evaluates only those, for a whole
+array of inputs at once, and defuzzifies by the weighted average of the singletons (the standard
+zero-order Sugeno / singleton Mamdani defuzzifier). `evaluate_dense` runs the whole table and is
+the reference the fast path is tested against.
 
 Large batches are processed in blocks so memory stays bounded (REFERENCE section 7: a full
-10^6 x 210 strength array is 1.7 GB): inputs are grouped by the position of their windows, and
-each group is evaluated in chunks whose (corners x chunk) strengths stay about 2 MB. The
-arithmetic per input (memberships, t-norm tree, sums in corner order) is that of the engine
-before the grouping, so results are bit-identical to it and independent of the batch.
+10^6 x 210 strength array is 1.7 GB). Inputs are grouped by *cell*: the position of their
+windows and, for inputs whose window is wide (BOX_WIDTH terms or more), the range of terms that
+actually fire inside it (`Partition.firing_pair`; theta's window of 5 under `identified` mostly
+holds 1 or 2 firing terms). In a group every window is a plain slice of terms and the corners'
+consequents one slice of the table, and each group is evaluated in chunks whose (corners x chunk)
+strengths stay about 2 MB. Rules left out of a narrowed window have strength exactly 0, which adds
+nothing to either sum, and the arithmetic per input (memberships, t-norm tree, sums in corner
+order) is that of the engine before the grouping: results are bit-identical to it and
+independent of the batch (tests/mvff/test_fuzzy.py).
 """
 
 from __future__ import annotations
@@ -27,12 +32,17 @@ import numpy as np
 from mvff.fuzzy.partition import Partition
 
 BLOCK = 1 << 14
-# Inputs grouped by window position at a time: large enough that each group is long (a Ruspini
-# base has up to 48 positions) and the per-group numpy calls are amortised.
-GROUP_BLOCK = 1 << 16
-# Grouping pays once the groups are long: blocks with fewer inputs than this per window position
-# gather each input's window and consequents instead.
+# Inputs sorted into cells at a time: large enough that the cells are long (a Ruspini base has
+# up to 48 window positions, `identified` about 100 cells) and the per-cell numpy calls are
+# amortised; about 100 bytes per input of temporaries (100 MB at this size).
+GROUP_BLOCK = 1 << 20
+# Grouping pays once the groups are long: blocks with fewer inputs than this per window position,
+# and the inputs of cells shorter than this, gather each input's window and consequents instead.
 GROUP_MIN = 256
+# Inputs whose window holds this many terms or more are narrowed to their firing terms: fewer
+# corners (60 -> about 20 under `identified`) for more, shorter cells. Measured in
+# benchmarks/fuzzy_engines.py: narrowing windows of 2 or 3 terms costs more cells than it saves.
+BOX_WIDTH = 4
 
 
 class TNorm(str, Enum):
@@ -70,45 +80,70 @@ class SugenoController:
         corners = self._corners
         xs = [p.clip(x) for p, x in zip(self.inputs, xs)]
         n = xs[0].size
-        chunks = [slice(lo, min(lo + corners.block, n)) for lo in range(0, n, corners.block)]
-        if corners.table.shape[1] == 1:
-            return np.concatenate([self._evaluate_group([x[c] for x in xs], 0) for c in chunks] or [np.empty(0)])
+        if corners.single_cell:
+            return self._chunked(xs, corners.boxes_at(0), self._box_consequents(corners.boxes_at(0)), 0, n)
+        if n < GROUP_MIN * corners.table.shape[1]:
+            return self._evaluate_gathered(xs)
+        return self._evaluate_cells(xs)
+
+    def _evaluate_cells(self, xs: list[np.ndarray]) -> np.ndarray:
+        """Inputs grouped by cell (a stable radix sort on a small integer); the inputs of short
+        cells are gathered instead."""
+        corners = self._corners
+        n = xs[0].size
+        cell = np.zeros(n, dtype=corners.cell_dtype)
+        for part, x, stride in zip(self.inputs, xs, corners.cell_strides):
+            pair = part.firing_pair(x, narrow=part.max_firing >= BOX_WIDTH).astype(corners.cell_dtype)
+            pair *= stride
+            cell += pair
+        order = np.argsort(cell, kind="stable")
+        cell = cell[order]
+        edges = np.flatnonzero(np.diff(cell)) + 1
+        lows, highs = np.r_[0, edges], np.r_[edges, n]
+        long = (highs - lows) >= GROUP_MIN
+        # One gather of whole rows: one cache miss per input rather than one per input variable.
+        xs_sorted = list(np.stack(xs, axis=1).take(order, axis=0).T.copy())
+        out = np.empty(n)
+        for lo, hi in zip(lows[long].tolist(), highs[long].tolist()):
+            boxes = corners.boxes_of(int(cell[lo]))
+            out[lo:hi] = self._chunked(xs_sorted, boxes, self._box_consequents(boxes), lo, hi)
+        result = np.empty(n)
+        result[order] = out
+        if not long.all():
+            rest = np.sort(order[np.repeat(~long, highs - lows)])
+            result[rest] = self._evaluate_gathered([x[rest] for x in xs])
+        return result
+
+    def _chunked(self, xs: list[np.ndarray], boxes, consequents: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        """Inputs lo .. hi - 1, all of one cell: terms boxes[i] = (first, last) of input i."""
+        block = max(1024, CORNER_BLOCK_ELEMENTS // consequents.shape[0])
+        out = np.empty(hi - lo)
+        for start in range(lo, hi, block):
+            stop = min(start + block, hi)
+            windows = [part.rows(x[start:stop], first, last + 1)
+                       for part, x, (first, last) in zip(self.inputs, xs, boxes)]
+            out[start - lo:stop - lo] = self._weighted_average(self._strengths(windows), consequents)
+        return out
+
+    def _box_consequents(self, boxes) -> np.ndarray:
+        """Consequents (corners, 1) of the rules of boxes, in lexicographic term order."""
+        return self.consequents[tuple(slice(first, last + 1) for first, last in boxes)].reshape(-1, 1)
+
+    def _evaluate_gathered(self, xs: list[np.ndarray]) -> np.ndarray:
+        """Short blocks: each input's whole window and its corners' consequents gathered per input."""
+        corners = self._corners
+        n = xs[0].size
         starts = [part.window_start(x) for part, x in zip(self.inputs, xs)]
         position = np.zeros(n, dtype=corners.position_dtype)
         for start, stride in zip(starts, corners.position_strides):
             if stride:
                 position += (start * stride).astype(corners.position_dtype)
-        if n < GROUP_MIN * corners.table.shape[1]:
-            return np.concatenate([self._evaluate_gathered([x[c] for x in xs], [s[c] for s in starts], position[c])
-                                   for c in chunks] or [np.empty(0)])
-        # Grouped by window position (a stable radix sort on a small integer): in a group every
-        # window is a plain slice of terms and the corners' consequents one column of a table,
-        # so the hot loop has no per-input gathers. Worth it when the groups are long.
-        order = np.argsort(position, kind="stable")
-        position = position[order]
-        xs = [x[order] for x in xs]
-        bounds = [0, *(np.flatnonzero(np.diff(position)) + 1).tolist(), position.size]
-        out = np.empty(position.size)
-        for lo, hi in zip(bounds[:-1], bounds[1:]):
-            p = int(position[lo])
-            for start in range(lo, hi, corners.block):
-                stop = min(start + corners.block, hi)
-                out[start:stop] = self._evaluate_group([x[start:stop] for x in xs], p)
-        result = np.empty_like(out)
-        result[order] = out
-        return result
-
-    def _evaluate_gathered(self, xs: list[np.ndarray], starts: list[np.ndarray], position: np.ndarray) -> np.ndarray:
-        """Short blocks: each input's window and its corners' consequents gathered per input."""
-        corners = self._corners
-        windows = [part.window_memberships(x, start) for part, x, start in zip(self.inputs, xs, starts)]
-        return self._weighted_average(self._strengths(windows), np.take(corners.table, position, axis=1))
-
-    def _evaluate_group(self, xs: list[np.ndarray], position: int) -> np.ndarray:
-        """Inputs that share one window position."""
-        corners = self._corners
-        windows = [part.window_at(x, start) for part, x, start in zip(self.inputs, xs, corners.starts[position])]
-        return self._weighted_average(self._strengths(windows), corners.table[:, position, None])
+        out = np.empty(n)
+        for lo in range(0, n, corners.block):
+            c = slice(lo, min(lo + corners.block, n))
+            windows = [part.window_memberships(x[c], start[c]) for part, x, start in zip(self.inputs, xs, starts)]
+            out[c] = self._weighted_average(self._strengths(windows), np.take(corners.table, position[c], axis=1))
+        return out
 
     def _strengths(self, windows: list[np.ndarray]) -> np.ndarray:
         """Strengths of the corner rules, (corners, n) in lexicographic term order, from each
@@ -123,9 +158,13 @@ class SugenoController:
     @staticmethod
     def _weighted_average(strength: np.ndarray, consequents: np.ndarray) -> np.ndarray:
         # Sums over the corners add row after row in the corners' order, as the engine always
-        # has (`sum` over the corner axis may sum pairwise, depending on the batch's shape): the
-        # result does not depend on the batch, the block or the grouping.
+        # has, so the result does not depend on the batch, the block or the grouping. Over
+        # axis 0 of a (corners, n) array numpy's reduction does exactly that when n > 1; with
+        # n == 1 it would sum the single column pairwise, so that case adds explicitly.
         weighted = strength * consequents
+        if strength.shape[1] > 1:
+            num = np.add.reduce(weighted, axis=0)
+            return np.divide(num, np.add.reduce(strength, axis=0), out=num)
         num, den = weighted[0].copy(), strength[0].copy()
         for k in range(1, strength.shape[0]):
             num += weighted[k]
@@ -166,17 +205,40 @@ class _Corners:
     table[k, p]: consequent of corner rule k (lexicographic over each input's window offsets)
     when the windows stand at position p = sum_i start_i * position_strides[i], starts[p] those
     window starts; inputs whose window spans all their terms never move (stride 0).
+    A cell is sum_i (first_i * n_terms_i + last_i) * cell_strides[i], (first_i, last_i) the
+    terms of input i's window that are evaluated (`Partition.firing_pair`).
     """
 
     table: np.ndarray
     starts: tuple[tuple[int, ...], ...]
     position_strides: tuple[int, ...]
     block: int
+    term_counts: tuple[int, ...]
+    widths: tuple[int, ...]
+    cell_strides: tuple[int, ...]
 
     @property
     def position_dtype(self) -> type:
         # uint8 / uint16 positions sort by radix (numpy's stable sort on small integers).
         return np.uint8 if self.table.shape[1] <= 256 else np.uint16 if self.table.shape[1] <= 65536 else np.intp
+
+    @property
+    def cell_dtype(self) -> type:
+        cells = int(np.prod([k * k for k in self.term_counts]))
+        return np.uint16 if cells <= 65536 else np.intp
+
+    @property
+    def single_cell(self) -> bool:
+        """No window moves and none is narrowed: every input falls in the one cell."""
+        return self.table.shape[1] == 1 and all(w < BOX_WIDTH for w in self.widths)
+
+    def boxes_of(self, cell: int) -> tuple[tuple[int, int], ...]:
+        return tuple(divmod(cell // stride % (size * size), size)
+                     for size, stride in zip(self.term_counts, self.cell_strides))
+
+    def boxes_at(self, position: int) -> tuple[tuple[int, int], ...]:
+        """The whole windows at a window position."""
+        return tuple((s, s + w - 1) for s, w in zip(self.starts[position], self.widths))
 
     @staticmethod
     def of(controller: "SugenoController") -> "_Corners":
@@ -193,4 +255,11 @@ class _Corners:
             for k, offsets in enumerate(itertools.product(*(range(w) for w in windows))):
                 table[k, p] = controller.consequents[tuple(s + o for s, o in zip(first, offsets))]
         block = max(1024, min(BLOCK, CORNER_BLOCK_ELEMENTS // table.shape[0]))
-        return _Corners(np.ascontiguousarray(table), starts, tuple(strides), block)
+        counts = tuple(len(p.terms) for p in controller.inputs)
+        cell_strides, acc = [], 1
+        for k in reversed(counts):
+            cell_strides.append(acc)
+            acc *= k * k
+        cell_strides.reverse()
+        return _Corners(np.ascontiguousarray(table), starts, tuple(strides), block, counts, tuple(windows),
+                        tuple(cell_strides))

@@ -194,3 +194,40 @@ def test_engine_result_does_not_depend_on_the_batch(engine):
     for t_norm in TNorm:
         eng = dataclasses.replace(engine, t_norm=t_norm)
         assert np.allclose(eng.evaluate(*x), eng.evaluate_dense(*x), atol=1e-9)
+
+
+# Vertical sides inside the domain (F) and at its ends: the fast form ramps over 1e-12 there.
+VERTICAL = Partition("theta", "deg", ("LB", "L", "F", "R", "RB"),
+                     ((-180, -180, -120, -60), (-150, -90, -90, 0), (-10, -10, 10, 10), (-10, 90, 90, 90),
+                      (20, 120, 180, 180)))
+
+
+@pytest.mark.parametrize("part", [VERTICAL, *WIDE.inputs, *(p for r in ALL for p in r.collision.inputs)],
+                         ids=lambda p: p.name)
+def test_a_narrowed_window_holds_every_firing_term(part):
+    # The engine evaluates only these terms of a wide window: every term of the window that is
+    # non-zero in the fast form must be inside, including within 1e-12 of a vertical side.
+    pts = part.breakpoints
+    near = np.concatenate([pts + d for d in (0.0, -1e-13, 1e-13, -1e-9, 1e-9)])
+    x = part.clip(np.concatenate([near, np.linspace(*part.domain, 4001)]))
+    pair = part.firing_pair(x, narrow=True)
+    first, last = np.divmod(pair, len(part.terms))
+    start = part.window_start(x)
+    assert (start <= first).all() and (first <= last).all() and (last < start + part.max_firing).all()
+    mu = part.rows(x, 0, len(part.terms))
+    k = np.arange(len(part.terms))[:, None]
+    in_window = (k >= start) & (k < start + part.max_firing)
+    assert not (in_window & (mu > 0) & ((k < first) | (k > last))).any()
+    whole = np.divmod(part.firing_pair(x, narrow=False), len(part.terms))
+    assert np.array_equal(whole[0], start) and np.array_equal(whole[1], start + part.max_firing - 1)
+
+
+@pytest.mark.parametrize("engine", [r.collision for r in ALL] + [WIDE], ids=[r.name for r in ALL] + ["wide"])
+def test_a_nan_input_gives_nan_on_every_path(engine):
+    rng = np.random.default_rng(5)
+    n = 20_000  # the grouped path; a single input takes the gathered one
+    x = [rng.uniform(lo, hi, n) for lo, hi in (p.domain for p in engine.inputs)]
+    x[2][[0, 17, n - 1]] = np.nan
+    out = engine.evaluate(*x)
+    assert np.isnan(out[[0, 17, n - 1]]).all() and np.isfinite(np.delete(out, [0, 17, n - 1])).all()
+    assert np.isnan(engine.evaluate(*[v[17] for v in x]))
