@@ -6,12 +6,14 @@
 - `windowed v1, <rule base>`: the first windowed engine (as committed with the identified rule
   base): a window of `max_firing` adjacent terms per input, one (batch,) pass per corner rule with
   its own gather from the 210-rule table. Kept compactly as the yardstick of the present one.
-- `windowed, <rule base>`: the present engine (`SugenoController.evaluate`): the same windows,
-  the corner strengths as one (corners, batch) array, their consequents one gather from a table
-  per window position, blocks sized to the number of corners. On each packaged rule base (2 terms
-  per input for Ruspini; 2x3x5x2 for `identified`) and on `overlap-4`, a synthetic base whose
-  terms reach across both neighbours' cores (up to 4 terms firing per input, 2x3x4x4 = 96
-  corners) with the Ruspini consequents.
+- `windowed v2, <rule base>`: the second windowed engine: the same windows, the corner strengths
+  as one (corners, batch) array, inputs grouped by window position (a radix sort), the sums over
+  the corners added row by row. Kept compactly as the yardstick of the present one.
+- `windowed, <rule base>`: the present engine (`SugenoController.evaluate`): inputs grouped by
+  cell (window position and, for windows of 4 or more terms, the terms that actually fire), one
+  reduction per sum. On each packaged rule base (2 terms per input for Ruspini; 2x3x5x2 for
+  `identified`) and on `overlap-4`, a synthetic base whose terms reach across both neighbours'
+  cores (up to 4 terms firing per input, 2x3x4x4 = 96 corners) with the Ruspini consequents.
 - `stacked, 2 rule bases`: `RuleBaseStack` (every rule dense, per-input rule base), the path the
   simulator takes when one batch mixes rule bases and the identification takes for candidates.
 
@@ -95,6 +97,50 @@ def windowed_v1_engine(controller: SugenoController, xs: list[np.ndarray]) -> np
     return out
 
 
+def windowed_v2_engine(controller: SugenoController, xs: list[np.ndarray]) -> np.ndarray:
+    """The second windowed engine: (corners, n) strengths per window position, row-by-row sums."""
+    both = np.minimum if controller.t_norm is TNorm.MIN else np.multiply
+    corners = controller._corners
+    table, block = corners.table, corners.block
+
+    def average(windows, consequents):
+        while len(windows) > 1:
+            merged = [both(a[:, None, :], b[None, :, :]).reshape(-1, a.shape[-1])
+                      for a, b in zip(windows[0::2], windows[1::2])]
+            windows = merged + ([windows[-1]] if len(windows) % 2 else [])
+        strength = windows[0]
+        weighted = strength * consequents
+        num, den = weighted[0].copy(), strength[0].copy()
+        for k in range(1, strength.shape[0]):
+            num += weighted[k]
+            den += strength[k]
+        return num / den
+
+    out = np.empty(xs[0].size)
+    for lo in range(0, out.size, 1 << 16):
+        x = [p.clip(v[lo:lo + (1 << 16)]) for p, v in zip(controller.inputs, xs)]
+        n = x[0].size
+        starts = [p.window_start(v) for p, v in zip(controller.inputs, x)]
+        position = sum(s * stride for s, stride in zip(starts, corners.position_strides)).astype(np.uint16)
+        if n < 256 * table.shape[1]:
+            out[lo:lo + n] = np.concatenate([average(
+                [p.window_memberships(v[c], s[c]) for p, v, s in zip(controller.inputs, x, starts)],
+                np.take(table, position[c], axis=1)) for c in (slice(i, i + block) for i in range(0, n, block))])
+            continue
+        order = np.argsort(position, kind="stable")
+        position, x = position[order], [v[order] for v in x]
+        bounds = [0, *(np.flatnonzero(np.diff(position)) + 1).tolist(), n]
+        part_out = np.empty(n)
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            p = int(position[a])
+            for i in range(a, b, block):
+                j = min(i + block, b)
+                part_out[i:j] = average([q.rows(v[i:j], s, s + q.max_firing) for q, v, s
+                                         in zip(controller.inputs, x, corners.starts[p])], table[:, p, None])
+        out[lo:lo + n][order] = part_out
+    return out
+
+
 def wide_overlap(part: Partition) -> Partition:
     """Term k of a Ruspini partition stretched from the core of term k-2 to that of k+2.
 
@@ -132,6 +178,7 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
         for name, c in controllers.items():
             firing = "x".join(str(p.max_firing) for p in c.inputs)
             measures[f"windowed v1, {name} ({firing} terms)"] = rate(lambda c=c: windowed_v1_engine(c, xs))
+            measures[f"windowed v2, {name} ({firing} terms)"] = rate(lambda c=c: windowed_v2_engine(c, xs))
             measures[f"windowed, {name} ({firing} terms)"] = rate(lambda c=c: c.evaluate(*xs))
         if size <= 100_000:
             measures[f"stacked, {len(stack.members)} rule bases"] = rate(
@@ -143,9 +190,11 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             f"{name} {m.value / 1e6:.2f} M evals/s ({m.value / ref:.2f}x previous)" for name, m in measures.items()))
         for name, c in controllers.items():
             firing = "x".join(str(p.max_firing) for p in c.inputs)
-            now, before = measures[f"windowed, {name} ({firing} terms)"], measures[f"windowed v1, {name} ({firing} terms)"]
+            now = measures[f"windowed, {name} ({firing} terms)"]
+            v1, v2 = (measures[f"windowed {v}, {name} ({firing} terms)"] for v in ("v1", "v2"))
             rows.append(Row(f"fuzzy engine: collision avoidance, {name} ({firing} terms firing)", size, "evals/s",
-                            {Engine.MVFF: now}, f"{now.value / before.value:.2f}x windowed v1; "
+                            {Engine.MVFF: now}, f"{now.value / v2.value:.2f}x windowed v2; "
+                            f"{now.value / v1.value:.2f}x windowed v1; "
                             f"{now.value / ref:.2f}x the previous 2-term engine on ruspini"))
     sample = [x[:10_000] for x in pool]
     agree = float(np.abs(previous_engine(ruspini.collision, sample) - ruspini.collision.evaluate(*sample)).max())
@@ -154,6 +203,10 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
     facts["engines.previous_vs_windowed_max_abs"] = agree
     for name, c in controllers.items():
         v1 = float(np.abs(windowed_v1_engine(c, sample) - c.evaluate(*sample)).max())
+        big = [x[:200_000] for x in pool]
+        v2_same = bool(np.array_equal(windowed_v2_engine(c, big), c.evaluate(*big)))
+        details.append(f"windowed v2 vs windowed on {name}: bit-identical on 200,000 random inputs: {v2_same}")
+        facts[f"engines.{name}.v2_vs_windowed_identical"] = float(v2_same)
         dense = float(np.abs(c.evaluate_dense(*sample) - c.evaluate(*sample)).max())
         details.append(f"windowed v1 vs windowed on {name}: max |difference| {v1:.1e} deg; against every rule "
                        f"fired densely {dense:.1e} deg (10,000 random inputs)")

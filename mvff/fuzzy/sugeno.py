@@ -117,12 +117,17 @@ class SugenoController:
     def _chunked(self, xs: list[np.ndarray], boxes, consequents: np.ndarray, lo: int, hi: int) -> np.ndarray:
         """Inputs lo .. hi - 1, all of one cell: terms boxes[i] = (first, last) of input i."""
         block = max(1024, CORNER_BLOCK_ELEMENTS // consequents.shape[0])
+        # A rule whose consequent is +0 adds +0 to the numerator: left out of its sum (about half
+        # of Table 1's rules), with the sign of a zero numerator restored (_weighted_average).
+        c = consequents[:, 0]
+        numerator_rules = np.flatnonzero((c != 0) | np.signbit(c))
         out = np.empty(hi - lo)
         for start in range(lo, hi, block):
             stop = min(start + block, hi)
             windows = [part.rows(x[start:stop], first, last + 1)
                        for part, x, (first, last) in zip(self.inputs, xs, boxes)]
-            out[start - lo:stop - lo] = self._weighted_average(self._strengths(windows), consequents)
+            out[start - lo:stop - lo] = self._weighted_average(self._strengths(windows), consequents,
+                                                               numerator_rules)
         return out
 
     def _box_consequents(self, boxes) -> np.ndarray:
@@ -156,15 +161,28 @@ class SugenoController:
         return windows[0]
 
     @staticmethod
-    def _weighted_average(strength: np.ndarray, consequents: np.ndarray) -> np.ndarray:
-        # Sums over the corners add row after row in the corners' order, as the engine always
-        # has, so the result does not depend on the batch, the block or the grouping. Over
-        # axis 0 of a (corners, n) array numpy's reduction does exactly that when n > 1; with
-        # n == 1 it would sum the single column pairwise, so that case adds explicitly.
-        weighted = strength * consequents
+    def _weighted_average(strength: np.ndarray, consequents: np.ndarray,
+                          numerator_rules: np.ndarray | None = None) -> np.ndarray:
+        """Sum of strength x consequent over sum of strength, per input (column).
+
+        The sums add row after row in the corners' order, as the engine always has, so a result
+        does not depend on the batch, the block or the grouping. Over axis 0 of a (corners, n)
+        array numpy's reduction does exactly that when n > 1; with n == 1 it would sum the
+        single column pairwise, so that case adds explicitly. numerator_rules: the rows whose
+        products can be non-zero (the others have consequent +0); leaving +0 terms out changes
+        a partial sum only where it is a zero of the other sign, which `+ 0.0` undoes at the end.
+        """
         if strength.shape[1] > 1:
-            num = np.add.reduce(weighted, axis=0)
-            return np.divide(num, np.add.reduce(strength, axis=0), out=num)
+            den = np.add.reduce(strength, axis=0)
+            if numerator_rules is not None and numerator_rules.size < strength.shape[0]:
+                weighted = strength[numerator_rules]
+                weighted *= consequents[numerator_rules]
+                num = np.add.reduce(weighted, axis=0)
+                num += 0.0
+            else:
+                num = np.add.reduce(strength * consequents, axis=0)
+            return np.divide(num, den, out=num)
+        weighted = strength * consequents
         num, den = weighted[0].copy(), strength[0].copy()
         for k in range(1, strength.shape[0]):
             num += weighted[k]
