@@ -81,12 +81,13 @@ PROPERTIES: dict[EncounterType, tuple[OracleName, ...]] = {
 # The navigator's known failures under the default (identified) rule base. Each quotes, within a
 # stated tolerance, what `_measured` finds on the failing run: the oracle's actual value
 # ("actual"), the time of its first violation ("t_min") and the minimum distance ("min_dist_nm").
-# Where the committed example scenarios/regressions/prop-mvff-<type>-<oracle>.toml fails the
-# property, the numbers are that example's (dt 0.2; own ship 15 kn unless stated). The examples
-# were shrunk under the first rule base (`ruspini`) and their sidecars re-recorded under the
-# identified one; where the kept example no longer fails the property (it is kept because it
-# still fails other oracles), the numbers are those of the first failing draw of the ci
-# profile's derandomized search (not shrunk; marked "search:"), until the lead re-shrinks them.
+# The numbers are those of the committed example scenarios/regressions/prop-mvff-<type>-<oracle>.toml
+# (dt 0.2; own ship 15 kn unless stated), which fails the property. Most examples were shrunk
+# under the first rule base (`ruspini`) and still fail under the identified one; six were
+# re-shrunk under the identified one (head-on no-collision and action-readily-apparent,
+# crossing-give-way no-collision, overtaking-give-way min-passing-distance and action-early,
+# overtaking-stand-on min-passing-distance): for the last four the search's first failing draw
+# did not shrink further.
 NM, DEG, MIN = "nm", "deg", "min"
 
 
@@ -96,23 +97,23 @@ def _m(text: str, **quotes) -> Measured:
 
 KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
     (ET.HEAD_ON, ON.NO_COLLISION): _m(
-        "search: collides, minimum range {actual:.3f} nm at t {t_min:.1f} min, with a 16.6 kn head-on target "
-        "7.98 nm away at bearing 2.1 deg that would pass starboard to starboard (DCPA -0.34 nm, TCPA 14.5 min)",
-        actual=(0.072, 0.001, NM), t_min=(14.6, 0.05, MIN)),
+        "collides, minimum range {actual:.3f} nm at t {t_min:.1f} min, with a 15.0 kn head-on target 10.01 nm "
+        "away at bearing 2.3 deg that would pass starboard to starboard (DCPA -0.40 nm, TCPA 20.0 min)",
+        actual=(0.040, 0.001, NM), t_min=(20.0, 0.05, MIN)),
     (ET.HEAD_ON, ON.MIN_PASSING_DISTANCE): _m(
         "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min, target 0.08 nm to starboard of the "
         "reciprocal track (DCPA -0.08 nm)",
         actual=(0.489, 0.001, NM), t_min=(19.8, 0.05, MIN)),
     (ET.HEAD_ON, ON.READILY_APPARENT): _m(
-        "search: course change {actual:.2f} deg (< 30) against an 18.0 kn head-on target 15.10 nm away at "
-        "bearing 1.1 deg (DCPA -0.45 nm, TCPA 26.8 min); passes at {min_dist_nm:.3f} nm",
-        actual=(23.14, 0.01, DEG), min_dist_nm=(0.114, 0.001, NM)),
+        "course change {actual:.2f} deg (< 30) against a 15.0 kn head-on target 10.01 nm away at bearing "
+        "2.5 deg (DCPA -0.43 nm, TCPA 20.0 min); passes at {min_dist_nm:.3f} nm",
+        actual=(22.35, 0.01, DEG), min_dist_nm=(0.078, 0.001, NM)),
     (ET.HEAD_ON, ON.EARLY_ACTION): _m(
         "first action at TCPA {actual:.3f} min (< 6) against a 16.5 kn target (closing 31.5 kn): "
         "the turn begins at the 4 nm circle; passes at {min_dist_nm:.3f} nm",
         actual=(5.195, 0.001, MIN), min_dist_nm=(0.570, 0.001, NM)),
     (ET.CROSSING_GIVE_WAY, ON.NO_COLLISION): _m(
-        "search: collides, minimum range {actual:.3f} nm at t {t_min:.1f} min, with a 25.1 kn crossing target "
+        "collides, minimum range {actual:.3f} nm at t {t_min:.1f} min: own 18.3 kn, a 25.1 kn crossing target "
         "5.48 nm away at bearing 73.0 deg (relative course 296.2 deg, DCPA -0.07 nm, TCPA 13.9 min)",
         actual=(0.042, 0.001, NM), t_min=(13.0, 0.05, MIN)),
     (ET.CROSSING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
@@ -128,8 +129,8 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "{min_dist_nm:.3f} nm",
         actual=(4.688, 0.001, MIN), min_dist_nm=(0.234, 0.001, NM)),
     (ET.OVERTAKING_GIVE_WAY, ON.MIN_PASSING_DISTANCE): _m(
-        "search: passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min overtaking a 10.0 kn vessel 5.04 nm "
-        "away at bearing 16.9 deg (relative course 349.3 deg, DCPA -0.42 nm, TCPA 34.0 min)",
+        "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min: own 18.5 kn overtaking a 10.0 kn vessel "
+        "5.04 nm away at bearing 16.9 deg (relative course 349.3 deg, DCPA -0.42 nm, TCPA 34.0 min)",
         actual=(0.445, 0.001, NM), t_min=(33.0, 0.05, MIN)),
     (ET.OVERTAKING_GIVE_WAY, ON.READILY_APPARENT): _m(
         "course change {actual:.2f} deg (< 30) overtaking a 7.5 kn vessel 5.03 nm dead ahead on the same "
@@ -139,9 +140,9 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
     # risk window of a slow overtaking opens at TCPA 12 min, long before MVFF's 4 nm circle
     # matters, and its first alteration counts at TCPA 0.
     (ET.OVERTAKING_GIVE_WAY, ON.EARLY_ACTION): _m(
-        "search: first action at TCPA {actual:.3f} min (< 6), t {t_min:.1f} min, overtaking a 10.7 kn vessel "
-        "5.04 nm away at bearing 341.3 deg (relative course 5.2 deg, DCPA +0.43 nm, TCPA 74.2 min); passes at "
-        "{min_dist_nm:.3f} nm",
+        "first action at TCPA {actual:.3f} min (< 6), t {t_min:.1f} min: own 14.6 kn overtaking a 10.7 kn "
+        "vessel 5.04 nm away at bearing 341.3 deg (relative course 5.2 deg, DCPA +0.43 nm, TCPA 74.2 min); "
+        "passes at {min_dist_nm:.3f} nm",
         actual=(0.0, 0.001, MIN), t_min=(71.2, 0.05, MIN), min_dist_nm=(1.164, 0.001, NM)),
     (ET.CROSSING_STAND_ON, ON.NO_COLLISION): _m(
         "manoeuvres as stand-on vessel and collides: minimum range {actual:.3f} nm at t {t_min:.1f} min "
@@ -156,8 +157,8 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "nominal crossing from port (15 kn each, DCPA 0)",
         actual=(19.15, 0.01, DEG), t_min=(11.8, 0.05, MIN)),
     (ET.OVERTAKING_STAND_ON, ON.MIN_PASSING_DISTANCE): _m(
-        "search: passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min while being overtaken by a 19.4 kn "
-        "vessel 5.04 nm away at bearing 150.1 deg (relative course 349.7 deg, DCPA +0.36 nm, TCPA 37.8 min)",
+        "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min: own 11.9 kn overtaken by a 19.4 kn vessel "
+        "5.04 nm away at bearing 150.1 deg (relative course 349.7 deg, DCPA +0.36 nm, TCPA 37.8 min)",
         actual=(0.112, 0.001, NM), t_min=(30.6, 0.05, MIN)),
     (ET.OVERTAKING_STAND_ON, ON.STAND_ON_COURSE): _m(
         "heading change {actual:.2f} deg (> 5) at t {t_min:.1f} min while being overtaken by a 22.5 kn "
