@@ -32,10 +32,11 @@ import numpy as np
 from mvff.fuzzy.partition import Partition
 
 BLOCK = 1 << 14
-# Inputs sorted into cells at a time: large enough that the cells are long (a Ruspini base has
-# up to 48 window positions, `identified` about 100 cells) and the per-cell numpy calls are
-# amortised; about 100 bytes per input of temporaries (100 MB at this size).
-GROUP_BLOCK = 1 << 20
+# Inputs sorted into cells at a time: large enough that the cells are long (uniform inputs fall
+# in 48 cells under `ruspini`, 52 under `identified`, 63 under overlap-4) so the per-cell numpy
+# calls are amortised; about 115 bytes of temporaries per input (111 MiB at 2^20 inputs, and
+# 2^20 was no faster than this in benchmarks/fuzzy_engines.py's comparison).
+GROUP_BLOCK = 1 << 18
 # Grouping pays once the groups are long: blocks with fewer inputs than this per window position,
 # and the inputs of cells shorter than this, gather each input's window and consequents instead.
 GROUP_MIN = 256
