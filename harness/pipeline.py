@@ -33,6 +33,7 @@ from harness.oracles import (
     OracleConfig, OracleResult, default_oracle_config, evaluation_blocks, judge_evaluation, renumber, run_passed,
 )
 from harness.oracles.analysis import own_start_course_speed
+from harness.oracles.evaluation import TargetCpa
 from mvff import __version__
 from mvff.fuzzy.rulebase import load_rule_base
 from mvff.navigators.registry import navigator_identity
@@ -132,6 +133,7 @@ class BatchResult:
     metrics: Metrics
     run_ids: list[str]
     context: HarnessContext
+    cpa: TargetCpa                            # the evaluation's CPA, what storage records
     counterfactual: Trajectory | None = None   # the no-avoidance runs, one per run
 
     @property
@@ -232,12 +234,14 @@ def judge(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | No
     encounters = classify_targets(traj, ctx.classification)
     oracle_input = np.where(traj.target_present, encounters, "no-risk")
     results: list[list[OracleResult]] = []
-    measured = []
+    measured, cpa = [], []
     for start, evaluation in evaluation_blocks(traj, oracle_input, ctx.oracles, counterfactual):
         results += renumber(judge_evaluation(evaluation), start)
         measured.append(measure(evaluation))
+        cpa.append(evaluation.cpa)
     ids = [run_id(s, ctx.sim.rule_base_of(s).key, ctx.oracles.hash) for s in traj.scenarios]
-    return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, counterfactual)
+    return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, TargetCpa.concat(cpa),
+                       counterfactual)
 
 
 def evaluate_scenarios(scenarios: Sequence[Scenario], ctx: HarnessContext,

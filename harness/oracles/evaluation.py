@@ -6,6 +6,10 @@ pipeline (harness.pipeline.judge) builds one per block and gives the same object
 (`Oracle.judge`) and to the metrics (`harness.metrics.measure`), so the geometry (ranges, CPA,
 windows, alterations) is computed once per run however many checks read it.
 
+The block's predicted CPA per target and step (`TargetCpa`, over ground, as the oracles judge
+it) is what the stored tables and recordings carry (harness.storage), so a stored run never
+computes CPA a second time.
+
 Blocks bound memory: the analysis holds (runs, targets, steps) arrays, about 250 bytes per
 element in all, so a few hundred 1000-step runs with a few targets stay at a few hundred MB.
 Results do not depend on the block size: runs are analysed independently.
@@ -13,7 +17,7 @@ Results do not depend on the block size: runs are analysed independently.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,10 +28,28 @@ from harness.oracles.config import OracleConfig, default_oracle_config
 from harness.oracles.types import normalise_encounters
 from mvff.sim.trajectory import Trajectory
 
-__all__ = ["DEFAULT_BLOCK_RUNS", "Evaluation", "evaluation_blocks"]
+__all__ = ["DEFAULT_BLOCK_RUNS", "Evaluation", "TargetCpa", "evaluation_blocks"]
 
 # Runs analysed at once (see the module docstring).
 DEFAULT_BLOCK_RUNS = 256
+
+
+@dataclass(frozen=True)
+class TargetCpa:
+    """The predicted CPA of every target at every step, (N, M, T) each, NaN where the target slot
+    is padding or the run has ended: the analysis's own (own ship's velocity over ground, so with
+    the scenario's current and wind drift), carried to the stored tables and recordings."""
+
+    tcpa_min: np.ndarray
+    dcpa_nm: np.ndarray
+
+    @staticmethod
+    def concat(blocks: Sequence["TargetCpa"]) -> "TargetCpa":
+        """The blocks of one batch, in run order (one block is kept as it is, not copied)."""
+        if len(blocks) == 1:
+            return blocks[0]
+        return TargetCpa(np.concatenate([b.tcpa_min for b in blocks]),
+                         np.concatenate([b.dcpa_nm for b in blocks]))
 
 
 @dataclass(frozen=True)
@@ -58,6 +80,10 @@ class Evaluation:
     @property
     def n_runs(self) -> int:
         return self.trajectory.n_scenarios
+
+    @property
+    def cpa(self) -> TargetCpa:
+        return TargetCpa(self.analysis.tcpa_min, self.analysis.dcpa_nm)
 
 
 def evaluation_blocks(trajectory: Trajectory, encounters: Any = None, config: OracleConfig | None = None,

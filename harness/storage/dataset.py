@@ -49,7 +49,6 @@ from mvff.errors import InputError
 from mvff.navigators.registry import navigator_identity
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
-from harness.encounters.cpa import cpa_from_states
 from harness.verdicts import oracle_verdicts
 from harness.storage.parts import list_parts, read_part, write_part, check_parts
 from harness.storage.schema import (
@@ -68,6 +67,8 @@ from harness.storage.schema import (
 
 SOURCE = "RunDataset.write_batch"
 TARGET_EXTRA_KEYS = ("encounter", "dcpa_nm", "tcpa_min")
+# Never computed here: the evaluation's CPA (harness.oracles.evaluation.TargetCpa) is stored.
+TARGET_CPA_KEYS = ("dcpa_nm", "tcpa_min")
 
 
 @dataclass(frozen=True)
@@ -154,7 +155,7 @@ class RunDataset:
         *,
         campaign: str,
         encounter_by_run: Sequence[str],
-        target_rows_extra: Mapping[str, np.ndarray] | None = None,
+        target_rows_extra: Mapping[str, np.ndarray],
         part_name: str = "batch",
         skip_existing: bool = False,
     ) -> BatchWritten:
@@ -166,8 +167,9 @@ class RunDataset:
         optionally "targets": a list of per-target measurement dicts (stored as targets_json),
         oracles_name and oracles_hash (the oracle profile that judged the run).
         scenario_id, scenario_json, navigator, seed and n_targets come from the scenario.
-        target_rows_extra: optional "encounter" (N, M) or (N, M, T) per-target encounter types
-        (None for unknown), "dcpa_nm" and "tcpa_min" (N, M, T); CPA is computed when absent.
+        target_rows_extra: "dcpa_nm" and "tcpa_min" (N, M, T), the predicted CPA of the run's
+        evaluation (`BatchResult.cpa`; storage computes none of its own), and optionally
+        "encounter" (N, M) or (N, M, T) per-target encounter types (None for unknown).
         skip_existing: leave out runs whose run_id is already committed to this campaign.
         """
         check_path_token(campaign, SOURCE, "campaign")
@@ -178,7 +180,7 @@ class RunDataset:
         encounters = [check_path_token(e, SOURCE, "encounter_by_run") for e in encounter_by_run]
         if len(encounters) != n:
             raise InputError(SOURCE, "encounter_by_run", f"one encounter type per scenario ({n})", len(encounters))
-        extra = _check_extra(target_rows_extra or {}, trajectory)
+        extra = _check_extra(target_rows_extra, trajectory)
         run_ids = [_run_id(row, k) for k, row in enumerate(run_rows)]
         if len(set(run_ids)) != len(run_ids):
             dup = sorted({r for r in run_ids if run_ids.count(r) > 1})
@@ -280,6 +282,10 @@ def _run_id(row: Mapping[str, Any], k: int) -> str:
 
 def _check_extra(extra: Mapping[str, np.ndarray], traj: Trajectory) -> dict[str, np.ndarray]:
     n, m, t = traj.n_scenarios, traj.max_targets, traj.n_steps
+    missing = [key for key in TARGET_CPA_KEYS if key not in extra]
+    if missing:
+        raise InputError(SOURCE, "target_rows_extra", f"the evaluation's CPA {TARGET_CPA_KEYS} "
+                         f"(BatchResult.cpa), each of shape {(n, m, t)}", f"no {', '.join(missing)}")
     out: dict[str, np.ndarray] = {}
     for key, value in extra.items():
         if key not in TARGET_EXTRA_KEYS:
@@ -294,7 +300,7 @@ def _check_extra(extra: Mapping[str, np.ndarray], traj: Trajectory) -> dict[str,
         else:
             if arr.shape != (n, m, t):
                 raise InputError(SOURCE, f"target_rows_extra.{key}", f"shape {(n, m, t)}", arr.shape)
-            out[key] = arr.astype(float)
+            out[key] = arr.astype(float, copy=False)
     return out
 
 
@@ -380,13 +386,7 @@ def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
     tc, ts = at3(traj.target_course_deg), at3(traj.target_speed_kn)
     on, oe = at2(traj.own_north_nm), at2(traj.own_east_nm)
     dist = np.hypot(tn - on, te - oe)
-    if "dcpa_nm" in extra and "tcpa_min" in extra:
-        dcpa, tcpa = at3(extra["dcpa_nm"]), at3(extra["tcpa_min"])
-    else:
-        tcpa, dcpa = cpa_from_states(on, oe, at2(traj.own_heading_deg), at2(traj.own_surge_kn),
-                                     at2(traj.own_sway_kn), tn, te, tc, ts)
-        dcpa = at3(extra["dcpa_nm"]) if "dcpa_nm" in extra else dcpa
-        tcpa = at3(extra["tcpa_min"]) if "tcpa_min" in extra else tcpa
+    dcpa, tcpa = at3(extra["dcpa_nm"]), at3(extra["tcpa_min"])
 
     ids = _target_ids(traj)
     id_values, id_inv = np.unique(ids.astype(str), return_inverse=True)

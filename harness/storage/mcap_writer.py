@@ -38,7 +38,6 @@ from mvff.scenario import ObstacleKind, scenario_to_toml
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
-from harness.encounters.cpa import cpa_from_states
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
     METRICS_SCHEMA_NAME,
@@ -150,6 +149,8 @@ def write_run_mcap(
     trajectory: Trajectory,
     index: int,
     *,
+    tcpa_min: np.ndarray,
+    dcpa_nm: np.ndarray,
     oracle_events: Iterable[Any] = (),
     scenario_toml: str | None = None,
     metadata: Mapping[str, Any] | None = None,
@@ -158,6 +159,8 @@ def write_run_mcap(
 ) -> Path:
     """Write run `index` of `trajectory` (its active steps) to `path` atomically.
 
+    tcpa_min, dcpa_nm: run `index`'s predicted CPA per target slot and step, (M, T) each: its
+        evaluation's (`BatchResult.cpa`), recorded as they are; the writer computes none.
     oracle_events: violations (dicts, dataclasses or pydantic models) with name, t_min (None =
         end of run) and optionally message, expected, actual, margin, units, target, passed;
         each becomes a foxglove.Log at its time (ERROR unless passed is true).
@@ -171,6 +174,11 @@ def write_run_mcap(
     if not 0 <= index < n:
         raise InputError("write_run_mcap", "index", f"a scenario index in [0, {n})", index)
     scenario = trajectory.scenarios[index]
+    cpa = {"tcpa_min": np.asarray(tcpa_min, dtype=float), "dcpa_nm": np.asarray(dcpa_nm, dtype=float)}
+    for name, values in cpa.items():
+        if values.shape != (trajectory.max_targets, trajectory.n_steps):
+            raise InputError("write_run_mcap", name, f"run {index}'s CPA per target slot and step, shape "
+                             f"{(trajectory.max_targets, trajectory.n_steps)}", values.shape)
     m_slots = [m for m in range(trajectory.max_targets) if trajectory.target_present[index, m]]
     encounters = list(target_encounters) if target_encounters is not None else [None] * trajectory.max_targets
     if len(encounters) < trajectory.max_targets:
@@ -180,7 +188,8 @@ def write_run_mcap(
 
     def write_to(tmp: Path) -> None:
         try:
-            _write(tmp, trajectory, index, m_slots, encounters, events, toml_text, dict(metadata or {}), options)
+            _write(tmp, trajectory, index, cpa, m_slots, encounters, events, toml_text, dict(metadata or {}),
+                   options)
         except RuntimeError as exc:
             # The SDK reports I/O failures (a full disk) as RuntimeError("FoxgloveError: MCAP error: ...").
             if "FoxgloveError" not in str(exc):
@@ -294,8 +303,8 @@ class _RunSteps:
     update_at: set[int]
 
 
-def _run_steps(traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
-               o: McapOptions) -> _RunSteps:
+def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
+               encounters: list[str | None], o: McapOptions) -> _RunSteps:
     sc = traj.scenarios[k]
     steps = np.flatnonzero(traj.active()[k])
     t_min = traj.t_min[steps]
@@ -310,11 +319,7 @@ def _run_steps(traj: Trajectory, k: int, slots: list[int], encounters: list[str 
     ty = traj.target_north_nm[k][np.ix_(slots, steps)] * METRES_PER_NM
     tcourse = traj.target_course_deg[k][np.ix_(slots, steps)]
     tspeed = traj.target_speed_kn[k][np.ix_(slots, steps)]
-    tcpa, dcpa = cpa_from_states(
-        traj.own_north_nm[k, steps], traj.own_east_nm[k, steps], heading,
-        traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps],
-        traj.target_north_nm[k][np.ix_(slots, steps)], traj.target_east_nm[k][np.ix_(slots, steps)],
-        tcourse, tspeed)
+    tcpa, dcpa = cpa["tcpa_min"][np.ix_(slots, steps)], cpa["dcpa_nm"][np.ix_(slots, steps)]
     update_at = set(np.unique(np.round(np.linspace(0, steps.size - 1, min(steps.size, o.track_updates_max)))).astype(int).tolist())
     return _RunSteps(
         steps=steps, t_min=t_min, ns=ns, own_x=own_x, own_y=own_y, heading=heading,
@@ -470,11 +475,12 @@ def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]
     })
 
 
-def _write(tmp: Path, traj: Trajectory, k: int, slots: list[int], encounters: list[str | None],
-           events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any], o: McapOptions) -> None:
+def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
+           encounters: list[str | None], events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any],
+           o: McapOptions) -> None:
     foxglove, ch, msg, MCAPWriteOptions = _fg()
     sc = traj.scenarios[k]
-    run = _run_steps(traj, k, slots, encounters, o)
+    run = _run_steps(traj, k, cpa, slots, encounters, o)
     s = _Scene(msg, o)
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=MCAPWriteOptions())

@@ -108,7 +108,9 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     written = dataset.write_batch(
         traj, rows, campaign=campaign,
         encounter_by_run=primary_encounter(result.encounters),
-        target_rows_extra={"encounter": result.encounters}, part_name=part_name, skip_existing=True)
+        target_rows_extra={"encounter": result.encounters, "dcpa_nm": result.cpa.dcpa_nm,
+                           "tcpa_min": result.cpa.tcpa_min},
+        part_name=part_name, skip_existing=True)
     files = []
     existing = 0
     for i in select_for_mcap(result, mcap, worst_n):
@@ -123,7 +125,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
                     "code_version": result.context.code_version,
                     "passed": str(result.passed[i]).lower()}
         files.append(write_run_mcap(
-            target, traj, i, oracle_events=events,
+            target, traj, i, tcpa_min=result.cpa.tcpa_min[i], dcpa_nm=result.cpa.dcpa_nm[i], oracle_events=events,
             scenario_toml=scenario_to_toml(traj.scenarios[i]), metadata=metadata,
             target_encounters=list(result.encounters[i])))
     return StoredBatch(len(written.run_ids), len(written.skipped_run_ids), tuple(files), existing)

@@ -188,3 +188,20 @@ def test_blocks_do_not_change_the_results(small_batch, monkeypatch):
         np.testing.assert_array_equal(blocked.metrics.per_target[key], values, err_msg=key)
     # NaN margins compare unequal as floats: compare the rows as text
     assert json.dumps(blocked.run_rows(), sort_keys=True) == json.dumps(whole.run_rows(), sort_keys=True)
+    np.testing.assert_array_equal(blocked.cpa.tcpa_min, whole.cpa.tcpa_min)
+    np.testing.assert_array_equal(blocked.cpa.dcpa_nm, whole.cpa.dcpa_nm)
+
+
+def test_the_batch_carries_the_cpa_its_oracles_judged_by(small_batch):
+    """What storage records (BatchResult.cpa) is the analysis's CPA, over ground, NaN where a
+    slot is padding or a run has ended."""
+    from harness.oracles.analysis import analyse
+
+    _, ctx, traj, cf = small_batch
+    result = judge(traj, ctx, cf)
+    analysis = analyse(traj, ctx.oracles, cf)
+    np.testing.assert_array_equal(result.cpa.tcpa_min, analysis.tcpa_min)
+    np.testing.assert_array_equal(result.cpa.dcpa_nm, analysis.dcpa_nm)
+    valid = traj.target_present[:, :, None] & traj.active()[:, None, :]
+    assert result.cpa.dcpa_nm.shape == valid.shape
+    assert np.isfinite(result.cpa.dcpa_nm[valid]).all() and np.isnan(result.cpa.dcpa_nm[~valid]).all()

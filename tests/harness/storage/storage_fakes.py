@@ -154,6 +154,27 @@ def fake_encounters(traj: Trajectory) -> tuple[list[str], np.ndarray]:
     return per_run, per_target
 
 
+def fake_cpa(traj: Trajectory) -> dict[str, np.ndarray]:
+    """The CPA a run's evaluation hands storage ("tcpa_min", "dcpa_nm", (N, M, T), NaN where the
+    slot is padding or the run has ended), computed here from the fake states (still water)."""
+    from harness.encounters.cpa import cpa_from_states
+
+    valid = traj.target_present[:, :, None] & traj.active()[:, None, :]
+    own = lambda a: a[:, None, :]  # noqa: E731
+    tcpa, dcpa = cpa_from_states(own(traj.own_north_nm), own(traj.own_east_nm), own(traj.own_heading_deg),
+                                 own(traj.own_surge_kn), own(traj.own_sway_kn), traj.target_north_nm,
+                                 traj.target_east_nm, traj.target_course_deg, traj.target_speed_kn)
+    return {"tcpa_min": np.where(valid, tcpa, np.nan), "dcpa_nm": np.where(valid, dcpa, np.nan)}
+
+
+def fake_target_extra(traj: Trajectory, *, with_encounter: bool = True) -> dict[str, np.ndarray]:
+    """`write_batch`'s target_rows_extra as the store passes it: the CPA and the encounters."""
+    extra = fake_cpa(traj)
+    if with_encounter:
+        extra["encounter"] = fake_encounters(traj)[1]
+    return extra
+
+
 def without_targets(traj: Trajectory) -> Trajectory:
     """The same runs with no targets at all (max_targets = 0)."""
     import dataclasses

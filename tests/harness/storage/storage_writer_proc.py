@@ -8,7 +8,7 @@ from pathlib import Path
 
 from harness.storage import RunColumns, RunDataset
 
-from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory
+from storage_fakes import fake_encounters, fake_run_rows, fake_target_extra, fake_trajectory
 
 
 def main(root: str, campaign: str, n_batches: int, go_file: str) -> None:
@@ -21,9 +21,9 @@ def main(root: str, campaign: str, n_batches: int, go_file: str) -> None:
     ds = RunDataset(root, run_columns=columns)
     for b in range(n_batches):
         traj = fake_trajectory(4, first=4 * b)
-        per_run, per_target = fake_encounters(traj)
+        per_run, _ = fake_encounters(traj)
         ds.write_batch(traj, fake_run_rows(traj, campaign_tag=campaign), campaign=campaign,
-                       encounter_by_run=per_run, target_rows_extra={"encounter": per_target},
+                       encounter_by_run=per_run, target_rows_extra=fake_target_extra(traj),
                        part_name=f"batch-{b:03d}")
 
 

@@ -20,14 +20,16 @@ import harness.storage.dataset as dataset_mod
 from harness.storage import RunColumns, RunDataset, Table, query
 from harness.encounters.cpa import cpa_from_states
 
-from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory, without_targets
+from storage_fakes import (
+    fake_cpa, fake_encounters, fake_run_rows, fake_target_extra, fake_trajectory, without_targets,
+)
 
 
 def write(ds, traj, *, campaign="c1", part_name="b", with_encounter=True, **kw):
-    per_run, per_target = fake_encounters(traj)
-    extra = {"encounter": per_target} if with_encounter else None
+    per_run, _ = fake_encounters(traj)
     return ds.write_batch(traj, fake_run_rows(traj), campaign=campaign, encounter_by_run=per_run,
-                          target_rows_extra=extra, part_name=part_name, **kw)
+                          target_rows_extra=fake_target_extra(traj, with_encounter=with_encounter),
+                          part_name=part_name, **kw)
 
 
 def active_count(traj) -> int:
@@ -68,7 +70,7 @@ def test_only_active_steps_are_stored(tmp_path):
     assert per_run.loc["fake-0000:c:0"] == traj.n_steps - 1
 
 
-def test_target_steps_round_trip_and_computed_cpa(tmp_path):
+def test_target_steps_round_trip_and_the_supplied_cpa(tmp_path):
     traj = fake_trajectory(4)
     ds = RunDataset(tmp_path)
     write(ds, traj)
@@ -91,6 +93,10 @@ def test_target_steps_round_trip_and_computed_cpa(tmp_path):
                                  traj.target_speed_kn[n, m, t])
     np.testing.assert_allclose(ts["dcpa_nm"].to_numpy(), dcpa, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(ts["tcpa_min"].to_numpy(), tcpa, rtol=1e-6, atol=1e-5)
+    # The evaluation's CPA, stored as it came (float32), not a CPA of storage's own.
+    supplied = fake_cpa(traj)
+    np.testing.assert_array_equal(ts["dcpa_nm"].to_numpy(), supplied["dcpa_nm"][n, m, t].astype(np.float32))
+    np.testing.assert_array_equal(ts["tcpa_min"].to_numpy(), supplied["tcpa_min"][n, m, t].astype(np.float32))
     ids = [[o.id for o in sc.obstacles] for sc in traj.scenarios]
     assert list(ts["target_id"]) == [ids[i][j] for i, j in zip(n, m)]
     _, per_target = fake_encounters(traj)
@@ -118,7 +124,7 @@ def test_runs_table_rows(tmp_path):
     rows[1]["min_distance_nm"] = float("nan")
     per_run, per_target = fake_encounters(traj)
     ds = RunDataset(tmp_path)
-    ds.write_batch(traj, rows, campaign="c1", encounter_by_run=per_run, target_rows_extra={"encounter": per_target})
+    ds.write_batch(traj, rows, campaign="c1", encounter_by_run=per_run, target_rows_extra=fake_target_extra(traj))
     runs = ds.read(Table.RUNS).set_index("run_id")
     r0 = runs.loc["fake-0000:c:0"]
     sc = traj.scenarios[0]
@@ -189,23 +195,33 @@ def test_bad_input_is_named(tmp_path):
     traj = fake_trajectory(2)
     per_run, _ = fake_encounters(traj)
     rows = fake_run_rows(traj)
+    extra = fake_target_extra(traj)
     with pytest.raises(InputError, match="campaign"):
-        ds.write_batch(traj, rows, campaign="../evil", encounter_by_run=per_run)
+        ds.write_batch(traj, rows, campaign="../evil", encounter_by_run=per_run, target_rows_extra=extra)
     with pytest.raises(InputError, match="encounter_by_run"):
-        ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run[:1])
+        ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run[:1], target_rows_extra=extra)
     with pytest.raises(InputError, match="run_id"):
-        ds.write_batch(traj, [rows[0], rows[0]], campaign="c", encounter_by_run=per_run)
+        ds.write_batch(traj, [rows[0], rows[0]], campaign="c", encounter_by_run=per_run, target_rows_extra=extra)
     with pytest.raises(InputError, match="target_rows_extra"):
-        ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run, target_rows_extra={"foo": np.zeros(1)})
+        ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run,
+                       target_rows_extra={**extra, "foo": np.zeros(1)})
+    # The CPA is the evaluation's: without it nothing is stored (storage computes none itself).
+    for missing in ("dcpa_nm", "tcpa_min"):
+        with pytest.raises(InputError, match=f"target_rows_extra.*no {missing}"):
+            ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run,
+                           target_rows_extra={k: v for k, v in extra.items() if k != missing})
+    with pytest.raises(InputError, match="target_rows_extra.dcpa_nm"):
+        ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run,
+                       target_rows_extra={**extra, "dcpa_nm": extra["dcpa_nm"][:, :, :-1]})
     fixed = RunDataset(tmp_path, run_columns=RunColumns.from_rows(rows))
     rows2 = fake_run_rows(traj)
     rows2[0]["surprise_metric_nm"] = 1.0
     with pytest.raises(InputError, match="surprise_metric_nm"):
-        fixed.write_batch(traj, rows2, campaign="c", encounter_by_run=per_run)
+        fixed.write_batch(traj, rows2, campaign="c", encounter_by_run=per_run, target_rows_extra=extra)
     rows3 = fake_run_rows(traj)
     rows3[0]["oracles"].append({"name": "undeclared", "passed": True})
     with pytest.raises(InputError, match="undeclared"):
-        fixed.write_batch(traj, rows3, campaign="c", encounter_by_run=per_run)
+        fixed.write_batch(traj, rows3, campaign="c", encounter_by_run=per_run, target_rows_extra=extra)
     assert ds.part_files(Table.RUNS) == []
 
 
@@ -344,7 +360,7 @@ def test_per_target_oracle_results_become_one_verdict_per_run(tmp_path):
     rows[2]["oracles"] = [_Result(_Name.NO_COLLISION, True, float("nan"), None, "t0", applicable=False)]
     per_run, _ = fake_encounters(traj)
     ds = RunDataset(tmp_path)
-    ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run)
+    ds.write_batch(traj, rows, campaign="c", encounter_by_run=per_run, target_rows_extra=fake_cpa(traj))
     runs = ds.read(Table.RUNS).set_index("run_id")
     assert list(runs.columns[runs.columns.str.startswith("oracle_")]) == [
         "oracle_no_collision_passed", "oracle_no_collision_margin", "oracle_no_collision_t_min"]
@@ -361,7 +377,7 @@ def test_runs_without_targets(tmp_path):
     traj = without_targets(fake_trajectory(3))
     rows = fake_run_rows(fake_trajectory(3))
     ds = RunDataset(tmp_path)
-    ds.write_batch(traj, rows, campaign="c", encounter_by_run=["no-risk"] * 3)
+    ds.write_batch(traj, rows, campaign="c", encounter_by_run=["no-risk"] * 3, target_rows_extra=fake_cpa(traj))
     assert len(ds.read(Table.RUNS)) == 3 and set(ds.read(Table.RUNS)["n_targets"]) == {0}
     assert len(ds.read(Table.STEPS)) == active_count(traj)
     assert len(ds.read(Table.TARGET_STEPS)) == 0

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from harness.storage import foxglove_layout, layout_json, read_run_mcap, topics, write_run_mcap
 
-from storage_fakes import fake_trajectory
+from storage_fakes import fake_cpa, fake_trajectory
 
 SHIPPED = Path(__file__).resolve().parents[3] / "reports" / "foxglove_layout.json"
 
@@ -30,7 +30,10 @@ def test_layout_panels_and_references(tmp_path):
     assert {"3D", "Plot", "map", "RosOut", "RawMessages"} <= kinds
 
     path = tmp_path / "run.mcap"
-    write_run_mcap(path, fake_trajectory(2, n_steps=6), 0, oracle_events=[{"name": "x", "t_min": 1.0}])
+    traj = fake_trajectory(2, n_steps=6)
+    cpa = fake_cpa(traj)
+    write_run_mcap(path, traj, 0, tcpa_min=cpa["tcpa_min"][0], dcpa_nm=cpa["dcpa_nm"][0],
+                   oracle_events=[{"name": "x", "t_min": 1.0}])
     run = read_run_mcap(path)
     written = set(run.schema_by_topic)
     _, metrics = run.messages[topics.TOPIC_METRICS][0]

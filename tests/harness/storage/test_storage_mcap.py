@@ -20,7 +20,12 @@ from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import read_run_mcap, topics, write_run_mcap
 
-from storage_fakes import fake_encounters, fake_trajectory, without_targets
+from storage_fakes import fake_cpa, fake_encounters, fake_trajectory, without_targets
+
+
+def cpa_of(traj, index: int) -> dict[str, np.ndarray]:
+    """write_run_mcap's tcpa_min and dcpa_nm for run `index`, as the store passes them."""
+    return {k: v[index] for k, v in fake_cpa(traj).items()}
 
 EVENTS = [
     {"name": "min-passing-distance", "t_min": 12.0, "expected": ">= 1.0 nm", "actual": 0.4, "margin": -0.6,
@@ -34,7 +39,7 @@ def recording(tmp_path_factory):
     traj = fake_trajectory(3, n_steps=41)
     _, per_target = fake_encounters(traj)
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
-    write_run_mcap(path, traj, 1, oracle_events=EVENTS, metadata={"run_id": "fake-0001:c:0", "code_version": "t"},
+    write_run_mcap(path, traj, 1, **cpa_of(traj, 1), oracle_events=EVENTS, metadata={"run_id": "fake-0001:c:0", "code_version": "t"},
                    target_encounters=list(per_target[1]))
     return traj, path, read_run_mcap(path)
 
@@ -116,6 +121,13 @@ def test_metrics_channel_and_oracle_logs(recording):
     dist = [t["distance_nm"] for t in m["targets"]]
     assert m["nearest_distance_nm"] == min(dist)
     assert {"dcpa_nm", "tcpa_min", "encounter"} <= set(m["targets"][0])
+    # The CPA recorded is the one supplied (the run's evaluation's), value for value.
+    supplied = cpa_of(traj, 1)
+    steps = np.flatnonzero(traj.active()[1])
+    for (_, msg), j in zip(run.messages[topics.TOPIC_METRICS], steps):
+        slots = np.flatnonzero(traj.target_present[1])
+        assert [t["dcpa_nm"] for t in msg["targets"]] == [float(supplied["dcpa_nm"][s, j]) for s in slots]
+        assert [t["tcpa_min"] for t in msg["targets"]] == [float(supplied["tcpa_min"][s, j]) for s in slots]
     logs = run.messages[topics.TOPIC_ORACLE_LOG]
     assert [t for t, _ in logs] == [12 * 60_000_000_000, round(traj.t_min[traj.active()[1]][-1] * 60e9)]
     assert logs[0][1].name == "oracle/min-passing-distance"
@@ -181,16 +193,21 @@ def test_write_is_atomic_and_index_checked(tmp_path):
     target = tmp_path / "out" / "run.mcap"
     target.parent.mkdir()
     target.write_bytes(b"old")
-    write_run_mcap(target, traj, 0, scenario_toml="# given text\n")
+    write_run_mcap(target, traj, 0, **cpa_of(traj, 0), scenario_toml="# given text\n")
     assert read_run_mcap(target).attachments["scenario.toml"] == b"# given text\n"
     assert [p.name for p in target.parent.iterdir()] == ["run.mcap"]
     with pytest.raises(InputError, match="index"):
-        write_run_mcap(tmp_path / "x.mcap", traj, 2)
+        write_run_mcap(tmp_path / "x.mcap", traj, 2, **cpa_of(traj, 1))
+    # Another run's CPA shape (or the whole batch's) is refused, naming the argument.
+    with pytest.raises(InputError, match="dcpa_nm"):
+        write_run_mcap(tmp_path / "x.mcap", traj, 0, tcpa_min=cpa_of(traj, 0)["tcpa_min"],
+                       dcpa_nm=fake_cpa(traj)["dcpa_nm"])
+    assert not (tmp_path / "x.mcap").exists()
 
 
 def test_run_without_targets(tmp_path):
     traj = without_targets(fake_trajectory(1, n_steps=5))
-    run = read_run_mcap(write_run_mcap(tmp_path / "none.mcap", traj, 0))
+    run = read_run_mcap(write_run_mcap(tmp_path / "none.mcap", traj, 0, **cpa_of(traj, 0)))
     _, m = run.messages[topics.TOPIC_METRICS][0]
     assert m["targets"] == [] and m["nearest_distance_nm"] is None
     _, ships = run.messages[topics.TOPIC_SCENE_SHIPS][0]

@@ -15,14 +15,14 @@ from harness.storage import (
     query,
 )
 
-from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory
+from storage_fakes import fake_encounters, fake_run_rows, fake_target_extra, fake_trajectory
 
 
 def _write(root, traj, campaign="c1", rows=None, columns=None):
-    per_run, per_target = fake_encounters(traj)
+    per_run, _ = fake_encounters(traj)
     RunDataset(root, run_columns=columns).write_batch(
         traj, rows or fake_run_rows(traj), campaign=campaign, encounter_by_run=per_run,
-        target_rows_extra={"encounter": per_target})
+        target_rows_extra=fake_target_extra(traj))
 
 
 def test_worst_runs_by_min_distance(tmp_path):

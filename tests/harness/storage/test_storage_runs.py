@@ -15,7 +15,7 @@ from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind
 
-from storage_fakes import fake_encounters, fake_run_rows, fake_trajectory
+from storage_fakes import fake_encounters, fake_run_rows, fake_target_extra, fake_trajectory
 
 
 def _targets(traj, k):
@@ -41,9 +41,9 @@ def run_dir(tmp_path):
     rows = fake_run_rows(traj)
     for k, row in enumerate(rows):
         row["targets"] = _targets(traj, k)
-    per_run, per_target = fake_encounters(traj)
+    per_run, _ = fake_encounters(traj)
     RunDataset(tmp_path / "dataset").write_batch(traj, rows, campaign="c1", encounter_by_run=per_run,
-                                                 target_rows_extra={"encounter": per_target})
+                                                 target_rows_extra=fake_target_extra(traj))
     return tmp_path, traj
 
 

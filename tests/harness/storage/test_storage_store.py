@@ -82,3 +82,49 @@ def test_store_batch_writes_every_run_and_the_selected_recordings_once(tmp_path,
 def test_store_batch_without_recordings(tmp_path, result):
     stored = store_batch(tmp_path, RunDataset(tmp_path / "dataset"), result, campaign="c", mcap=McapSelection.NONE)
     assert stored.runs_written == 2 and stored.mcap_files == () and not (tmp_path / "mcap").exists()
+
+
+def test_storing_a_batch_records_the_evaluations_cpa_and_computes_none(tmp_path, result):
+    """The target_steps table and the recordings hold the CPA of the run's evaluation
+    (`BatchResult.cpa`); storing calls no CPA function (nor any analysis) a second time."""
+    import sys
+
+    import numpy as np
+
+    from harness.encounters.cpa import cpa, cpa_from_courses, cpa_from_states
+    from harness.metrics import compute_metrics, target_metrics
+    from harness.oracles.analysis import analyse
+    from harness.storage import read_run_mcap, topics
+    from mvff.sim import simulate
+
+    forbidden = {f.__code__: f.__qualname__ for f in (cpa, cpa_from_states, cpa_from_courses, analyse,
+                                                      simulate, target_metrics, compute_metrics)}
+    called: set[str] = set()
+
+    def profile(frame, event, arg):
+        if event == "call" and frame.f_code in forbidden:
+            called.add(forbidden[frame.f_code])
+
+    dataset = RunDataset(tmp_path / "dataset")
+    sys.setprofile(profile)
+    try:
+        stored = store_batch(tmp_path, dataset, result, campaign="c", mcap=McapSelection.ALL)
+    finally:
+        sys.setprofile(None)
+    assert called == set()
+    assert stored.runs_written == 2 and len(stored.mcap_files) == 2
+
+    traj, stored_cpa = result.trajectory, result.cpa
+    ts = dataset.read("target_steps")
+    for i, run_id in enumerate(result.run_ids):
+        rows = ts[ts["run_id"] == run_id].sort_values("step")
+        slot = traj.target_ids(i).index(rows["target_id"].iloc[0])
+        steps = rows["step"].to_numpy()
+        np.testing.assert_array_equal(rows["dcpa_nm"].to_numpy(), stored_cpa.dcpa_nm[i, slot, steps].astype(np.float32))
+        np.testing.assert_array_equal(rows["tcpa_min"].to_numpy(), stored_cpa.tcpa_min[i, slot, steps].astype(np.float32))
+        run = read_run_mcap(mcap_file(tmp_path, "c", run_id))
+        active = np.flatnonzero(traj.active()[i])
+        recorded = [(m["targets"][0]["dcpa_nm"], m["targets"][0]["tcpa_min"])
+                    for _, m in run.messages[topics.TOPIC_METRICS]]
+        assert recorded == [(float(stored_cpa.dcpa_nm[i, slot, j]), float(stored_cpa.tcpa_min[i, slot, j]))
+                            for j in active]
