@@ -63,9 +63,12 @@ scenarios to bound memory; no loop per scenario or per candidate.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Annotated
 
 import numpy as np
+from pydantic import BeforeValidator, Field, model_validator
 
+from mvff.navigators.api import NavigatorParams
 from mvff.units import min_to_s, nm_per_min_to_m_per_s, wrap_pi
 
 # Scenarios evaluated at once: (block, K, M, J) arrays stay a few tens of MB.
@@ -74,62 +77,82 @@ BLOCK_SCENARIOS = 128
 MIN_RANGE_NM = 1e-3
 
 
-@dataclass(frozen=True)
-class SBMPCParams:
-    """SB-MPC parameters. Sources: "J2016" the paper; "CS" NTNU colav-simulator's `SBMPCParams`
-    (colav_simulator/core/colav/sbmpc/sbmpc.py); "PSB" NTNU's PSB-MPC library defaults
-    (sbmpc_parameters.cpp); "REF" the project's field facts (open-sea passing distances)."""
+def _tuple(value):
+    # TOML and JSON arrays are lists; the frozen model keeps tuples (hashable: rows sharing a
+    # parameter set are grouped by it).
+    return tuple(value) if isinstance(value, list) else value
 
-    # Course offsets -90..+90 deg in 15 deg steps (J2016, CS, PSB); + = starboard.
-    course_offsets_deg: tuple[float, ...] = tuple(float(x) for x in range(-90, 91, 15))
-    # Propulsion factors of the nominal speed: nominal, slow ahead, stop (CS, PSB). J2016 adds
-    # full reverse (-1); eq. (8) of the ship model has no astern propulsion, so it is left out.
-    speed_factors: tuple[float, ...] = (1.0, 0.5, 0.0)
-    # Horizon and sample step, scaled with d_close. CS looks 150 s ahead at 2.5 s steps with a
-    # D_CLOSE of 1000 m, 0.15 s of horizon per metre; for d_close = 5 nm (9,260 m) that is
-    # 23 min at 23 s. We take 20 min, in which a 15 kn ship covers d_close, at 0.5 min steps
-    # (40 samples).
-    horizon_min: float = 20.0
-    step_min: float = 0.5
-    # Exponents of the collision risk (CS, PSB): p weights the time to the event, q the
-    # distance (q = 4 "to satisfy COLREGS rule 16", CS).
-    p: float = 1.0
-    q: float = 4.0
-    # The horizon of the published tuning (CS T_ = 150 s): time in R counts in units of
-    # horizon / reference_horizon_s (see the module docstring).
-    reference_horizon_s: float = 150.0
-    # Distances scaled from small craft to ships. d_safe = 1 nm: the low end of the 1-2 nm
-    # open-sea passing distances (REF 3). d_close / d_safe = 5 and d_init / d_safe = 25 as in the
-    # colav-simulator example D_SAFE 40 m, D_CLOSE 200 m, D_INIT 1000 m (REF 8).
-    d_safe_nm: float = 1.0
-    d_close_nm: float = 5.0
-    d_init_nm: float = 25.0
-    # The behaviour is re-chosen at this interval and held in between. CS re-runs SB-MPC every
-    # 5 s with its 150 s horizon; the same fraction of our horizon is 20 min / 30 = 40 s.
-    replan_interval_min: float = 20.0 / 30.0
-    # Collision cost scale (CS K_COLL_ 0.5; J2016 K_i^coll); no ship dimensions here, so the
-    # CS factor of own length x target length is not applied.
-    k_coll: float = 0.5
-    # COLREG sector angles (CS, PSB, J2016): ahead 68.5, overtaken 68.5, head-on 22.5,
-    # crossing 68.5 deg.
-    phi_ahead_deg: float = 68.5
-    phi_overtaken_deg: float = 68.5
-    phi_head_on_deg: float = 22.5
-    phi_crossing_deg: float = 68.5
-    # A ship more than this from the other's bow has passed it (PSB is_passed; Rule 13: 22.5 deg
-    # abaft the beam).
-    phi_passed_deg: float = 112.5
-    # A target slower than this is not "head-on" (CS: 0.05 m/s).
-    head_on_min_speed_m_per_s: float = 0.05
-    # COLREG violation penalty (CS KAPPA_ 10).
-    kappa: float = 10.0
-    # Transitional cost weights (CS): K_P 2.5, K_chi 1.5 /rad^2, K_dP 2.0, K_dchi starboard 1.0
-    # and port 1.4 /rad^2.
-    k_p: float = 2.5
-    k_chi: float = 1.5
-    k_dp: float = 2.0
-    k_dchi_starboard: float = 1.0
-    k_dchi_port: float = 1.4
+
+def _param(default, description: str, **bounds):
+    return Field(default, description=description, allow_inf_nan=False, **bounds)
+
+
+_Angle = Annotated[float, Field(ge=0.0, le=180.0)]
+
+
+class SBMPCParams(NavigatorParams):
+    """SB-MPC parameters: what the vectorised code reads and the `[own_ship.navigator.params]`
+    table of the sbmpc navigator (mvff.navigators.builtins.SBMPC), validated (frozen, unknown
+    keys and non-finite numbers refused, bounds below). Angles in degrees, distances in nm,
+    times in minutes. Each field's description gives its source: "J2016" the paper; "CS" NTNU
+    colav-simulator's `SBMPCParams` (colav_simulator/core/colav/sbmpc/sbmpc.py); "PSB" NTNU's
+    PSB-MPC library defaults (sbmpc_parameters.cpp); "REF" the project's field facts (open-sea
+    passing distances)."""
+
+    course_offsets_deg: Annotated[tuple[Annotated[float, Field(ge=-180.0, le=180.0)], ...], BeforeValidator(_tuple),
+                                  Field(min_length=1, max_length=64)] = Field(
+        tuple(float(x) for x in range(-90, 91, 15)),
+        description="Course offsets of the candidate behaviours, + = starboard: -90..+90 deg in 15 deg steps "
+                    "(J2016, CS, PSB).")
+    speed_factors: Annotated[tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...], BeforeValidator(_tuple),
+                             Field(min_length=1, max_length=16)] = Field(
+        (1.0, 0.5, 0.0),
+        description="Propulsion factors of the nominal speed: nominal, slow ahead, stop (CS, PSB). J2016 adds "
+                    "full reverse (-1); eq. (8) of the ship model has no astern propulsion, so it is left out.")
+    horizon_min: float = _param(
+        20.0, "Prediction horizon, scaled with d_close: CS looks 150 s ahead at 2.5 s steps with a D_CLOSE of "
+              "1000 m, 0.15 s of horizon per metre; for d_close = 5 nm (9,260 m) that is 23 min at 23 s. 20 min, "
+              "in which a 15 kn ship covers d_close.", gt=0.0, le=240.0)
+    step_min: float = _param(0.5, "Sample step of the horizon (40 samples over 20 min).", gt=0.0)
+    p: float = _param(1.0, "Exponent of the time to the event in the collision risk (CS, PSB).", ge=0.0)
+    q: float = _param(4.0, "Exponent of the distance in the collision risk, 4 'to satisfy COLREGS rule 16' "
+                           "(CS, PSB).", ge=0.0)
+    reference_horizon_s: float = _param(
+        150.0, "The horizon of the published tuning (CS T_ = 150 s): time in the risk term counts in units of "
+               "horizon / reference_horizon_s (module docstring).", gt=0.0)
+    d_safe_nm: float = _param(1.0, "Safety distance: the low end of the 1-2 nm open-sea passing distances "
+                                   "(REF 3).", gt=0.0)
+    d_close_nm: float = _param(5.0, "Close range, 5 d_safe as in the colav-simulator example D_SAFE 40 m, "
+                                    "D_CLOSE 200 m (REF 8).", gt=0.0)
+    d_init_nm: float = _param(25.0, "Range within which a target is considered at all, 25 d_safe as in the "
+                                    "colav-simulator example D_INIT 1000 m (REF 8).", gt=0.0)
+    replan_interval_min: float = _param(
+        20.0 / 30.0, "The behaviour is re-chosen at this interval and held in between: CS re-runs SB-MPC every "
+                     "5 s with its 150 s horizon; the same fraction of 20 min is 40 s.", gt=0.0)
+    k_coll: float = _param(0.5, "Collision cost scale (CS K_COLL_ 0.5; J2016 K_i^coll). No ship dimensions "
+                                "here, so the CS factor of own length x target length is not applied.", ge=0.0)
+    phi_ahead_deg: _Angle = _param(68.5, "COLREG sector: a target ahead (CS, PSB, J2016).")
+    phi_overtaken_deg: _Angle = _param(68.5, "COLREG sector: overtaken (CS, PSB, J2016).")
+    phi_head_on_deg: _Angle = _param(22.5, "COLREG sector: head-on (CS, PSB, J2016).")
+    phi_crossing_deg: _Angle = _param(68.5, "COLREG sector: crossing (CS, PSB, J2016).")
+    phi_passed_deg: _Angle = _param(112.5, "A ship more than this from the other's bow has passed it (PSB "
+                                           "is_passed; Rule 13: 22.5 deg abaft the beam).")
+    head_on_min_speed_m_per_s: float = _param(0.05, "A target slower than this is not head-on (CS).", ge=0.0)
+    kappa: float = _param(10.0, "COLREG violation penalty (CS KAPPA_).", ge=0.0)
+    k_p: float = _param(2.5, "Transitional cost of slowing down, K_P (CS).", ge=0.0)
+    k_chi: float = _param(1.5, "Transitional cost of a course offset, K_chi, per rad^2 (CS).", ge=0.0)
+    k_dp: float = _param(2.0, "Transitional cost of a change of propulsion factor, K_dP (CS).", ge=0.0)
+    k_dchi_starboard: float = _param(1.0, "Transitional cost of a change of course offset to starboard, "
+                                          "K_dchi, per rad^2 (CS).", ge=0.0)
+    k_dchi_port: float = _param(1.4, "Transitional cost of a change of course offset to port, K_dchi, per "
+                                     "rad^2 (CS).", ge=0.0)
+
+    @model_validator(mode="after")
+    def _samples(self) -> "SBMPCParams":
+        samples = self.horizon_min / self.step_min
+        if not 1 <= round(samples) <= 2000:
+            raise ValueError(f"horizon_min / step_min must give 1 to 2000 samples, got {samples:g}")
+        return self
 
     @property
     def risk_time_unit_s(self) -> float:

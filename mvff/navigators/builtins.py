@@ -13,8 +13,8 @@ Parameters: the route-following and region parameters the built-ins share (mode 
 widths, circle radius, VFF gains, rule base) are the fields of `[own_ship.navigator]` itself, as
 before, so `--navigator` swaps the method while they stay as written. What only one navigator
 reads is its `Params` model, the `[own_ship.navigator.params]` table: SB-MPC's parameters
-(`SBMPCNavigatorParams`, every default and its source in mvff.guidance.sbmpc.SBMPCParams); the
-other three have none beyond the shared ones.
+(mvff.guidance.sbmpc.SBMPCParams, the one model the vectorised code reads too, with every
+default, bound and source); the other three have none beyond the shared ones.
 
 Diagnostics: every built-in reports `psi_tk_rad` (the route-following heading; VFF: its
 attraction-only heading) and `psi_ca_rad` (psi_d - psi_tk, + = starboard). The simulator
@@ -26,10 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Annotated
-
 import numpy as np
-from pydantic import BeforeValidator, Field, model_validator
 
 from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
 from mvff.guidance.sbmpc import SBMPCParams, SBMPCState
@@ -40,7 +37,7 @@ from mvff.navigators.api import Command, Navigator, NavigatorParams, Observation
 from mvff.sim.trajectory import GuidanceMode
 from mvff.units import kn_to_nm_per_min, wrap_pi
 
-__all__ = ["MVFF", "SBMPC", "VFF", "SBMPCNavigatorParams", "SharedParams", "TrackKeeping"]
+__all__ = ["MVFF", "SBMPC", "VFF", "SharedParams", "TrackKeeping"]
 
 
 def _arr(values) -> np.ndarray:
@@ -154,75 +151,21 @@ class VFF(Navigator):
         return StepResult(Command(psi_d, mode=mode, diagnostics=_diagnostics(psi_attr, psi_d)))
 
 
-def _tuple(value):
-    # TOML and JSON arrays are lists; the frozen model keeps tuples (hashable, like SBMPCParams).
-    return tuple(value) if isinstance(value, list) else value
-
-
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-_DEFAULT = SBMPCParams()
-
-
-class SBMPCNavigatorParams(NavigatorParams):
-    """`[own_ship.navigator.params]` of sbmpc: the fields of mvff.guidance.sbmpc.SBMPCParams,
-    where each default is given with its source. Angles in degrees, distances in nm, times in
-    minutes."""
-
-    course_offsets_deg: Annotated[tuple[Annotated[float, Field(ge=-180.0, le=180.0)], ...],
-                                  BeforeValidator(_tuple), Field(min_length=1, max_length=64)] = \
-        _DEFAULT.course_offsets_deg
-    speed_factors: Annotated[tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...],
-                             BeforeValidator(_tuple), Field(min_length=1, max_length=16)] = _DEFAULT.speed_factors
-    horizon_min: Annotated[float, Field(gt=0.0, le=240.0, allow_inf_nan=False)] = _DEFAULT.horizon_min
-    step_min: PositiveFloat = _DEFAULT.step_min
-    p: NonNegativeFloat = _DEFAULT.p
-    q: NonNegativeFloat = _DEFAULT.q
-    reference_horizon_s: PositiveFloat = _DEFAULT.reference_horizon_s
-    d_safe_nm: PositiveFloat = _DEFAULT.d_safe_nm
-    d_close_nm: PositiveFloat = _DEFAULT.d_close_nm
-    d_init_nm: PositiveFloat = _DEFAULT.d_init_nm
-    replan_interval_min: PositiveFloat = _DEFAULT.replan_interval_min
-    k_coll: NonNegativeFloat = _DEFAULT.k_coll
-    phi_ahead_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_ahead_deg
-    phi_overtaken_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_overtaken_deg
-    phi_head_on_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_head_on_deg
-    phi_crossing_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_crossing_deg
-    phi_passed_deg: Annotated[float, Field(ge=0.0, le=180.0)] = _DEFAULT.phi_passed_deg
-    head_on_min_speed_m_per_s: NonNegativeFloat = _DEFAULT.head_on_min_speed_m_per_s
-    kappa: NonNegativeFloat = _DEFAULT.kappa
-    k_p: NonNegativeFloat = _DEFAULT.k_p
-    k_chi: NonNegativeFloat = _DEFAULT.k_chi
-    k_dp: NonNegativeFloat = _DEFAULT.k_dp
-    k_dchi_starboard: NonNegativeFloat = _DEFAULT.k_dchi_starboard
-    k_dchi_port: NonNegativeFloat = _DEFAULT.k_dchi_port
-
-    @model_validator(mode="after")
-    def _samples(self) -> "SBMPCNavigatorParams":
-        samples = self.horizon_min / self.step_min
-        if not 1 <= round(samples) <= 2000:
-            raise ValueError(f"horizon_min / step_min must give 1 to 2000 samples, got {samples:g}")
-        return self
-
-    def to_sbmpc(self) -> SBMPCParams:
-        return SBMPCParams(**self.model_dump())
-
-
 class SBMPC(_FuzzyNavigator):
     """SB-MPC on top of MVFF's route following: the nominal course chi_d is psi_tk; the command
     is psi_tk + the chosen course offset, and the chosen factor x the service speed."""
 
     name = "sbmpc"
     version = "1"
-    Params = SBMPCNavigatorParams
+    Params = SBMPCParams
 
     def __init__(self, scenarios, params, ctx) -> None:
         super().__init__(scenarios, params, ctx)
         # Rows sharing a parameter set are chosen in one vectorised call: (its params, its rows).
-        by_params: dict[SBMPCNavigatorParams, list[int]] = {}
+        by_params: dict[SBMPCParams, list[int]] = {}
         for i, p in enumerate(self.params):
             by_params.setdefault(p, []).append(i)
-        self.param_sets = [(p.to_sbmpc(), np.array(rows, dtype=np.intp)) for p, rows in by_params.items()]
+        self.param_sets = [(p, np.array(rows, dtype=np.intp)) for p, rows in by_params.items()]
         self.param_set_of_row = np.zeros(len(self.params), dtype=np.intp)
         for j, (_, rows) in enumerate(self.param_sets):
             self.param_set_of_row[rows] = j

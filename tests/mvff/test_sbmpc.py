@@ -237,3 +237,52 @@ def test_sbmpc_stores_the_chosen_offset_and_speed_command():
     assert set(np.round(factors, 9)) <= set(DEFAULT_PARAMS.speed_factors)
     np.testing.assert_allclose((traj.psi_d_deg[0] - traj.psi_tk_deg[0] - traj.psi_ca_deg[0] + 180) % 360 - 180,
                                0.0, atol=1e-9)
+
+
+# ------------------------------------------------------------------------ the parameter model
+
+
+def test_the_navigators_params_are_the_model_the_vectorised_code_reads():
+    """One declaration: SB-MPC's `Params` is SBMPCParams, handed to `choose` as validated."""
+    from mvff.guidance.sbmpc import SBMPCParams
+    from mvff.navigators.builtins import SBMPC
+    from mvff.navigators.registry import validate_params
+
+    assert SBMPC.Params is SBMPCParams
+    params = validate_params(SBMPC, {"d_safe_nm": 1.5, "course_offsets_deg": [-30.0, 0.0, 30.0]})
+    assert type(params) is SBMPCParams and params.course_offsets_deg == (-30.0, 0.0, 30.0)
+    scenario = scenario_from_dict({
+        "id": "sbmpc-params", "duration_min": 5.0,
+        "own_ship": {"north_nm": 0.0, "east_nm": 0.0, "heading_deg": 0.0, "speed_kn": 15.0,
+                     "waypoints": [{"north_nm": 10.0, "east_nm": 0.0}], "navigator": {"kind": "sbmpc"}}})
+    navigator = SBMPC([scenario, scenario], [params, DEFAULT_PARAMS], SimContext.default())
+    assert [p for p, _ in navigator.param_sets] == [params, DEFAULT_PARAMS]
+    assert navigator.param_sets[0][0] is params
+
+
+def test_every_parameter_is_documented_bounded_frozen_and_strict():
+    from pydantic import ValidationError
+
+    from mvff.guidance.sbmpc import SBMPCParams
+
+    fields = SBMPCParams.model_fields
+    assert all(f.description for f in fields.values()), [k for k, f in fields.items() if not f.description]
+    for name, bad in [("d_safe_nm", 0.0), ("k_coll", -0.1), ("phi_head_on_deg", 181.0), ("horizon_min", 241.0),
+                      ("speed_factors", [1.5]), ("course_offsets_deg", []), ("kappa", float("inf"))]:
+        with pytest.raises(ValidationError, match=name):
+            SBMPCParams.model_validate({name: bad})
+    with pytest.raises(ValidationError, match="1 to 2000 samples"):
+        SBMPCParams(horizon_min=20.0, step_min=0.001)
+    with pytest.raises(ValidationError, match="d_safe_nmm"):
+        SBMPCParams.model_validate({"d_safe_nmm": 1.0})
+    with pytest.raises(ValidationError, match="frozen"):
+        DEFAULT_PARAMS.kappa = 1.0
+    assert DEFAULT_PARAMS.n_samples == 40 and len(DEFAULT_PARAMS.candidates()[0]) == 13 * 3
+
+
+def test_the_defaults_keep_their_params_hash():
+    """Run ids of SB-MPC runs include this hash: the one model must dump as the two did."""
+    from mvff.navigators.builtins import SBMPC
+    from mvff.navigators.registry import params_hash
+
+    assert params_hash(SBMPC, DEFAULT_PARAMS) == "6749796be5bf"
