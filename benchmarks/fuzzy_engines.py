@@ -30,6 +30,7 @@ from benchmarks.timing import best_time
 from mvff.fuzzy import SugenoController, TNorm, load_rule_base, rule_base_names
 from mvff.fuzzy.partition import Partition
 from mvff.fuzzy.stack import RuleBaseStack
+from mvff.fuzzy.sugeno import sequential_weighted_average
 
 BLOCK = 1 << 14
 
@@ -108,13 +109,7 @@ def windowed_v2_engine(controller: SugenoController, xs: list[np.ndarray]) -> np
             merged = [both(a[:, None, :], b[None, :, :]).reshape(-1, a.shape[-1])
                       for a, b in zip(windows[0::2], windows[1::2])]
             windows = merged + ([windows[-1]] if len(windows) % 2 else [])
-        strength = windows[0]
-        weighted = strength * consequents
-        num, den = weighted[0].copy(), strength[0].copy()
-        for k in range(1, strength.shape[0]):
-            num += weighted[k]
-            den += strength[k]
-        return num / den
+        return sequential_weighted_average(windows[0], consequents)
 
     out = np.empty(xs[0].size)
     for lo in range(0, out.size, 1 << 16):

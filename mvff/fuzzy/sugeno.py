@@ -51,6 +51,18 @@ class TNorm(str, Enum):
     PRODUCT = "product"
 
 
+def sequential_weighted_average(strength: np.ndarray, consequents: np.ndarray) -> np.ndarray:
+    """Sum of strength x consequent over sum of strength per column of (corners, n) arrays,
+    added row after row in the corners' order: the arithmetic every engine's result is defined
+    by (and bit-compared against)."""
+    weighted = strength * consequents
+    num, den = weighted[0].copy(), strength[0].copy()
+    for k in range(1, strength.shape[0]):
+        num += weighted[k]
+        den += strength[k]
+    return num / den
+
+
 @dataclass(frozen=True)
 class SugenoController:
     inputs: tuple[Partition, ...]
@@ -183,12 +195,7 @@ class SugenoController:
             else:
                 num = np.add.reduce(strength * consequents, axis=0)
             return np.divide(num, den, out=num)
-        weighted = strength * consequents
-        num, den = weighted[0].copy(), strength[0].copy()
-        for k in range(1, strength.shape[0]):
-            num += weighted[k]
-            den += strength[k]
-        return num / den
+        return sequential_weighted_average(strength, consequents)
 
     @cached_property
     def _corners(self) -> "_Corners":
