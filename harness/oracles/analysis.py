@@ -134,6 +134,7 @@ class EncounterAnalysis:
     has_action: np.ndarray         # (N, M)
     i_action: np.ndarray           # (N, M), 0 where none
     reference_surge_kn: np.ndarray  # (N, M, T) the speed own ship would have had
+    speed_change: np.ndarray       # (N, M, T) (surge - reference) / reference, 0 where the reference is 0
     obligation: np.ndarray         # (N, M, T) stand-on obligation window
     stand_on_course_change_deg: np.ndarray  # (N, M, T) alteration since the window opened
     stand_on_speed_change: np.ndarray       # (N, M, T) |speed difference change| / reference
@@ -276,7 +277,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
         t_min=traj.t_min, active=active, present=present, valid=valid, dist_nm=dist,
         tcpa_min=tcpa_min, dcpa_nm=dcpa, min_dist_nm=min_dist, i_cpa=i_cpa,
         opened=opened, i_open=i_open, window=window, alteration_deg=alteration,
-        has_action=has_action, i_action=i_action, reference_surge_kn=ref_surge,
+        has_action=has_action, i_action=i_action, reference_surge_kn=ref_surge, speed_change=speed_diff,
         obligation=obligation, stand_on_course_change_deg=so_course, stand_on_speed_change=so_speed,
         standing_on_dist_nm=standing[0], standing_on_tcpa_min=standing[1], standing_on_dcpa_nm=standing[2],
         target_ids=tuple(traj.target_ids(i) for i in range(n)),

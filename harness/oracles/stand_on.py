@@ -168,11 +168,7 @@ class StandOnMustAct(Oracle):
         role = np.isin(types, STAND_ON_TYPES) & an.present
         applicable = role & an.opened & ~gave_way & threat
 
-        surge = np.broadcast_to(traj.own_surge_kn[:, None, :], an.reference_surge_kn.shape)
-        ref = an.reference_surge_kn
-        with np.errstate(divide="ignore", invalid="ignore"):
-            speed_diff = np.where(ref > 0.0, np.abs(surge - ref) / np.where(ref > 0.0, ref, 1.0), 0.0)
-        beyond = (np.abs(an.alteration_deg) > course_tol) | (speed_diff > speed_tol)
+        beyond = (np.abs(an.alteration_deg) > course_tol) | (np.abs(an.speed_change) > speed_tol)
         acted, i_act = first_excursion(beyond, an.window)
         t = an.t_min
         dt = float(t[1] - t[0]) if t.size > 1 else 0.0
