@@ -41,7 +41,7 @@ from mvff.navigators.registry import navigator_identity
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.sim import SimContext, Trajectory, group_for_batching, simulate
 from mvff.sim.simulator import build_batch
-from mvff.sim.traffic import expand, with_ship_navigator
+from mvff.sim.traffic import navigating_slots, with_ship_navigator
 
 NO_TARGETS = "none"
 SEVERAL_TYPES = "multi"
@@ -104,13 +104,15 @@ def simulate_runs(scenarios: Sequence[Scenario], sim: SimContext
     """`simulate_with_counterfactual`, and the given row each run row belongs to (-1: itself)."""
     given = list(scenarios)
     n = len(given)
-    runs = expand(given)
+    # The runs, in the order of mvff.sim.traffic.expand: each scenario's own ship (ship None),
+    # then its navigating targets; each with the navigator that steers it.
+    ships = [(i, None, s.own_ship.navigator.kind) for i, s in enumerate(given)]
+    ships += [(i, s.obstacles[j].id, s.obstacles[j].navigator.kind)
+              for i, s in enumerate(given) for j in navigating_slots(s)]
     extra: list[Scenario] = []
-    cf_of: list[tuple[int, str | None]] = []     # per run row: (batch scenario, ship) of its counterfactual
-    ships = [(r, None) if runs.parent[r] < 0 else (int(runs.parent[r]), runs.ship_id[r])
-             for r in range(len(runs.rows))]      # per run row: (given scenario, ship)
-    for scenario, (home, ship) in zip(runs.rows, ships):
-        if scenario.own_ship.navigator.kind == BASELINE_NAVIGATOR.value:
+    cf_of: list[tuple[int, str | None]] = []     # per run: (batch scenario, ship) of its counterfactual
+    for home, ship, kind in ships:
+        if kind == BASELINE_NAVIGATOR.value:
             cf_of.append((home, ship))
             continue
         base = given[home]
@@ -119,11 +121,12 @@ def simulate_runs(scenarios: Sequence[Scenario], sim: SimContext
         cf_of.append((n + len(extra) - 1, ship))
     batch = build_batch(given + extra)
     traj = simulate(batch, sim)
-    if not extra and len(runs.rows) == n:
-        return traj, traj, runs.parent
-    rows = [batch.traffic.row_of(home, ship) for home, ship in ships]
+    parent = np.array([-1 if ship is None else home for home, ship, _ in ships], dtype=np.intp)
+    if not extra and len(ships) == n:
+        return traj, traj, parent
+    rows = [batch.traffic.row_of(home, ship) for home, ship, _ in ships]
     cf_rows = [batch.traffic.row_of(home, ship) for home, ship in cf_of]
-    return traj.select(np.asarray(rows)), traj.select(np.asarray(cf_rows)), runs.parent
+    return traj.select(np.asarray(rows)), traj.select(np.asarray(cf_rows)), parent
 
 
 def classify_targets(traj: Trajectory, config: ClassificationConfig) -> np.ndarray:

@@ -151,10 +151,6 @@ class Traffic:
     ship_id: tuple[str | None, ...]
     coupled: np.ndarray         # (R, M) intp
 
-    @property
-    def n_given(self) -> int:
-        return int(np.count_nonzero(self.parent < 0))
-
     def row_of(self, given_row: int, ship_id: str | None) -> int:
         """The row of ship `ship_id` (None: own ship) of given row `given_row`."""
         if ship_id is None:
