@@ -121,8 +121,7 @@ class Evaluation:
     def summaries(self) -> list[dict[str, Any]]:
         """One summary per run, the object `mvff run --json` prints: each scenario's in the order
         given, followed by those of its navigating targets (mvff.sim.traffic)."""
-        by_index = {i: [result.summary(r) for r in (k, *result.views_of(k))]
-                    for idx, result in self.batches for k, i in enumerate(idx)}
+        by_index = {i: result.summaries_of(k) for idx, result in self.batches for k, i in enumerate(idx)}
         return [s for i in range(len(by_index)) for s in by_index[i]]
 
     @property

@@ -177,6 +177,10 @@ class BatchResult:
         """The runs of given run i's navigating targets."""
         return [k for k, p in enumerate(self.parent) if p == i]
 
+    def summaries_of(self, i: int) -> list[dict[str, Any]]:
+        """Given run i's summary, then those of its navigating targets (what `mvff run` prints)."""
+        return [self.summary(r) for r in (i, *self.views_of(i))]
+
     @property
     def passed(self) -> list[bool]:
         return [run_passed(r) for r in self.oracle_results]

@@ -49,7 +49,7 @@ def main(args) -> int:
     for idx, result in evaluate_scenarios(scenarios, ctx):
         for k, i in enumerate(idx):
             # A scenario's navigating targets are runs too: each right after its scenario.
-            summaries[i] = [result.summary(r) for r in (k, *result.views_of(k))]
+            summaries[i] = result.summaries_of(k)
         if dataset is not None:
             b = store_batch(args.out, dataset, result, campaign="run", mcap=McapSelection(args.mcap))
             stored = StoredBatch(stored.runs_written + b.runs_written, stored.runs_skipped + b.runs_skipped,
