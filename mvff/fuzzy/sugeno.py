@@ -29,6 +29,7 @@ from enum import Enum
 
 import numpy as np
 
+from mvff.fuzzy.compiled import MAX_COMPILED_INPUTS, PackedController
 from mvff.fuzzy.partition import Partition
 
 BLOCK = 1 << 14
@@ -77,17 +78,37 @@ class SugenoController:
             raise ValueError("consequent table has non-finite entries")
 
     def evaluate(self, *xs: np.ndarray) -> np.ndarray:
-        """Crisp output for arrays of inputs (broadcast together); same shape as the inputs."""
+        """Crisp output for arrays of inputs (broadcast together); same shape as the inputs.
+
+        Controllers of up to MAX_COMPILED_INPUTS inputs run the compiled loop
+        (`mvff.fuzzy.compiled`), the others the numpy engine; both give the same bits.
+        """
+        shape, flat = self._flat_inputs(xs)
+        if len(self.inputs) <= MAX_COMPILED_INPUTS:
+            return self._packed.evaluate(flat).reshape(shape)
+        return self._evaluate_windowed(flat).reshape(shape)
+
+    def evaluate_windowed(self, *xs: np.ndarray) -> np.ndarray:
+        """The numpy engine (windows, cells, corner rules as arrays), for any number of inputs."""
+        shape, flat = self._flat_inputs(xs)
+        return self._evaluate_windowed(flat).reshape(shape)
+
+    def _flat_inputs(self, xs) -> tuple[tuple[int, ...], list[np.ndarray]]:
         if len(xs) != len(self.inputs):
             raise ValueError(f"expected {len(self.inputs)} inputs, got {len(xs)}")
         arrays = np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in xs])
-        shape = arrays[0].shape
-        flat = [a.reshape(-1) for a in arrays]
+        return arrays[0].shape, [np.ascontiguousarray(a.reshape(-1)) for a in arrays]
+
+    @cached_property
+    def _packed(self) -> PackedController:
+        return PackedController.of(self)
+
+    def _evaluate_windowed(self, flat: list[np.ndarray]) -> np.ndarray:
         out = np.empty(flat[0].size)
         for start in range(0, out.size, GROUP_BLOCK):
             stop = min(start + GROUP_BLOCK, out.size)
             out[start:stop] = self._evaluate_block([x[start:stop] for x in flat])
-        return out.reshape(shape)
+        return out
 
     def _evaluate_block(self, xs: list[np.ndarray]) -> np.ndarray:
         corners = self._corners

@@ -223,11 +223,55 @@ def test_a_narrowed_window_holds_every_firing_term(part):
 
 
 @pytest.mark.parametrize("engine", [r.collision for r in ALL] + [WIDE], ids=[r.name for r in ALL] + ["wide"])
-def test_a_nan_input_gives_nan_on_every_path(engine):
+@pytest.mark.parametrize("path", ["evaluate", "evaluate_windowed"])
+def test_a_nan_input_gives_nan_on_every_path(engine, path):
     rng = np.random.default_rng(5)
-    n = 20_000  # the grouped path; a single input takes the gathered one
+    n = 20_000  # the grouped path of the numpy engine; a single input takes the gathered one
     x = [rng.uniform(lo, hi, n) for lo, hi in (p.domain for p in engine.inputs)]
     x[2][[0, 17, n - 1]] = np.nan
-    out = engine.evaluate(*x)
+    run = getattr(engine, path)
+    out = run(*x)
     assert np.isnan(out[[0, 17, n - 1]]).all() and np.isfinite(np.delete(out, [0, 17, n - 1])).all()
-    assert np.isnan(engine.evaluate(*[v[17] for v in x]))
+    assert np.isnan(run(*[v[17] for v in x]))
+
+
+def _inputs_with_breakpoints(engine: SugenoController, n: int, rng) -> list[np.ndarray]:
+    """Random inputs over and beyond each domain, a fifth of them on a breakpoint or within
+    1e-13 of one, where memberships are 0, 1 or a vertical side."""
+    xs = []
+    for part in engine.inputs:
+        lo, hi = part.domain
+        x = rng.uniform(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo), n)
+        pts = part.breakpoints
+        on = rng.random(n) < 0.2
+        x[on] = rng.choice(pts, on.sum()) + rng.choice([0.0, 1e-13, -1e-13], on.sum())
+        xs.append(x)
+    return xs
+
+
+THREE = SugenoController(CA.inputs[1:], CA.consequents[0])
+FIVE = SugenoController(CA.inputs + (RULES.track_d,),
+                        np.repeat(CA.consequents[..., None], len(RULES.track_d.terms), axis=-1))
+
+
+@pytest.mark.parametrize("engine", [r.collision for r in ALL] + [WIDE, THREE, RULES.track_alpha, RULES.track_beta],
+                         ids=[r.name for r in ALL] + ["wide", "three-inputs", "track-alpha", "track-beta"])
+@pytest.mark.parametrize("t_norm", list(TNorm), ids=lambda t: t.value)
+def test_the_compiled_loop_gives_the_numpy_engines_bits(engine, t_norm):
+    # Same operations in the same order (mvff/fuzzy/compiled.py): equal to the last bit, on the
+    # grouped (long batch) and the gathered (short batch) paths of the numpy engine alike.
+    engine = dataclasses.replace(engine, t_norm=t_norm)
+    xs = _inputs_with_breakpoints(engine, 200_000, np.random.default_rng(11))
+    assert np.array_equal(engine.evaluate(*xs), engine.evaluate_windowed(*xs))
+    short = [x[:300] for x in xs]
+    assert np.array_equal(engine.evaluate(*short), engine.evaluate_windowed(*short))
+
+
+def test_controllers_beyond_the_compiled_loop_run_the_numpy_engine():
+    from mvff.fuzzy.compiled import MAX_COMPILED_INPUTS, PackedController
+    assert len(FIVE.inputs) > MAX_COMPILED_INPUTS
+    with pytest.raises(ValueError, match="at most 4 inputs"):
+        PackedController.of(FIVE)
+    xs = _inputs_with_breakpoints(FIVE, 2_000, np.random.default_rng(12))
+    assert np.array_equal(FIVE.evaluate(*xs), FIVE.evaluate_windowed(*xs))
+    assert np.allclose(FIVE.evaluate(*xs), FIVE.evaluate_dense(*xs), atol=1e-9)
