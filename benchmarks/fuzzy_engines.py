@@ -9,11 +9,16 @@
 - `windowed v2, <rule base>`: the second windowed engine: the same windows, the corner strengths
   as one (corners, batch) array, inputs grouped by window position (a radix sort), the sums over
   the corners added row by row. Kept compactly as the yardstick of the present one.
-- `windowed, <rule base>`: the present engine (`SugenoController.evaluate`): inputs grouped by
-  cell (window position and, for windows of 4 or more terms, the terms that actually fire), one
-  reduction per sum. On each packaged rule base (2 terms per input for Ruspini; 2x3x5x2 for
-  `identified`) and on `overlap-4`, a synthetic base whose terms reach across both neighbours'
-  cores (up to 4 terms firing per input, 2x3x4x4 = 96 corners) with the Ruspini consequents.
+- `windowed, <rule base>`: the numpy engine (`SugenoController.evaluate_windowed`): inputs
+  grouped by cell (window position and, for windows of 4 or more terms, the terms that actually
+  fire), one reduction per sum.
+- `compiled, <rule base>`: the present engine (`SugenoController.evaluate`, mvff/fuzzy/compiled.py):
+  one compiled loop per input over its firing corner rules, bit-identical to `windowed` (checked
+  on 200,000 random inputs per rule base in each run). Timed after one call that compiles the
+  loop or loads it from numba's cache; that first call is reported on its own.
+On each packaged rule base (2 terms per input for Ruspini; 2x3x5x2 for `identified`) and on
+`overlap-4`, a synthetic base whose terms reach across both neighbours' cores (up to 4 terms
+firing per input, 2x3x4x4 = 96 corners) with the Ruspini consequents.
 - `stacked, 2 rule bases`: `RuleBaseStack` (every rule dense, per-input rule base), the path the
   simulator takes when one batch mixes rule bases and the identification takes for candidates.
 
@@ -21,6 +26,8 @@ Run: `python -m benchmarks --only fuzzy-engines` (part of `python -m benchmarks`
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -161,6 +168,12 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
     controllers["overlap-4"] = SugenoController(tuple(wide_overlap(p) for p in ruspini.collision.inputs),
                                                 ruspini.collision.consequents, ruspini.collision.t_norm)
     rows, details, facts = [], [], {}
+    started = time.perf_counter()
+    ruspini.collision.evaluate(*[x[:1] for x in pool])
+    first_call_s = time.perf_counter() - started
+    details.append(f"compiled engine, first call in this process (compile, or load from numba's cache): "
+                   f"{first_call_s:.2f} s")
+    facts["engines.compiled_first_call_s"] = first_call_s
     for size in cfg.batch_sizes:
         xs = [x[:size] for x in pool]
         measures: dict[str, Measure] = {}
@@ -174,7 +187,8 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             firing = "x".join(str(p.max_firing) for p in c.inputs)
             measures[f"windowed v1, {name} ({firing} terms)"] = rate(lambda c=c: windowed_v1_engine(c, xs))
             measures[f"windowed v2, {name} ({firing} terms)"] = rate(lambda c=c: windowed_v2_engine(c, xs))
-            measures[f"windowed, {name} ({firing} terms)"] = rate(lambda c=c: c.evaluate(*xs))
+            measures[f"windowed, {name} ({firing} terms)"] = rate(lambda c=c: c.evaluate_windowed(*xs))
+            measures[f"compiled, {name} ({firing} terms)"] = rate(lambda c=c: c.evaluate(*xs))
         if size <= 100_000:
             measures[f"stacked, {len(stack.members)} rule bases"] = rate(
                 lambda: stack.psi_ca_deg(*xs, rows_of[:size]))
@@ -185,11 +199,13 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             f"{name} {m.value / 1e6:.2f} M evals/s ({m.value / ref:.2f}x previous)" for name, m in measures.items()))
         for name, c in controllers.items():
             firing = "x".join(str(p.max_firing) for p in c.inputs)
-            now = measures[f"windowed, {name} ({firing} terms)"]
+            now = measures[f"compiled, {name} ({firing} terms)"]
+            numpy_now = measures[f"windowed, {name} ({firing} terms)"]
             v1, v2 = (measures[f"windowed {v}, {name} ({firing} terms)"] for v in ("v1", "v2"))
             rows.append(Row(f"fuzzy engine: collision avoidance, {name} ({firing} terms firing)", size, "evals/s",
-                            {Engine.MVFF: now}, f"{now.value / v2.value:.2f}x windowed v2; "
-                            f"{now.value / v1.value:.2f}x windowed v1; "
+                            {Engine.MVFF: now}, f"{now.value / numpy_now.value:.2f}x the numpy engine "
+                            f"(windowed, {numpy_now.value / 1e6:.2f} M evals/s); "
+                            f"{now.value / v2.value:.2f}x windowed v2; {now.value / v1.value:.2f}x windowed v1; "
                             f"{now.value / ref:.2f}x the previous 2-term engine on ruspini"))
     sample = [x[:10_000] for x in pool]
     agree = float(np.abs(previous_engine(ruspini.collision, sample) - ruspini.collision.evaluate(*sample)).max())
@@ -199,9 +215,13 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
     for name, c in controllers.items():
         v1 = float(np.abs(windowed_v1_engine(c, sample) - c.evaluate(*sample)).max())
         big = [x[:200_000] for x in pool]
-        v2_same = bool(np.array_equal(windowed_v2_engine(c, big), c.evaluate(*big)))
-        details.append(f"windowed v2 vs windowed on {name}: bit-identical on 200,000 random inputs: {v2_same}")
+        windowed = c.evaluate_windowed(*big)
+        v2_same = bool(np.array_equal(windowed_v2_engine(c, big), windowed))
+        compiled_same = bool(np.array_equal(c.evaluate(*big), windowed))
+        details.append(f"windowed v2 vs windowed on {name}: bit-identical on 200,000 random inputs: {v2_same}; "
+                       f"compiled vs windowed: {compiled_same}")
         facts[f"engines.{name}.v2_vs_windowed_identical"] = float(v2_same)
+        facts[f"engines.{name}.compiled_vs_windowed_identical"] = float(compiled_same)
         dense = float(np.abs(c.evaluate_dense(*sample) - c.evaluate(*sample)).max())
         details.append(f"windowed v1 vs windowed on {name}: max |difference| {v1:.1e} deg; against every rule "
                        f"fired densely {dense:.1e} deg (10,000 random inputs)")

@@ -1,5 +1,10 @@
 """Zero-order Sugeno inference over ordered fuzzy partitions, vectorised over a batch of inputs.
 
+`SugenoController.evaluate` runs controllers of up to 4 inputs (all of mvff's) as one compiled
+loop per input (mvff/fuzzy/compiled.py). The numpy engine described here
+(`evaluate_windowed`) runs the others and defines the arithmetic: the compiled loop gives its
+results to the last bit.
+
 A rule base is a full table: one crisp consequent for every combination of input terms. At most
 `max_firing` adjacent terms of input i fire (2 for a Ruspini partition, more where terms overlap
 further), so only the prod_i max_firing_i "corner" rules around the input can have non-zero

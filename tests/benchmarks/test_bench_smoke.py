@@ -147,4 +147,6 @@ def test_fuzzy_engines_compare_each_rule_base_and_a_high_overlap_one_with_the_fi
     for name in names:
         assert section.facts[f"engines.{name}.v1_vs_windowed_max_abs"] == 0.0
         assert section.facts[f"engines.{name}.v2_vs_windowed_identical"] == 1.0
+        assert section.facts[f"engines.{name}.compiled_vs_windowed_identical"] == 1.0
         assert section.facts[f"engines.{name}.dense_vs_windowed_max_abs"] < 1e-9
+    assert all("x the numpy engine" in r.note for r in section.rows)
