@@ -40,7 +40,8 @@ from mvff.guidance.route import LegGeometry, advance_legs, leg_geometry
 from mvff.navigators.api import Command, Navigator, Observation
 from mvff.navigators.registry import resolve_navigator, validate_params
 from mvff.scenario import ControllerKind, Scenario
-from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params, rk4_step
+from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE, Lee2004Params
+from mvff.sim.inner_loop import advance
 from mvff.sim.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.traffic import TargetMotion, Traffic, expand
 from mvff.sim.trajectory import GuidanceMode, Trajectory
@@ -459,11 +460,8 @@ def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: 
     ship = ship if whole else take(ship, live)
     rudder = batch.rudder if whole else take(batch.rudder, live)
     controller = batch.controller if whole else take(batch.controller, live)
-    dt_inner = batch.dt_min / batch.inner_steps
-    for _ in range(batch.inner_steps):
-        error = (target - xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
-        ds, integ = controller.step(error, xs[YAW_RATE], ds, integ, rudder, dt_inner)
-        xs = rk4_step(xs, ds, ship, dt_inner)
+    xs, ds, integ = advance(xs, ds, integ, target, ship, controller, rudder,
+                            batch.dt_min / batch.inner_steps, batch.inner_steps)
     # Current and wind set the ship over ground; the ship model moves it through the water.
     drift = world.drift_nm(t, batch.dt_min, None if whole else live)
     if drift is not None:

@@ -1,0 +1,63 @@
+"""The inner loop of Fig. 4/8: the course controller and the ship model, `inner_steps` times per
+guidance step, for the runs of a batch still going.
+
+Two forms compute the same bits:
+- `advance_numpy`: array operations over the batch, the controller's `CourseController.step` and
+  the ship model's `lee2004.rk4_step` (the documented, pure dynamics);
+- `advance`: one compiled loop per run (mvff/sim/_inner_loop.py, numba), used by the simulator.
+  Profiles put about half of a simulation's time in the numpy form's RK4 (four derivative
+  evaluations, each a stack of six (N,) arrays, per inner step); the compiled loop keeps a run's
+  state in registers over all inner steps.
+The compiled loop does the same floating-point operations in the same order (no fused
+multiply-add, np.clip as max-then-min, Python's float modulo, which numpy's remainder also
+follows), and calls the C library's cos and sin, which numpy's float64 cos and sin agree with
+where tests/mvff/sim/test_inner_loop.py checks them. The test compares both forms bit for bit on
+random states and every packaged scenario's parameters; the regression replay and the nightly
+baseline check it on whole runs.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from mvff.control.course import CourseController, RudderLimits
+from mvff.ships.lee2004 import PSI, YAW_RATE, Lee2004Params, rk4_step
+
+
+def advance_numpy(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.ndarray,
+                  ship: Lee2004Params, controller: CourseController, rudder: RudderLimits,
+                  dt_inner_min: float, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(state (6, n), rudder (n,), integral (n,)) after `steps` inner steps toward heading `target`."""
+    for _ in range(steps):
+        error = (target - x[PSI] + np.pi) % (2.0 * np.pi) - np.pi
+        delta, integral = controller.step(error, x[YAW_RATE], delta, integral, rudder, dt_inner_min)
+        x = rk4_step(x, delta, ship, dt_inner_min)
+    return x, delta, integral
+
+
+def advance(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.ndarray,
+            ship: Lee2004Params, controller: CourseController, rudder: RudderLimits,
+            dt_inner_min: float, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`advance_numpy`, compiled: the same results to the last bit, in new arrays."""
+    n = x.shape[1]
+
+    def column(v) -> np.ndarray:
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
+
+    x = np.array(x, dtype=float, order="C")
+    delta, integral = np.array(column(delta)), np.array(column(integral))
+    _kernel()(x, delta, integral, column(target),
+              column(ship.a_per_min), column(ship.b_min), column(ship.c_per_min), column(ship.f_per_min),
+              column(ship.w_nm_per_rad2), column(ship.thrust_nm_per_min2), column(ship.g1_nm_per_min),
+              column(ship.g2_min_per_nm2), column(ship.sway_damping_per_min),
+              column(controller.kp), column(controller.ki_per_min), column(controller.kd_min),
+              column(rudder.angle_rad), column(rudder.rate_rad_per_min), float(dt_inner_min), int(steps))
+    return x, delta, integral
+
+
+@lru_cache(maxsize=1)
+def _kernel():
+    from mvff.sim._inner_loop import inner_loop
+    return inner_loop
