@@ -204,7 +204,7 @@ def run_fuzzy_engines(cfg: FuzzyConfig) -> Section:
             v1, v2 = (measures[f"windowed {v}, {name} ({firing} terms)"] for v in ("v1", "v2"))
             rows.append(Row(f"fuzzy engine: collision avoidance, {name} ({firing} terms firing)", size, "evals/s",
                             {Engine.MVFF: now}, f"{now.value / numpy_now.value:.2f}x the numpy engine "
-                            f"(windowed, {numpy_now.value / 1e6:.2f} M evals/s); "
+                            f"(windowed, {numpy_now.value:,.0f} evals/s); "
                             f"{now.value / v2.value:.2f}x windowed v2; {now.value / v1.value:.2f}x windowed v1; "
                             f"{now.value / ref:.2f}x the previous 2-term engine on ruspini"))
     sample = [x[:10_000] for x in pool]
