@@ -13,6 +13,13 @@ else. `own_ship` is attached to the ship (x = bow, z = up); a FrameTransform wor
 every step lets the 3D panel follow the ship. Compass heading h becomes the yaw 90 - h (deg)
 about z. Ships are drawn as symbols of `McapOptions.ship_length_m`, not to scale.
 
+Velocity arrows are over ground, like a radar's ground-stabilised true vectors: each ship's
+arrow points along its course over ground with the length its speed over ground covers in
+`McapOptions.vector_time_min`, while its symbol points along its heading, so a ship set by a
+current is seen crabbing. Own ship's ground velocity is the oracles' (`own_velocity_kn`:
+through the water plus the scenario's current and wind drift); the targets' recorded course
+and speed are over ground already.
+
 Time: log_time = start_time_ns + t_min * 60 s, so the timeline reads as elapsed scenario time.
 
 Topics (see `topics`): static scene once at t0 (route, CA circle locked to own_ship, static
@@ -33,6 +40,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from harness.atomic_files import atomic_write_via_path
+from harness.oracles.analysis import own_course_deg, own_velocity_kn
 from mvff.errors import InputError
 from mvff.scenario import ObstacleKind, scenario_to_toml
 from mvff.sim.trajectory import GuidanceMode, Trajectory
@@ -53,7 +61,9 @@ from harness.storage.topics import (
     WORLD_FRAME,
 )
 
-MCAP_FORMAT_VERSION = 1
+# 2: own ship's arrow and metrics are over ground (current and wind drift), the arrow along the
+# course over ground; 1 drew the speed through the water along the heading.
+MCAP_FORMAT_VERSION = 2
 NS_PER_MIN = 60_000_000_000
 
 
@@ -63,7 +73,7 @@ class McapOptions:
 
     ship_length_m / ship_beam_m: 300 x 60 m symbols, big enough to see at a 10 nm view (a real
         ship would be a dot); they are symbols, not hulls.
-    vector_time_min: 6 min velocity vectors, the radar convention of a tenth of an hour.
+    vector_time_min: 6 min velocity vectors (over ground), the radar convention of a tenth of an hour.
     track_updates_max: tracks and path are re-sent in full at most 200 times per run, and
     track_points_max: with at most 500 points each, bounding the file to O(100k) points.
     circle_segments: 72 segments (5 deg) for the collision-avoidance circle.
@@ -87,6 +97,8 @@ METRICS_JSON_SCHEMA: dict[str, Any] = {
         "t_min": {"type": "number"},
         "heading_deg": {"type": "number"},
         "surge_kn": {"type": "number"},
+        "speed_over_ground_kn": {"type": "number", "description": "through the water plus current and wind drift"},
+        "course_over_ground_deg": {"type": "number"},
         "rudder_deg": {"type": "number"},
         "psi_tk_deg": {"type": "number"},
         "psi_ca_deg": {"type": "number"},
@@ -238,8 +250,9 @@ class _Scene:
     def color(self, rgba: tuple[float, float, float, float]):
         return self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
 
-    def ship(self, ns: int, entity_id: str, x: float, y: float, heading_deg: float, speed_kn: float,
-             rgba, label: str, static: bool = False):
+    def ship(self, ns: int, entity_id: str, x: float, y: float, heading_deg: float, course_deg: float,
+             speed_kn: float, rgba, label: str, static: bool = False):
+        """A ship's symbol along heading_deg and its velocity arrow along course_deg (over ground)."""
         m, o = self.m, self.o
         pose = self.pose(x, y, heading_deg)
         kw: dict[str, Any] = {}
@@ -251,7 +264,7 @@ class _Scene:
                                            color=self.color(rgba))]
             vector_m = speed_kn / 60.0 * o.vector_time_min * METRES_PER_NM
             if vector_m > 0:
-                kw["arrows"] = [m.ArrowPrimitive(pose=pose, shaft_length=vector_m, shaft_diameter=o.ship_beam_m / 3,
+                kw["arrows"] = [m.ArrowPrimitive(pose=self.pose(x, y, course_deg), shaft_length=vector_m, shaft_diameter=o.ship_beam_m / 3,
                                                  head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
                                                  color=self.color(rgba))]
         kw["texts"] = [m.TextPrimitive(pose=self.pose(x, y + o.ship_length_m, 90.0, 40.0), billboard=True,
@@ -287,6 +300,7 @@ class _RunSteps:
     own_y: np.ndarray
     heading: np.ndarray
     speed_over_ground_kn: np.ndarray
+    course_over_ground_deg: np.ndarray
     lat: np.ndarray
     lon: np.ndarray
     tx: np.ndarray
@@ -312,6 +326,8 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
     own_x = traj.own_east_nm[k, steps] * METRES_PER_NM
     own_y = traj.own_north_nm[k, steps] * METRES_PER_NM
     heading = traj.own_heading_deg[k, steps]
+    own = traj.select([k])   # the ground velocity of this run alone, not of the whole batch
+    vn, ve = own_velocity_kn(own)
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
     slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
@@ -323,7 +339,8 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
     update_at = set(np.unique(np.round(np.linspace(0, steps.size - 1, min(steps.size, o.track_updates_max)))).astype(int).tolist())
     return _RunSteps(
         steps=steps, t_min=t_min, ns=ns, own_x=own_x, own_y=own_y, heading=heading,
-        speed_over_ground_kn=np.hypot(traj.own_surge_kn[k, steps], traj.own_sway_kn[k, steps]),
+        speed_over_ground_kn=np.hypot(vn[0, steps], ve[0, steps]),
+        course_over_ground_deg=own_course_deg(own)[0, steps],
         lat=lat, lon=lon, tx=tx, ty=ty, tcourse=tcourse, tspeed=tspeed,
         tdist=np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM, tcpa=tcpa, dcpa=dcpa,
         ids=[traj.target_ids(k)[m] for m in slots],
@@ -370,12 +387,15 @@ class _EventLog:
 def _log_ships(chs: _Channels, s: _Scene, run: _RunSteps, j: int, t_ns: int, mode: str) -> list[dict[str, Any]]:
     """Step j's own ship and targets on the ships topic; returns the targets' metrics."""
     entities = [s.ship(t_ns, "own_ship", float(run.own_x[j]), float(run.own_y[j]), float(run.heading[j]),
-                       float(run.speed_over_ground_kn[j]), OWN_RGBA, f"own ship · {mode}")]
+                       float(run.course_over_ground_deg[j]), float(run.speed_over_ground_kn[j]), OWN_RGBA,
+                       f"own ship · {mode}")]
     targets_json = []
     for i, tid in enumerate(run.ids):
         label = " · ".join(x for x in (tid, run.enc[i], f"{run.tdist[i, j]:.2f} nm") if x)
+        # A target's heading is not recorded (only its course and speed over ground), so its
+        # symbol points along its course.
         entities.append(s.ship(t_ns, f"target/{tid}", float(run.tx[i, j]), float(run.ty[i, j]),
-                               float(run.tcourse[i, j]), float(run.tspeed[i, j]),
+                               float(run.tcourse[i, j]), float(run.tcourse[i, j]), float(run.tspeed[i, j]),
                                STATIC_RGBA if run.is_static[i] else TARGET_RGBA, label, static=run.is_static[i]))
         targets_json.append({"id": tid, "encounter": run.enc[i], "distance_nm": _finite(run.tdist[i, j]),
                              "dcpa_nm": _finite(run.dcpa[i, j]), "tcpa_min": _finite(run.tcpa[i, j])})
@@ -393,6 +413,8 @@ def _step_metrics(traj: Trajectory, k: int, run: _RunSteps, j: int, mode: str,
         "t_min": float(run.t_min[j]),
         "heading_deg": _finite(run.heading[j]),
         "surge_kn": _finite(traj.own_surge_kn[k, step]),
+        "speed_over_ground_kn": _finite(run.speed_over_ground_kn[j]),
+        "course_over_ground_deg": _finite(run.course_over_ground_deg[j]),
         "rudder_deg": _finite(traj.rudder_deg[k, step]),
         "psi_tk_deg": _finite(traj.psi_tk_deg[k, step]),
         "psi_ca_deg": _finite(traj.psi_ca_deg[k, step]),

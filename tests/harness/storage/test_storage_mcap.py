@@ -18,7 +18,7 @@ from mvff.errors import InputError
 from mvff.scenario import scenario_from_dict
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
-from harness.storage import read_run_mcap, topics, write_run_mcap
+from harness.storage import McapOptions, read_run_mcap, topics, write_run_mcap
 
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory, without_targets
 
@@ -212,3 +212,48 @@ def test_run_without_targets(tmp_path):
     assert m["targets"] == [] and m["nearest_distance_nm"] is None
     _, ships = run.messages[topics.TOPIC_SCENE_SHIPS][0]
     assert [e.id for e in ships.entities] == ["own_ship"]
+
+
+def _yaw_to_compass_deg(q) -> float:
+    """The compass direction of a pose's x axis (the writer's yaw is 90 - compass)."""
+    return (90.0 - math.degrees(2.0 * math.atan2(q.z, q.w))) % 360.0
+
+
+def _angle_off_deg(a: float, b: float) -> float:
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def test_own_velocity_is_recorded_over_ground_under_a_current(tmp_path):
+    """A 3 kn current setting north-east: the recorded speed and the arrow are the ground track's
+    (its finite difference), not the 15 kn through the water along the heading."""
+    from mvff.sim import SimContext, simulate
+
+    sc = scenario_from_dict({
+        "id": "sog-current", "duration_min": 30.0, "dt_min": 0.1,
+        "own_ship": {"north_nm": 0.0, "east_nm": 0.0, "heading_deg": 0.0, "speed_kn": 15.0,
+                     "waypoints": [{"north_nm": 0.0, "east_nm": 0.0}, {"north_nm": 20.0, "east_nm": 0.0}]},
+        "environment": {"current": {"set_deg": 45.0, "drift_kn": 3.0}}})
+    traj = simulate([sc], SimContext.default())
+    empty = np.zeros((traj.max_targets, traj.n_steps))
+    run = read_run_mcap(write_run_mcap(tmp_path / "current.mcap", traj, 0, tcpa_min=empty, dcpa_nm=empty))
+    metrics = [m for _, m in run.messages[topics.TOPIC_METRICS]]
+    own = [next(e for e in ships.entities if e.id == "own_ship") for _, ships in run.messages[topics.TOPIC_SCENE_SHIPS]]
+    vector_h = McapOptions().vector_time_min / 60.0
+    dt_h = float(traj.t_min[1] - traj.t_min[0]) / 60.0
+    steps = range(150, 250)   # 15 to 25 min: past the start, the ship steering up into the current
+    for j in steps:
+        # Central difference of the recorded ground track.
+        dn = (traj.own_north_nm[0, j + 1] - traj.own_north_nm[0, j - 1]) / (2.0 * dt_h)
+        de = (traj.own_east_nm[0, j + 1] - traj.own_east_nm[0, j - 1]) / (2.0 * dt_h)
+        ground_kn, ground_deg = math.hypot(dn, de), math.degrees(math.atan2(de, dn)) % 360.0
+        water_kn = math.hypot(traj.own_surge_kn[0, j], traj.own_sway_kn[0, j])
+        heading = float(traj.own_heading_deg[0, j]) % 360.0
+        # The case the old writer got wrong: over ground is neither the water speed nor the heading.
+        assert abs(ground_kn - water_kn) > 1.5 and _angle_off_deg(ground_deg, heading) > 5.0
+        arrow, cube = own[j].arrows[0], own[j].cubes[0]
+        assert arrow.shaft_length / METRES_PER_NM / vector_h == pytest.approx(ground_kn, abs=0.01)
+        assert _angle_off_deg(_yaw_to_compass_deg(arrow.pose.orientation), ground_deg) < 0.05
+        assert _angle_off_deg(_yaw_to_compass_deg(cube.pose.orientation), heading) < 1e-6
+        assert metrics[j]["speed_over_ground_kn"] == pytest.approx(ground_kn, abs=0.01)
+        assert _angle_off_deg(metrics[j]["course_over_ground_deg"], ground_deg) < 0.05
+    assert len(own) == len(metrics) == int(traj.active()[0].sum()) > max(steps) + 1
