@@ -264,7 +264,8 @@ class _Scene:
                                            color=self.color(rgba))]
             vector_m = speed_kn / 60.0 * o.vector_time_min * METRES_PER_NM
             if vector_m > 0:
-                kw["arrows"] = [m.ArrowPrimitive(pose=self.pose(x, y, course_deg), shaft_length=vector_m, shaft_diameter=o.ship_beam_m / 3,
+                arrow_pose = pose if course_deg == heading_deg else self.pose(x, y, course_deg)
+                kw["arrows"] = [m.ArrowPrimitive(pose=arrow_pose, shaft_length=vector_m, shaft_diameter=o.ship_beam_m / 3,
                                                  head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
                                                  color=self.color(rgba))]
         kw["texts"] = [m.TextPrimitive(pose=self.pose(x, y + o.ship_length_m, 90.0, 40.0), billboard=True,
