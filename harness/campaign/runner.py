@@ -353,7 +353,7 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
 
         dataset = RunDataset(config.out / DATASET_DIR, run_columns=run_columns(rows))
         stored = store_batch(config.out, dataset, result, campaign=config.name, part_name=unit.part_name,
-                             mcap=config.mcap, worst_n=config.mcap_worst_n)
+                             mcap=config.mcap, worst_n=config.mcap_worst_n, rows=rows)
         written, n_mcap, skipped = stored.runs_written, len(stored.mcap_files), stored.runs_skipped
     summaries = tuple(
         summary_from_row(row, index=k, kind=encounter_kind(k, config.kinds), encounter=primary[i],

@@ -99,9 +99,10 @@ def run_columns(rows) -> RunColumns:
 
 def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, campaign: str,
                 part_name: str = "batch", mcap: McapSelection = McapSelection.FAILURES_AND_WORST,
-                worst_n: int = 5) -> StoredBatch:
+                worst_n: int = 5, rows: Sequence[dict] | None = None) -> StoredBatch:
+    """rows: `result.run_rows()`, when the caller has built them already (a campaign unit)."""
     traj = result.trajectory
-    rows = result.run_rows()
+    rows = result.run_rows() if rows is None else rows
     if dataset.run_columns is None:
         dataset.declare_columns(run_columns(rows))
     write_profile(out_dir, result.context.oracles)     # before the runs that name it

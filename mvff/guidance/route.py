@@ -38,15 +38,18 @@ def leg_geometry(pos: np.ndarray, waypoints: np.ndarray, leg: np.ndarray) -> Leg
 
 
 def advance_legs(pos: np.ndarray, waypoints: np.ndarray, n_waypoints: np.ndarray, leg: np.ndarray,
-                 acceptance_nm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                 acceptance_nm: np.ndarray, geom: LegGeometry | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(new leg index, final waypoint reached).
 
     An intermediate waypoint is passed when the ship is inside its acceptance circle or has run
     past the end of the leg (progress along it >= its length), so an avoidance manoeuvre that
     keeps the ship off the waypoint does not make it circle back. The final waypoint counts as
     reached only inside its acceptance circle.
+
+    geom: `leg_geometry(pos, waypoints, leg)` when the caller has it already.
     """
-    geom = leg_geometry(pos, waypoints, leg)
+    if geom is None:
+        geom = leg_geometry(pos, waypoints, leg)
     last_leg = n_waypoints - 2
     passed = (geom.to_end_nm <= acceptance_nm) | (geom.along_nm >= geom.length_nm)
     new_leg = np.where(passed & (leg < last_leg), leg + 1, leg)

@@ -27,6 +27,11 @@ class ObstacleBatch:
         """(position (N, M, 2), velocity (N, M, 2)) at time t_min: one time, or one per target
         slot (N, M) (the sensor model's report times)."""
         t = np.asarray(t_min, dtype=float)
+        if self.leg_t0_min.shape[-1] == 1:
+            # One leg per slot (every constant-velocity or static target): the leg lookup below
+            # always picks leg 0, so skip it; the arithmetic is the same, so are the results.
+            vel = self.leg_vel[..., 0, :].copy()    # a copy: callers write into what they get
+            return self.leg_pos0[..., 0, :] + vel * (t - self.leg_t0_min[..., 0])[..., None], vel
         idx = np.maximum((self.leg_t0_min <= t[..., None]).sum(axis=-1) - 1, 0)[..., None]
         t0 = np.take_along_axis(self.leg_t0_min, idx, axis=-1)[..., 0]
         p0 = np.take_along_axis(self.leg_pos0, idx[..., None], axis=-2)[..., 0, :]

@@ -481,48 +481,55 @@ PSI_CA = "psi_ca_rad"
 
 
 class Recorder:
-    """Every guidance-step sample of a batch, and the Trajectory made of them."""
+    """Every guidance-step sample of a batch, and the Trajectory made of them.
+
+    Samples are kept step-major, (n_steps, N) and (n_steps, N, M), so that each step writes
+    contiguous rows instead of one strided column per series (about 15x cheaper per step for a
+    batch of 1,000 runs); `trajectory` hands them out as C-contiguous (N, n_steps) and
+    (N, M, n_steps) copies, the layout the Trajectory has always had, with the same values."""
 
     def __init__(self, n: int, m: int, n_steps: int):
-        self.shape = (n, n_steps)
-        self.own = {name: np.zeros((n, n_steps)) for name in (
+        self.shape = (n_steps, n)
+        self.own = {name: np.zeros((n_steps, n)) for name in (
             "north", "east", "psi", "u", "v", "r", "rudder", "psi_d", "cross")}
-        self.speed_cmd = np.full((n, n_steps), np.nan)
+        self.speed_cmd = np.full((n_steps, n), np.nan)
         self.diagnostics: dict[str, np.ndarray] = {}
-        self.mode = np.zeros((n, n_steps), dtype=np.int8)
-        self.leg = np.zeros((n, n_steps), dtype=np.int16)
-        self.target = {name: np.zeros((n, m, n_steps)) for name in ("n", "e", "vn", "ve")}
+        self.mode = np.zeros((n_steps, n), dtype=np.int8)
+        self.leg = np.zeros((n_steps, n), dtype=np.int16)
+        self.target = {name: np.zeros((n_steps, n, m)) for name in ("n", "e", "vn", "ve")}
 
     def sample(self, k: int, x: np.ndarray, delta: np.ndarray, commands: Commands, cross: np.ndarray,
                leg: np.ndarray, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
         own = self.own
-        own["north"][:, k], own["east"][:, k], own["psi"][:, k] = x[NORTH], x[EAST], x[PSI]
-        own["u"][:, k], own["v"][:, k], own["r"][:, k] = x[SURGE], x[SWAY], x[YAW_RATE]
-        own["rudder"][:, k], own["psi_d"][:, k], own["cross"][:, k] = delta, commands.psi_d, cross
-        self.speed_cmd[:, k] = commands.speed
+        own["north"][k], own["east"][k], own["psi"][k] = x[NORTH], x[EAST], x[PSI]
+        own["u"][k], own["v"][k], own["r"][k] = x[SURGE], x[SWAY], x[YAW_RATE]
+        own["rudder"][k], own["psi_d"][k], own["cross"][k] = delta, commands.psi_d, cross
+        self.speed_cmd[k] = commands.speed
         for name, values in commands.diagnostics.items():
             if name not in self.diagnostics:
                 self.diagnostics[name] = np.full(self.shape, np.nan)
-            self.diagnostics[name][:, k] = values
-        self.mode[:, k], self.leg[:, k] = commands.mode, leg
+            self.diagnostics[name][k] = values
+        self.mode[k], self.leg[k] = commands.mode, leg
         self.targets(k, tgt_pos, tgt_vel)
 
     def targets(self, k: int, tgt_pos: np.ndarray, tgt_vel: np.ndarray) -> None:
         tg = self.target
-        tg["n"][:, :, k], tg["e"][:, :, k] = tgt_pos[..., 0], tgt_pos[..., 1]
-        tg["vn"][:, :, k], tg["ve"][:, :, k] = tgt_vel[..., 0], tgt_vel[..., 1]
+        tg["n"][k], tg["e"][k] = tgt_pos[..., 0], tgt_pos[..., 1]
+        tg["vn"][k], tg["ve"][k] = tgt_vel[..., 0], tgt_vel[..., 1]
 
     def hold_after(self, k: int) -> None:
         """Every run has ended at step k: own ships stay as they are from k + 1 on."""
         for series in (*self.own.values(), self.speed_cmd, *self.diagnostics.values()):
-            series[:, k + 1:] = series[:, k, None]
-        self.mode[:, k + 1:] = GuidanceMode.FINISHED
-        self.leg[:, k + 1:] = self.leg[:, k, None]
+            series[k + 1:] = series[k]
+        self.mode[k + 1:] = GuidanceMode.FINISHED
+        self.leg[k + 1:] = self.leg[k]
 
     def trajectory(self, batch: ScenarioBatch, t_grid: np.ndarray, goal_time: np.ndarray) -> Trajectory:
-        own, tg = self.own, self.target
-        diagnostics = dict(self.diagnostics)
-        nan = np.full(self.shape, np.nan)
+        # Each step-major series is released once copied (the recorder is done), so the peak
+        # holds one extra series, not a second copy of all of them.
+        own, tg, diagnostics = (_run_major_all(self.own), _run_major_all(self.target),
+                                _run_major_all(self.diagnostics))
+        nan = np.full(self.shape[::-1], np.nan)
         psi_tk, psi_ca = diagnostics.pop(PSI_TK, nan), diagnostics.pop(PSI_CA, nan)
         speed = np.hypot(tg["vn"], tg["ve"])
         return Trajectory(
@@ -538,8 +545,8 @@ class Recorder:
             psi_tk_deg=compass_deg(psi_tk),
             psi_ca_deg=np.degrees(psi_ca),
             psi_d_deg=compass_deg(own["psi_d"]),
-            mode=self.mode,
-            leg_index=self.leg,
+            mode=_run_major(self.mode),
+            leg_index=_run_major(self.leg),
             cross_track_nm=own["cross"],
             target_north_nm=tg["n"],
             target_east_nm=tg["e"],
@@ -548,9 +555,19 @@ class Recorder:
             target_present=batch.obstacles.present.copy(),
             goal_reached=~np.isnan(goal_time),
             goal_time_min=goal_time,
-            speed_cmd_kn=nm_per_min_to_kn(self.speed_cmd),
+            speed_cmd_kn=nm_per_min_to_kn(_run_major(self.speed_cmd)),
             diagnostics=diagnostics,
         )
+
+
+def _run_major(step_major: np.ndarray) -> np.ndarray:
+    """(n_steps, N[, M]) samples as a C-contiguous (N[, M], n_steps) array."""
+    return np.ascontiguousarray(np.moveaxis(step_major, 0, -1))
+
+
+def _run_major_all(series: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """`_run_major` of every series, emptying `series` as it goes."""
+    return {name: _run_major(series.pop(name)) for name in list(series)}
 
 
 # --------------------------------------------------------------------------------- the loop
@@ -591,11 +608,14 @@ def _run(batch: ScenarioBatch, groups: Sequence[NavigatorGroup]) -> Trajectory:
         tgt_pos, tgt_vel = motion.at(t)
         # The navigators see the targets through the sensor model; the recording keeps the truth.
         seen_pos, seen_vel, seen_present = world.sensed_targets(k, t, pos, tgt_pos, tgt_vel, batch.obstacles.present)
-        leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm)
+        geom = leg_geometry(pos, batch.waypoints, leg)
+        new_leg, reached = advance_legs(pos, batch.waypoints, batch.n_waypoints, leg, batch.acceptance_nm, geom)
+        if not np.array_equal(new_leg, leg):     # else the geometry of the legs is that one
+            geom = leg_geometry(pos, batch.waypoints, new_leg)
+        leg = new_leg
         newly = reached & ~finished
         goal_time[newly] = t
         finished |= newly | (t >= batch.duration_min - 1e-9)
-        geom = leg_geometry(pos, batch.waypoints, leg)
         # A run that has ended keeps its last commands: they must not depend on what the other
         # runs of the batch still do (a batch of N equals N batches of one).
         guide(groups, commands, ~ended_before, t, x, geom, batch, seen_pos, seen_vel, seen_present, world)

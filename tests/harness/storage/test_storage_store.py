@@ -128,3 +128,15 @@ def test_storing_a_batch_records_the_evaluations_cpa_and_computes_none(tmp_path,
                     for _, m in run.messages[topics.TOPIC_METRICS]]
         assert recorded == [(float(stored_cpa.dcpa_nm[i, slot, j]), float(stored_cpa.tcpa_min[i, slot, j]))
                             for j in active]
+
+
+def test_store_batch_with_the_callers_rows_stores_what_it_would_build(tmp_path, result):
+    """A campaign unit hands store_batch the run rows it built already: the same table."""
+    tables = []
+    for name, rows in (("built", None), ("given", result.run_rows())):
+        out = tmp_path / name
+        store_batch(out, RunDataset(out / "dataset"), result, campaign="c", mcap=McapSelection.NONE, rows=rows)
+        runs = load_stored_runs(out).runs
+        # part_id names the write (unique per part file), not what is stored in it.
+        tables.append(runs.drop(columns="part_id").sort_values("run_id").reset_index(drop=True))
+    assert tables[0].equals(tables[1])

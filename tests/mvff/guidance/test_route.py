@@ -36,3 +36,14 @@ def test_waypoint_is_passed_inside_acceptance_or_past_the_leg_end_final_only_ins
     pos = np.array([[10.0, 9.6], [12.0, 10.5], [10.0, 11.0]])
     leg, reached = advance_legs(pos, WPS, n, np.ones(3, int), acc)
     assert leg.tolist() == [1, 1, 1] and reached.tolist() == [True, False, False]
+
+
+def test_advance_legs_with_the_callers_geometry_is_the_same_as_without():
+    """The simulator hands advance_legs the geometry it computed for the same legs."""
+    acc = np.full(3, 0.5)
+    n = np.full(3, 3)
+    pos = np.array([[9.7, 0.1], [10.2, 3.0], [9.0, 0.0]])
+    legs = np.zeros(3, int)
+    given = advance_legs(pos, WPS, n, legs, acc, leg_geometry(pos, WPS, legs))
+    own = advance_legs(pos, WPS, n, legs, acc)
+    assert all(np.array_equal(a, b) for a, b in zip(given, own))

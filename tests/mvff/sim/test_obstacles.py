@@ -80,3 +80,26 @@ def test_batches_pad_missing_obstacles_and_legs():
     pos, _ = batch.at(100.0)
     np.testing.assert_allclose(pos[1, 0], [10.0, 0.0])
     assert batch.leg_t0_min[1, 1, 1] == pytest.approx(10.0)                  # 1 nm at 0.1 nm/min
+
+
+def test_single_leg_batches_skip_the_leg_lookup_with_the_same_bits():
+    """A batch whose targets have one leg each (all constant-velocity or static) takes a short
+    path in `at`; padded with a never-reached second leg it takes the general one: same bits,
+    for one time and for one time per slot (the sensor model's report times)."""
+    from dataclasses import replace
+
+    batch = build_obstacles([scenario_with(
+        {"id": "e", "kind": "moving", "north_nm": 0.3, "east_nm": -1.7, "course_deg": 33.3, "speed_kn": 11.7},
+        {"id": "rock", "kind": "static", "north_nm": 3.0, "east_nm": -2.0},
+        {"id": "sw", "kind": "moving", "north_nm": 1.0, "east_nm": 1.0, "course_deg": 225.0, "speed_kn": 6.1})])
+    assert batch.leg_t0_min.shape[-1] == 1
+    pad = lambda a, value: np.concatenate([a, np.full_like(a[..., :1], value)], axis=-1)  # noqa: E731
+    general = replace(batch, leg_t0_min=pad(batch.leg_t0_min, np.inf),
+                      leg_pos0=np.concatenate([batch.leg_pos0, batch.leg_pos0 * 0.0], axis=-2),
+                      leg_vel=np.concatenate([batch.leg_vel, batch.leg_vel * 0.0], axis=-2))
+    for t in (0.0, 0.1, 17.3, 1e4, np.array([[0.0, 3.7, 41.9]])):
+        for short, long in zip(batch.at(t), general.at(t)):
+            assert short.tobytes() == long.tobytes()
+    pos, vel = batch.at(5.0)
+    vel[...] = 99.0                 # callers (the coupled traffic) write into what they get
+    assert not (batch.leg_vel == 99.0).any()
