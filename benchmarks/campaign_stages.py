@@ -5,8 +5,8 @@ processes and are not seen) with a CPU-time counter (`time.process_time`) around
 function: generation, the simulation and its parts (navigators, fuzzy engine, course controller,
 ship model, target motion, route geometry, recording), judging, the run rows, storage (Parquet,
 MCAP) and the summaries. It prints one markdown table: inclusive CPU seconds per stage, calls,
-and share of the campaign command's CPU time. Parts are indented under their stage, so shares
-of parts add up to at most their stage's.
+and share of the campaign command's CPU time. Parts follow their stage, marked "·" per level,
+so the shares of parts add up to at most their stage's.
 
 `--counterfactual` adds a second table: the first work unit's scenarios simulated alone and
 with their counterfactual runs (`harness.pipeline.simulate_runs`), best of 2 each, which is
@@ -143,7 +143,7 @@ def stage_table(total_s: float, counters: Counters, stages: Sequence[Stage] = ST
         if stage.label not in counters.seconds:
             continue
         s = counters.seconds[stage.label]
-        indent = "&nbsp;&nbsp;" * 2 * stage.depth
+        indent = "· " * stage.depth
         lines.append(f"| {indent}{stage.label} | {s:.2f} | {counters.calls[stage.label]:,} | {s / total_s:.1%} |")
     top = sum(counters.seconds.get(s.label, 0.0) for s in stages if s.depth == 0)
     lines.append(f"| other (planning, imports made during the run, report) | {total_s - top:.2f} | | "

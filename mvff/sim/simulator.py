@@ -484,8 +484,8 @@ class Recorder:
     """Every guidance-step sample of a batch, and the Trajectory made of them.
 
     Samples are kept step-major, (n_steps, N) and (n_steps, N, M), so that each step writes
-    contiguous rows instead of one strided column per series (about 15x cheaper per step for a
-    batch of 1,000 runs); `trajectory` hands them out as C-contiguous (N, n_steps) and
+    contiguous rows instead of one strided column per series (6x less CPU over a 1,000-encounter
+    campaign, docs/benchmarks.md); `trajectory` hands them out as C-contiguous (N, n_steps) and
     (N, M, n_steps) copies, the layout the Trajectory has always had, with the same values."""
 
     def __init__(self, n: int, m: int, n_steps: int):
