@@ -6,6 +6,8 @@ import time
 
 from benchmarks.campaign_stages import STAGES, Counters, Stage, instrument, main, run_campaign_counted, stage_table
 
+INNER_LOOP = "course controller and ship model (compiled inner loop)"
+
 
 def test_every_stage_names_a_function_that_exists():
     counters = Counters()
@@ -30,17 +32,17 @@ def test_a_small_campaign_is_broken_down_into_its_stages(capsys):
     total, code, counters, first_unit = run_campaign_counted(args)
     assert code in (0, 1)                       # 1: some oracle failed, still a full campaign
     assert 0 < total <= time.process_time() - start
-    for label in ("generation: encounters", "simulation (runs and counterfactuals)", "ship model (RK4)",
+    for label in ("generation: encounters", "simulation (runs and counterfactuals)", INNER_LOOP,
                   "judging (classify, evaluate, oracles, metrics, run ids)", "summaries"):
         assert counters.seconds[label] > 0 and counters.calls[label] >= 1, label
     assert counters.calls["summaries"] == 3 and "MCAP recordings" not in counters.calls   # no --out
     # Parts never exceed their stage.
-    assert counters.seconds["ship model (RK4)"] <= counters.seconds["ship motion (integrate)"]
+    assert counters.seconds[INNER_LOOP] <= counters.seconds["ship motion (integrate)"]
     assert counters.seconds["ship motion (integrate)"] <= counters.seconds["simulation (runs and counterfactuals)"]
     scenarios, ctx = first_unit
     assert len(scenarios) == 3 and ctx.oracles is not None
     table = stage_table(total, counters)
-    assert table[-1].startswith("| **campaign command** |") and any("ship model (RK4)" in row for row in table)
+    assert table[-1].startswith("| **campaign command** |") and any(INNER_LOOP in row for row in table)
 
 
 def test_more_than_one_worker_is_refused():
