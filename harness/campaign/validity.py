@@ -9,7 +9,7 @@ The navigators are every `NavigatorKind` by default, so a navigator added to the
 measured without any change here; `--navigator` narrows the list.
 
     python -m harness.campaign.validity --count 10000 --workers 2 [--navigator NAME ...]
-        [--oracles FILE] [--seed N] [--out DIR]
+        [--oracles FILE] [--seed N] [--out DIR [--mcap none|worst|...]]
 
 prints the table as markdown (docs/oracle_validity.md holds the 10,000-encounter one) and exits
 1 if some oracle has no passing or no failing navigator.
@@ -110,6 +110,7 @@ def oracle_validity(summaries: Iterable[RunSummary], navigators: Sequence[str] |
 def main(argv: Sequence[str] | None = None) -> int:
     from harness.campaign.runner import CampaignConfig, Profile, run_campaign
     from harness.oracles import oracle_profile_option
+    from harness.storage.store import McapSelection
     from mvff.errors import InputError
     from mvff.scenario import NavigatorKind
 
@@ -121,13 +122,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--workers", type=int)
     p.add_argument("--oracles", type=Path, metavar="FILE", help="oracle profile TOML (default: the packaged one)")
     p.add_argument("--out", type=Path, metavar="DIR", help="store the runs under DIR (a rerun resumes)")
+    p.add_argument("--mcap", default=McapSelection.WORST.value, choices=[m.value for m in McapSelection],
+                   help="which stored runs get an MCAP recording (default worst, as mvff campaign; "
+                        "none stores only the Parquet tables, several times faster)")
     p.add_argument("--pass-rate", type=float, default=DEFAULT_PASS_RATE)
     p.add_argument("--fail-rate", type=float, default=DEFAULT_FAIL_RATE)
     args = p.parse_args(argv)
     try:
         navigators = tuple(args.navigator) if args.navigator else tuple(k.value for k in NavigatorKind)
         config = CampaignConfig(profile=Profile.NIGHTLY, seed=args.seed, count=args.count,
-                                navigators=navigators, workers=args.workers, out=args.out,
+                                navigators=navigators, workers=args.workers, out=args.out, mcap=McapSelection(args.mcap),
                                 oracles=oracle_profile_option(args.oracles))
         result = run_campaign(config, progress=sys.stderr.isatty())
     except InputError as exc:

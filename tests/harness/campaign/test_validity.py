@@ -105,3 +105,19 @@ def test_pass_and_fail_bars():
     assert row.passing == ("a",) and row.failing == ("b",) and row.discriminates
     assert row.counts == {"a": (19, 20), "b": (4, 5), "c": (9, 10)}
     assert "19/20 (95.0 %)" in oracle_validity(runs).render()
+
+
+def test_the_command_stores_without_recordings_when_asked(tmp_path, capsys):
+    from harness.campaign.validity import main
+    code = main(["--count", "7", "--navigator", "track-keeping", "--workers", "1", "--out", str(tmp_path),
+                 "--mcap", "none"])
+    assert code in (0, 1)                    # 1: with one navigator no oracle has both a pass and a fail
+    assert list((tmp_path / "dataset").rglob("*.parquet")) and not list(tmp_path.rglob("*.mcap"))
+    assert "7 run(s)" in capsys.readouterr().out
+
+
+def test_an_unknown_recording_choice_is_a_usage_error(capsys):
+    from harness.campaign.validity import main
+    with pytest.raises(SystemExit) as exit_:
+        main(["--count", "7", "--mcap", "some"])
+    assert exit_.value.code == 2 and "invalid choice: 'some'" in capsys.readouterr().err
