@@ -15,8 +15,9 @@ operations in the same order:
   with fewer than 4 inputs are padded with inputs of one term whose membership is exactly 1,
   which leaves min and product unchanged (t(m, 1) = m exactly);
 - both sums added term after term in the corners' lexicographic order. Rules of zero strength
-  are left out (adding +0 changes no non-zero partial sum; the numerator's zero sign is made +0
-  at the end, as the numpy engine does), so only the firing terms of each input are visited.
+  are left out (adding +0 changes no non-zero partial sum; a numerator that is zero is made +0
+  at the end, as the numpy engine's long-batch path does, so the sign of a zero result is the
+  one place the two may differ), so only the firing terms of each input are visited.
 No fast-math: numba compiles IEEE operations without contraction into fused multiply-adds.
 
 numba is imported on first use, so commands that never infer do not pay its import, and the
