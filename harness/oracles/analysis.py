@@ -43,6 +43,7 @@ navigator sees; no oracle or metric uses it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -208,6 +209,23 @@ def no_risk_note(config: OracleConfig) -> str:
     """Why an encounter oracle does not apply to a target whose judging window never opened."""
     return (f"the encounter never posed a risk before the CPA (TCPA <= {config.risk_tcpa_min:g} min "
             f"with DCPA < {config.risk_dcpa_nm:g} nm, or range <= {config.risk_range_nm:g} nm)")
+
+
+def not_applicable_notes(types: np.ndarray, an: EncounterAnalysis, config: OracleConfig, role: np.ndarray,
+                         role_text: str, *checks: tuple[np.ndarray, Callable[[int, int], str]]) -> np.ndarray:
+    """Why an encounter oracle does not apply, per target (N, M) object array, "" where it does
+    or the target is absent: the first of these that fails, in order: the encounter type is the
+    oracle's `role` (else "... is not {role_text}"), its judging window opened (`no_risk_note`),
+    then each (holds (N, M), reason(n, j)) of `checks`."""
+    note = np.full(types.shape, "", dtype=object)
+    for n, j in zip(*np.nonzero(an.present)):
+        if not role[n, j]:
+            note[n, j] = f"encounter type '{types[n, j]}' is not {role_text}"
+        elif not an.opened[n, j]:
+            note[n, j] = no_risk_note(config)
+        else:
+            note[n, j] = next((reason(n, j) for holds, reason in checks if not holds[n, j]), "")
+    return note
 
 
 def _check_counterfactual(traj: Trajectory, cf: Trajectory) -> None:

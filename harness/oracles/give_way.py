@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from harness.oracles.analysis import (
-    EncounterAnalysis, first_true, masked_max, masked_min, no_risk_note, take_t,
+    EncounterAnalysis, first_true, masked_max, masked_min, not_applicable_notes, take_t,
 )
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
@@ -27,14 +27,7 @@ def _applicability(types: np.ndarray, an: EncounterAnalysis, roles: tuple[str, .
                    config: OracleConfig) -> tuple[np.ndarray, np.ndarray]:
     """(applicable (N, M), why-not note (N, M) object array)."""
     role = np.isin(types, roles) & an.present
-    applicable = role & an.opened
-    note = np.full(types.shape, "", dtype=object)
-    for n, j in zip(*np.nonzero(an.present & ~applicable)):
-        if not role[n, j]:
-            note[n, j] = f"encounter type '{types[n, j]}' is not one of: {', '.join(roles)}"
-        else:
-            note[n, j] = no_risk_note(config)
-    return applicable, note
+    return role & an.opened, not_applicable_notes(types, an, config, role, f"one of: {', '.join(roles)}")
 
 
 def _starboard_roles(config: OracleConfig) -> tuple[str, ...]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from harness.oracles.analysis import (
-    EncounterAnalysis, first_excursion, first_true, masked_max, masked_min, no_risk_note, take_t,
+    EncounterAnalysis, first_excursion, first_true, masked_max, masked_min, not_applicable_notes, take_t,
 )
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
@@ -29,18 +29,10 @@ def _applicability(types: np.ndarray, an: EncounterAnalysis, config: OracleConfi
                    ) -> tuple[np.ndarray, np.ndarray]:
     role = np.isin(types, STAND_ON_TYPES) & an.present
     held = an.obligation.any(axis=-1)
-    applicable = role & an.opened & held
-    note = np.full(types.shape, "", dtype=object)
-    for n, j in zip(*np.nonzero(an.present & ~applicable)):
-        if not role[n, j]:
-            note[n, j] = f"encounter type '{types[n, j]}' is not stand-on"
-        elif not an.opened[n, j]:
-            note[n, j] = no_risk_note(config)
-        else:
-            note[n, j] = (f"the obligation never held: when the risk began TCPA < "
-                          f"{config.stand_on_overdue_tcpa_min:g} min or range < "
-                          f"{config.stand_on_imminent_range_nm:g} nm")
-    return applicable, note
+    never_held = (f"the obligation never held: when the risk began TCPA < {config.stand_on_overdue_tcpa_min:g} min "
+                  f"or range < {config.stand_on_imminent_range_nm:g} nm")
+    return role & an.opened & held, not_applicable_notes(types, an, config, role, "stand-on",
+                                                         (held, lambda n, j: never_held))
 
 
 class StandOnCourse(Oracle):
@@ -175,21 +167,17 @@ class StandOnMustAct(Oracle):
         actual = np.where(acted, t[i_must] - t[i_act], t[i_must] - t[an.i_cpa] - dt)
         passed = acted & (actual >= 0.0)
 
-        why = np.full(types.shape, "", dtype=object)
+        why = not_applicable_notes(
+            types, an, config, role, "stand-on",
+            (~gave_way, lambda n, j: (f"the target gave way: from the risk's start its course changed by up to "
+                                      f"{gw_course[n, j]:.1f} deg and its speed by up to {gw_speed[n, j]:.2f} of "
+                                      f"it (tolerances {course_tol:g} deg, {speed_tol:g}), first at t "
+                                      f"{t[i_gave[n, j]]:.1f} min; Rule 17(b) is not judged")),
+            (threat, lambda n, j: (f"standing on, the target would pass at {dcpa_must[n, j]:.2f} nm (DCPA at "
+                                   f"the must-act point, >= {config.min_passing_dist_nm:g} nm): no collision "
+                                   f"to avoid")))
         note = np.full(types.shape, "", dtype=object)
         for n, j in zip(*np.nonzero(an.present)):
-            if not role[n, j]:
-                why[n, j] = f"encounter type '{types[n, j]}' is not stand-on"
-            elif not an.opened[n, j]:
-                why[n, j] = no_risk_note(config)
-            elif gave_way[n, j]:
-                why[n, j] = (f"the target gave way: from the risk's start its course changed by up to "
-                             f"{gw_course[n, j]:.1f} deg and its speed by up to {gw_speed[n, j]:.2f} of it "
-                             f"(tolerances {course_tol:g} deg, {speed_tol:g}), first at t "
-                             f"{t[i_gave[n, j]]:.1f} min; Rule 17(b) is not judged")
-            elif not threat[n, j]:
-                why[n, j] = (f"standing on, the target would pass at {dcpa_must[n, j]:.2f} nm (DCPA at the "
-                             f"must-act point, >= {config.min_passing_dist_nm:g} nm): no collision to avoid")
             point = (f"must-act point t {t[i_must[n, j]]:.1f} min (standing on: TCPA {tcpa_must[n, j]:.2f} min, "
                      f"range {range_must[n, j]:.2f} nm)" if reached[n, j] else
                      f"the CPA at t {t[i_must[n, j]]:.1f} min came before the must-act point and stands for it")
@@ -230,16 +218,10 @@ class StandOnNoPortTurn(Oracle):
         most_port, i_most = masked_min(an.alteration_deg, free)
         _, i_viol = first_true(free & (an.alteration_deg < -tol))
         passed = most_port >= -tol
-        why = np.full(types.shape, "", dtype=object)
-        for n, j in zip(*np.nonzero(an.present & ~applicable)):
-            if not role[n, j]:
-                why[n, j] = f"encounter type '{types[n, j]}' is not {CROSSING_STAND_ON}"
-            elif not an.opened[n, j]:
-                why[n, j] = no_risk_note(config)
-            else:
-                why[n, j] = (f"the CPA came before the stand-on obligation ended (TCPA < "
-                             f"{config.stand_on_overdue_tcpa_min:g} min or range < "
-                             f"{config.stand_on_imminent_range_nm:g} nm)")
+        too_soon = (f"the CPA came before the stand-on obligation ended (TCPA < "
+                    f"{config.stand_on_overdue_tcpa_min:g} min or range < {config.stand_on_imminent_range_nm:g} nm)")
+        why = not_applicable_notes(types, an, config, role, CROSSING_STAND_ON,
+                                   (free.any(axis=-1), lambda n, j: too_soon))
         return self._per_target(
             traj, an, types, applicable=applicable, passed=passed, actual=most_port,
             margin=most_port + tol, t_index=np.where(passed, i_most, i_viol),
