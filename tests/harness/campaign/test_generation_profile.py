@@ -25,6 +25,13 @@ def _write(tmp_path: Path, text: str) -> Path:
     return path
 
 
+def _assert_rejected_naming_file_and_field(tmp_path: Path, text: str, field: str) -> None:
+    path = _write(tmp_path, text)
+    with pytest.raises(InputError) as info:
+        load_generation_profile(path)
+    assert str(path) in str(info.value) and field in str(info.value), str(info.value)
+
+
 def test_the_packaged_example_loads() -> None:
     profile = load_generation_profile(EXAMPLE)
     assert len(profile.kinds()) == 7
@@ -44,10 +51,7 @@ def test_the_packaged_example_loads() -> None:
     ("[ranges]\ndcpa_max_nm = 5.0", "ranges.dcpa_max_nm"),
 ])
 def test_bad_profiles_are_errors_naming_file_and_field(tmp_path: Path, text: str, field: str) -> None:
-    path = _write(tmp_path, text)
-    with pytest.raises(InputError) as info:
-        load_generation_profile(path)
-    assert str(path) in str(info.value) and field in str(info.value), str(info.value)
+    _assert_rejected_naming_file_and_field(tmp_path, text, field)
 
 
 def test_types_narrow_within_the_profile() -> None:
@@ -128,10 +132,7 @@ def test_cli_generation_and_types(tmp_path: Path, capsys) -> None:
     ('[realism.reactive.navigator]\nkind = "mvff"\nrule_base = "nope"', "realism.reactive.navigator.rule_base"),
 ])
 def test_bad_reactive_factors_are_errors_naming_file_and_field(tmp_path: Path, text: str, field: str) -> None:
-    path = _write(tmp_path, text)
-    with pytest.raises(InputError) as info:
-        load_generation_profile(path)
-    assert str(path) in str(info.value) and field in str(info.value), str(info.value)
+    _assert_rejected_naming_file_and_field(tmp_path, text, field)
 
 
 def _reactive(tmp_path: Path, body: str) -> GenerationProfile:
