@@ -1,4 +1,5 @@
-"""Every committed regression replays exactly against its sidecar, alone and through `mvff run`.
+"""Every committed regression replays against its sidecar, alone and through `mvff run`: the
+same verdicts, the same numbers within `REPLAY_TOLERANCE`.
 
 A failure here means the navigator, simulator, oracles or rule base changed what a known
 scenario produces. If the change is intended, re-record: `python -m harness.regressions
@@ -40,7 +41,11 @@ def _explain(res) -> str:
 def test_replays_exactly(path, harness_ctx):
     res = replay(path, harness_ctx)
     assert res.matches, f"{path.name} diverged: {_explain(res)}"
-    assert res.actual.failing_oracles == res.expected.failing_oracles
+    # The same verdicts in the same order; their numbers agree within REPLAY_TOLERANCE (checked
+    # by `matches`), not to the bit: a sidecar recorded under one numpy build replays under
+    # another with the last bits moved (3e-14 deg in an action-readily-apparent angle between
+    # two numpy 2.x releases), which is not a divergence.
+    assert [f.key for f in res.actual.failing_oracles] == [f.key for f in res.expected.failing_oracles]
 
 
 @pytest.fixture(scope="module")
