@@ -8,7 +8,9 @@ Two forms are read (`situation_forms`, `situation_models`): what trafficgen 0.9 
 Conversion:
 - The origin of the local frame is the own ship's start (first waypoint, else
   `initial.position`); every lat/lon goes through `mvff.units.latlon_to_ne_nm`.
-- Own ship: starts at its first waypoint and follows the rest. Its speed is the first leg's sog
+- Own ship: starts at its first waypoint and follows the route from there; the route, start
+  included, becomes its waypoints (in mvff the first waypoint is the start of the first leg, not
+  a goal, so a file's route and an mvff route read alike). Its speed is the first leg's sog
   (else the start speed, `initial.sog`); mvff's own ship has one speed, so later leg speeds are
   not used. Heading: `initial.heading`, else `initial.cog`, else the bearing of the first leg.
   An own ship without a route gets one goal ahead on its course, `own_goal_horizon_min` away.
@@ -22,7 +24,7 @@ Conversion:
 - Ship dimensions (trafficgen's `static.dimensions.length/width`, 0.0.7's `static.length/width`,
   metres) become the ship's `length_m` and `beam_m`; `harness.interop.situation_export` writes
   them back.
-- Consecutive waypoints closer than `_SAME_POINT_NM` are merged (trafficgen writes a target with
+- Consecutive waypoints closer than `SAME_POINT_NM` are merged (trafficgen writes a target with
   sog 0 as two identical waypoints; a zero-length leg has no direction).
 """
 
@@ -43,7 +45,7 @@ from mvff.scenario import NavigatorKind, Scenario
 from mvff.units import MINUTES_PER_HOUR, compass_deg, latlon_to_ne_nm
 
 # Two positions this close (about 2 mm) are one point; trafficgen rounds lat/lon to 1e-8 deg.
-_SAME_POINT_NM = 1e-6
+SAME_POINT_NM = 1e-6
 
 SITUATION_ID_PREFIX = "ms"
 SITUATION_ID_HASH_LEN = 10
@@ -114,7 +116,7 @@ def _route(track: Track, origin: tuple[float, float], source: str) -> _Route:
                 "a speed over ground in knots (sog >= 0) for this leg, or a start speed (initial.sog)",
                 "nothing",
             )
-        if math.hypot(north[k + 1] - kept_n[-1], east[k + 1] - kept_e[-1]) < _SAME_POINT_NM:
+        if math.hypot(north[k + 1] - kept_n[-1], east[k + 1] - kept_e[-1]) < SAME_POINT_NM:
             continue
         kept_n.append(float(north[k + 1]))
         kept_e.append(float(east[k + 1]))
@@ -141,7 +143,10 @@ def _own_ship(track: Track, origin: tuple[float, float], settings: ImportSetting
     route = _route(track, origin, source)
     if route.speeds:
         speed = route.speeds[0]
-        goals = list(zip(route.north_nm[1:], route.east_nm[1:]))
+        # The whole route, start included: an mvff route's first waypoint is the start of its
+        # first leg (OwnShipSpec), so dropping the start would make the ship join the extension
+        # of the file's second leg instead of sailing its first.
+        goals = list(zip(route.north_nm, route.east_nm))
         first_leg_bearing = _bearing_deg(route.north_nm[1] - route.north_nm[0], route.east_nm[1] - route.east_nm[0])
     else:
         speed = track.start_speed
@@ -168,7 +173,7 @@ def _own_ship(track: Track, origin: tuple[float, float], settings: ImportSetting
         "waypoints": [{"north_nm": n, "east_nm": e} for n, e in goals],
     }
     spec.update(_size(track))
-    path_pts = [(route.north_nm[0], route.east_nm[0]), *goals]
+    path_pts = goals if route.speeds else [(route.north_nm[0], route.east_nm[0]), *goals]
     route_nm = sum(math.hypot(n1 - n0, e1 - e0) for (n0, e0), (n1, e1) in zip(path_pts, path_pts[1:]))
     return spec, route_nm / (speed.value_kn / MINUTES_PER_HOUR)
 

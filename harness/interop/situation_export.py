@@ -2,8 +2,11 @@
 
 The inverse of `harness.interop.maritime_schema` for what that reads:
 - positions: lat/lon about the scenario's origin (`mvff.units.ne_nm_to_latlon`);
-- own ship: its start and its waypoints as one route, every leg at its service speed
-  (`leg.sog`), `initial` with position, sog, cog and heading;
+- own ship: its route from its start, every leg at its service speed (`leg.sog`), `initial`
+  with position, sog, cog and heading. A single waypoint is sailed to from the start; with more,
+  the start must lie on the first leg (waypoint 1 -> 2, where an mvff route begins), else no
+  trafficgen route sails what mvff sails and the export is an InputError naming
+  `own_ship.waypoints`;
 - a routed target: its route points as waypoints; `leg.sog` of waypoint i is the speed of the leg
   arriving at i (trafficgen's RTZ reading), waypoint 0 carrying the first leg's speed;
 - a constant-velocity target: `initial` position, sog and cog, no route;
@@ -42,10 +45,12 @@ are dropped like own ship's.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 from harness.atomic_files import write_json_atomic
+from harness.interop.maritime_schema import SAME_POINT_NM
 from mvff.errors import InputError, raise_all
 from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario, SensorSpec
 from mvff.units import ne_nm_to_latlon
@@ -65,9 +70,39 @@ def _static(ident: str, name: str, length_m: float | None, beam_m: float | None)
     return static
 
 
-def _own_ship(scenario: Scenario) -> dict[str, Any]:
+def _own_route(scenario: Scenario) -> tuple[list[tuple[float, float]], list[InputError]]:
+    """Own ship's route as a trafficgen route (start first), or an InputError when no trafficgen
+    route sails what the scenario sails.
+
+    A single waypoint is sailed to from the start, so the route is (start, waypoint). With more,
+    the first waypoint is the start of the first leg (OwnShipSpec): a start on that leg gives the
+    route (start, waypoint 2, ...); a start anywhere else makes mvff's ship turn to join the
+    leg's line, which a route from the start through waypoint 1 does not describe."""
     own = scenario.own_ship
-    points = [(own.north_nm, own.east_nm)] + [(w.north_nm, w.east_nm) for w in own.waypoints]
+    start = (own.north_nm, own.east_nm)
+    points = [(w.north_nm, w.east_nm) for w in own.waypoints]
+    if len(points) == 1:
+        return [start, points[0]], []
+    (n0, e0), (n1, e1) = points[0], points[1]
+    leg_n, leg_e = n1 - n0, e1 - e0
+    length = math.hypot(leg_n, leg_e)
+    if length < SAME_POINT_NM:          # a zero-length first leg has no line: the start must be on it
+        along, off = 0.0, math.hypot(start[0] - n0, start[1] - e0)
+    else:
+        along = ((start[0] - n0) * leg_n + (start[1] - e0) * leg_e) / length
+        off = abs((start[0] - n0) * leg_e - (start[1] - e0) * leg_n) / length
+    if off < SAME_POINT_NM and -SAME_POINT_NM < along < max(length, SAME_POINT_NM):
+        return [start, *points[1:]], []
+    return [], [InputError(
+        f"scenario {scenario.id}", "own_ship.waypoints",
+        "a route whose first leg (waypoint 1 -> 2) passes through the own ship's start: mvff's ship "
+        f"joins that leg's line from a start {off:.3f} nm off it, which a trafficgen route from the start "
+        "through waypoint 1 would not sail (make the start the first waypoint)",
+        [{"north_nm": n, "east_nm": e} for n, e in points[:2]])]
+
+
+def _own_ship(scenario: Scenario, points: list[tuple[float, float]]) -> dict[str, Any]:
+    own = scenario.own_ship
     return {
         "static": _static("own-ship", "own ship", own.length_m, own.beam_m),
         "initial": {"position": _position(scenario, own.north_nm, own.east_nm), "sog": own.speed_kn,
@@ -152,14 +187,15 @@ def scenario_to_situation(scenario: Scenario, *, scripted_targets: bool = False,
     drop_environment_and_sensors: write a scenario with a current, a wind drift or a sensor
     model without them (and say so in `description`) instead of raising InputError for them.
     Every refusal is raised at once (InputErrors when there are several)."""
+    route, route_errors = _own_route(scenario)
     scripted, scripted_errors = _scripted_note(scenario, scripted_targets)
     dropped, dropped_errors = _dropped_note(scenario, drop_environment_and_sensors)
-    raise_all(scripted_errors + dropped_errors)
+    raise_all(route_errors + scripted_errors + dropped_errors)
     return {
         "schemaVersion": SCHEMA_VERSION,
         "title": scenario.title or scenario.id,
         "description": " ".join(text for text in (scenario.description, scripted, dropped) if text),
-        "ownShip": _own_ship(scenario),
+        "ownShip": _own_ship(scenario, route),
         "targetShips": [_target(scenario, ob) for ob in scenario.obstacles],
     }
 

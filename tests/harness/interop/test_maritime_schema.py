@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness.interop import (
@@ -19,7 +20,8 @@ from harness.interop import (
     situation_to_scenario,
 )
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind, ObstacleKind
+from mvff.scenario import NavigatorKind, ObstacleKind, start_leg_warnings
+from mvff.sim.simulator import SimContext, simulate
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"
 FIXTURES = sorted(DATA.glob("*.json"))
@@ -128,10 +130,24 @@ def test_own_ship_route_of_three_waypoints() -> None:
     scenario = load_situation(DATA / "tg_two_targets_route.json")
     own = scenario.own_ship
     assert own.speed_kn == 12.0
-    assert len(own.waypoints) == 2  # the first of the three waypoints is the start
-    assert own.waypoints[0].north_nm == pytest.approx(math.radians(0.1) * EARTH_RADIUS_NM)
-    assert own.waypoints[0].east_nm == pytest.approx(0.0, abs=1e-12)
+    # The start is the first waypoint, as in an mvff route: the first leg is the file's first leg.
+    assert len(own.waypoints) == 3
+    assert (own.waypoints[0].north_nm, own.waypoints[0].east_nm) == (own.north_nm, own.east_nm) == (0.0, 0.0)
+    assert own.waypoints[1].north_nm == pytest.approx(math.radians(0.1) * EARTH_RADIUS_NM)
+    assert own.waypoints[1].east_nm == pytest.approx(0.0, abs=1e-12)
     assert [o.id for o in scenario.obstacles] == ["2", "3"]
+    assert start_leg_warnings(scenario) == []
+
+
+def test_own_ship_sails_the_first_leg_of_its_route() -> None:
+    """The file's first leg runs due north from the start: a track-keeping ship holds 000 until
+    it nears waypoint 1 (6 nm on), instead of turning off to join the second leg's line."""
+    scenario = load_situation(DATA / "tg_two_targets_route.json", navigator="track-keeping")
+    traj = simulate([scenario], SimContext.default())
+    first_leg = traj.t_min <= 20.0         # 4 nm at 12 kn, well before waypoint 1
+    heading = traj.own_heading_deg[0, first_leg]
+    assert np.max(np.abs((heading + 180.0) % 360.0 - 180.0)) < 0.5
+    assert np.max(np.abs(traj.own_east_nm[0, first_leg])) < 0.01
 
 
 def test_legacy_form_constant_velocity_target() -> None:
@@ -142,8 +158,11 @@ def test_legacy_form_constant_velocity_target() -> None:
     # make_ms007.py placed it 6 nm north, 0.1 nm east with mvff.units.ne_nm_to_latlon, rounded
     # to 1e-8 deg (about 1 mm).
     assert (target.north_nm, target.east_nm) == pytest.approx((6.0, 0.1), abs=1e-6)
-    # The own ship's waypoint is the one maritime-schema 0.0.7 generates: 10 km along cog.
-    assert scenario.own_ship.waypoints[0].north_nm == pytest.approx(10_000 / 1852, rel=3e-3)
+    # The own ship's route: its start, then the waypoint maritime-schema 0.0.7 generates, 10 km
+    # along cog.
+    start, goal = scenario.own_ship.waypoints
+    assert (start.north_nm, start.east_nm) == (0.0, 0.0)
+    assert goal.north_nm == pytest.approx(10_000 / 1852, rel=3e-3)
 
 
 def test_legacy_form_leg_speeds_leave_their_waypoint() -> None:

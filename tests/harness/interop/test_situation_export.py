@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness.interop import load_situation, situation_to_scenario
@@ -100,3 +101,58 @@ def test_the_default_environment_and_sensors_export_as_before(fields) -> None:
     assert scenario.environment in (None, EnvironmentSpec()) and scenario.sensors in (None, SensorSpec())
     assert scenario_to_situation(scenario) == scenario_to_situation(plain)
     assert scenario_to_situation(plain)["description"] == plain.description
+
+
+# --- own ship's route ---------------------------------------------------------------------------
+
+def _routed(east_nm: float, north_nm: float = 0.0):
+    """Own ship starting at (north_nm, east_nm) on an mvff route (0, 0) -> (6, 0) -> (9, 4)."""
+    data = _plain().model_dump(mode="json", exclude_none=True)
+    data["own_ship"].update(north_nm=north_nm, east_nm=east_nm, waypoints=[
+        {"north_nm": 0.0, "east_nm": 0.0}, {"north_nm": 6.0, "east_nm": 0.0}, {"north_nm": 9.0, "east_nm": 4.0}])
+    return scenario_from_dict(data, "test")
+
+
+def _route_ne(situation):
+    back = situation_to_scenario(situation, "exported")
+    return [(w.north_nm, w.east_nm) for w in back.own_ship.waypoints]
+
+
+def test_a_start_on_the_first_leg_exports_the_route_from_the_start() -> None:
+    """The route's first waypoint is the start of its first leg; a ship starting 2 nm along that
+    leg sails from there to waypoint 2, and so does the file's route."""
+    scenario = _routed(east_nm=0.0, north_nm=2.0)
+    data = scenario_to_situation(scenario)
+    assert len(data["ownShip"]["waypoints"]) == 3                     # start, waypoint 2, waypoint 3
+    # Read back about its start as the new origin (the east offset moves by the meridians'
+    # convergence between the two origins, 0.004 nm here).
+    route = _route_ne(data)
+    assert route[0] == (0.0, 0.0)
+    assert np.allclose(route[1:], [(4.0, 0.0), (7.0, 4.0)], atol=0.01)
+
+
+@pytest.mark.parametrize("east_nm", [1.0, -0.5], ids=["beside-the-leg", "port-of-it"])
+def test_a_start_off_the_first_leg_is_an_error_naming_the_route(tmp_path, east_nm) -> None:
+    """mvff's ship joins the first leg's line; a trafficgen route from the start through
+    waypoint 1 would sail somewhere else, so the export refuses, naming the field."""
+    scenario = _routed(east_nm=east_nm)
+    with pytest.raises(InputError) as info:
+        scenario_to_situation(scenario)
+    assert info.value.field == "own_ship.waypoints" and info.value.source == f"scenario {scenario.id}"
+    assert f"{abs(east_nm):.3f} nm off it" in str(info.value)
+    assert "make the start the first waypoint" in str(info.value)
+    with pytest.raises(InputError):
+        write_situation_json(scenario, tmp_path / "s.json")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_situation_route_reads_back_as_the_same_route() -> None:
+    """trafficgen's three-waypoint own route: imported with its start as waypoint 1, exported
+    back to the same three positions."""
+    raw = json.loads((DATA / "tg_two_targets_route.json").read_text())
+    scenario = load_situation(DATA / "tg_two_targets_route.json")
+    exported = scenario_to_situation(scenario)["ownShip"]["waypoints"]
+    assert len(exported) == len(raw["ownShip"]["waypoints"]) == 3
+    for a, b in zip(exported, raw["ownShip"]["waypoints"], strict=True):
+        assert (a["position"]["lat"], a["position"]["lon"]) == pytest.approx(
+            (b["position"]["lat"], b["position"]["lon"]), abs=1e-9)
