@@ -79,19 +79,29 @@ def _rate(navigator: Navigator, obs: Observation, n: int, cfg: NavigatorBenchCon
 
 
 def run_navigators(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> Section:
+    """The table compares mvff with sbmpc as configured by default (the route following
+    re-evaluated at every predicted sample); the lines under it time the same SB-MPC with the
+    course held over the horizon (`predict_nominal_course = false`), side by side."""
     ctx = ctx or SimContext.default()
-    rows, facts = [], {}
+    rows, facts, details = [], {}, []
     k = len(DEFAULT_PARAMS.course_offsets_deg) * len(DEFAULT_PARAMS.speed_factors)
+    held = DEFAULT_PARAMS.model_copy(update={"predict_nominal_course": False})
+    sbmpc = resolve_navigator(Engine.SBMPC.value)
     for n in cfg.batch_sizes:
         scenarios, obs = first_step(n)
         measures = {engine: _rate(_navigator(resolve_navigator(engine.value), scenarios, ctx), obs, n, cfg)
                     for engine in (Engine.MVFF, Engine.SBMPC)}
+        held_rate = _rate(sbmpc(scenarios, [held] * n, ctx), obs, n, cfg)
         for engine, m in measures.items():
             facts[f"nav.{n}.{engine.value}.steps_per_s"] = m.value
+        facts[f"nav.{n}.sbmpc-held.steps_per_s"] = held_rate.value
         note = (f"first guidance step of {n:,} head-on encounters; SB-MPC: {k} candidates x "
                 f"{DEFAULT_PARAMS.n_samples} horizon samples x 1 target")
         rows.append(Row("guidance step: mvff vs sbmpc", n, "steps/s", measures, note))
-    return Section("navigators", tuple(rows), (), facts)
+        details.append(f"sbmpc at {n:,}: route following in the prediction {measures[Engine.SBMPC].value:,.0f} "
+                       f"steps/s, held course {held_rate.value:,.0f} steps/s: the held form is "
+                       f"{held_rate.value / measures[Engine.SBMPC].value:.2f}x as fast")
+    return Section("navigators", tuple(rows), tuple(details), facts)
 
 
 def run_scalar_adapter(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> Section:

@@ -40,9 +40,16 @@ the candidate course chi_d + chi_k with the time constant of the course loop of 
 a / (c Kp) (mvff.control.course: the linearised closed loop psi'' + a psi' + c Kp psi has
 damping 1.02, so its dominant time constant is 2 zeta / omega_n = a / (c Kp), 3.8 min with the
 paper's values), and the speed approaches P_k u_service with the surge time constant 1 / f of
-eq. (8). chi_d is the nominal route-following course (MVFF track keeping, psi_tk). Every term is
-judged on this one predicted trajectory, as in the paper's simulation-based prediction
-(colav-simulator instead turns the predicted course at once). A consequence: a target already
+eq. (8). chi_d is the nominal route-following course (MVFF track keeping, psi_tk), and it is
+re-evaluated at every predicted sample on the predicted position (`predict_nominal_course`): the
+ship holding a behaviour steers psi_tk(t) + chi_k, and MVFF's track keeping turns hard back
+toward the track once the ship is off it (31 deg at 1 nm, 74 deg at 2 nm), so a course offset
+held against a frozen chi_d predicts a track the ship never sails (1.7 nm off within the horizon
+from a 1 nm offset start; tests/mvff/test_sbmpc.py). NTNU's PSB-MPC predicts the same way: its
+predict_trajectory updates the LOS guidance at every sample and adds the offset to it. The
+prediction keeps the active leg over the horizon (the navigator sees no further waypoints).
+Every term is judged on this one predicted trajectory, as in the paper's simulation-based
+prediction (colav-simulator instead turns the predicted course at once and holds chi_d). A consequence: a target already
 within d_close on the starboard bow of a crossing raises mu in the first samples of every
 candidate, before any bow has swung, and mu then cannot tell a starboard manoeuvre from a port
 one; the choice falls to the collision and transitional costs, where a port change is dearer.
@@ -62,6 +69,7 @@ scenarios to bound memory; no loop per scenario or per candidate.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Annotated
 
@@ -146,6 +154,11 @@ class SBMPCParams(NavigatorParams):
                                           "K_dchi, per rad^2 (CS).", ge=0.0)
     k_dchi_port: float = _param(1.4, "Transitional cost of a change of course offset to port, K_dchi, per "
                                      "rad^2 (CS).", ge=0.0)
+    predict_nominal_course: bool = Field(
+        True, description="Re-evaluate the nominal route-following course at every predicted sample, so the "
+                          "prediction steers what the ship will steer, psi_tk(t) + chi_k (PSB: predict_trajectory "
+                          "updates its LOS guidance at each sample). False holds it at its present value over the "
+                          "horizon (CS).")
 
     @model_validator(mode="after")
     def _samples(self) -> "SBMPCParams":
@@ -211,26 +224,59 @@ def sample_times_min(params: SBMPCParams) -> np.ndarray:
     return params.step_min * np.arange(1, params.n_samples + 1)
 
 
+# The nominal course at predicted positions: (rows (B,) of the scenarios given to `choose`,
+# north (B, K) nm, east (B, K) nm) -> course (B, K) rad. See `predict_own`.
+NominalCourse = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
 def predict_own(pos: np.ndarray, course_rad: np.ndarray, speed: np.ndarray, chi_d: np.ndarray,
                 u_service: np.ndarray, course_tc_min: np.ndarray, speed_tc_min: np.ndarray,
-                chi: np.ndarray, p: np.ndarray, params: SBMPCParams) -> OwnPrediction:
+                chi: np.ndarray, p: np.ndarray, params: SBMPCParams,
+                nominal: NominalCourse | None = None, rows: np.ndarray | None = None) -> OwnPrediction:
     """First-order course and speed responses toward each candidate, positions integrated by
-    the trapezoidal rule over the samples. pos (N, 2), the rest (N,), chi and p (K,)."""
+    the trapezoidal rule over the samples. pos (N, 2), the rest (N,), chi and p (K,).
+
+    The course approaches chi_d + chi_k. Without `nominal`, chi_d is held at its present value
+    over the horizon (colav-simulator). With it, chi_d is re-evaluated at every predicted
+    sample, `nominal(rows, north, east)`, and held until the next one: the route-following
+    guidance stays in the loop of the prediction, as the applied command psi_tk(t) + chi_k keeps
+    it in the loop of the ship (PSB-MPC's predict_trajectory updates its LOS guidance at every
+    sample the same way). The two agree while chi_d does not change."""
     t = sample_times_min(params)                                    # (J,)
-    turn = wrap_pi(chi_d[:, None] + chi[None, :] - course_rad[:, None])      # (N, K)
     u_cmd = p[None, :] * u_service[:, None]                          # (N, K)
-    lag_c = np.exp(-t[None, None, :] / course_tc_min[:, None, None])          # (N, 1, J)
     lag_u = np.exp(-t[None, None, :] / speed_tc_min[:, None, None])
-    course = course_rad[:, None, None] + turn[:, :, None] * (1.0 - lag_c)    # (N, K, J)
     spd = u_cmd[:, :, None] + (speed[:, None, None] - u_cmd[:, :, None]) * lag_u
-    cos_c, sin_c = np.cos(course), np.sin(course)
-    vel_n, vel_e = spd * cos_c, spd * sin_c
     v0n = (speed * np.cos(course_rad))[:, None, None]
     v0e = (speed * np.sin(course_rad))[:, None, None]
     half = 0.5 * params.step_min
-    north = pos[:, 0, None, None] + half * (np.cumsum(vel_n, axis=2) * 2.0 - vel_n + v0n)
-    east = pos[:, 1, None, None] + half * (np.cumsum(vel_e, axis=2) * 2.0 - vel_e + v0e)
-    return OwnPrediction(north, east, vel_n, vel_e, course, cos_c, sin_c)
+    if nominal is None:
+        turn = wrap_pi(chi_d[:, None] + chi[None, :] - course_rad[:, None])      # (N, K)
+        lag_c = np.exp(-t[None, None, :] / course_tc_min[:, None, None])          # (N, 1, J)
+        course = course_rad[:, None, None] + turn[:, :, None] * (1.0 - lag_c)    # (N, K, J)
+        cos_c, sin_c = np.cos(course), np.sin(course)
+        vel_n, vel_e = spd * cos_c, spd * sin_c
+        north = pos[:, 0, None, None] + half * (np.cumsum(vel_n, axis=2) * 2.0 - vel_n + v0n)
+        east = pos[:, 1, None, None] + half * (np.cumsum(vel_e, axis=2) * 2.0 - vel_e + v0e)
+        return OwnPrediction(north, east, vel_n, vel_e, course, cos_c, sin_c)
+    rows = np.arange(pos.shape[0]) if rows is None else rows
+    shape = (pos.shape[0], chi.size, t.size)
+    course, north, east = np.empty(shape), np.empty(shape), np.empty(shape)
+    gain = (1.0 - np.exp(-params.step_min / course_tc_min))[:, None]         # (N, 1)
+    c = np.broadcast_to(course_rad[:, None], shape[:2])
+    pn = np.broadcast_to(pos[:, 0, None], shape[:2])
+    pe = np.broadcast_to(pos[:, 1, None], shape[:2])
+    vn_prev, ve_prev = v0n[:, :, 0], v0e[:, :, 0]
+    chi_nom = np.broadcast_to(chi_d[:, None], shape[:2])
+    for j in range(t.size):
+        c = c + wrap_pi(chi_nom + chi[None, :] - c) * gain
+        vn, ve = spd[:, :, j] * np.cos(c), spd[:, :, j] * np.sin(c)
+        pn, pe = pn + half * (vn_prev + vn), pe + half * (ve_prev + ve)
+        course[:, :, j], north[:, :, j], east[:, :, j] = c, pn, pe
+        vn_prev, ve_prev = vn, ve
+        if j + 1 < t.size:
+            chi_nom = nominal(rows, pn, pe)
+    cos_c, sin_c = np.cos(course), np.sin(course)
+    return OwnPrediction(north, east, spd * cos_c, spd * sin_c, course, cos_c, sin_c)
 
 
 def hazard(own: OwnPrediction, tgt_pos: np.ndarray, tgt_vel: np.ndarray, tgt_present: np.ndarray,
@@ -294,10 +340,12 @@ def transitional_cost(chi: np.ndarray, p: np.ndarray, state: SBMPCState, params:
 
 def candidate_costs(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min,
                     tgt_pos, tgt_vel, tgt_present, state: SBMPCState,
-                    params: SBMPCParams = DEFAULT_PARAMS) -> np.ndarray:
-    """H_k for every scenario and candidate, (N, K)."""
+                    params: SBMPCParams = DEFAULT_PARAMS, nominal: NominalCourse | None = None,
+                    rows: np.ndarray | None = None) -> np.ndarray:
+    """H_k for every scenario and candidate, (N, K). nominal, rows: see `predict_own`."""
     chi, p = params.candidates()
-    own = predict_own(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min, chi, p, params)
+    own = predict_own(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min, chi, p, params,
+                      nominal, rows)
     _, _, per_target = hazard(own, tgt_pos, tgt_vel, tgt_present, params)
     worst = per_target.max(axis=2, initial=0.0)
     return worst + transitional_cost(chi, p, state, params)
@@ -307,8 +355,13 @@ def choose(t_min: np.ndarray, pos: np.ndarray, course_rad: np.ndarray, speed: np
            chi_d: np.ndarray, u_service: np.ndarray, course_tc_min: np.ndarray,
            speed_tc_min: np.ndarray, tgt_pos: np.ndarray, tgt_vel: np.ndarray,
            tgt_present: np.ndarray, state: SBMPCState,
-           params: SBMPCParams = DEFAULT_PARAMS) -> tuple[SBMPCChoice, SBMPCState]:
+           params: SBMPCParams = DEFAULT_PARAMS,
+           nominal: NominalCourse | None = None) -> tuple[SBMPCChoice, SBMPCState]:
     """The behaviour of each scenario at time t_min (N,) and the new state.
+
+    nominal: the nominal course at predicted positions, called with rows indexing these N
+    scenarios (`predict_own`); None holds chi_d over the horizon. It is used when
+    `params.predict_nominal_course` is set.
 
     A scenario whose replanning interval has elapsed re-chooses: the least-cost candidate if a
     target is within d_init, else the nominal behaviour (0, 1), which also becomes its previous
@@ -325,7 +378,8 @@ def choose(t_min: np.ndarray, pos: np.ndarray, course_rad: np.ndarray, speed: np
         sub_state = SBMPCState(state.chi_last_rad[b], state.p_last[b], state.t_chosen_min[b])
         cost[b] = candidate_costs(pos[b], course_rad[b], speed[b], chi_d[b], u_service[b],
                                   course_tc_min[b], speed_tc_min[b], tgt_pos[b], tgt_vel[b],
-                                  tgt_present[b], sub_state, params)
+                                  tgt_present[b], sub_state, params,
+                                  nominal if params.predict_nominal_course else None, b)
     best = np.argmin(cost, axis=1)
     chi = np.where(due, np.where(active, chi_all[best], 0.0), state.chi_last_rad)
     p = np.where(due, np.where(active, p_all[best], 1.0), state.p_last)

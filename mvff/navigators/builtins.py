@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 import numpy as np
 
+from mvff.guidance.route import leg_geometry
 from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
 from mvff.guidance.sbmpc import SBMPCParams, SBMPCState
 from mvff.guidance.sbmpc import choose as sbmpc_choose
@@ -153,10 +154,12 @@ class VFF(Navigator):
 
 class SBMPC(_FuzzyNavigator):
     """SB-MPC on top of MVFF's route following: the nominal course chi_d is psi_tk; the command
-    is psi_tk + the chosen course offset, and the chosen factor x the service speed."""
+    is psi_tk + the chosen course offset, and the chosen factor x the service speed. The
+    prediction evaluates psi_tk at the predicted positions (`_nominal_course`)."""
 
     name = "sbmpc"
-    version = "1"
+    # 2: the prediction re-evaluates psi_tk at every sample (SBMPCParams.predict_nominal_course).
+    version = "2"
     Params = SBMPCParams
 
     def __init__(self, scenarios, params, ctx) -> None:
@@ -172,6 +175,18 @@ class SBMPC(_FuzzyNavigator):
 
     def init_state(self, n: int) -> SBMPCState:
         return SBMPCState.nominal(n)
+
+    def _nominal_course(self, obs: Observation, p: SharedParams, rows: np.ndarray,
+                        north_nm: np.ndarray, east_nm: np.ndarray) -> np.ndarray:
+        """psi_tk (B, K) at predicted positions (B, K) of the observation's rows `rows` (B,),
+        on each row's active leg: the prediction does not switch waypoints within its horizon."""
+        sel = np.repeat(rows, north_nm.shape[1])
+        pos = np.stack([north_nm.ravel(), east_nm.ravel()], axis=1)
+        leg = leg_geometry(pos, np.stack([obs.leg.start[sel], obs.leg.end[sel]], axis=1),
+                           np.zeros(sel.size, dtype=np.intp))
+        psi_tk, _ = track_keeping_heading(pos, leg, p.mode_number[sel], p.mode_max[sel], p.safe_width_nm[sel],
+                                          self.rules, self.rule_rows[obs.rows[sel]])
+        return psi_tk.reshape(north_nm.shape)
 
     def step(self, obs: Observation, state: SBMPCState) -> StepResult:
         p = self.shared.take(obs.rows)
@@ -192,7 +207,8 @@ class SBMPC(_FuzzyNavigator):
             choice, sub_new = sbmpc_choose(
                 obs.t_min[k], obs.own_pos_nm[k], obs.own_heading_rad[k], speed[k], psi_tk[k],
                 p.service_speed_nm_per_min[k], p.course_time_const_min[k], p.speed_time_const_min[k],
-                obs.target_pos_nm[k], obs.target_vel_nm_per_min[k], obs.target_present[k], sub, params)
+                obs.target_pos_nm[k], obs.target_vel_nm_per_min[k], obs.target_present[k], sub, params,
+                lambda rows, north, east, k=k: self._nominal_course(obs, p, k[rows], north, east))
             chi[k], factor[k], active[k] = choice.chi_rad, choice.p, choice.active
             new.chi_last_rad[k], new.p_last[k], new.t_chosen_min[k] = sub_new.chi_last_rad, sub_new.p_last, \
                 sub_new.t_chosen_min

@@ -58,9 +58,9 @@ def test_each_ship_is_judged_in_its_own_role():
     assert "give-way-starboard-first" in applied["own"] and "stand-on-course" not in applied["own"]
     assert {"stand-on-course", "stand-on-speed"} <= applied["other"]
     assert "give-way-starboard-first" not in applied["other"]
-    # Measured (docs/traffic.md): SB-MPC has no stand-on term, and alters 19.5 deg while standing on.
+    # Measured (docs/traffic.md): SB-MPC has no stand-on term, and alters 57.5 deg while standing on.
     course = next(o for o in other["oracles"] if o["name"] == "stand-on-course")
-    assert course["passed"] is False and course["margin"] == pytest.approx(-14.54, abs=0.01)
-    # ... and turns 17.3 deg to port of its own track-keeping run, own ship on its port side (17(c)).
+    assert course["passed"] is False and course["margin"] == pytest.approx(-52.51, abs=0.01)
+    # ... and turns 34.7 deg to port of its own track-keeping run, own ship on its port side (17(c)).
     port = next(o for o in other["oracles"] if o["name"] == "stand-on-no-port-turn")
-    assert port["passed"] is False and port["margin"] == pytest.approx(-12.32, abs=0.01)
+    assert port["passed"] is False and port["margin"] == pytest.approx(-29.65, abs=0.01)

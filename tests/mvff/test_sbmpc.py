@@ -12,14 +12,15 @@ from mvff.guidance.sbmpc import (
     choose,
     hazard,
     predict_own,
+    sample_times_min,
     transitional_cost,
 )
 from mvff.navigators import Command, Navigator, StepResult
-from mvff.navigators.builtins import TrackKeeping
+from mvff.navigators.builtins import SBMPC, TrackKeeping
 from mvff.scenario import scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.sim.trajectory import GuidanceMode
-from mvff.units import kn_to_nm_per_min
+from mvff.units import kn_to_nm_per_min, wrap_pi
 
 U = kn_to_nm_per_min(15.0)        # own service speed, nm/min
 TAU_COURSE = 1.084 / (3.553 * 0.08)  # a / (c Kp) with the paper's values, min
@@ -281,8 +282,90 @@ def test_every_parameter_is_documented_bounded_frozen_and_strict():
 
 
 def test_the_defaults_keep_their_params_hash():
-    """Run ids of SB-MPC runs include this hash: the one model must dump as the two did."""
+    """Run ids of SB-MPC runs include this hash, so a change of the defaults (here the added
+    predict_nominal_course) shows in every run id; a refactor must keep it."""
     from mvff.navigators.builtins import SBMPC
     from mvff.navigators.registry import params_hash
 
-    assert params_hash(SBMPC, DEFAULT_PARAMS) == "6749796be5bf"
+    assert params_hash(SBMPC, DEFAULT_PARAMS) == "cccf3d3b2217"
+
+
+# ------------------------------------------------------------ the prediction against the ship
+
+OFFSET_RAD = np.radians(60.0)
+
+
+class HoldOffset(TrackKeeping):
+    """What SB-MPC commands while it holds the behaviour (60 deg, P = 1): psi_tk + 60 deg."""
+
+    name = "hold-offset"
+
+    def step(self, obs, state):
+        out = super().step(obs, state)
+        return StepResult(dataclasses.replace(out.command, heading_rad=wrap_pi(out.command.heading_rad + OFFSET_RAD)))
+
+
+OBSERVED = []
+
+
+class FirstObservation(SBMPC):
+    """SB-MPC that keeps the observation of its first step."""
+
+    name = "first-observation"
+
+    def step(self, obs, state):
+        if not OBSERVED:
+            OBSERVED.append((self, obs))
+        return super().step(obs, state)
+
+
+def off_track_start(kind, east_nm, duration=21.0):
+    return scenario_from_dict({
+        "id": "off-track", "duration_min": duration, "dt_min": 0.1,
+        "own_ship": {"north_nm": 0.0, "east_nm": east_nm, "heading_deg": 0.0, "speed_kn": 15.0,
+                     "waypoints": [{"north_nm": 0.0, "east_nm": 0.0}, {"north_nm": 50.0, "east_nm": 0.0}],
+                     "navigator": {"kind": kind}},
+    })
+
+
+@pytest.mark.parametrize("offset_rad", [0.0, OFFSET_RAD], ids=["nominal", "60-deg-starboard"])
+def test_prediction_follows_the_ship_that_holds_the_behaviour(offset_rad):
+    """Started 1 nm off its track, where MVFF's track keeping steers 31 deg back toward it, the
+    ship holding a behaviour steers psi_tk(t) + chi_k. The prediction with the route-following
+    course in its loop stays within 0.1 nm of that run over the 20 min horizon; holding chi_d
+    at its present value drifts more than 1 nm from it."""
+    OBSERVED.clear()
+    simulate([off_track_start(f"{__name__}:FirstObservation", 1.0, duration=0.1)], SimContext.default())
+    nav, obs = OBSERVED[0]
+    kind = f"{__name__}:HoldOffset" if offset_rad else "track-keeping"
+    traj = simulate([off_track_start(kind, 1.0)], SimContext.default())
+    p = nav.shared.take(obs.rows)
+    here = obs.own_pos_nm[:, None, :]
+    chi_d = nav._nominal_course(obs, p, np.array([0]), here[..., 0], here[..., 1])[:, 0]
+    assert np.degrees(chi_d[0]) == pytest.approx(-30.9, abs=0.1)
+    args = (obs.own_pos_nm, obs.own_heading_rad, np.hypot(*obs.own_vel_nm_per_min.T), chi_d,
+            p.service_speed_nm_per_min, p.course_time_const_min, p.speed_time_const_min,
+            np.array([offset_rad]), np.ones(1), DEFAULT_PARAMS)
+    in_loop = predict_own(*args, nominal=lambda rows, north, east: nav._nominal_course(obs, p, rows, north, east))
+    held = predict_own(*args)
+    samples = np.rint(sample_times_min(DEFAULT_PARAMS) / 0.1).astype(int)
+
+    def error_nm(pred):
+        return np.hypot(pred.north_nm[0, 0] - traj.own_north_nm[0, samples],
+                        pred.east_nm[0, 0] - traj.own_east_nm[0, samples]).max()
+
+    assert error_nm(in_loop) < 0.1
+    assert error_nm(held) > 1.0
+
+
+def test_a_constant_nominal_course_predicts_what_holding_it_predicts():
+    own = own_batch(2, heading_deg=10.0)
+    own["chi_d"] = np.radians([350.0, 40.0])
+    chi, p = DEFAULT_PARAMS.candidates()
+    args = [own[k] for k in ("pos", "course_rad", "speed", "chi_d", "u_service", "course_tc_min", "speed_tc_min")]
+    held = predict_own(*args, chi, p, DEFAULT_PARAMS)
+    constant = predict_own(*args, chi, p, DEFAULT_PARAMS,
+                           nominal=lambda rows, north, east: np.broadcast_to(own["chi_d"][rows, None], north.shape))
+    for name in ("north_nm", "east_nm", "vel_n", "vel_e"):
+        np.testing.assert_allclose(getattr(constant, name), getattr(held, name), atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(wrap_pi(constant.course_rad - held.course_rad), 0.0, atol=1e-12)

@@ -15,15 +15,15 @@ FOLDER = Path(__file__).resolve().parents[3] / "scenarios" / "validity"
 # scenario id -> {failing oracle: margin as quoted}; every other oracle passes.
 DOCUMENTED = {
     "sbmpc-crossing-give-way-port-offset": {
-        "give-way-starboard-first": -10.17, "give-way-no-port-turn": -347.59, "goal-reached": -1.88},
+        "give-way-no-port-turn": -19.39, "action-readily-apparent": -3.08, "goal-reached": -0.24},
     "sbmpc-crossing-give-way-detour": {
-        "give-way-starboard-first": -10.16, "give-way-no-port-turn": -140.10, "goal-reached": -5.00},
-    "sbmpc-head-on-small-alteration": {"give-way-no-port-turn": -4.23, "action-readily-apparent": -18.06},
-    "sbmpc-crossing-stand-on-acts-early": {
-        "stand-on-course": -17.66, "stand-on-speed": -0.40, "goal-reached": -0.20},
-    "sbmpc-overtaking-offset-cancelled-by-track-keeping": {
-        "min-passing-distance": -0.07, "action-readily-apparent": -16.71, "goal-reached": -1.00},
-    "sbmpc-static-stops-short": {"goal-reached": -4.71},
+        "give-way-starboard-first": -10.10, "give-way-no-port-turn": -10.16, "action-readily-apparent": -14.84,
+        "goal-reached": -0.06},
+    "sbmpc-head-on-small-alteration": {"give-way-no-port-turn": -11.94, "action-readily-apparent": -6.79},
+    "sbmpc-crossing-stand-on-acts-early": {"stand-on-speed": -0.40},
+    "sbmpc-overtaking-offset-cancelled-by-track-keeping": {"action-readily-apparent": -16.71, "goal-reached": -0.92},
+    # Failed goal-reached (-4.71 nm) until the prediction re-evaluated psi_tk (docs/oracle_validity.md).
+    "sbmpc-static-stops-short": {},
 }
 # The page quotes margins to two decimals.
 MARGIN_TOL = 0.006

@@ -26,27 +26,23 @@ DISCRIMINATION: dict[ON, tuple[str, str]] = {
     ON.STAND_ON_COURSE: ("track-keeping", "mvff"),
     ON.RETURN_TO_TRACK: ("mvff", "vff"),
     ON.GOAL_REACHED: ("mvff", "vff"),
-    # Closed by sbmpc: 38/39 on the ci campaign, 99.2 % on 10,000 encounters (docs/oracle_validity.md).
+    # Closed by sbmpc: 38/39 on the ci campaign, 97.4 % on 10,000 encounters (docs/oracle_validity.md).
     ON.EARLY_ACTION: ("sbmpc", "track-keeping"),
-    # Rule 17(b), measured on the ci campaign only (mvff 27/27, sbmpc 27/27, vff 26/27,
-    # track-keeping 0/27; docs/oracle_validity.md).
+    # Rule 17(b): on 10,000 encounters mvff 99.9 %, sbmpc 99.7 %, track-keeping 0.0 %.
     ON.STAND_ON_MUST_ACT: ("mvff", "track-keeping"),
+    # Closed on the ci campaign once SB-MPC's prediction kept the route following in its loop
+    # (sbmpc 67/70; 97.4 % on 10,000 encounters).
+    ON.MIN_PASSING_DISTANCE: ("sbmpc", "track-keeping"),
+    # Rule 17(c), likewise (sbmpc 2/14 on the ci campaign; 31.0 % on 10,000, track-keeping 100 %).
+    ON.STAND_ON_NO_PORT_TURN: ("track-keeping", "sbmpc"),
 }
 # Oracles without a discriminating pair on the ci campaign, with the number that makes the gap:
 # the best pass rate where no navigator passes (>= 95 %), the worst where none fails (<= 80 %).
 GAPS: dict[ON, Measured] = {
-    ON.MIN_PASSING_DISTANCE: Measured(
-        "no navigator passes on the ci campaign: best sbmpc at {best} (66/70; vff 65/70, mvff 43/70, "
-        "track-keeping 0/70); on 10,000 encounters sbmpc passes (95.3 %, docs/oracle_validity.md)",
-        {"best": quote(66 / 70, 1e-9, "fraction of runs")}),
     ON.STAND_ON_SPEED: Measured(
-        "no navigator fails: the worst is sbmpc at {worst} (25/26, it slows in a stand-on crossing); "
-        "the others never change speed. On 10,000 encounters sbmpc passes 92.7 %",
-        {"worst": quote(25 / 26, 1e-9, "fraction of runs")}),
-    ON.STAND_ON_NO_PORT_TURN: Measured(
-        "no navigator fails (Rule 17(c)): the worst is sbmpc at {worst} (12/14; mvff and vff 13/14, "
-        "track-keeping 14/14); scripted trajectories fail it (tests/harness/oracles/test_stand_on.py)",
-        {"worst": quote(12 / 14, 1e-9, "fraction of runs")}),
+        "no navigator fails: the worst is sbmpc at {worst} (23/26, it slows in stand-on crossings); "
+        "the others never change speed. On 10,000 encounters sbmpc passes 87.7 %",
+        {"worst": quote(23 / 26, 1e-9, "fraction of runs")}),
     ON.RUDDER_ANGLE_LIMIT: Measured(
         "no navigator fails: the simulator's actuator saturates at the limit (worst pass rate {worst}); "
         "scripted trajectories fail it (tests/harness/oracles)",

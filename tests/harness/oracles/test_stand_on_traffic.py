@@ -38,8 +38,8 @@ MEASURED = {
         "stand-on-course": (False, -80.83), "stand-on-speed": (True, 0.09),
         "stand-on-must-act": (True, 4.70), "stand-on-no-port-turn": (True, 76.72)},
     ("stand-on-crossing-port", "sbmpc"): {
-        "stand-on-course": (False, -6.62), "stand-on-speed": (True, 0.10),
-        "stand-on-must-act": (True, 15.30), "stand-on-no-port-turn": (True, 12.38)},
+        "stand-on-course": (False, -48.26), "stand-on-speed": (True, 0.10),
+        "stand-on-must-act": (True, 15.80), "stand-on-no-port-turn": (False, -6.49)},
     ("stand-on-overtaken", "mvff"): {
         "stand-on-course": (True, 3.60), "stand-on-speed": (True, 0.10), "stand-on-must-act": (True, 23.30)},
     ("stand-on-overtaken", "track-keeping"): {

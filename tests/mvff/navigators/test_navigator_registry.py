@@ -109,7 +109,7 @@ def test_mvff_navigators_lists_name_version_and_source(capsys):
 
     assert main(["navigators", "--spec", f"{EXAMPLE}:StarboardRule"]) == 0
     out = capsys.readouterr().out
-    for line in ("mvff             1        entry point", "sbmpc            1        entry point"):
+    for line in ("mvff             1        entry point", "sbmpc            2        entry point"):
         assert line in out
     assert "starboard-rule   1        file" in out
 
