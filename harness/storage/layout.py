@@ -77,10 +77,18 @@ def foxglove_layout() -> dict[str, Any]:
         "paths": [_series("psi_d_deg", "psi_d [deg]"), _series("heading_deg", "heading [deg]"),
                   _series("psi_ca_deg", "psi_ca [deg]"), _series("mode_code", "mode (0 TK, 1 ESC, 2 CA, 3 END)")],
     }
+    # Speed over ground against the surge (through the water) and the navigator's speed command
+    # (SB-MPC's propulsion factors; null, so not drawn, where there is none).
+    speed = {
+        **plot,
+        "paths": [_series("speed_over_ground_kn", "speed over ground [kn]"), _series("surge_kn", "surge [kn]"),
+                  _series("speed_cmd_kn", "speed command [kn]")],
+    }
     config_by_id = {
         "3D!mvff": three_d,
         "Plot!cpa": plot,
         "Plot!steering": steering,
+        "Plot!speed": speed,
         "map!mvff": {"layer": "map", "followTopic": TOPIC_FIX, "disabledTopics": [], "topicColors": {}, "zoomLevel": 11},
         "RosOut!oracle": {"topicToRender": TOPIC_ORACLE_LOG, "minLogLevel": 1, "searchTerms": []},
         "RawMessages!metrics": {"topicPath": TOPIC_METRICS, "diffEnabled": False, "diffMethod": "custom",
@@ -91,7 +99,10 @@ def foxglove_layout() -> dict[str, Any]:
         "first": "3D!mvff",
         "second": {
             "direction": "column",
-            "first": {"direction": "row", "first": "Plot!cpa", "second": "Plot!steering", "splitPercentage": 50},
+            "first": {"direction": "row", "first": "Plot!cpa",
+                      "second": {"direction": "row", "first": "Plot!steering", "second": "Plot!speed",
+                                 "splitPercentage": 50},
+                      "splitPercentage": 34},
             "second": {
                 "direction": "column",
                 "first": "map!mvff",

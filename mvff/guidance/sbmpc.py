@@ -49,10 +49,11 @@ from a 1 nm offset start; tests/mvff/test_sbmpc.py). NTNU's PSB-MPC predicts the
 predict_trajectory updates the LOS guidance at every sample and adds the offset to it. The
 prediction keeps the active leg over the horizon (the navigator sees no further waypoints).
 Every term is judged on this one predicted trajectory, as in the paper's simulation-based
-prediction (colav-simulator instead turns the predicted course at once and holds chi_d). A consequence: a target already
-within d_close on the starboard bow of a crossing raises mu in the first samples of every
-candidate, before any bow has swung, and mu then cannot tell a starboard manoeuvre from a port
-one; the choice falls to the collision and transitional costs, where a port change is dearer.
+prediction (colav-simulator instead turns the predicted course at once and holds chi_d).
+A consequence: a target already within d_close on the starboard bow of a crossing raises mu in
+the first samples of every candidate, before any bow has swung, and mu then cannot tell a
+starboard manoeuvre from a port one; the choice falls to the collision and transitional costs,
+where a port change is dearer.
 
 Units and scale: the scenarios are ships in nm and minutes; the published weights were set in
 SI units for small craft (metres, seconds, a 150 s horizon). Speeds are left in m/s: the speeds

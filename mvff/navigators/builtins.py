@@ -28,8 +28,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 import numpy as np
 
-from mvff.guidance.route import leg_geometry
 from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
+from mvff.guidance.route import leg_geometry
 from mvff.guidance.sbmpc import SBMPCParams, SBMPCState
 from mvff.guidance.sbmpc import choose as sbmpc_choose
 from mvff.guidance.track_keeping import track_keeping_heading

@@ -47,8 +47,8 @@ def test_layout_panels_and_references(tmp_path):
     assert panels["RosOut!oracle"]["topicToRender"] == topics.TOPIC_ORACLE_LOG
     assert panels["RawMessages!metrics"]["topicPath"] in written
     series = [p["value"] for pid, cfg in panels.items() if pid.startswith("Plot!") for p in cfg["paths"]]
-    assert {"nearest_distance_nm", "nearest_dcpa_nm", "nearest_tcpa_min", "rudder_deg"} <= {
-        s.split(".", 1)[1] for s in series}
+    assert {"nearest_distance_nm", "nearest_dcpa_nm", "nearest_tcpa_min", "rudder_deg", "speed_over_ground_kn",
+            "speed_cmd_kn"} <= {s.split(".", 1)[1] for s in series}
     for s in series:
         topic, field = s.split(".", 1)
         assert topic in written and field in metrics, s
