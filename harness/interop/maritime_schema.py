@@ -7,7 +7,9 @@ Two forms are read (`situation_forms`, `situation_models`): what trafficgen 0.9 
 
 Conversion:
 - The origin of the local frame is the own ship's start (first waypoint, else
-  `initial.position`); every lat/lon goes through `mvff.units.latlon_to_ne_nm`.
+  `initial.position`); every lat/lon goes through `mvff.units.latlon_to_ne_nm`. A ship with
+  both must have them at one point (within `START_MATCH_NM`), as trafficgen writes them; two
+  different starts are an InputError naming `initial.position`.
 - Own ship: starts at its first waypoint and follows the route from there; the route, start
   included, becomes its waypoints (in mvff the first waypoint is the start of the first leg, not
   a goal, so a file's route and an mvff route read alike). Its speed is the first leg's sog
@@ -46,6 +48,9 @@ from mvff.units import MINUTES_PER_HOUR, compass_deg, latlon_to_ne_nm
 
 # Two positions this close (about 2 mm) are one point; trafficgen rounds lat/lon to 1e-8 deg.
 SAME_POINT_NM = 1e-6
+# initial.position and the first waypoint are one start if this close (about 2 m): trafficgen
+# writes the same numbers to both; anything farther apart is a different point.
+START_MATCH_NM = 1e-3
 
 SITUATION_ID_PREFIX = "ms"
 SITUATION_ID_HASH_LEN = 10
@@ -102,6 +107,8 @@ def _route(track: Track, origin: tuple[float, float], source: str) -> _Route:
     """Waypoints (or the initial position) in the local frame, duplicates merged, leg speeds set."""
     if track.lat_deg:
         north, east = latlon_to_ne_nm(np.array(track.lat_deg), np.array(track.lon_deg), *origin)
+        if track.initial_position is not None:
+            _check_start(track, float(north[0]), float(east[0]), origin, source)
     else:
         lat, lon = _start_latlon(track, source)
         north, east = latlon_to_ne_nm(np.array([lat]), np.array([lon]), *origin)
@@ -122,6 +129,22 @@ def _route(track: Track, origin: tuple[float, float], source: str) -> _Route:
         kept_e.append(float(east[k + 1]))
         speeds.append(speed)
     return _Route(tuple(kept_n), tuple(kept_e), tuple(speeds))
+
+
+def _check_start(track: Track, north_nm: float, east_nm: float, origin: tuple[float, float], source: str) -> None:
+    """A ship given both `initial.position` and waypoints starts at both: trafficgen writes the
+    start as the first waypoint too. Two different points leave the start undefined (sail from
+    the initial position to waypoint 1 first, or start at waypoint 1?), so they are an error
+    rather than one of them silently ignored."""
+    (n0,), (e0,) = latlon_to_ne_nm(np.array([track.initial_position[0]]), np.array([track.initial_position[1]]),
+                                   *origin)
+    apart_nm = math.hypot(float(n0) - north_nm, float(e0) - east_nm)
+    if apart_nm > START_MATCH_NM:
+        raise InputError(
+            source, f"{track.path}.initial.position",
+            f"the position of the first waypoint, where the ship starts (trafficgen writes the start as both); "
+            f"they are {apart_nm:.3f} nm apart",
+            {"lat": track.initial_position[0], "lon": track.initial_position[1]})
 
 
 def _course_deg(track: Track, source: str) -> float:

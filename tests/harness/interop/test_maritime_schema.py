@@ -443,3 +443,19 @@ def test_unknown_keys_are_errors_naming_the_path(where, key) -> None:
         situation_to_scenario(data, "t.json")
     assert info.value.field == ".".join(map(str, (*where, key)))
     assert "unknown field" in str(info.value)
+
+
+@pytest.mark.parametrize("ship", ["ownShip", "targetShips.0"])
+def test_an_initial_position_off_the_first_waypoint_is_an_error(ship) -> None:
+    """trafficgen writes a ship's start as its initial position and its first waypoint; two
+    different points would leave the start undefined, so neither is silently dropped."""
+    data = _tg_situation()
+    node = data["ownShip"] if ship == "ownShip" else data["targetShips"][0]
+    first = node["waypoints"][0]["position"]
+    node["initial"]["position"] = {"lat": first["lat"], "lon": first["lon"] + 0.002}   # 0.06 nm east
+    with pytest.raises(InputError) as info:
+        situation_to_scenario(data, "t")
+    assert info.value.field == f"{ship}.initial.position"
+    assert "0.064 nm apart" in str(info.value)
+    node["initial"]["position"] = {"lat": first["lat"], "lon": first["lon"] + 1e-5}    # 0.6 m: one point
+    situation_to_scenario(data, "t")
