@@ -150,10 +150,18 @@ def _diagnostics_at(traj: Trajectory, k: int, step: int) -> dict[str, float]:
     return {name: v for name, v in values.items() if v is not None}
 
 
-def _decimate(k: int, max_points: int) -> np.ndarray:
-    """Indices 0..k (inclusive) thinned to at most max_points, always keeping the last."""
+def _decimate(k: int, max_points: int) -> tuple[int, bool]:
+    """Indices 0..k (inclusive) thinned to at most max_points, always keeping the last: every
+    `stride`-th index from 0, then k when the stride does not land on it. (stride, add k)."""
     stride = max(1, math.ceil((k + 1) / max_points))
-    return np.unique(np.r_[np.arange(0, k + 1, stride), k])
+    return stride, k % stride != 0
+
+
+def _thinned(items: list, k: int, max_points: int) -> list:
+    """items[0..k] at the indices `_decimate` keeps (slices: the tracks are re-sent often)."""
+    stride, add_last = _decimate(k, max_points)
+    kept = items[0:k + 1:stride]
+    return kept + [items[k]] if add_last else kept
 
 
 def write_run_mcap(
@@ -236,6 +244,10 @@ class _Scene:
     def __init__(self, msg, options: McapOptions):
         self.m = msg
         self.o = options
+        # Messages are immutable values: the few colours and symbol sizes are built once.
+        self._colors: dict[tuple[float, float, float, float], Any] = {}
+        self.cube_size = msg.Vector3(x=options.ship_length_m, y=options.ship_beam_m, z=20.0)
+        self.cylinder_size = msg.Vector3(x=options.ship_beam_m * 2, y=options.ship_beam_m * 2, z=20.0)
 
     def ts(self, ns: int):
         return self.m.Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
@@ -248,7 +260,10 @@ class _Scene:
         return self.m.Pose(position=self.m.Vector3(x=x_m, y=y_m, z=z_m), orientation=self.quat(heading_deg))
 
     def color(self, rgba: tuple[float, float, float, float]):
-        return self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+        color = self._colors.get(rgba)
+        if color is None:
+            color = self._colors[rgba] = self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+        return color
 
     def ship(self, ns: int, entity_id: str, x: float, y: float, heading_deg: float, course_deg: float,
              speed_kn: float, rgba, label: str, static: bool = False):
@@ -257,11 +272,10 @@ class _Scene:
         pose = self.pose(x, y, heading_deg)
         kw: dict[str, Any] = {}
         if static:
-            kw["cylinders"] = [m.CylinderPrimitive(pose=pose, size=m.Vector3(x=o.ship_beam_m * 2, y=o.ship_beam_m * 2, z=20.0),
+            kw["cylinders"] = [m.CylinderPrimitive(pose=pose, size=self.cylinder_size,
                                                    bottom_scale=1.0, top_scale=1.0, color=self.color(rgba))]
         else:
-            kw["cubes"] = [m.CubePrimitive(pose=pose, size=m.Vector3(x=o.ship_length_m, y=o.ship_beam_m, z=20.0),
-                                           color=self.color(rgba))]
+            kw["cubes"] = [m.CubePrimitive(pose=pose, size=self.cube_size, color=self.color(rgba))]
             vector_m = speed_kn / 60.0 * o.vector_time_min * METRES_PER_NM
             if vector_m > 0:
                 arrow_pose = pose if course_deg == heading_deg else self.pose(x, y, course_deg)
@@ -446,17 +460,16 @@ class _Tracks:
 
     def log(self, chs: _Channels, j: int, t_ns: int, o: McapOptions) -> None:
         s, msg, run = self.s, self.s.m, self.run
-        keep = _decimate(j, o.track_points_max)
-        keep = keep.tolist()
+        n = o.track_points_max
         lines = [msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="track/own_ship",
-                                 lines=[s.line([self.own_pts[q] for q in keep], OWN_RGBA)])]
+                                 lines=[s.line(_thinned(self.own_pts, j, n), OWN_RGBA)])]
         for i, tid in enumerate(run.ids):
             if not run.is_static[i]:
                 lines.append(msg.SceneEntity(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id=f"track/{tid}",
-                                             lines=[s.line([self.tgt_pts[i][q] for q in keep], TARGET_RGBA)]))
+                                             lines=[s.line(_thinned(self.tgt_pts[i], j, n), TARGET_RGBA)]))
         chs.tracks.log(msg.SceneUpdate(entities=lines), log_time=t_ns)
         chs.path.log(msg.PosesInFrame(timestamp=s.ts(t_ns), frame_id=WORLD_FRAME,
-                                      poses=[self.own_poses[q] for q in keep]), log_time=t_ns)
+                                      poses=_thinned(self.own_poses, j, n)), log_time=t_ns)
 
 
 def _log_steps(chs: _Channels, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,

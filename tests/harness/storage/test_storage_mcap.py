@@ -257,3 +257,17 @@ def test_own_velocity_is_recorded_over_ground_under_a_current(tmp_path):
         assert metrics[j]["speed_over_ground_kn"] == pytest.approx(ground_kn, abs=0.01)
         assert _angle_off_deg(metrics[j]["course_over_ground_deg"], ground_deg) < 0.05
     assert len(own) == len(metrics) == int(traj.active()[0].sum()) > max(steps) + 1
+
+
+@pytest.mark.parametrize("max_points", [1, 2, 7, 500])
+def test_tracks_keep_every_stride_th_point_and_the_latest(max_points):
+    """The thinned track (slices, for speed) keeps what the recording always kept: indices
+    0, stride, 2 stride, ... up to k, then k itself; at most max_points + 1 of them."""
+    from harness.storage.mcap_writer import _thinned
+
+    items = list(range(3000))
+    for k in [0, 1, 2, 6, 7, 8, 499, 500, 501, 999, 1000, 2999]:
+        stride = max(1, math.ceil((k + 1) / max_points))
+        expected = sorted(set(range(0, k + 1, stride)) | {k})
+        assert _thinned(items, k, max_points) == expected
+        assert len(expected) <= max_points + 1
