@@ -91,7 +91,7 @@ def _own_route(scenario: Scenario) -> tuple[list[tuple[float, float]], list[Inpu
     else:
         along = ((start[0] - n0) * leg_n + (start[1] - e0) * leg_e) / length
         off = abs((start[0] - n0) * leg_e - (start[1] - e0) * leg_n) / length
-    if off < SAME_POINT_NM and -SAME_POINT_NM < along < max(length, SAME_POINT_NM):
+    if off < SAME_POINT_NM and -SAME_POINT_NM < along <= length + SAME_POINT_NM:
         return [start, *points[1:]], []
     return [], [InputError(
         f"scenario {scenario.id}", "own_ship.waypoints",
