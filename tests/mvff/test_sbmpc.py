@@ -369,3 +369,25 @@ def test_a_constant_nominal_course_predicts_what_holding_it_predicts():
     for name in ("north_nm", "east_nm", "vel_n", "vel_e"):
         np.testing.assert_allclose(getattr(constant, name), getattr(held, name), atol=1e-9, err_msg=name)
     np.testing.assert_allclose(wrap_pi(constant.course_rad - held.course_rad), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("in_loop", [True, False])
+def test_the_route_following_enters_the_prediction_only_when_asked(in_loop):
+    """predict_nominal_course = false is version 1's prediction: the nominal course is never
+    re-evaluated, and the choice is that of the held chi_d."""
+    calls = []
+
+    def nominal(rows, north, east):
+        calls.append(rows)
+        return np.zeros(north.shape)          # a nominal course of 000 wherever the ship is
+
+    params = DEFAULT_PARAMS.model_copy(update={"predict_nominal_course": in_loop})
+    tgt = target(6.0, 0.0, 180.0, 15.0)
+    own = own_batch()
+    choice, _ = choose(np.zeros(1), **own, tgt_pos=tgt[0], tgt_vel=tgt[1], tgt_present=tgt[2],
+                       state=SBMPCState.nominal(1), params=params, nominal=nominal)
+    held, _ = choose(np.zeros(1), **own, tgt_pos=tgt[0], tgt_vel=tgt[1], tgt_present=tgt[2],
+                     state=SBMPCState.nominal(1), params=params)
+    assert len(calls) == (DEFAULT_PARAMS.n_samples - 1 if in_loop else 0)
+    # On the track with chi_d = 000 the re-evaluated course is the held one: the same costs.
+    np.testing.assert_allclose(choice.cost, held.cost, rtol=1e-12)
