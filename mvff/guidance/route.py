@@ -29,12 +29,19 @@ def leg_geometry(pos: np.ndarray, waypoints: np.ndarray, leg: np.ndarray) -> Leg
     seg = end - start
     length = np.hypot(seg[:, 0], seg[:, 1])
     direction = seg / np.where(length > 0.0, length, 1.0)[:, None]
+    return geometry_on_leg(pos, start, end, direction, length)
+
+
+def geometry_on_leg(pos: np.ndarray, start: np.ndarray, end: np.ndarray, direction: np.ndarray,
+                    length_nm: np.ndarray) -> LegGeometry:
+    """The position-dependent parts (progress, cross-track, distance to the end) of positions
+    (N, 2) on given legs, (N, 2) each and length (N,): for a leg known already."""
     rel = pos - start
     along = rel[:, 0] * direction[:, 0] + rel[:, 1] * direction[:, 1]
     # Starboard normal of a direction (n, e) in the north-east frame is (-e, n).
     cross = -rel[:, 0] * direction[:, 1] + rel[:, 1] * direction[:, 0]
     to_end = np.hypot(*(end - pos).T)
-    return LegGeometry(start, end, direction, length, along, cross, to_end)
+    return LegGeometry(start, end, direction, length_nm, along, cross, to_end)
 
 
 def advance_legs(pos: np.ndarray, waypoints: np.ndarray, n_waypoints: np.ndarray, leg: np.ndarray,

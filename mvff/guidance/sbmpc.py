@@ -262,6 +262,7 @@ def predict_own(pos: np.ndarray, course_rad: np.ndarray, speed: np.ndarray, chi_
     rows = np.arange(pos.shape[0]) if rows is None else rows
     shape = (pos.shape[0], chi.size, t.size)
     course, north, east = np.empty(shape), np.empty(shape), np.empty(shape)
+    cos_c, sin_c, vel_n, vel_e = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
     gain = (1.0 - np.exp(-params.step_min / course_tc_min))[:, None]         # (N, 1)
     c = np.broadcast_to(course_rad[:, None], shape[:2])
     pn = np.broadcast_to(pos[:, 0, None], shape[:2])
@@ -270,14 +271,14 @@ def predict_own(pos: np.ndarray, course_rad: np.ndarray, speed: np.ndarray, chi_
     chi_nom = np.broadcast_to(chi_d[:, None], shape[:2])
     for j in range(t.size):
         c = c + wrap_pi(chi_nom + chi[None, :] - c) * gain
-        vn, ve = spd[:, :, j] * np.cos(c), spd[:, :, j] * np.sin(c)
+        cos_c[:, :, j], sin_c[:, :, j] = np.cos(c), np.sin(c)
+        vn, ve = spd[:, :, j] * cos_c[:, :, j], spd[:, :, j] * sin_c[:, :, j]
         pn, pe = pn + half * (vn_prev + vn), pe + half * (ve_prev + ve)
-        course[:, :, j], north[:, :, j], east[:, :, j] = c, pn, pe
+        course[:, :, j], north[:, :, j], east[:, :, j], vel_n[:, :, j], vel_e[:, :, j] = c, pn, pe, vn, ve
         vn_prev, ve_prev = vn, ve
         if j + 1 < t.size:
             chi_nom = nominal(rows, pn, pe)
-    cos_c, sin_c = np.cos(course), np.sin(course)
-    return OwnPrediction(north, east, spd * cos_c, spd * sin_c, course, cos_c, sin_c)
+    return OwnPrediction(north, east, vel_n, vel_e, course, cos_c, sin_c)
 
 
 def hazard(own: OwnPrediction, tgt_pos: np.ndarray, tgt_vel: np.ndarray, tgt_present: np.ndarray,

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
-from mvff.guidance.route import LegGeometry
+from mvff.guidance.route import geometry_on_leg
 from mvff.guidance.sbmpc import SBMPCParams, SBMPCState
 from mvff.guidance.sbmpc import choose as sbmpc_choose
 from mvff.guidance.track_keeping import track_keeping_heading
@@ -183,14 +183,7 @@ class SBMPC(_FuzzyNavigator):
         sel = np.repeat(rows, north_nm.shape[1])
         pos = np.stack([north_nm.ravel(), east_nm.ravel()], axis=1)
         leg = obs.leg
-        # The leg's start, end and direction are the observation's; only the position-dependent
-        # parts are recomputed, by the same expressions as route.leg_geometry.
-        start, end, direction = leg.start[sel], leg.end[sel], leg.direction[sel]
-        rel = pos - start
-        along = rel[:, 0] * direction[:, 0] + rel[:, 1] * direction[:, 1]
-        cross = -rel[:, 0] * direction[:, 1] + rel[:, 1] * direction[:, 0]
-        to_end = np.hypot(*(end - pos).T)
-        geom = LegGeometry(start, end, direction, leg.length_nm[sel], along, cross, to_end)
+        geom = geometry_on_leg(pos, leg.start[sel], leg.end[sel], leg.direction[sel], leg.length_nm[sel])
         psi_tk, _ = track_keeping_heading(pos, geom, p.mode_number[sel], p.mode_max[sel], p.safe_width_nm[sel],
                                           self.rules, self.rule_rows[obs.rows[sel]])
         return psi_tk.reshape(north_nm.shape)
