@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any
@@ -605,23 +606,30 @@ def load_scenario_json(path: str | Path) -> Scenario:
     return scenario_from_dict(parse_json(raw, str(path)), str(path))
 
 
+def start_on_first_leg(own: OwnShipSpec) -> tuple[float, float, float] | None:
+    """(distance of the start from the first leg's line, its progress along the leg from
+    waypoint 1, the leg's length), nm; None for a route of one waypoint. A zero-length first leg
+    has no line: the distance is then to waypoint 1 and the progress 0."""
+    wps = own.waypoints
+    if len(wps) < 2:
+        return None
+    dn, de = own.north_nm - wps[0].north_nm, own.east_nm - wps[0].east_nm
+    leg_n, leg_e = wps[1].north_nm - wps[0].north_nm, wps[1].east_nm - wps[0].east_nm
+    length = math.hypot(leg_n, leg_e)
+    if length == 0.0:
+        return math.hypot(dn, de), 0.0, 0.0
+    return abs(leg_n * de - leg_e * dn) / length, (dn * leg_n + de * leg_e) / length, length
+
+
 def start_leg_warnings(scenario: Scenario) -> list[str]:
     """Warnings for an own ship that starts far from its first leg (waypoint 1 -> 2) at a point
     whose nearest point on the leg's line lies BEFORE waypoint 1: it then turns to join the
     backward extension of the leg, which surprises users who read waypoint 1 as the first goal.
     (A start beside the leg, as in the paper's Simulation A, is a deliberate off-track start.)"""
-    own = scenario.own_ship
-    wps = own.waypoints
-    if len(wps) < 2:
+    placed = start_on_first_leg(scenario.own_ship)
+    if placed is None or placed[2] == 0.0:
         return []
-    p = np.array([own.north_nm, own.east_nm])
-    a, b = np.array([wps[0].north_nm, wps[0].east_nm]), np.array([wps[1].north_nm, wps[1].east_nm])
-    ab = b - a
-    length = float(np.hypot(*ab))
-    if length == 0.0:
-        return []
-    off = abs(float(ab[0] * (p - a)[1] - ab[1] * (p - a)[0])) / length
-    along = float(np.dot(p - a, ab)) / length
+    off, along, _ = placed
     if off <= START_OFF_LEG_WARN_NM or along >= 0.0:
         return []
     return [f"{scenario.id}: own ship starts {off:.2f} nm off its first leg (waypoint 1 -> 2), "

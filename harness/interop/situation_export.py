@@ -45,14 +45,13 @@ are dropped like own ship's.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 from harness.atomic_files import write_json_atomic
 from harness.interop.maritime_schema import SAME_POINT_NM
 from mvff.errors import InputError, raise_all
-from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario, SensorSpec
+from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario, SensorSpec, start_on_first_leg
 from mvff.units import ne_nm_to_latlon
 
 SCHEMA_VERSION = "0.2.0"
@@ -81,16 +80,10 @@ def _own_route(scenario: Scenario) -> tuple[list[tuple[float, float]], list[Inpu
     own = scenario.own_ship
     start = (own.north_nm, own.east_nm)
     points = [(w.north_nm, w.east_nm) for w in own.waypoints]
-    if len(points) == 1:
+    placed = start_on_first_leg(own)
+    if placed is None:
         return [start, points[0]], []
-    (n0, e0), (n1, e1) = points[0], points[1]
-    leg_n, leg_e = n1 - n0, e1 - e0
-    length = math.hypot(leg_n, leg_e)
-    if length < SAME_POINT_NM:          # a zero-length first leg has no line: the start must be on it
-        along, off = 0.0, math.hypot(start[0] - n0, start[1] - e0)
-    else:
-        along = ((start[0] - n0) * leg_n + (start[1] - e0) * leg_e) / length
-        off = abs((start[0] - n0) * leg_e - (start[1] - e0) * leg_n) / length
+    off, along, length = placed
     if off < SAME_POINT_NM and -SAME_POINT_NM < along <= length + SAME_POINT_NM:
         return [start, *points[1:]], []
     return [], [InputError(
