@@ -150,18 +150,12 @@ def _diagnostics_at(traj: Trajectory, k: int, step: int) -> dict[str, float]:
     return {name: v for name, v in values.items() if v is not None}
 
 
-def _decimate(k: int, max_points: int) -> tuple[int, bool]:
-    """Indices 0..k (inclusive) thinned to at most max_points, always keeping the last: every
-    `stride`-th index from 0, then k when the stride does not land on it. (stride, add k)."""
-    stride = max(1, math.ceil((k + 1) / max_points))
-    return stride, k % stride != 0
-
-
 def _thinned(items: list, k: int, max_points: int) -> list:
-    """items[0..k] at the indices `_decimate` keeps (slices: the tracks are re-sent often)."""
-    stride, add_last = _decimate(k, max_points)
+    """items[0..k] thinned to at most max_points + 1: every `stride`-th from 0, then items[k]
+    when the stride does not land on it (slices: the tracks are re-sent often)."""
+    stride = max(1, math.ceil((k + 1) / max_points))
     kept = items[0:k + 1:stride]
-    return kept + [items[k]] if add_last else kept
+    return kept + [items[k]] if k % stride else kept
 
 
 def write_run_mcap(
