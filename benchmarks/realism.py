@@ -24,7 +24,8 @@ from benchmarks.results import Section
 from benchmarks.simulator import head_on_scenarios
 from harness.oracles import default_oracle_config
 from harness.pipeline import HarnessContext, judge
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, build_batch, simulate
 
 CONSTANT_CURRENT = {"current": {"set_deg": 90.0, "drift_kn": 2.0}}

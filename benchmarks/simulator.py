@@ -23,7 +23,8 @@ import numpy as np
 from benchmarks.config import SimCase, SimulatorConfig
 from benchmarks.results import Engine, Measure, Row, Section
 from benchmarks.timing import best_time, time_once
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import GuidanceMode, SimContext, Trajectory, build_batch, simulate
 
 OWN_SPEED_KN = 15.0

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mvff.errors import RULE_BROKEN, InputError, parse_json, raise_all, read_input_bytes
-from mvff.scenario import (
-    Scenario, is_scenario_json, load_scenario, scenario_from_dict, start_leg_warnings,
-)
+from mvff.scenario import Scenario
+from mvff.scenario_io import is_scenario_json, load_scenario, scenario_from_dict
+from mvff.start_leg import start_leg_warnings
 
 __all__ = ["INPUT_FORMS", "PluginPolicy", "expand_folders", "load_input", "load_inputs", "load_inputs_with_files",
            "plugin_errors"]

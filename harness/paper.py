@@ -34,7 +34,8 @@ from harness.pipeline import classify_targets, simulate_with_counterfactual
 from harness.plots import RunRef, figure_moving_obstacle, figure_simulation_a, figure_simulation_b
 from harness.atomic_files import write_bytes_atomic
 from mvff.errors import InputError
-from mvff.scenario import Scenario, load_scenario
+from mvff.scenario import Scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, Trajectory, group_for_batching
 
 __all__ = [

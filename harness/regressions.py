@@ -40,7 +40,8 @@ from harness.resources import regressions_scenarios_dir
 from mvff import __version__
 from harness.atomic_files import write_text_atomic
 from mvff.errors import InputError, raise_validation
-from mvff.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
+from mvff.scenario import Scenario
+from mvff.scenario_io import load_scenario, scenario_from_dict, scenario_to_toml
 
 __all__ = [
     "REGRESSIONS_ENV",

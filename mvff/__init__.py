@@ -1,7 +1,8 @@
 """mvff: the Modified Virtual Force Field navigator of Lee, Kwon & Joh (2004) and its simulator."""
 
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind, Scenario, load_scenario
+from mvff.scenario import NavigatorKind, Scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, Trajectory, simulate
 
 __version__ = "0.1.0"

@@ -1,4 +1,4 @@
-"""Frozen scenario specifications and the TOML scenario file format.
+"""Frozen scenario specifications: the model of a scenario (files: mvff.scenario_io).
 
 A scenario file is data: it is validated against the pydantic models below and every error names
 the file, the field, what was expected and what came (all errors of a file, `mvff.errors`). The
@@ -28,17 +28,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from enum import Enum
-from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, Strict, field_validator,
                       model_validator)
 
-from mvff.errors import (FieldsError, InputError, parse_json, parse_toml, read_input_bytes,
-                         validate_model)
+from mvff.errors import FieldsError
 from mvff.fuzzy.rulebase import rule_base_names
 
 SCENARIO_SCHEMA_VERSION = 1
@@ -584,79 +581,3 @@ class Scenario(Spec):
 
     def content_hash(self) -> str:
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
-
-
-def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
-    """Validate a parsed scenario; InputError (or InputErrors: all of them) names source and field."""
-    if not isinstance(data, dict):
-        raise InputError(source, "<root>", "a table / JSON object (a scenario)", type(data).__name__)
-    return validate_model(Scenario, data, source)
-
-
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a TOML scenario file; raise InputError naming the file and field."""
-    path = Path(path)
-    raw = read_input_bytes(path, "a scenario TOML file")
-    return scenario_from_dict(parse_toml(raw, str(path)), str(path))
-
-
-# The extension of a scenario in mvff's own JSON form (what the runs table's scenario_json holds);
-# `.json` files are told apart by their keys (`is_scenario_json`).
-SCENARIO_JSON_SUFFIX = ".scenario.json"
-
-
-def is_scenario_json(data: Any) -> bool:
-    """Whether parsed JSON is an mvff scenario (snake_case `own_ship`), not a TrafficSituation."""
-    return isinstance(data, dict) and "own_ship" in data
-
-
-def load_scenario_json(path: str | Path) -> Scenario:
-    """Read a scenario in mvff's JSON form (`Scenario.canonical_json`, the stored scenario_json)."""
-    path = Path(path)
-    raw = read_input_bytes(path, "a scenario JSON file")
-    return scenario_from_dict(parse_json(raw, str(path)), str(path))
-
-
-def start_on_first_leg(own: OwnShipSpec) -> tuple[float, float, float] | None:
-    """(distance of the start from the first leg's line, its progress along the leg from
-    waypoint 1, the leg's length), nm; None for a route of one waypoint. A zero-length first leg
-    has no line: the distance is then to waypoint 1 and the progress 0."""
-    wps = own.waypoints
-    if len(wps) < 2:
-        return None
-    dn, de = own.north_nm - wps[0].north_nm, own.east_nm - wps[0].east_nm
-    leg_n, leg_e = wps[1].north_nm - wps[0].north_nm, wps[1].east_nm - wps[0].east_nm
-    length = math.hypot(leg_n, leg_e)
-    if length == 0.0:
-        return math.hypot(dn, de), 0.0, 0.0
-    return abs(leg_n * de - leg_e * dn) / length, (dn * leg_n + de * leg_e) / length, length
-
-
-def start_leg_warnings(scenario: Scenario) -> list[str]:
-    """Warnings for an own ship that starts far from its first leg (waypoint 1 -> 2) at a point
-    whose nearest point on the leg's line lies BEFORE waypoint 1: it then turns to join the
-    backward extension of the leg, which surprises users who read waypoint 1 as the first goal.
-    (A start beside the leg, as in the paper's Simulation A, is a deliberate off-track start.)"""
-    placed = start_on_first_leg(scenario.own_ship)
-    if placed is None or placed[2] == 0.0:
-        return []
-    off, along, _ = placed
-    if off <= START_OFF_LEG_WARN_NM or along >= 0.0:
-        return []
-    return [f"{scenario.id}: own ship starts {off:.2f} nm off its first leg (waypoint 1 -> 2), "
-            f"{-along:.2f} nm before waypoint 1; the first waypoint is the START of the first leg, so "
-            f"the ship first turns to join the leg's extension behind waypoint 1. Put the start on the "
-            f"leg, or make the start the first waypoint."]
-
-
-def scenario_to_toml(scenario: Scenario) -> str:
-    """Serialise a scenario as a TOML file that `load_scenario` reads back to an equal object."""
-    import tomli_w
-
-    data = scenario.model_dump(mode="json", exclude_none=True)
-    return tomli_w.dumps(data)
-
-
-def scenario_json_schema() -> dict[str, Any]:
-    return Scenario.model_json_schema()
-

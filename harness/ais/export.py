@@ -19,7 +19,8 @@ import pandas as pd
 from harness.ais.encounters import Encounter
 from harness.ais.tracks import AisTracks
 from harness.tracks.layout import LatLon, RecordingMeta
-from mvff.scenario import MAX_WAYPOINTS, Scenario, scenario_from_dict
+from mvff.scenario import MAX_WAYPOINTS, Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.units import latlon_to_ne_nm
 
 # The simulation step of replay scenarios (the scenarios' default).

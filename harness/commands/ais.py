@@ -66,7 +66,7 @@ def main(args) -> int:
     from harness.atomic_files import check_output_dir, write_text_atomic
     from harness.tracks.writer import write_tracks
     from mvff.errors import InputError
-    from mvff.scenario import scenario_to_toml
+    from mvff.scenario_io import scenario_to_toml
 
     _positive(args)
     check_output_dir(args.out)

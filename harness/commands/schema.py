@@ -12,7 +12,7 @@ def register(sub) -> None:
 
 
 def main(args) -> int:
-    from mvff.scenario import scenario_json_schema
+    from mvff.scenario_io import scenario_json_schema
 
     print(json.dumps(scenario_json_schema(), indent=2))
     return 0

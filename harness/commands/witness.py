@@ -55,7 +55,7 @@ def _search_files(args) -> int:
     from harness.atomic_files import check_output_dir, write_text_atomic
     from harness.oracles import oracle_profile_option
     from harness.witness import search_witnesses
-    from mvff.scenario import scenario_to_toml
+    from mvff.scenario_io import scenario_to_toml
 
     oracles = oracle_profile_option(args.oracles)
     scenarios = load_inputs(args.files)

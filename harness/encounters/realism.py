@@ -10,7 +10,8 @@ from typing import Any
 
 from harness.encounters.situation import GENERATED_ID_RE
 from mvff.errors import InputError
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 
 # A navigating target's `navigator` given as this marker gets own ship's navigator spec.
 OWN_SHIP_NAVIGATOR = "own-ship"

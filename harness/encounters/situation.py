@@ -19,7 +19,8 @@ import numpy as np
 from harness.encounters.classify import ClassificationConfig, classify
 from harness.encounters.types import ENCOUNTER_TYPES_BY_CODE, EncounterType
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind, Scenario, scenario_from_dict
+from mvff.scenario import NavigatorKind, Scenario
+from mvff.scenario_io import scenario_from_dict
 
 # After the last CPA own ship keeps sailing this long, enough for a 4 nm circle to clear at
 # 10 kn (24 min) so a run ends with the navigator back on its track.

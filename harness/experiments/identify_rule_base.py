@@ -47,7 +47,8 @@ from harness.metrics import target_metrics
 from harness.oracles.analysis import ca_circle_entry
 from mvff.fuzzy import family
 from mvff.fuzzy.stack import RuleBaseStack
-from mvff.scenario import Scenario, load_scenario
+from mvff.scenario import Scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, simulate
 
 ROOT = Path(__file__).resolve().parents[2]

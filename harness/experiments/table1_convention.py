@@ -20,7 +20,7 @@ from harness.oracles.analysis import ca_circle_entry
 from harness.resources import paper_scenarios_dir
 from mvff.fuzzy.rulebase import read_table1, table1_to_rules
 from mvff.fuzzy.sugeno import SugenoController
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, simulate
 
 

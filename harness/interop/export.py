@@ -6,7 +6,8 @@ import tomllib
 from pathlib import Path
 
 from harness.atomic_files import write_text_atomic
-from mvff.scenario import Scenario, scenario_from_dict, scenario_to_toml
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict, scenario_to_toml
 
 
 def write_scenario_toml(scenario: Scenario, path: str | Path) -> Path:

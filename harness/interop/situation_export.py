@@ -51,7 +51,8 @@ from typing import Any
 from harness.atomic_files import write_json_atomic
 from harness.interop.maritime_schema import SAME_POINT_NM
 from mvff.errors import InputError, raise_all
-from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario, SensorSpec, start_on_first_leg
+from mvff.scenario import ObstacleKind, ObstacleSpec, Scenario, SensorSpec
+from mvff.start_leg import start_on_first_leg
 from mvff.units import ne_nm_to_latlon
 
 SCHEMA_VERSION = "0.2.0"

@@ -51,7 +51,7 @@ from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, 
                                   stored_profile, write_profile)
 from mvff.errors import InputError
 from mvff.fuzzy import DEFAULT_RULE_BASE
-from mvff.scenario import scenario_to_toml
+from mvff.scenario_io import scenario_to_toml
 
 __all__ = ["ReportConfig", "build_report"]
 

@@ -44,7 +44,8 @@ from harness.atomic_files import atomic_write_via_path
 from harness.storage.sdk_log import first_sdk_error
 from harness.oracles.analysis import own_course_deg, own_velocity_kn
 from mvff.errors import InputError
-from mvff.scenario import ObstacleKind, scenario_to_toml
+from mvff.scenario import ObstacleKind
+from mvff.scenario_io import scenario_to_toml
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 

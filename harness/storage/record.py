@@ -64,7 +64,7 @@ def write_recording(target: Path, run: RecordingInputs, stored: Mapping[str, Any
     oracles (the run's applicable oracle results); the events are its failed results as the
     runs table stores them (`oracles_json`), whichever path the run comes from."""
     from harness.storage.mcap_writer import write_run_mcap
-    from mvff.scenario import scenario_to_toml
+    from mvff.scenario_io import scenario_to_toml
 
     sc = run.trajectory.scenarios[run.index]
     results = json.loads(oracles_json(stored["oracles"]))
@@ -115,7 +115,7 @@ def record_stored(run_dir: Path, rows: pd.DataFrame) -> list[Recorded]:
     recordings on disk are kept. Refuses (InputError) a run whose identity or trajectory digest
     the present code does not reproduce."""
     from harness.pipeline import HarnessContext, evaluate_scenarios, run_id
-    from mvff.scenario import scenario_from_dict
+    from mvff.scenario_io import scenario_from_dict
     from mvff.sim import SimContext
     from mvff.fuzzy.rulebase import load_rule_base
 

@@ -23,7 +23,8 @@ import pandas as pd
 
 from harness.storage.dataset import RunDataset
 from harness.storage.query import connect
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
 __all__ = ["RestoredBatch", "dataset_connection", "restore_trajectories", "scenario_of_row"]

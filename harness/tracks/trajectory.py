@@ -21,7 +21,8 @@ import numpy as np
 from harness.tracks.reader import RecordedShip, Recording
 from harness.tracks.recorded import RECORDED_SPEC
 from mvff.errors import InputError
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 
 _MODE = GuidanceMode.TRACK_KEEPING

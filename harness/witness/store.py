@@ -30,7 +30,7 @@ from harness.storage.schema import WITNESS_COLUMNS, WITNESS_TABLE, check_path_to
 from harness.witness.family import DEFAULT_GRID, WitnessGrid
 from harness.witness.label import FailedRun, WitnessLabel, WitnessMode, label_failures, sample_failures
 from mvff.errors import InputError
-from mvff.scenario import scenario_to_toml
+from mvff.scenario_io import scenario_to_toml
 
 __all__ = ["label_stored", "labelled_run_ids", "replay_path", "stored_runs_to_label", "witness_table_dir",
            "write_labels"]

@@ -69,7 +69,7 @@ def test_out_stores_queryable_runs_and_mcap(tmp_path, capsys):
 def test_worst_selection_records_a_bounded_number_failures_first():
     from harness.pipeline import HarnessContext, evaluate_batch
     from harness.storage.store import McapSelection, select_for_mcap
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     files = sorted(PAPER.glob("paper-c-*.toml"))
     result = evaluate_batch([load_scenario(f) for f in files], HarnessContext.default())

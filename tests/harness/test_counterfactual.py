@@ -13,7 +13,8 @@ from harness.oracles.analysis import ca_circle_entry
 from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge, simulate_with_counterfactual
 from mvff.navigators import Command, StepResult
 from mvff.navigators.builtins import TrackKeeping
-from mvff.scenario import NavigatorKind, load_scenario, scenario_from_dict
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"

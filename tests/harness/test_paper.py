@@ -34,7 +34,7 @@ from harness.paper import (
     summarise,
 )
 from mvff.errors import InputError
-from mvff.scenario import scenario_to_toml
+from mvff.scenario_io import scenario_to_toml
 from harness.pipeline import simulate_with_counterfactual
 from mvff.sim import SimContext, simulate
 
@@ -129,7 +129,7 @@ def test_first_reconstruction_stays_selectable_and_still_collides_in_fig30():
     # so the ship runs into the slower vessel ahead (measured 0.000 nm). Selecting it by name must
     # reproduce that, so old results stay reproducible.
     from harness.metrics import target_metrics
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     scenario = load_scenario(SCENARIO_DIR / "paper-c-fig30.toml").with_rule_base("ruspini")
     scenario = scenario.model_copy(update={"duration_min": 45.0})

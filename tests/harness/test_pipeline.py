@@ -16,7 +16,7 @@ from harness.pipeline import (
     simulate_with_counterfactual,
 )
 from mvff.fuzzy.rulebase import load_rule_base
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
 
 

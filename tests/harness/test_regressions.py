@@ -26,7 +26,7 @@ from harness.regressions import (
     write_regression,
 )
 from mvff.errors import InputError
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from harness.oracles import default_oracle_config
 from harness.pipeline import HarnessContext, run_id
 from mvff.errors import InputError
 from mvff.fuzzy import DEFAULT_RULE_BASE, load_rule_base, rule_base_names
-from mvff.scenario import load_scenario, scenario_from_dict
+from mvff.scenario_io import load_scenario, scenario_from_dict
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 FIG23 = PAPER / "paper-c-fig23.toml"

@@ -7,7 +7,7 @@ import pytest
 
 from harness.api import evaluate, read_runs
 from harness.pipeline import HarnessContext, evaluate_batch
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 HEAD_ON = load_scenario(ROOT / "scenarios" / "traffic" / "head-on-mvff-both.toml")

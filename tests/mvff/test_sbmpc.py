@@ -17,7 +17,7 @@ from mvff.guidance.sbmpc import (
 )
 from mvff.navigators import Command, Navigator, StepResult
 from mvff.navigators.builtins import SBMPC, TrackKeeping
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.sim.trajectory import GuidanceMode
 from mvff.units import kn_to_nm_per_min, wrap_pi

@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 
 from mvff.errors import InputError
-from mvff.scenario import load_scenario, scenario_to_toml
+from mvff.scenario_io import load_scenario, scenario_to_toml
 
 PAPER = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
 
@@ -81,7 +81,7 @@ def test_paper_files_round_trip_through_toml(path, tmp_path):
 
 
 def _route_scenario(north_nm: float, east_nm: float):
-    from mvff.scenario import scenario_from_dict
+    from mvff.scenario_io import scenario_from_dict
 
     return scenario_from_dict({
         "id": "route", "duration_min": 30.0,
@@ -90,7 +90,7 @@ def _route_scenario(north_nm: float, east_nm: float):
 
 
 def test_start_far_before_the_first_leg_warns_that_waypoint_1_starts_the_leg():
-    from mvff.scenario import start_leg_warnings
+    from mvff.start_leg import start_leg_warnings
 
     (warning,) = start_leg_warnings(_route_scenario(0.0, 0.0))
     assert "START of the first leg" in warning and "3.00 nm off" in warning
@@ -101,6 +101,6 @@ def test_start_far_before_the_first_leg_warns_that_waypoint_1_starts_the_leg():
 def test_schema_documents_the_waypoint_semantics():
     import json
 
-    from mvff.scenario import scenario_json_schema
+    from mvff.scenario_io import scenario_json_schema
 
     assert "START of the first leg" in json.dumps(scenario_json_schema())

@@ -3,7 +3,8 @@
 import pytest
 
 from mvff.errors import InputError
-from mvff.scenario import OWN_SHIP_ID, scenario_from_dict
+from mvff.scenario import OWN_SHIP_ID
+from mvff.scenario_io import scenario_from_dict
 
 
 def _data(**obstacle):

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from mvff.errors import InputError
-from mvff.scenario import load_scenario, scenario_from_dict, scenario_json_schema
+from mvff.scenario_io import load_scenario, scenario_from_dict, scenario_json_schema
 
 ROOT = Path(__file__).resolve().parents[2]
 

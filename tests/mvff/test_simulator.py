@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mvff.scenario import NavigatorKind, scenario_from_dict
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
 
 CTX = SimContext.default()
@@ -74,7 +75,7 @@ def test_batch_of_n_equals_n_batches_of_one_and_is_deterministic(batch):
 def test_a_diverging_run_stops_with_an_error_naming_it_and_is_never_judged():
     """A non-finite state (here from a model built without validation, as a library user could)
     stops the simulation: before, a_per_min = 1e308 gave NaN metrics and passing oracles."""
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
     from mvff.sim.simulator import NonFiniteStateError
 
     base = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "paper" / "paper-c-fig23.toml")

@@ -228,7 +228,7 @@ def check_command(case: CommandCase, spec: str, scenario) -> Outcome:
 
 
 def command_scenario(directory: Path, spec: str):
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     return load_scenario(short_scenario(directory)).with_navigator(spec)
 

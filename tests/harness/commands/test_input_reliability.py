@@ -138,7 +138,7 @@ def test_navigating_targets_count_in_the_size_bound(tmp_path, capsys):
 
 
 def test_the_same_count_scripted_stays_within_the_bound():
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     text = FIG23.read_text()
     scripted = "".join(

@@ -160,7 +160,7 @@ def test_echoed_inputs_are_truncated_and_cross_field_errors_name_fields(tmp_path
 
 
 def test_stored_scenario_json_runs_back(tmp_path, capsys):
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     path = tmp_path / "fig23.json"
     path.write_text(load_scenario(FIG23).canonical_json())

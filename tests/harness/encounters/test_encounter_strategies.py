@@ -26,7 +26,8 @@ from harness.encounters import (
 )
 from harness.encounters.construct import speed_ratio_range
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind, Scenario, scenario_from_dict, scenario_to_toml
+from mvff.scenario import NavigatorKind, Scenario
+from mvff.scenario_io import scenario_from_dict, scenario_to_toml
 
 CFG = GenerationConfig()
 

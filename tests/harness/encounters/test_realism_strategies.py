@@ -19,7 +19,8 @@ from harness.encounters.situation import encounter_to_scenario
 from harness.oracles import default_oracle_config
 from harness.pipeline import HarnessContext, evaluate_batch
 from mvff.errors import InputError
-from mvff.scenario import OWN_SHIP_ID, Scenario, load_scenario, scenario_from_dict, scenario_to_toml
+from mvff.scenario import OWN_SHIP_ID, Scenario
+from mvff.scenario_io import load_scenario, scenario_from_dict, scenario_to_toml
 from mvff.sim import SimContext
 from mvff.sim.obstacles import build_obstacles
 

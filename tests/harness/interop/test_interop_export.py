@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from harness.interop import load_situation, situation_to_scenario, write_scenario_toml
 from mvff.errors import InputError
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 from mvff.units import latlon_to_ne_nm, ne_nm_to_latlon
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"

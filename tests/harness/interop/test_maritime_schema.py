@@ -20,7 +20,8 @@ from harness.interop import (
     situation_to_scenario,
 )
 from mvff.errors import InputError
-from mvff.scenario import NavigatorKind, ObstacleKind, start_leg_warnings
+from mvff.scenario import NavigatorKind, ObstacleKind
+from mvff.start_leg import start_leg_warnings
 from mvff.sim.simulator import SimContext, simulate
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"

@@ -11,7 +11,7 @@ import pytest
 from harness.interop import load_situation, situation_to_scenario
 from harness.interop.situation_export import scenario_to_situation, write_situation_json
 from mvff.errors import InputError
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"
 FIXTURES = sorted(DATA.glob("*.json"))

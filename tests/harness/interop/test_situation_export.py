@@ -12,7 +12,8 @@ import pytest
 from harness.interop import load_situation, situation_to_scenario
 from harness.interop.situation_export import scenario_to_situation, write_situation_json
 from mvff.errors import InputError, InputErrors
-from mvff.scenario import EnvironmentSpec, SensorSpec, scenario_from_dict
+from mvff.scenario import EnvironmentSpec, SensorSpec
+from mvff.scenario_io import scenario_from_dict
 
 DATA = Path(__file__).parents[2] / "data" / "trafficgen"
 CURRENT = {"set_deg": 90.0, "drift_kn": 2.0}

@@ -10,7 +10,7 @@ from harness.oracles.collision import rectangle_clearance_nm
 from harness.oracles.config import CollisionRule, oracle_config_from_dict
 from harness.pipeline import HarnessContext, evaluate_batch
 from mvff.errors import InputError
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext
 from mvff.units import m_to_nm
 

@@ -17,7 +17,7 @@ from harness.plots import (
     plot_run,
     setup_chart_axes,
 )
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, simulate
 
 ROOT = Path(__file__).resolve().parents[3]

@@ -54,7 +54,8 @@ from harness.oracles import OracleName, OracleResult
 from harness.pipeline import BatchResult
 from harness.regressions import default_regressions_dir, promote_failure
 from measured_xfail import KnownFailure, Measured, quote
-from mvff.scenario import NavigatorKind, load_scenario
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import load_scenario
 
 BATCH_MAX = 8
 DT_MIN = 0.2

@@ -19,7 +19,8 @@ from harness.oracles import OracleName
 from harness.pipeline import evaluate_batch, evaluate_scenarios
 from harness.regressions import default_regressions_dir
 from measured_xfail import Measured
-from mvff.scenario import NavigatorKind, load_scenario
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import load_scenario
 
 DT_MIN = 0.2
 PAPER_DIR = default_regressions_dir().parent / "paper"

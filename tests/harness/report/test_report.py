@@ -15,7 +15,7 @@ import pytest
 from harness.cli import main
 from harness.pipeline import HarnessContext, evaluate_batch
 from harness.report import ReportConfig, build_report
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 
 SECTIONS = ("headline", "regressions", "matrix", "distributions", "worst", "failed", "history", "provenance")
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvff.scenario import Scenario, scenario_from_dict
+from mvff.scenario import Scenario
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import course_to_velocity
 

@@ -19,7 +19,7 @@ from harness.campaign import CampaignConfig
 from harness.campaign.runner import unit_scenarios
 from harness.pipeline import HarnessContext, evaluate_batch
 from harness.storage import McapOptions, pbwire as pb, write_run_mcap
-from mvff.scenario import scenario_to_toml
+from mvff.scenario_io import scenario_to_toml
 
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 

@@ -15,7 +15,7 @@ import pytest
 from mcap.reader import make_reader
 
 from mvff.errors import InputError
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import McapOptions, read_run_mcap, topics, write_run_mcap

@@ -14,7 +14,8 @@ from harness.storage.store import (
     McapSelection, StepsSelection, keep_steps_of, missing_recordings, recorded_runs, run_columns, select_runs, store_batch,
 )
 from harness.storage.runs import mcap_file
-from mvff.scenario import NavigatorKind, load_scenario
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import load_scenario
 
 REPO = Path(__file__).resolve().parents[3]
 

@@ -14,7 +14,7 @@ from harness.witness import AVOIDABLE, UNAVOIDABLE, search_witnesses
 from harness.witness.family import Anchor, candidates
 from harness.witness.label import FailedRun, label_failures, sample_failures
 from mvff.navigators.manoeuvre import ManoeuvreParams
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "witness"
 

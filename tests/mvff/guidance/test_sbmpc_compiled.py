@@ -118,7 +118,7 @@ def encounter(i: int, bearing_deg: float, course_deg: float):
 
 def test_whole_runs_are_identical_with_the_numpy_form(monkeypatch):
     """Head-on, crossing from starboard and from port, overtaking: the same trajectories."""
-    from mvff.scenario import scenario_from_dict
+    from mvff.scenario_io import scenario_from_dict
 
     scenarios = [scenario_from_dict(encounter(i, b, c))
                  for i, (b, c) in enumerate([(0.0, 180.0), (40.0, 270.0), (-40.0, 90.0), (5.0, 0.0)])]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.units import kn_to_nm_per_min
 
 OWN_SPEED_KN = 15.0

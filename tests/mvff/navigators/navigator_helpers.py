@@ -15,7 +15,7 @@ from mvff.guidance.route import leg_geometry
 from mvff.navigators.api import Observation
 from mvff.navigators.process import ProcessNavigator
 from starboard_reference import StarboardReference  # noqa: F401  (re-exported for the tests)
-from mvff.scenario import load_scenario
+from mvff.scenario_io import load_scenario
 from mvff.sim import SimContext, simulate
 from mvff.sim.simulator import build_batch
 from mvff.sim.trajectory import GuidanceMode

@@ -14,7 +14,7 @@ from mvff.fuzzy.rulebase import load_rule_base
 from mvff.navigators import Command, Navigator, StepResult
 from mvff.navigators.builtins import MVFF, SBMPC, TrackKeeping
 from mvff.navigators.registry import NavigatorLoadError, builtin_names, resolve_navigator
-from mvff.scenario import load_scenario, scenario_from_dict
+from mvff.scenario_io import load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
 
 ROOT = Path(__file__).resolve().parents[3]

@@ -168,7 +168,7 @@ def test_a_scenario_file_naming_a_file_plugin_is_refused_without_importing_it(tm
 
 def test_validation_imports_nothing(tmp_path):
     """Before: `kind = "this:Nope"` printed the Zen of Python while the file was read."""
-    from mvff.scenario import load_scenario
+    from mvff.scenario_io import load_scenario
 
     spec, marker = _marker_plugin(tmp_path)
     before = set(sys.modules)

@@ -4,7 +4,7 @@ import numpy as np
 
 from benchmarks.navigators import LineOfSight, ScalarLineOfSight
 from mvff.navigators.scalar import ScalarCommand, ShipView, scalar_navigator
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
 
 

@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mvff.scenario import ObstacleSpec, load_scenario
+from mvff.scenario import ObstacleSpec
+from mvff.scenario_io import load_scenario
 from mvff.sim.obstacles import build_obstacles
 
 BASE = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "paper" / "paper-b-a.toml")

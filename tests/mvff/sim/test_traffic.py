@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mvff.scenario import OWN_SHIP_ID, ObstacleSpec, load_scenario, scenario_from_dict
+from mvff.scenario import ObstacleSpec, OWN_SHIP_ID
+from mvff.scenario_io import load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.sim.obstacles import build_obstacles
 from mvff.sim.simulator import build_batch

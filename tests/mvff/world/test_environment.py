@@ -11,7 +11,8 @@ import pytest
 from harness.oracles.analysis import own_start_course_speed, own_velocity_kn
 from harness.pipeline import HarnessContext, classify_targets, evaluate_batch
 from harness.encounters import ClassificationConfig
-from mvff.scenario import NavigatorKind, load_scenario, scenario_from_dict
+from mvff.scenario import NavigatorKind
+from mvff.scenario_io import load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.world import World, build_world
 from mvff.world.environment import build_environment, drift_kn

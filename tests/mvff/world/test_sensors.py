@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.pipeline import HarnessContext, evaluate_scenarios
-from mvff.scenario import scenario_from_dict
+from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
 from mvff.sim.obstacles import build_obstacles
 from mvff.world.sensors import build_sensors
