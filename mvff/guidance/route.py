@@ -6,20 +6,9 @@ runs from waypoint i to waypoint i + 1. The next waypoint is the end of the acti
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-
-@dataclass(frozen=True)
-class LegGeometry:
-    start: np.ndarray          # (N, 2) leg start waypoint
-    end: np.ndarray            # (N, 2) next waypoint
-    direction: np.ndarray      # (N, 2) unit vector along the leg
-    length_nm: np.ndarray      # (N,)
-    along_nm: np.ndarray       # (N,) progress along the leg from its start
-    cross_nm: np.ndarray       # (N,) signed distance from the track line, + = starboard of it
-    to_end_nm: np.ndarray      # (N,) distance to the next waypoint
+from mvff.navigators.api import LegGeometry
 
 
 def leg_geometry(pos: np.ndarray, waypoints: np.ndarray, leg: np.ndarray) -> LegGeometry:

@@ -19,7 +19,7 @@ simulator slices it to `obs.rows` before `step` and writes the returned rows bac
 navigator only ever sees, and returns, the state of the rows it is asked about. State starts
 afresh with every run, and never crosses scenarios.
 
-Route leg: `obs.leg` is an `mvff.guidance.route.LegGeometry` of the K rows' active legs (the
+Route leg: `obs.leg` is a `LegGeometry` (below; mvff.guidance.route computes it) of the K rows' active legs (the
 leg own ship is on, waypoint i -> i + 1; the first waypoint is the start of the first leg), all
 in the frame above:
 - `start`, `end`: (K, 2) north, east of the leg's first and second waypoint, nm;
@@ -42,29 +42,45 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
-from mvff.guidance.route import LegGeometry
+from mvff.strict import StrictModel
 
-if TYPE_CHECKING:
-    from mvff.scenario import Scenario
-    from mvff.sim.simulator import SimContext
+# The interface depends on neither the scenario model nor the simulator: a navigator is handed
+# the frozen scenario specs (mvff.scenario.Scenario) and a context (mvff.sim.SimContext), and
+# this module only states what it may ask of the context.
+__all__ = ["Command", "LegGeometry", "Navigator", "NavigatorContext", "NavigatorParams", "NoParams", "Observation",
+           "StepResult"]
 
-__all__ = ["Command", "LegGeometry", "Navigator", "NavigatorParams", "NoParams", "Observation", "StepResult"]
 
-
-class NavigatorParams(BaseModel):
+class NavigatorParams(StrictModel):
     """Base of a navigator's parameter model: read from the scenario file, immutable, and strict
     about unknown keys and non-finite numbers (a typo is an error, never a default)."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class NoParams(NavigatorParams):
     """For a navigator without parameters."""
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    start: np.ndarray          # (N, 2) leg start waypoint
+    end: np.ndarray            # (N, 2) next waypoint
+    direction: np.ndarray      # (N, 2) unit vector along the leg
+    length_nm: np.ndarray      # (N,)
+    along_nm: np.ndarray       # (N,) progress along the leg from its start
+    cross_nm: np.ndarray       # (N,) signed distance from the track line, + = starboard of it
+    to_end_nm: np.ndarray      # (N,) distance to the next waypoint
+
+
+class NavigatorContext(Protocol):
+    """What a navigator may ask of the context it is built with (mvff.sim.SimContext is one)."""
+
+    def rules_for(self, scenarios: Sequence[Any]) -> tuple[Any, np.ndarray]:
+        """(the fuzzy rule bases of these scenarios, stacked when several, and each one's row in them)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -95,7 +111,7 @@ class Command:
 
     heading_rad: np.ndarray                        # (K,) desired heading, compass
     speed_nm_per_min: np.ndarray | None = None     # (K,) NaN or None = keep the service speed
-    mode: np.ndarray | None = None                 # (K,) int8 mvff.sim.trajectory.GuidanceMode
+    mode: np.ndarray | None = None                 # (K,) int8 mvff.navigators.modes.GuidanceMode
     diagnostics: Mapping[str, np.ndarray] = field(default_factory=dict)  # name -> (K,) float
 
 
@@ -120,8 +136,8 @@ class Navigator(ABC):
     # instead of hanging (mvff.navigators.deadline); None: no deadline.
     step_timeout_s: ClassVar[float | None] = 60.0
 
-    def __init__(self, scenarios: Sequence["Scenario"], params: Sequence[NavigatorParams],
-                 ctx: "SimContext") -> None:
+    def __init__(self, scenarios: Sequence[Any], params: Sequence[NavigatorParams],
+                 ctx: NavigatorContext) -> None:
         self.scenarios = tuple(scenarios)
         self.params = tuple(params)
         self.ctx = ctx

@@ -34,7 +34,7 @@ from mvff.guidance.sbmpc import choose as sbmpc_choose
 from mvff.guidance.track_keeping import track_keeping_heading
 from mvff.guidance.vff import vff_heading
 from mvff.navigators.api import Command, Navigator, NavigatorParams, Observation, StepResult
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 from mvff.units import kn_to_nm_per_min, wrap_pi
 
 __all__ = ["MVFF", "SBMPC", "VFF", "SharedParams", "TrackKeeping"]

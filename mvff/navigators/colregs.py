@@ -19,7 +19,7 @@ from mvff.guidance.colregs import Action, ColregsParams, ColregsState, Role
 from mvff.guidance.colregs import step as colregs_step
 from mvff.navigators.api import Command, Observation, StepResult
 from mvff.navigators.builtins import _FuzzyNavigator
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 from mvff.units import wrap_pi
 
 __all__ = ["Colregs"]

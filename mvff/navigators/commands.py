@@ -14,7 +14,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 from mvff.units import kn_to_nm_per_min
 
 __all__ = ["MAX_SPEED_KN", "command_problem"]

@@ -31,7 +31,7 @@ from pydantic import Field, model_validator
 
 from mvff.navigators.api import Command, NavigatorParams, Observation, StepResult
 from mvff.navigators.builtins import _FuzzyNavigator
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 from mvff.units import wrap_pi
 
 __all__ = ["Manoeuvre", "ManoeuvreKind", "ManoeuvreParams", "Side"]

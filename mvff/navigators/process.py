@@ -48,14 +48,14 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import ValidationError
 
-from mvff import __version__
+from mvff.version import __version__
 from mvff.errors import RULE_BROKEN, InputError, Unshortened, echo, validation_errors
 from mvff.navigators.api import Command, Navigator, Observation, StepResult
 from mvff.navigators.protocol import (
     PROTOCOL_VERSION, REPLY_TO, CommandReply, Hello, HelloReply, MessageType, Ready, Reset, RunSpec, Shutdown,
     encode,
 )
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 from mvff.units import compass_deg, kn_to_nm_per_min, nm_per_min_to_kn, wrap_pi
 
 __all__ = ["FailureKind", "NavigatorProcessError", "ProcessNavigator"]

@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 # The bound of a commanded speed is mvff.navigators.commands' (one check for both navigator kinds).
 from mvff.navigators.commands import MAX_SPEED_KN
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 
 PROTOCOL_VERSION = 1
 

@@ -20,7 +20,7 @@ from mvff.sim.batch import ScenarioBatch
 from mvff.sim.context import SimContext
 from mvff.sim.errors import NavigatorStepError
 from mvff.sim.rows import put, take
-from mvff.sim.trajectory import GuidanceMode
+from mvff.navigators.modes import GuidanceMode
 
 __all__ = ["Commands", "NavigatorGroup", "guide", "navigator_groups", "observe", "step_group", "velocity_over_ground"]
 

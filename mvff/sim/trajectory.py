@@ -11,24 +11,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from enum import IntEnum
 
 import numpy as np
 
+from mvff.navigators.modes import GuidanceMode  # re-exported: where callers have found it
 from mvff.scenario import Scenario
-
-
-class GuidanceMode(IntEnum):
-    """What produced psi_d at a step (stored as int8; names are written at the edges)."""
-
-    TRACK_KEEPING = 0
-    ESCAPE = 1
-    COLLISION_AVOIDANCE = 2
-    FINISHED = 3
-
-    @property
-    def label(self) -> str:
-        return self.name.lower().replace("_", "-")
 
 
 @dataclass(frozen=True)
