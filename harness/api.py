@@ -30,6 +30,7 @@ from harness.oracles import OracleConfig, default_oracle_config, load_oracle_pro
 from harness.pipeline import BatchResult, HarnessContext, evaluate_scenarios
 from mvff.errors import InputError
 from mvff.scenario import Scenario
+from mvff.scenario_io import with_navigator
 
 __all__ = [
     "BatchResult",
@@ -150,7 +151,7 @@ def evaluate(scenarios: Sequence[Scenario], *, navigator: str | None = None, ora
     ctx = harness_context or context(oracles=oracles, rule_base=rule_base)
     if navigator is not None:
         # An unknown or broken spec raises NavigatorLoadError (an InputError), as --navigator does.
-        scenarios = [s.with_navigator(navigator) for s in scenarios]
+        scenarios = [with_navigator(s, navigator) for s in scenarios]
     selection = McapSelection(mcap)
     dataset = _output_dataset(out)
     batches = []

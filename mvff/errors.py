@@ -324,10 +324,10 @@ def raise_validation(source: str, exc: ValidationError, prefix: str = "") -> Non
     raise_all(validation_errors(source, exc, prefix))
 
 
-def validate_model(model: Any, data: Any, source: str) -> Any:
-    """`model.model_validate(data)`, its errors translated (raise_validation) to InputErrors."""
+def validate_model(model: Any, data: Any, source: str, context: Any = None) -> Any:
+    """`model.model_validate(data, context=context)`, its errors translated (raise_validation) to InputErrors."""
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=context)
     except ValidationError as exc:
         raise_validation(source, exc)
     raise AssertionError("unreachable")

@@ -29,14 +29,14 @@ from __future__ import annotations
 import hashlib
 import json
 from enum import Enum
-from typing import Annotated, Any
+from typing import Annotated, Any, Protocol
 
 import numpy as np
-from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, Strict, field_validator,
-                      model_validator)
+from pydantic import BeforeValidator, Field, Strict, ValidationInfo, field_validator, model_validator
 
 from mvff.errors import FieldsError
 from mvff.fuzzy.rulebase import rule_base_names
+from mvff.strict import StrictModel
 
 SCENARIO_SCHEMA_VERSION = 1
 SCENARIO_ID_PATTERN = r"^[a-z0-9][a-z0-9._-]{0,127}$"
@@ -98,10 +98,28 @@ def _around(paper_value: float, *, zero_ok: bool = False) -> Any:
     return Annotated[Number, Field(ge=low, le=paper_value * PARAMETER_RANGE_FACTOR, allow_inf_nan=False)]
 
 
-class Spec(BaseModel):
+class Spec(StrictModel):
     """Base of every scenario model: immutable, strict about unknown keys and non-finite numbers."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+# The key of a validation context (`Scenario.model_validate(data, context={NAVIGATOR_CHECKS: ...})`)
+# that carries the checks of the navigator fields; mvff.scenario_io passes the registry's.
+NAVIGATOR_CHECKS = "navigator_checks"
+
+
+class NavigatorChecks(Protocol):
+    """Checks of `own_ship.navigator` a reader of scenarios supplies (the model imports no navigator)."""
+
+    def check_kind(self, spec: str) -> None:
+        """Raise ValueError (its text: what was expected) unless spec names a navigator."""
+
+    def check_params(self, spec: str, params: dict[str, Any]) -> None:
+        """Raise FieldsError unless params are valid for the navigator spec names."""
+
+
+def navigator_checks(info: ValidationInfo) -> NavigatorChecks | None:
+    context = info.context
+    return context.get(NAVIGATOR_CHECKS) if isinstance(context, dict) else None
 
 
 class NavigatorKind(str, Enum):
@@ -214,34 +232,22 @@ class NavigatorSpec(Spec):
 
     @field_validator("kind")
     @classmethod
-    def _known_navigator(cls, spec: str) -> str:
-        # Reading a file never runs code: only the spec's form is checked here (a registered
-        # name is looked up in the installed metadata); a module or file spec is imported when
-        # a run is built, and only if the user allowed it (harness.inputs, --allow-plugin).
-        from mvff.navigators.registry import NavigatorLoadError, check_spec_form
-
-        try:
-            check_spec_form(spec)
-        except NavigatorLoadError as exc:
-            raise ValueError(exc.expected) from None
+    def _known_navigator(cls, spec: str, info: ValidationInfo) -> str:
+        # The model resolves no navigator: the checks come with the validation context
+        # (mvff.scenario_io passes the registry's); without them only the field's type is checked.
+        checks = navigator_checks(info)
+        if checks is not None:
+            checks.check_kind(spec)
         return spec
 
     @field_validator("params")
     @classmethod
-    def _params_of_the_navigator(cls, params: dict[str, Any], info) -> dict[str, Any]:
-        from mvff.navigators.registry import is_registered, params_errors, resolve_navigator
-
+    def _params_of_the_navigator(cls, params: dict[str, Any], info: ValidationInfo) -> dict[str, Any]:
+        checks = navigator_checks(info)
         spec = info.data.get("kind")
-        if spec is None:        # the kind itself was wrong: that is the error to report
+        if checks is None or spec is None:   # no checks, or the kind itself was wrong: that is the error
             return params
-        if not is_registered(spec):
-            return params       # checked once the plugin is allowed and loaded (navigator_params_errors)
-        navigator = resolve_navigator(spec)
-        errors = params_errors(navigator, params)
-        if errors:
-            raise FieldsError(tuple(f for f, _ in errors),
-                              f"the params of navigator {navigator.name!r} ({navigator.Params.__name__}): "
-                              + "; ".join(f"{f}: {m}" for f, m in errors))
+        checks.check_params(spec, params)
         return params
 
     @field_validator("rule_base")
@@ -544,11 +550,9 @@ class Scenario(Spec):
 
     def with_navigator(self, kind: NavigatorKind | str) -> "Scenario":
         """The same scenario steered by another navigator (shared parameters kept; `params` kept
-        only when the navigator stays the same). An unknown spec raises NavigatorLoadError."""
-        from mvff.navigators.registry import check_spec_form
-
+        only when the navigator stays the same). The spec is not checked here:
+        `mvff.scenario_io.with_navigator` checks it first (NavigatorLoadError)."""
         spec = _spec_text(kind)
-        check_spec_form(spec)
         old = self.own_ship.navigator
         nav = old.model_copy(update={"kind": spec, "params": old.params if spec == old.kind else {}})
         own = self.own_ship.model_copy(update={"navigator": nav})

@@ -48,6 +48,7 @@ from pydantic import ValidationError
 from harness.interop.situation_forms import Speed, Track, parse_situation
 from mvff.errors import InputError, parse_json, raise_validation, read_input_bytes
 from mvff.scenario import NavigatorKind, Scenario
+from mvff.scenario_io import SCENARIO_CONTEXT, with_navigator
 from mvff.units import MINUTES_PER_HOUR, compass_deg, latlon_to_ne_nm
 
 # Two positions this close (about 2 mm) are one point; trafficgen rounds lat/lon to 1e-8 deg.
@@ -262,7 +263,7 @@ def situation_id_parts(scenario_id: str) -> tuple[str, str] | None:
 
 def _scenario(body: dict[str, Any], source: str) -> Scenario:
     try:
-        return Scenario.model_validate(body)
+        return Scenario.model_validate(body, context=SCENARIO_CONTEXT)
     except ValidationError as exc:
         raise_validation(source, exc)
     raise AssertionError("unreachable")
@@ -337,7 +338,7 @@ def situation_to_scenario(
     draft = _scenario({**body, "id": "pending"}, source)
     digest = _without_sizes(draft.with_navigator(NavigatorKind.MVFF)).content_hash()[:SITUATION_ID_HASH_LEN]
     scenario = _scenario({**body, "id": f"{SITUATION_ID_PREFIX}-{_slug(title)}-{digest}"}, source)
-    return scenario.with_navigator(kind)
+    return with_navigator(scenario, kind)
 
 
 def load_situation(
