@@ -10,7 +10,7 @@ import numpy as np
 from mvff.control.course import CourseController, RudderLimits
 from mvff.scenario import ControllerKind, Scenario
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, Lee2004Params
-from mvff.sim.obstacles import ObstacleBatch, build_obstacles
+from mvff.world.obstacles import ObstacleBatch, build_obstacles
 from mvff.sim.traffic import Traffic, expand
 from mvff.units import kn_to_nm_per_min
 

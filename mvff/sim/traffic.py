@@ -14,7 +14,7 @@ Coupling. At every guidance step the simulator overwrites the scripted motion of
 target slot (`Traffic.coupled`, the batch row of the ship in that slot) with that row's live
 position and velocity over ground. A ship that has ended its run (reached its last waypoint)
 is seen by the others sailing on at its last velocity over ground, as a routed scripted target
-does after its last leg (mvff.sim.obstacles).
+does after its last leg (mvff.world.obstacles).
 
 Decisions where the issue was silent (docs/traffic.md):
 - **Service speed.** A navigating target's service speed is its `speed_kn`, or its route's
@@ -198,7 +198,7 @@ def expand(scenarios: Sequence[Scenario]) -> Traffic:
 
 class TargetMotion:
     """The true motion of every target slot of a batch: scripted slots from their legs
-    (mvff.sim.obstacles), coupled slots from the ship rows they are coupled to.
+    (mvff.world.obstacles), coupled slots from the ship rows they are coupled to.
 
     `update(k, pos, vel, ended)` is called once per guidance step, before anyone reads step
     k. It records where each coupled ship is seen: live while its run goes on, sailing on at its

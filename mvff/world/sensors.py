@@ -29,7 +29,7 @@ from enum import IntEnum
 import numpy as np
 
 from mvff.scenario import Scenario
-from mvff.sim.obstacles import ObstacleBatch, build_obstacles
+from mvff.world.obstacles import ObstacleBatch, build_obstacles
 from mvff.units import course_to_velocity, nm_per_min_to_kn, s_to_min
 
 # A report older than this many report intervals is never used: the track is lost (with a 50 %

@@ -22,7 +22,7 @@ from mvff.errors import InputError
 from mvff.scenario import OWN_SHIP_ID, Scenario
 from mvff.scenario_io import load_scenario, scenario_from_dict, scenario_to_toml
 from mvff.sim import SimContext
-from mvff.sim.obstacles import build_obstacles
+from mvff.world.obstacles import build_obstacles
 
 
 @settings(max_examples=60, deadline=None)

@@ -8,7 +8,7 @@ import pytest
 from mvff.scenario import ObstacleSpec, OWN_SHIP_ID
 from mvff.scenario_io import load_scenario, scenario_from_dict
 from mvff.sim import SimContext, simulate
-from mvff.sim.obstacles import build_obstacles
+from mvff.world.obstacles import build_obstacles
 from mvff.sim.simulator import build_batch
 from mvff.sim.traffic import GOAL_MARGIN_MIN, TargetMotion, expand, ship_view, view_id, with_ship_navigator
 

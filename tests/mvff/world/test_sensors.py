@@ -11,7 +11,7 @@ import pytest
 from harness.pipeline import HarnessContext, evaluate_scenarios
 from mvff.scenario_io import scenario_from_dict
 from mvff.sim import SimContext, simulate
-from mvff.sim.obstacles import build_obstacles
+from mvff.world.obstacles import build_obstacles
 from mvff.world.sensors import build_sensors
 
 DT_MIN = 0.1

@@ -1,4 +1,4 @@
-"""mvff.sim.obstacles: static, constant-velocity and routed target motion for a batch."""
+"""mvff.world.obstacles: static, constant-velocity and routed target motion for a batch."""
 
 from pathlib import Path
 
@@ -7,7 +7,7 @@ import pytest
 
 from mvff.scenario import ObstacleSpec
 from mvff.scenario_io import load_scenario
-from mvff.sim.obstacles import build_obstacles
+from mvff.world.obstacles import build_obstacles
 
 BASE = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "paper" / "paper-b-a.toml")
 
