@@ -16,10 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 from harness.oracles.analysis import (
-    EncounterAnalysis, first_excursion, first_true, masked_max, masked_min, not_applicable_notes, take_t,
+    EncounterAnalysis, first_excursion, first_true, masked_max, not_applicable_notes, take_t,
 )
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
+from harness.oracles.window_change import largest_change
 from harness.oracles.types import CROSSING_STAND_ON, STAND_ON_TYPES, OracleName, OracleResult
 from mvff.sim.trajectory import Trajectory
 from mvff.units import wrap_180
@@ -51,13 +52,10 @@ class StandOnCourse(Oracle):
                   an: EncounterAnalysis) -> list[OracleResult]:
         tol = config.stand_on_course_tol_deg
         applicable, why = _applicability(types, an, config)
-        change = np.abs(an.stand_on_course_change_deg)
-        largest, i_largest = masked_max(change, an.obligation)
-        _, i_viol = first_true(an.obligation & (change > tol))
-        passed = largest <= tol
+        kept = largest_change(np.abs(an.stand_on_course_change_deg), an.obligation, tol)
         return self._per_target(
-            traj, an, types, applicable=applicable, passed=passed, actual=largest,
-            margin=tol - largest, t_index=np.where(passed, i_largest, i_viol),
+            traj, an, types, applicable=applicable, passed=kept.passed, actual=kept.largest,
+            margin=tol - kept.largest, t_index=kept.t_index,
             expected=f"<= {tol:g} (|course alteration| while standing on)", threshold=tol,
             not_applicable_note=why, rule_by_type=True)
 
@@ -79,13 +77,10 @@ class StandOnSpeed(Oracle):
                   an: EncounterAnalysis) -> list[OracleResult]:
         tol = config.stand_on_speed_tol_fraction
         applicable, why = _applicability(types, an, config)
-        change = an.stand_on_speed_change
-        largest, i_largest = masked_max(change, an.obligation)
-        _, i_viol = first_true(an.obligation & (change > tol))
-        passed = largest <= tol
+        kept = largest_change(an.stand_on_speed_change, an.obligation, tol)
         return self._per_target(
-            traj, an, types, applicable=applicable, passed=passed, actual=largest,
-            margin=tol - largest, t_index=np.where(passed, i_largest, i_viol),
+            traj, an, types, applicable=applicable, passed=kept.passed, actual=kept.largest,
+            margin=tol - kept.largest, t_index=kept.t_index,
             expected=f"<= {tol:g} (|speed change| / reference speed while standing on)",
             threshold=tol, not_applicable_note=why, rule_by_type=True)
 
@@ -215,15 +210,15 @@ class StandOnNoPortTurn(Oracle):
         free = an.window & ~an.obligation
         role = (types == CROSSING_STAND_ON) & an.present
         applicable = role & an.opened & free.any(axis=-1)
-        most_port, i_most = masked_min(an.alteration_deg, free)
-        _, i_viol = first_true(free & (an.alteration_deg < -tol))
-        passed = most_port >= -tol
+        # The port alteration (- = starboard) is the change: most port <= tol <=> most_port >= -tol.
+        port = largest_change(-an.alteration_deg, free, tol)
+        most_port = -port.largest
         too_soon = (f"the CPA came before the stand-on obligation ended (TCPA < "
                     f"{config.stand_on_overdue_tcpa_min:g} min or range < {config.stand_on_imminent_range_nm:g} nm)")
         why = not_applicable_notes(types, an, config, role, CROSSING_STAND_ON,
                                    (free.any(axis=-1), lambda n, j: too_soon))
         return self._per_target(
-            traj, an, types, applicable=applicable, passed=passed, actual=most_port,
-            margin=most_port + tol, t_index=np.where(passed, i_most, i_viol),
+            traj, an, types, applicable=applicable, passed=port.passed, actual=most_port,
+            margin=most_port + tol, t_index=port.t_index,
             expected=f">= {-tol:g} (most port course alteration after the stand-on obligation ends)",
             threshold=-tol, not_applicable_note=why)
