@@ -199,27 +199,40 @@ def _decode(raw: bytes, source: str, what: str) -> str:
         raise InputError(source, "<file>", f"{what} in UTF-8", f"{exc.reason} at byte {exc.start}") from None
 
 
-def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+class DuplicateKeyError(ValueError):
+    """A JSON object names a key twice (strict_json_loads)."""
+
+    def __init__(self, key: str):
+        self.key = key
+        super().__init__(f"duplicate key {key!r}")
+
+
+class NonFiniteNumberError(ValueError):
+    """A JSON text holds NaN, Infinity or -Infinity, which standard JSON has no number for (strict_json_loads)."""
+
+    def __init__(self, name: str):
+        self.name = name
+        super().__init__(f"{name} is not a JSON number")
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in pairs:
         if key in out:
-            raise _DuplicateKey(key)
+            raise DuplicateKeyError(key)
         out[key] = value
     return out
 
 
-class _DuplicateKey(Exception):
-    def __init__(self, key: str):
-        self.key = key
+def _no_constant(name: str) -> None:
+    raise NonFiniteNumberError(name)
 
 
-def _reject_constant(name: str) -> None:
-    raise _NonFinite(name)
-
-
-class _NonFinite(Exception):
-    def __init__(self, name: str):
-        self.name = name
+def strict_json_loads(text: str) -> Any:
+    """The one strict JSON reader of mvff: `json.loads`, but a key named twice in an object is
+    DuplicateKeyError and NaN/Infinity are NonFiniteNumberError (both ValueErrors); the parser's
+    own failures (json.JSONDecodeError, RecursionError, ValueError) pass through."""
+    return json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
 
 
 def parse_json(raw: bytes, source: str) -> Any:
@@ -227,10 +240,10 @@ def parse_json(raw: bytes, source: str) -> Any:
     the parser and integers too long to convert are InputErrors naming the file."""
     text = _decode(raw, source, "JSON")
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicate_keys, parse_constant=_reject_constant)
-    except _DuplicateKey as exc:
+        return strict_json_loads(text)
+    except DuplicateKeyError as exc:
         raise InputError(source, exc.key, "each key once per JSON object (duplicate keys)", f"{exc.key!r} twice") from None
-    except _NonFinite as exc:
+    except NonFiniteNumberError as exc:
         raise InputError(source, "<file>", "standard JSON numbers (no NaN or Infinity)", exc.name) from None
     except json.JSONDecodeError as exc:
         raise InputError(source, "<file>", "valid JSON", f"{exc.msg} at line {exc.lineno} column {exc.colno}") from None

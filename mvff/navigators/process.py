@@ -49,7 +49,8 @@ import numpy as np
 from pydantic import ValidationError
 
 from mvff.version import __version__
-from mvff.errors import RULE_BROKEN, InputError, Unshortened, echo, validation_errors
+from mvff.errors import (RULE_BROKEN, DuplicateKeyError, InputError, NonFiniteNumberError, Unshortened, echo,
+                         strict_json_loads, validation_errors)
 from mvff.navigators.api import Command, Navigator, Observation, StepResult
 from mvff.navigators.protocol import (
     PROTOCOL_VERSION, REPLY_TO, CommandReply, Hello, HelloReply, MessageType, Ready, Reset, RunSpec, Shutdown,
@@ -428,10 +429,12 @@ class ProcessNavigator(Navigator):
     def _parse(self, line: bytes, ids: Sequence[str], what: str) -> dict:
         try:
             text = line.decode("utf-8")
-            data = json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
+            data = strict_json_loads(text)
         except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+            # The strict reader's own errors are named as the ValueErrors they are.
+            kind = "ValueError" if isinstance(exc, (DuplicateKeyError, NonFiniteNumberError)) else type(exc).__name__
             self._fail(FailureKind.MALFORMED, ids, what, "one JSON object on one line (UTF-8, no NaN/Infinity, "
-                       "each key once)", _Said(f"{type(exc).__name__}: {exc}; the line starts {echo(line[:80])}"))
+                       "each key once)", _Said(f"{kind}: {exc}; the line starts {echo(line[:80])}"))
         if not isinstance(data, dict):
             self._fail(FailureKind.MALFORMED, ids, what, "a JSON object", data)
         return data
@@ -456,19 +459,6 @@ class ProcessNavigator(Navigator):
 
     def _all_ids(self) -> tuple[str, ...]:
         return tuple(s.id for s in self.scenarios)
-
-
-def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in pairs:
-        if key in out:
-            raise ValueError(f"duplicate key {key!r}")
-        out[key] = value
-    return out
-
-
-def _no_constant(name: str) -> None:
-    raise ValueError(f"{name} is not a JSON number")
 
 
 # --- conversion at the protocol's edge (internal units <-> degrees, knots) ---------------------
