@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import ValidationError
 
 from harness.pipeline import BatchResult, HarnessContext, evaluate_batch, run_id
 from harness.resources import regressions_scenarios_dir
@@ -42,6 +42,7 @@ from harness.atomic_files import write_text_atomic
 from mvff.errors import InputError, raise_validation
 from mvff.scenario import Scenario
 from mvff.scenario_io import load_scenario, scenario_from_dict, scenario_to_toml
+from mvff.strict import FrozenModel
 
 __all__ = [
     "REGRESSIONS_ENV",
@@ -73,8 +74,8 @@ SIDECAR_FORMAT = 1
 REPLAY_TOLERANCE = 1e-9
 
 
-class _Record(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+class _Record(FrozenModel):
+    """Regression records: immutable, no unknown key (mvff.strict)."""
 
 
 class FailingOracle(_Record):

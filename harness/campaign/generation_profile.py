@@ -50,7 +50,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_serializer, model_validator
+from pydantic import BeforeValidator, Field, field_validator, model_serializer, model_validator
 
 from harness.campaign.generate import ALL_KINDS, parse_kinds
 from harness.encounters import GenerationConfig
@@ -58,6 +58,7 @@ from harness.encounters.realism import OWN_SHIP_NAVIGATOR, with_realism
 from mvff.errors import FieldsError, InputError, parse_toml, read_input_bytes, validate_model
 from mvff.scenario import (PLAUSIBLE_BEAM_M, PLAUSIBLE_CURRENT_KN, PLAUSIBLE_LENGTH_M, PLAUSIBLE_WIND_DRIFT_KN,
                            NavigatorSpec, Number)
+from mvff.strict import StrictModel
 
 # The third seed word of the realism generator (the encounter's own is [seed, k]).
 REALISM_STREAM = 14
@@ -65,8 +66,8 @@ REALISM_STREAM = 14
 _DECIMALS = 3
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Strict(StrictModel):
+    """Profile tables: immutable, no unknown key, no NaN (mvff.strict)."""
 
 
 def _range(lo: float, hi: float):

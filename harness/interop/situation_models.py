@@ -26,8 +26,9 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import ConfigDict, Field, field_validator
 
+from mvff.strict import StrictTypesModel
 from mvff.scenario import PLAUSIBLE_BEAM_M, PLAUSIBLE_LENGTH_M, PLAUSIBLE_SPEED_KN
 
 LatDeg = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False)]
@@ -37,8 +38,8 @@ SpeedKn = Annotated[float, Field(ge=0.0, le=PLAUSIBLE_SPEED_KN, allow_inf_nan=Fa
 AngleDeg = Annotated[float, Field(ge=0.0, le=360.0, allow_inf_nan=False)]
 
 
-class _Json(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
+class _Json(StrictTypesModel):
+    """A foreign JSON object read as it came: no type conversion, no unknown key, no NaN."""
 
 
 class _OpenJson(_Json):

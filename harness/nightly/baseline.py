@@ -23,12 +23,13 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import Field, ValidationError, field_validator
 
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns, finite_or_none, navigator_of
 from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
+from mvff.strict import FrozenModel
 
 __all__ = ["BASELINE_METRICS", "BASELINE_SCHEMA_VERSION", "Baseline", "BaselineEntry",
            "DEFAULT_BASELINE_PATH", "GENERATED_GROUP", "MetricTolerances", "baseline_entries", "baseline_from_runs",
@@ -40,15 +41,13 @@ BASELINE_SCHEMA_VERSION = 1
 DEFAULT_BASELINE_PATH = Path("reports/baseline.json")
 
 
-class MetricTolerances(BaseModel):
+class MetricTolerances(FrozenModel):
     """Absolute drift allowed per metric before the nightly fails.
 
     Runs are deterministic, so on one machine a metric is either identical or the behaviour
     changed; the tolerances absorb cross-platform floating-point noise (orders of magnitude
     smaller) while still catching a change far below every oracle threshold.
     """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     # Half the 0.1 nm collision distance and a tenth of the 0.5 nm minimum passing distance
     # (harness.oracles.OracleConfig): a ~90 m change of the closest approach.
@@ -68,9 +67,7 @@ class MetricTolerances(BaseModel):
 BASELINE_METRICS: tuple[str, ...] = tuple(MetricTolerances.model_fields)
 
 
-class BaselineEntry(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class BaselineEntry(FrozenModel):
     group: str
     campaign: str
     scenario_id: str
@@ -82,9 +79,7 @@ class BaselineEntry(BaseModel):
     metrics: dict[str, float | None]          # BASELINE_METRICS; None = not defined for the run
 
 
-class Baseline(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class Baseline(FrozenModel):
     schema_version: Literal[1] = BASELINE_SCHEMA_VERSION
     created_utc: str
     source: str                                # the night (or run directory) it was taken from

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from enum import Enum
 
-from pydantic import BaseModel, ConfigDict
 
+from mvff.strict import FrozenModel
 from harness.nightly.baseline import BASELINE_METRICS, Baseline, BaselineEntry
 
 __all__ = ["BaselineStatus", "Change", "ChangeKind", "Comparison", "compare_entries",
@@ -41,9 +41,7 @@ class BaselineStatus(str, Enum):
     NO_BASELINE = "no-baseline"
 
 
-class Change(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class Change(FrozenModel):
     kind: ChangeKind
     key: str
     campaign: str
@@ -65,9 +63,7 @@ class Change(BaseModel):
         return self.kind.value
 
 
-class Comparison(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class Comparison(FrozenModel):
     status: BaselineStatus
     baseline_path: str | None
     baseline_source: str | None = None

@@ -8,12 +8,13 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import ValidationError
 
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns
 from harness.severity import most_severe, run_severity
 from mvff.errors import InputError, raise_validation
+from mvff.strict import FrozenModel
 
 __all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest",
            "headline_of", "list_nights", "load_manifest", "write_manifest"]
@@ -22,9 +23,7 @@ MANIFEST_NAME = "night.json"
 MANIFEST_SCHEMA_VERSION = 1
 
 
-class Headline(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class Headline(FrozenModel):
     runs: int
     passed: int
     failed: int
@@ -57,10 +56,8 @@ def headline_of(stored: StoredRuns, campaign: str | None = None, near_miss_dist_
                     collisions=collisions, **worst)
 
 
-class CampaignRecord(BaseModel):
+class CampaignRecord(FrozenModel):
     """One campaign of a night: a frozen suite (directory of scenario files) or the generated one."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     campaign: str
     group: str                       # the baseline group (harness.nightly.baseline)
@@ -71,9 +68,7 @@ class CampaignRecord(BaseModel):
     headline: Headline | None = None
 
 
-class NightManifest(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class NightManifest(FrozenModel):
     schema_version: Literal[1] = MANIFEST_SCHEMA_VERSION
     night_id: str
     profile: str
@@ -97,9 +92,7 @@ class NightManifest(BaseModel):
         return {c.campaign: c.group for c in self.campaigns}
 
 
-class HistoryEntry(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
+class HistoryEntry(FrozenModel):
     night_id: str
     path: str
     manifest: NightManifest | None

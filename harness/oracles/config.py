@@ -20,10 +20,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from mvff.errors import FieldsError, InputError, parse_toml, read_input_bytes, validate_model
 from mvff.scenario import SCENARIO_ID_PATTERN, Number
+from mvff.strict import StrictModel
 
 DEFAULT_PROFILE_RESOURCE = "oracles_default.toml"
 
@@ -33,8 +34,8 @@ NonNegative = Annotated[Number, Field(ge=0.0, allow_inf_nan=False)]
 Weight = Annotated[Number, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Strict(StrictModel):
+    """Oracle profile tables: immutable, no unknown key, no NaN (mvff.strict)."""
 
 
 class ColregScoreConfig(_Strict):

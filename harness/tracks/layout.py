@@ -20,7 +20,9 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from mvff.strict import StrictTypesModel
 
 TIME_COLUMNS = ("t_s", "time_utc")
 POSITION_COLUMNS = (("lat_deg", "lon_deg"), ("north_nm", "east_nm"))
@@ -38,8 +40,8 @@ DEFAULT_STATIC_BELOW_KN = 0.5
 _ID = r"^[a-z0-9][a-z0-9._-]{0,127}$"
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, strict=True)
+class _Strict(StrictTypesModel):
+    """Metadata read as it came: no type conversion, no unknown key, no NaN."""
 
 
 class LatLon(_Strict):

@@ -19,11 +19,12 @@ from __future__ import annotations
 from enum import Enum
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+from pydantic import Field, StringConstraints
 
 # The bound of a commanded speed is mvff.navigators.commands' (one check for both navigator kinds).
 from mvff.navigators.commands import MAX_SPEED_KN
 from mvff.navigators.modes import GuidanceMode
+from mvff.strict import StrictTypesModel
 
 PROTOCOL_VERSION = 1
 
@@ -33,8 +34,8 @@ MAX_DIAGNOSTICS = 32
 MAX_ERROR_MESSAGE_CHARS = 2000
 
 
-class _Message(BaseModel):
-    model_config = ConfigDict(strict=True, extra="forbid", frozen=True, allow_inf_nan=False)
+class _Message(StrictTypesModel):
+    """A wire message read as it came: no type conversion, no unknown key, no NaN."""
 
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
