@@ -58,6 +58,7 @@ from harness.encounters.realism import OWN_SHIP_NAVIGATOR, with_realism
 from mvff.errors import FieldsError, InputError, parse_toml, read_input_bytes, validate_model
 from mvff.scenario import (PLAUSIBLE_BEAM_M, PLAUSIBLE_CURRENT_KN, PLAUSIBLE_LENGTH_M, PLAUSIBLE_WIND_DRIFT_KN,
                            NavigatorSpec, Number)
+from mvff.scenario_io import SCENARIO_CONTEXT
 from mvff.strict import StrictModel
 
 # The third seed word of the realism generator (the encounter's own is [seed, k]).
@@ -221,7 +222,7 @@ def load_generation_profile(path: str | Path) -> GenerationProfile:
     """Read and validate a generation profile TOML file; InputError names the file and field."""
     source = str(path)
     raw = read_input_bytes(path, "a generation profile (TOML)")
-    profile = validate_model(GenerationProfile, parse_toml(raw, source), source)
+    profile = validate_model(GenerationProfile, parse_toml(raw, source), source, SCENARIO_CONTEXT)
     profile.generation_config(source)   # the geometry checks, now, with the file's name
     return profile
 
