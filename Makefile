@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test venv bench browser clean
+.PHONY: run test venv bench docs browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,12 @@ test: $(STAMP) browser
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
+
+# The measured blocks of docs/ (harness.experiments.docs_blocks lists them; DOCS="--only NAME" picks
+# some). Each runs campaigns; the whole was not timed: most of it is the rule-base tables'
+# 10,000-encounter campaign per rule base.
+docs: $(STAMP)
+	$(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

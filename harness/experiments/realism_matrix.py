@@ -1,7 +1,7 @@
-"""The README's realism matrix: each navigator with and without current, sensor noise and targets
+"""The realism matrix of docs/realism.md: each navigator with and without current, sensor noise and targets
 that navigate.
 
-Run: `python -m harness.experiments.realism_matrix [--count 70] [--workers 2] [--write README.md]`
+Run: `python -m harness.experiments.realism_matrix [--count 70] [--workers 2] [--write docs/realism.md]`
 
 The ci campaign's encounters (seed 0, every kind) for MVFF and SB-MPC, five times: as
 generated (still water, exact sensors, scripted targets), with a current, with AIS-like sensor
@@ -36,7 +36,7 @@ from harness.campaign.runner import DATASET_DIR
 from harness.campaign.generation_profile import Realism, load_generation_profile
 from mvff.scenario import NavigatorKind
 
-START = "<!-- realism-matrix:start (python -m harness.experiments.realism_matrix --write README.md) -->"
+START = "<!-- realism-matrix:start (python -m harness.experiments.realism_matrix --write docs/realism.md) -->"
 END = "<!-- realism-matrix:end -->"
 PROFILE = "generation_realism.toml"
 NAVIGATORS = (NavigatorKind.MVFF, NavigatorKind.SBMPC)

@@ -7,7 +7,7 @@ evaluated in registers: memberships of every term in the fast form of `Partition
 corner rules of its firing terms in lexicographic order, so nothing is allocated per input and
 nothing depends on the batch.
 
-Bit-identity with the numpy engine (checked in tests/mvff/test_fuzzy.py on every packaged rule
+Bit-identity with the numpy engine (checked in tests/mvff/fuzzy/test_fuzzy.py on every packaged rule
 base, both t-norms and a wide-overlap base) follows from doing the same floating-point
 operations in the same order:
 - memberships clip(min((x - a') r, (d - x) f), 0, 1), as in `Partition.rows`;

@@ -22,7 +22,7 @@ consequents one slice of the table, and each group is evaluated in chunks whose 
 strengths stay about 2 MB. Rules left out of a narrowed window have strength exactly 0, which adds
 nothing to either sum, and the arithmetic per input (memberships, t-norm tree, sums in corner
 order) is that of the engine before the grouping: results are bit-identical to it and
-independent of the batch (tests/mvff/test_fuzzy.py).
+independent of the batch (tests/mvff/fuzzy/test_fuzzy.py).
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ re-evaluated at every predicted sample on the predicted position (`predict_nomin
 ship holding a behaviour steers psi_tk(t) + chi_k, and MVFF's track keeping turns hard back
 toward the track once the ship is off it (31 deg at 1 nm, 74 deg at 2 nm), so a course offset
 held against a frozen chi_d predicts a track the ship never sails (1.7 nm off within the horizon
-from a 1 nm offset start; tests/mvff/test_sbmpc.py). NTNU's PSB-MPC predicts the same way: its
+from a 1 nm offset start; tests/mvff/guidance/test_sbmpc.py). NTNU's PSB-MPC predicts the same way: its
 predict_trajectory updates the LOS guidance at every sample and adds the offset to it. The
 prediction keeps the active leg over the horizon (the navigator sees no further waypoints).
 Every term is judged on this one predicted trajectory, as in the paper's simulation-based

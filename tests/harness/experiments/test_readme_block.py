@@ -5,7 +5,7 @@ import pytest
 from harness.experiments.readme_block import replace_block, write_block
 from mvff.errors import InputError
 
-START, END = "<!-- x:start -->", "<!-- x:end -->"
+START, END = "<!-- x:start (python -m x --write README.md) -->", "<!-- x:end -->"
 
 
 def test_only_the_marked_block_is_replaced(tmp_path):

@@ -78,7 +78,7 @@ def test_a_diverging_run_stops_with_an_error_naming_it_and_is_never_judged():
     from mvff.scenario_io import load_scenario
     from mvff.sim.simulator import NonFiniteStateError
 
-    base = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "paper" / "paper-c-fig23.toml")
+    base = load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "paper" / "paper-c-fig23.toml")
     own = base.own_ship
     wild = own.model_copy(update={"model": own.model.model_copy(update={"a_per_min": 1e308, "c_per_min": 1e308})})
     bad = base.model_copy(update={"own_ship": wild, "id": "diverges"})
