@@ -52,9 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.oracles.analysis import (
-    EncounterAnalysis, analyse, masked_max, masked_min, own_course_deg, take_t,
-)
+from harness.oracles.analysis import EncounterAnalysis, analyse
 from harness.oracles.collision import min_clearance_nm
 from harness.oracles.config import CollisionRule, ColregScoreConfig, OracleConfig, default_oracle_config
 from harness.oracles.evaluation import DEFAULT_BLOCK_RUNS, Evaluation, evaluation_blocks
@@ -62,6 +60,7 @@ from harness.oracles.types import (
     CROSSING_GIVE_WAY, CROSSING_STAND_ON, GIVE_WAY_TYPES, HEAD_ON, OVERTAKING_GIVE_WAY,
     STAND_ON_TYPES, normalise_encounters,
 )
+from harness.trajectory_geometry import masked_max, masked_min, own_course_deg, take_t
 from mvff.sim.trajectory import Trajectory
 from mvff.units import wrap_180
 

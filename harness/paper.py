@@ -28,7 +28,7 @@ from matplotlib.figure import Figure
 
 from harness.encounters import ClassificationConfig
 from harness.metrics import TurnDirection, compute_metrics
-from harness.oracles.analysis import ca_circle_entry
+from harness.trajectory_geometry import ca_circle_entry
 from harness.oracles.config import OracleConfig, default_oracle_config
 from harness.pipeline import classify_targets, simulate_with_counterfactual
 from harness.plots import RunRef, figure_moving_obstacle, figure_simulation_a, figure_simulation_b

@@ -35,7 +35,7 @@ from harness.metrics import STORED_TARGET_METRICS, Metrics, concat_metrics, meas
 from harness.oracles import (
     OracleConfig, OracleResult, default_oracle_config, evaluation_blocks, judge_evaluation, renumber, run_passed,
 )
-from harness.oracles.analysis import own_start_course_speed
+from harness.trajectory_geometry import own_start_course_speed
 from harness.oracles.evaluation import TargetCpa
 from mvff import __version__
 from mvff.fuzzy.rulebase import load_rule_base

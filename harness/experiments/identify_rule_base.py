@@ -44,7 +44,7 @@ from scipy.optimize import differential_evolution
 
 from harness.atomic_files import write_text_atomic
 from harness.metrics import target_metrics
-from harness.oracles.analysis import ca_circle_entry
+from harness.trajectory_geometry import ca_circle_entry
 from mvff.fuzzy import family
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import Scenario

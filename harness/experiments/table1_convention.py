@@ -16,7 +16,7 @@ import itertools
 
 import numpy as np
 
-from harness.oracles.analysis import ca_circle_entry
+from harness.trajectory_geometry import ca_circle_entry
 from harness.resources import paper_scenarios_dir
 from mvff.fuzzy.rulebase import read_table1, table1_to_rules
 from mvff.fuzzy.sugeno import SugenoController

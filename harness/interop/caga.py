@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from harness.atomic_files import write_text_atomic
-from harness.oracles.analysis import own_velocity_kn
+from harness.trajectory_geometry import own_velocity_kn
 from harness.tracks.layout import RecordingMeta
 from harness.tracks.reader import Recording, recording_from_frame
 from mvff.errors import InputError, parse_json, read_input_bytes

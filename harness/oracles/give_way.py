@@ -12,9 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.oracles.analysis import (
-    EncounterAnalysis, first_true, masked_max, masked_min, not_applicable_notes, take_t,
-)
+from harness.oracles.analysis import EncounterAnalysis, not_applicable_notes
+from harness.trajectory_geometry import first_true, masked_max, masked_min, take_t
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
 from harness.oracles.types import (

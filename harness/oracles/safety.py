@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.oracles.analysis import EncounterAnalysis, first_true
+from harness.oracles.analysis import EncounterAnalysis
+from harness.trajectory_geometry import first_true
 from harness.oracles.base import Oracle
 from harness.oracles.collision import min_clearance_nm
 from harness.oracles.config import CollisionRule, OracleConfig

@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.oracles.analysis import (
-    EncounterAnalysis, first_excursion, first_true, masked_max, not_applicable_notes, take_t,
-)
+from harness.oracles.analysis import EncounterAnalysis, first_excursion, not_applicable_notes
+from harness.trajectory_geometry import first_true, masked_max, take_t
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
 from harness.oracles.window_change import largest_change

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.oracles.analysis import EncounterAnalysis, first_true, masked_max, scenario_array
+from harness.oracles.analysis import EncounterAnalysis
+from harness.trajectory_geometry import first_true, masked_max, scenario_array
 from harness.oracles.base import Oracle
 from harness.oracles.config import OracleConfig
 from harness.oracles.types import OracleName, OracleResult

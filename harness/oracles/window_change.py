@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.oracles.analysis import first_true, masked_max
+from harness.trajectory_geometry import first_true, masked_max
 
 __all__ = ["WindowChange", "largest_change"]
 

@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle, Polygon
 
-from harness.oracles.analysis import ca_circle_entry
+from harness.trajectory_geometry import ca_circle_entry
 from mvff.scenario import Scenario
 from mvff.sim.trajectory import Trajectory
 

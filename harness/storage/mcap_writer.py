@@ -42,7 +42,7 @@ import numpy as np
 
 from harness.atomic_files import atomic_write_via_path
 from harness.storage.sdk_log import first_sdk_error
-from harness.oracles.analysis import own_course_deg, own_velocity_kn
+from harness.trajectory_geometry import own_course_deg, own_velocity_kn
 from mvff.errors import InputError
 from mvff.scenario import ObstacleKind
 from mvff.scenario_io import scenario_to_toml

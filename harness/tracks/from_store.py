@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.oracles.analysis import own_velocity_kn
+from harness.trajectory_geometry import own_velocity_kn
 from harness.tracks.layout import RecordingMeta, RudderLimits
 from harness.tracks.writer import ship_rows, write_tracks
 from mvff.errors import InputError

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.oracles import OracleName, default_oracle_config
-from harness.oracles.analysis import ca_circle_entry
+from harness.trajectory_geometry import ca_circle_entry
 from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge, simulate_with_counterfactual
 from mvff.navigators import Command, StepResult
 from mvff.navigators.builtins import TrackKeeping

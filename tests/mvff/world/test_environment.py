@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.oracles.analysis import own_start_course_speed, own_velocity_kn
+from harness.trajectory_geometry import own_start_course_speed, own_velocity_kn
 from harness.pipeline import HarnessContext, classify_targets, evaluate_batch
 from harness.encounters import ClassificationConfig
 from mvff.scenario import NavigatorKind
