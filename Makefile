@@ -1,13 +1,13 @@
 # Two entry points for a fresh machine with Python 3.11+ and make:
 #   make run   - the main job: the paper's experiments, then a short nightly (paper and
 #                regression suites plus a small generated campaign) with its HTML report
-#   make test  - the default test suite
+#   make test  - the default test suite (a few minutes; `make test-slow` runs the slow tier)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test venv bench browser clean
+.PHONY: run test test-slow venv bench browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ browser:
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
+
+# The slow tier (tests marked `slow`: whole campaigns and long runs); CI runs it after `make test`.
+test-slow: $(STAMP) browser
+	$(BIN)/python -m pytest -q --tier slow
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks

@@ -30,3 +30,35 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 settings.load_profile("ci")
+
+
+# Test tiers by marker. The default tier is what `make test` runs in a few minutes on 2 cores;
+# tests marked `slow` (whole campaigns, every navigator over a generated set, long subprocess
+# runs) form the slow tier, which `make test-slow` and CI run. Deselected, not skipped, so the
+# summary line counts them and the header says how to run them.
+TIERS = ("default", "slow", "all")
+
+
+def pytest_addoption(parser):
+    parser.addoption("--tier", choices=TIERS, default="default",
+                     help="default: every test not marked slow; slow: only the slow ones; all: both")
+
+
+def pytest_collection_modifyitems(config, items):
+    tier = config.getoption("--tier")
+    if tier == "all":
+        return
+    keep, drop = [], []
+    for item in items:
+        is_slow = item.get_closest_marker("slow") is not None
+        (keep if is_slow == (tier == "slow") else drop).append(item)
+    if drop:
+        config.hook.pytest_deselected(items=drop)
+        items[:] = keep
+
+
+def pytest_report_header(config):
+    tier = config.getoption("--tier")
+    other = {"default": "the slow tier: --tier slow (make test-slow)",
+             "slow": "the default tier: --tier default (make test)", "all": "nothing"}[tier]
+    return f"mvff test tier: {tier}; not run here: {other}"

@@ -1,5 +1,15 @@
-"""The compiled SB-MPC kernel (mvff.guidance.sbmpc_compiled) against the numpy form, bit for bit."""
+"""The compiled SB-MPC kernel (mvff.guidance.sbmpc_compiled) against the numpy form, bit for bit.
 
+Bit for bit holds when both forms use the same elementary functions. NumPy 2 dispatches float64
+sin, cos, exp, arctan2 ... to its own AVX-512 code where the CPU has it, and that code differs from
+libm (which the compiled kernel calls) by a few ULP. So on such a CPU the bit-for-bit tests run in
+a child interpreter with numpy's AVX-512 dispatch switched off (NPY_DISABLE_CPU_FEATURES), and in
+this process the two forms are held to RTOL with the same choices.
+"""
+
+import os
+import subprocess
+import sys
 import zlib
 
 import numpy as np
@@ -55,6 +65,37 @@ def bits(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float).view(np.int64)
 
 
+# numpy's dispatch targets whose float64 transcendental functions are not libm's
+AVX512_TARGETS = ("X86_V4", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL", "AVX512_SPR")
+CHILD = "MVFF_SBMPC_BITS_CHILD"
+RTOL = 1e-12                 # measured on an AVX-512 CPU: at most 142 ULP on a cancelling sum, < 1e-15
+
+
+def numpy_avx512_on() -> list[str]:
+    from numpy._core._multiarray_umath import __cpu_features__
+    return [name for name in AVX512_TARGETS if __cpu_features__.get(name)]
+
+
+def assert_same(actual: np.ndarray, desired: np.ndarray, what: str = "") -> None:
+    """To the bit, unless numpy's AVX-512 functions are in play here (then see the module doc)."""
+    if numpy_avx512_on() and not os.environ.get(CHILD):
+        np.testing.assert_allclose(actual, desired, rtol=RTOL, atol=0.0, err_msg=what)
+    else:
+        np.testing.assert_array_equal(bits(actual), bits(desired), err_msg=what)
+
+
+def test_bit_for_bit_with_numpy_on_libm_functions():
+    """On an AVX-512 CPU, the bit tests of this module again, in a child with that dispatch off."""
+    on = numpy_avx512_on()
+    if os.environ.get(CHILD) or not on:
+        return                               # in the child, or on a CPU without it: the tests here are bitwise
+    env = {**os.environ, CHILD: "1", "NPY_DISABLE_CPU_FEATURES": " ".join(on)}
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", __file__,
+                           "-k", "to_the_bit or choose_compiled or bit_for_bit"],
+                          env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+
+
 PARAMS = {
     "default": DEFAULT_PARAMS,
     "held-course": DEFAULT_PARAMS.model_copy(update={"predict_nominal_course": False}),
@@ -77,7 +118,7 @@ def test_costs_equal_the_numpy_form_to_the_bit(name, rule_base):
     worst = numpy_form - candidate_costs(**own, **{**tgt, "tgt_present": np.zeros_like(tgt["tgt_present"])},
                                          state=state, params=params, nominal=nominal)
     assert (worst > params.kappa).any() and (worst == params.kappa).any() and (worst == 0.0).any()
-    np.testing.assert_array_equal(bits(compiled), bits(numpy_form))
+    assert_same(compiled, numpy_form)
 
 
 def test_choose_compiled_equals_choose_numpy_with_held_and_due_rows():
@@ -88,9 +129,10 @@ def test_choose_compiled_equals_choose_numpy_with_held_and_due_rows():
     a, sa = choose(t, **own, **tgt, state=state, nominal=route, compiled=False)
     b, sb = choose(t, **own, **tgt, state=state, nominal=route, compiled=True)
     assert a.active.any() and not a.active.all()
-    for x, y in ((a.chi_rad, b.chi_rad), (a.p, b.p), (a.cost, b.cost), (sa.chi_last_rad, sb.chi_last_rad),
+    for x, y in ((a.chi_rad, b.chi_rad), (a.p, b.p), (sa.chi_last_rad, sb.chi_last_rad),
                  (sa.p_last, sb.p_last), (sa.t_chosen_min, sb.t_chosen_min)):
-        np.testing.assert_array_equal(bits(x), bits(y))
+        np.testing.assert_array_equal(bits(x), bits(y))          # the same choices, whatever the CPU
+    assert_same(a.cost, b.cost, "cost")
     np.testing.assert_array_equal(a.active, b.active)
 
 
