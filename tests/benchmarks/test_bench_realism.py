@@ -2,6 +2,9 @@
 
 from benchmarks.config import RealismBenchConfig
 from benchmarks.realism import run_realism
+import pytest
+
+pytestmark = pytest.mark.slow  # slow tier: every realism factor against plain
 
 
 def test_every_factor_and_rule_is_measured_against_plain():

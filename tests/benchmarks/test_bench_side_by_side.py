@@ -2,6 +2,9 @@
 print a ratio and report identical summaries (exit 0); no timing checks."""
 
 from benchmarks import sbmpc_forms, shared_counterfactual
+import pytest
+
+pytestmark = pytest.mark.slow  # slow tier: benchmarks run side by side
 
 
 def test_sbmpc_forms_compares_the_two_forms(capsys):

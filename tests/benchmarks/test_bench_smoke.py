@@ -10,6 +10,8 @@ from benchmarks.fuzzy import run_fuzzy
 from benchmarks.results import EXTRAPOLATED_MARK, Engine, Measure, Row, Section, machine_info, markdown_table
 from benchmarks.simulator import head_on_scenarios, run_simulator
 
+pytestmark = pytest.mark.slow  # slow tier: benchmark sections in child processes
+
 TINY_FUZZY = dict(batch_sizes=(1, 10), simpful_evals=3, breakpoint_grid=False, operator_check_points=2,
                   repeat_s=0.001, repeats=1)
 

@@ -7,6 +7,9 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+import pytest
+
+pytestmark = pytest.mark.slow  # slow tier: the quickstart's campaign, run and resumed
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -81,6 +81,7 @@ def test_worst_selection_records_a_bounded_number_failures_first():
     assert len(select_for_mcap(result, McapSelection.FAILURES_AND_WORST, 2)) == sum(not p for p in result.passed)
 
 
+@pytest.mark.slow
 def test_storing_twice_says_the_runs_were_skipped(tmp_path, capsys):
     """Before: the second run printed "stored 1 run(s)" and wrote nothing."""
     assert main(["run", FIG23, "--out", str(tmp_path)]) in (0, 1)

@@ -38,6 +38,7 @@ def scenarios(draw, duration_min=20.0):
     })
 
 
+@pytest.mark.slow
 @given(st.lists(scenarios(), min_size=1, max_size=4))
 def test_rudder_angle_and_rate_limits_are_never_exceeded(batch):
     traj = simulate(batch, CTX)
@@ -46,6 +47,7 @@ def test_rudder_angle_and_rate_limits_are_never_exceeded(batch):
     assert np.all(rate <= 120.0 + 1e-6)
 
 
+@pytest.mark.slow
 @given(st.lists(scenarios(), min_size=1, max_size=4))
 def test_headings_wrap_to_compass_range_and_state_is_finite(batch):
     traj = simulate(batch, CTX)
@@ -55,6 +57,7 @@ def test_headings_wrap_to_compass_range_and_state_is_finite(batch):
     assert np.isfinite(traj.own_north_nm).all() and np.isfinite(traj.own_surge_kn).all()
 
 
+@pytest.mark.slow
 @given(st.lists(scenarios(), min_size=2, max_size=4))
 def test_batch_of_n_equals_n_batches_of_one_and_is_deterministic(batch):
     together = simulate(batch, CTX)

@@ -15,6 +15,8 @@ import pytest
 from harness.cli import main
 from harness.storage import query
 
+pytestmark = pytest.mark.slow  # slow tier: one campaign at several batch sizes
+
 COUNT = 10
 METRICS = ("path_length_nm", "path_length_ratio", "cross_track_rms_nm", "planned_length_nm", "min_dist_nm",
            "colregs_score")

@@ -45,6 +45,7 @@ def test_a_file_plugin_runs_in_spawned_workers_and_is_stored_under_its_name(in_p
     assert list(plugin.min_dist_nm) != list(mvff.min_dist_nm)
 
 
+@pytest.mark.slow
 def test_a_plugin_runs_on_a_dask_cluster(in_process):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:

@@ -61,6 +61,7 @@ def test_goal_reached_is_judged_and_can_be_set_aside(serial, tmp_path):
         assert goal == [] or all(not o["applicable"] for o in goal)
 
 
+@pytest.mark.slow
 def test_two_local_workers_give_identical_summaries_and_stored_runs(serial, tmp_path):
     out, reference = serial
     result = run_campaign(CampaignConfig(**WITH_MCAP, workers=2, out=tmp_path))
@@ -69,6 +70,7 @@ def test_two_local_workers_give_identical_summaries_and_stored_runs(serial, tmp_
     assert mcap_names(tmp_path) == mcap_names(out)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_identical_summaries_and_stored_runs(serial, tmp_path):
     distributed = pytest.importorskip("distributed")
     out, reference = serial

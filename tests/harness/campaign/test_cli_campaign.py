@@ -54,6 +54,7 @@ def test_bad_input_exits_2_naming_the_field(args, field, capsys):
     assert f"field '{field}'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_every_collision_gets_a_recording_by_default_and_reruns_add_missing_ones(tmp_path, capsys):
     """Before: the `worst` selection ranked raw margins across units and recorded 5 runs per
     unit, missing collisions; and a rerun asking for recordings of stored runs wrote none."""

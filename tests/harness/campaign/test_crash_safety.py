@@ -17,6 +17,8 @@ import pytest
 from harness.cli import main
 from harness.storage import query
 
+pytestmark = pytest.mark.slow  # slow tier: campaigns killed and rerun in child processes
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[2]
 ARGS = ["--count", "3", "--navigator", "track-keeping", "--workers", "1", "--seed", "3"]

@@ -16,6 +16,8 @@ from harness.campaign.runner import unit_scenarios
 from harness.cli import main
 from mvff.errors import InputError
 
+pytestmark = pytest.mark.slow  # slow tier: realistic campaigns with one and two workers
+
 EXAMPLE = Path(str(resources.files("harness.data").joinpath("generation_realism.toml")))
 
 

@@ -17,6 +17,8 @@ from harness.oracles import OracleName as ON
 from measured_xfail import Measured, quote
 from mvff.scenario import NavigatorKind
 
+pytestmark = pytest.mark.slow  # slow tier: every navigator over the validity campaign
+
 # (passes, fails), from the 10,000-encounter table.
 DISCRIMINATION: dict[ON, tuple[str, str]] = {
     ON.NO_COLLISION: ("vff", "track-keeping"),

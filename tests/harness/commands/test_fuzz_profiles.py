@@ -20,6 +20,8 @@ from hypothesis import strategies as st
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fuzz_profiles as fz  # noqa: E402
 
+pytestmark = pytest.mark.slow  # slow tier: mutated generation profiles, each a campaign
+
 # ci: 4 inputs of each kind (seconds); nightly: 500 of each.
 EXAMPLES = 4 if settings().max_examples <= 25 else settings().max_examples // 2
 

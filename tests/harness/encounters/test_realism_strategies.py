@@ -45,6 +45,7 @@ def test_each_drawn_table_validates(size, env, sensors) -> None:
     scenario_from_dict({k: v for k, v in data.items() if v is not None})
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(["head-on", "crossing-give-way"]).flatmap(lambda t: realistic_scenarios(t, reactive=False)))
 def test_oracles_judge_the_true_tracks_of_realistic_runs(scenario) -> None:
@@ -62,6 +63,7 @@ def _navigating(scenario: Scenario) -> list:
     return [o for o in scenario.obstacles if o.navigator is not None]
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(realistic_scenarios(multi=True))
 def test_scenarios_with_navigating_targets_validate_and_round_trip_through_toml(scenario) -> None:

@@ -12,6 +12,8 @@ from harness.nightly.manifest import list_nights
 from harness.storage import query
 from harness.storage.parts import list_parts
 
+pytestmark = pytest.mark.slow  # slow tier: several nights of campaigns
+
 
 def _files(night):
     return {p.relative_to(night): p.read_bytes() for p in sorted(night.rglob("*")) if p.is_file()}

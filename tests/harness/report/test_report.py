@@ -54,6 +54,7 @@ def html(night) -> str:
     return night.report.read_text(encoding="utf-8")
 
 
+@pytest.mark.slow
 def test_report_has_no_url_and_no_external_resource(html):
     assert not re.search(r"https?://", html, flags=re.I)
     assert "xmlns" not in html and "<!DOCTYPE svg" not in html
@@ -125,6 +126,7 @@ def _cli(*argv):
     return code, out.getvalue(), err.getvalue()
 
 
+@pytest.mark.slow
 def test_mvff_report_writes_elsewhere_with_relative_links(night, tmp_path):
     out = tmp_path / "elsewhere"
     code, stdout, _ = _cli("report", str(night.night_dir), "--out", str(out))

@@ -21,6 +21,8 @@ from harness.report.build import stored_matrix
 from harness.storage import load_stored_runs
 from harness.verdicts import oracle_verdicts
 
+pytestmark = pytest.mark.slow  # slow tier: a campaign of several navigators, reported
+
 NAVIGATORS = ("mvff", "track-keeping", "vff")
 COUNT = 2
 

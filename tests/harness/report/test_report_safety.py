@@ -14,6 +14,8 @@ import tomli_w
 
 from harness.cli import main
 
+pytestmark = pytest.mark.slow  # slow tier: a campaign of hostile payloads, reported
+
 REPO = Path(__file__).resolve().parents[3]
 FIG23 = REPO / "scenarios" / "paper" / "paper-c-fig23.toml"
 SITUATION = REPO / "tests" / "data" / "trafficgen" / "tg_head_on.json"

@@ -309,6 +309,7 @@ def test_corrupted_parts_raise_input_error_naming_the_file(tmp_path):
     assert str(steps_file) in str(err.value)
 
 
+@pytest.mark.slow
 def test_two_concurrent_writer_processes(tmp_path):
     script = Path(__file__).with_name("storage_writer_proc.py")
     go = tmp_path / "go"

@@ -149,6 +149,7 @@ def test_role_hysteresis_latched_until_passed_and_clear():
     assert d3.roles[0, 0] == Role.NONE and d3.action[0] == Action.ROUTE
 
 
+@pytest.mark.slow
 def test_batched_equals_one_by_one(runs):
     index, traj = runs
     for kind in ("head-on", "crossing-stand-on", "overtaking"):

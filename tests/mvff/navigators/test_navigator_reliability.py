@@ -19,6 +19,8 @@ import pytest
 
 from harness.cli import EXIT_BAD_INPUT, main
 
+pytestmark = pytest.mark.slow  # slow tier: child processes that hang, crash and time out
+
 ROOT = Path(__file__).resolve().parents[3]
 FIG23 = ROOT / "scenarios" / "paper" / "paper-c-fig23.toml"
 # Generous: mvff's start-up alone takes seconds on a loaded 2-core machine.

@@ -20,6 +20,8 @@ pytest.importorskip("mvff.navigators.registry", reason="needs the navigator regi
 
 from harness import api  # noqa: E402
 
+pytestmark = pytest.mark.slow  # slow tier: campaigns through navigator child processes
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[2]
 CLIENT_SPEC = f"{ROOT / 'examples' / 'navigators' / 'starboard_process.py'}:StarboardProcess"

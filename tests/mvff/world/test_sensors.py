@@ -126,6 +126,7 @@ def test_the_navigator_sees_noise_while_the_oracles_judge_the_true_tracks() -> N
     assert not np.array_equal(tr.psi_d_deg[0], tr.psi_d_deg[1])
 
 
+@pytest.mark.slow
 def test_results_are_the_same_in_any_batch_split() -> None:
     sensors = {"position_sigma_nm": 0.08, "course_sigma_deg": 3.0, "speed_sigma_kn": 0.5,
                "update_interval_s": 10.0, "latency_s": 3.0, "dropout_probability": 0.1, "detection_range_nm": 6.0}
