@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import time
 
+import pytest
+
 from benchmarks.campaign_stages import STAGES, Counters, Stage, instrument, main, run_campaign_counted, stage_table
+
+pytestmark = pytest.mark.slow  # slow tier: a campaign broken down into its stages
 
 INNER_LOOP = "course controller and ship model (compiled inner loop)"
 

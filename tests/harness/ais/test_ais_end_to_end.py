@@ -64,7 +64,7 @@ def test_encounters_judged_as_recorded_runs(extracted, capsys):
     assert {j["targets"][0]["first_turn"] for j in stand_on} == {"none"}
 
 
-@pytest.mark.parametrize("navigator", ["mvff", "sbmpc"])
+@pytest.mark.parametrize("navigator", ["mvff", pytest.param("sbmpc", marks=pytest.mark.slow)])
 def test_replay_scenarios_run_with_the_navigator_under_test(extracted, capsys, navigator):
     scenarios = sorted(str(p) for p in (extracted[FILES[0]] / "scenarios").glob("*.toml"))
     assert len(scenarios) == 2

@@ -11,6 +11,8 @@ from harness.campaign import CampaignConfig, run_campaign
 from harness.campaign.runner import UnitsFailed
 from harness.storage import query
 
+pytestmark = pytest.mark.slow  # slow tier: plugin campaigns in spawned workers and on Dask
+
 ROOT = Path(__file__).resolve().parents[3]
 STARBOARD = f"{ROOT / 'examples' / 'navigators' / 'starboard_rule.py'}:StarboardRule"
 COUNT, BATCH = 4, 2          # two work units per navigator, so two workers really share them
@@ -45,7 +47,6 @@ def test_a_file_plugin_runs_in_spawned_workers_and_is_stored_under_its_name(in_p
     assert list(plugin.min_dist_nm) != list(mvff.min_dist_nm)
 
 
-@pytest.mark.slow
 def test_a_plugin_runs_on_a_dask_cluster(in_process):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:

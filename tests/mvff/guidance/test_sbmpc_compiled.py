@@ -84,6 +84,7 @@ def assert_same(actual: np.ndarray, desired: np.ndarray, what: str = "") -> None
         np.testing.assert_array_equal(bits(actual), bits(desired), err_msg=what)
 
 
+@pytest.mark.slow
 def test_bit_for_bit_with_numpy_on_libm_functions():
     """On an AVX-512 CPU, the bit tests of this module again, in a child with that dispatch off."""
     on = numpy_avx512_on()
