@@ -11,6 +11,8 @@ from harness.campaign import CampaignConfig, run_campaign
 from harness.campaign.runner import UnitsFailed
 from harness.storage import query
 
+pytestmark = pytest.mark.slow  # slow tier: plugin campaigns in spawned workers and on Dask
+
 ROOT = Path(__file__).resolve().parents[3]
 STARBOARD = f"{ROOT / 'examples' / 'navigators' / 'starboard_rule.py'}:StarboardRule"
 COUNT, BATCH = 4, 2          # two work units per navigator, so two workers really share them
