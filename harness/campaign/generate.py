@@ -13,7 +13,9 @@ encounter is one a strategy could have produced, and scenario files stay readabl
 
 Kinds: the five COLREG types and `static` (one target each), and `multi`: MULTI_MIN_TARGETS to
 MULTI_MAX_TARGETS targets, each of a type drawn from GENERATED_TYPES, all meeting the same own
-ship (the range `multi_target_encounters` draws from by default).
+ship (the range `multi_target_encounters` draws from by default), with a stand-on target drawn
+as its give-way mirror when another target obliges own ship to act
+(`harness.encounters.multi.keepable_multi_types`: Rule 17 and Rule 16 cannot both be kept then).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from harness.encounters import (
     encounter_to_scenario,
 )
 from harness.encounters.construct import speed_ratio_range
+from harness.encounters.multi import keepable_multi_types
 from harness.encounters.situation import MULTI_LABEL
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
@@ -108,7 +111,8 @@ def generate_encounter(seed: int, k: int, kind: str, config: GenerationConfig) -
     speed_kn = _grid(rng, *config.own_speed_kn, 10)
     if kind == MULTI_KIND:
         n_targets = int(rng.integers(MULTI_MIN_TARGETS, MULTI_MAX_TARGETS, endpoint=True))
-        types = [GENERATED_TYPES[int(i)] for i in rng.integers(0, len(GENERATED_TYPES), size=n_targets)]
+        drawn = [GENERATED_TYPES[int(i)] for i in rng.integers(0, len(GENERATED_TYPES), size=n_targets)]
+        types = list(keepable_multi_types(drawn))
     else:
         types = [EncounterType(kind)]
     targets = tuple(_target(rng, t, f"t{i + 1}", heading_deg, speed_kn, config) for i, t in enumerate(types))

@@ -27,8 +27,16 @@ DEFAULT_TAIL_MIN = 25.0
 # The own ship's goal lies where it would be this many minutes before the end of the run on its
 # initial course: the slack absorbs the detour of an avoidance manoeuvre, so a navigator that
 # avoids and returns reaches its goal (the goal-reached oracle is meaningful) and one that
-# wanders off does not.
-GOAL_SLACK_MIN = 5.0
+# wanders off does not. Sized for a seamanlike action and return: an alteration of 60 deg (Rule
+# 8(b)'s readily apparent, Rule 16's substantial) held 12 min and a return at the same angle
+# lose 2 * 12 * (1 - cos 60 deg) = 12 min of progress, plus the turns. It was 5 min (generator
+# version 1), which a held alteration exceeds: the witness search found multi-target encounters
+# whose only COLREG-keeping manoeuvres missed the goal (docs/witness.md).
+GOAL_SLACK_MIN = 15.0
+# Version of what the generator makes of the drawn parameters (the goal, multi-target types);
+# docs quoting generated-campaign figures name it. 2: GOAL_SLACK_MIN 15 min (was 5) and
+# harness.encounters.multi.keepable_multi_types.
+GENERATOR_VERSION = 2
 MULTI_LABEL = "multi"
 GENERATED_ID_RE = re.compile(r"^gen-(?P<label>[a-z-]+?)-(?P<digest>[0-9a-f]{12})$")
 

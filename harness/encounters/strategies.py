@@ -25,6 +25,7 @@ from harness.encounters.construct import (
     construct_target,
     speed_ratio_range,
 )
+from harness.encounters.multi import keepable_multi_types
 from harness.encounters.situation import Encounter, TargetSpec, encounter_to_scenario
 from harness.encounters.types import EncounterType, parse_encounter_type
 from mvff.errors import InputError
@@ -103,7 +104,9 @@ def multi_target_encounters(*, config: GenerationConfig | None = None, min_targe
                             max_targets: int = 3,
                             types: Sequence[EncounterType | str] | None = None) -> st.SearchStrategy[Encounter]:
     """Encounters with min_targets..max_targets targets, each of a type drawn from `types`
-    (default: all generated types, static included), all meeting the same own ship."""
+    (default: all generated types, static included), all meeting the same own ship; a stand-on
+    type is drawn as its give-way mirror when another target obliges own ship to act
+    (harness.encounters.multi.keepable_multi_types)."""
     if not 1 <= min_targets <= max_targets:
         raise InputError("multi_target_encounters()", "min_targets/max_targets",
                          "1 <= min_targets <= max_targets", (min_targets, max_targets))
@@ -112,7 +115,7 @@ def multi_target_encounters(*, config: GenerationConfig | None = None, min_targe
         _generated_type(t, "multi_target_encounters()") for t in types
     )
     kinds = st.lists(st.sampled_from(pool), min_size=min_targets, max_size=max_targets)
-    return kinds.flatmap(lambda ks: _encounter(tuple(ks), cfg))
+    return kinds.flatmap(lambda ks: _encounter(keepable_multi_types(ks), cfg))
 
 
 # --- realism: ship size, environment, sensors (they shrink to none: point ships, still water,

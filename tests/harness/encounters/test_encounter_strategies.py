@@ -155,8 +155,9 @@ def test_scenario_is_deterministic_valid_and_round_trips():
     assert s1.duration_min == pytest.approx(t.params.tcpa_min + 25.0)
     start, goal = s1.own_ship.waypoints
     assert (start.north_nm, start.east_nm) == (0.0, 0.0)
-    # The goal is where own ship would be GOAL_SLACK_MIN before the end, on its initial course.
-    assert goal.east_nm == 0.0 and goal.north_nm == pytest.approx(15.0 / 60 * (s1.duration_min - 5.0), abs=0.01)
+    # The goal is where own ship would be GOAL_SLACK_MIN (15 min, generator version 2) before the
+    # end, on its initial course.
+    assert goal.east_nm == 0.0 and goal.north_nm == pytest.approx(15.0 / 60 * (s1.duration_min - 15.0), abs=0.01)
     assert s1.own_ship.speed_kn == enc.own_speed_kn and s1.own_ship.heading_deg == enc.own_heading_deg
     assert scenario_from_dict(tomllib.loads(scenario_to_toml(s1))) == s1
     assert "TCPA 20.0 min" in s1.description

@@ -1,0 +1,47 @@
+"""The target types of a multi-target encounter, made keepable together.
+
+Rules 13-17 are written for two vessels. When one target makes own ship stand on (Rule 17(a)(i):
+keep course and speed, from the moment risk of collision exists until the in-extremis point)
+and another obliges it to act (give way, Rules 14-16; or keep clear of a static danger, Rules 2
+and 8), the two obligations overlap in time whenever the action for the one and its return to
+the route fall inside the other's stand-on window. With the generator's TCPAs (12-30 min, every
+target's risk window opening 12 min before its CPA, a readily apparent alteration begun by TCPA
+6 min and held until the target is past and clear) they always do, and then Rule 17 and Rule 16
+cannot both be kept: no manoeuvre passes both oracles, and the encounter says nothing about a
+navigator. The witness search found exactly that in the ci campaign (docs/witness.md).
+
+So, in a drawn multi-target encounter that has a target obliging own ship to act, every
+stand-on target is drawn as its give-way mirror instead (crossing-stand-on -> crossing-give-way,
+overtaking-stand-on -> overtaking-give-way): the same number of targets and the same other
+draws, and every obligation points the same way (act early, substantially, to starboard where
+the rules say so). An encounter whose targets all make own ship stand on is kept: standing on
+for all of them is one consistent behaviour.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from harness.encounters.types import EncounterType
+
+__all__ = ["ACTING_TYPES", "STAND_ON_MIRROR", "keepable_multi_types"]
+
+# Targets towards which own ship must act (give way, or keep clear of a static danger).
+ACTING_TYPES: frozenset[EncounterType] = frozenset({
+    EncounterType.HEAD_ON, EncounterType.CROSSING_GIVE_WAY, EncounterType.OVERTAKING_GIVE_WAY, EncounterType.STATIC,
+})
+# A stand-on type -> the give-way type of the same geometry family (crossing, overtaking).
+STAND_ON_MIRROR: dict[EncounterType, EncounterType] = {
+    EncounterType.CROSSING_STAND_ON: EncounterType.CROSSING_GIVE_WAY,
+    EncounterType.OVERTAKING_STAND_ON: EncounterType.OVERTAKING_GIVE_WAY,
+}
+
+
+def keepable_multi_types(types: Sequence[EncounterType]) -> tuple[EncounterType, ...]:
+    """The drawn types of a multi-target encounter with every stand-on type replaced by its
+    give-way mirror when some target obliges own ship to act (see the module doc); unchanged
+    otherwise (a single target is never changed)."""
+    out = tuple(types)
+    if len(out) < 2 or not any(t in ACTING_TYPES for t in out):
+        return out
+    return tuple(STAND_ON_MIRROR.get(t, t) for t in out)
