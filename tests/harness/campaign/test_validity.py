@@ -21,18 +21,22 @@ from mvff.scenario import NavigatorKind
 DISCRIMINATION: dict[ON, tuple[str, str]] = {
     ON.NO_COLLISION: ("vff", "track-keeping"),
     ON.STARBOARD_FIRST_ACTION: ("mvff", "track-keeping"),
-    ON.NO_PORT_TURN: ("mvff", "vff"),
+    # Generator version 2 (docs/witness.md): mvff 25/28 on the ci campaign (89 %, below the 95 %
+    # bar; 28/28 on version 1), track-keeping 28/28, vff 6/28.
+    ON.NO_PORT_TURN: ("track-keeping", "vff"),
     ON.READILY_APPARENT: ("vff", "mvff"),
     ON.STAND_ON_COURSE: ("track-keeping", "mvff"),
     ON.RETURN_TO_TRACK: ("mvff", "vff"),
     ON.GOAL_REACHED: ("mvff", "vff"),
-    # Closed by sbmpc: 38/39 on the ci campaign, 97.4 % on 10,000 encounters (docs/oracle_validity.md).
-    ON.EARLY_ACTION: ("sbmpc", "track-keeping"),
+    # Closed by sbmpc on generator version 1 (38/39 on the ci campaign, 97.4 % on 10,000
+    # encounters, docs/oracle_validity.md); on version 2 sbmpc has 37/39 (94.9 %), colregs 39/39.
+    ON.EARLY_ACTION: ("colregs", "track-keeping"),
     # Rule 17(b): on 10,000 encounters mvff 99.9 %, sbmpc 99.7 %, track-keeping 0.0 %.
     ON.STAND_ON_MUST_ACT: ("mvff", "track-keeping"),
     # Closed on the ci campaign once SB-MPC's prediction kept the route following in its loop
-    # (sbmpc 67/70; 97.4 % on 10,000 encounters).
-    ON.MIN_PASSING_DISTANCE: ("sbmpc", "track-keeping"),
+    # (sbmpc 67/70 on generator version 1; 97.4 % on 10,000 encounters); on version 2 sbmpc has
+    # 65/70 (92.9 %), colregs 70/70.
+    ON.MIN_PASSING_DISTANCE: ("colregs", "track-keeping"),
     # Rule 17(c), likewise (sbmpc 2/14 on the ci campaign; 31.0 % on 10,000, track-keeping 100 %).
     ON.STAND_ON_NO_PORT_TURN: ("track-keeping", "sbmpc"),
 }
@@ -40,9 +44,10 @@ DISCRIMINATION: dict[ON, tuple[str, str]] = {
 # the best pass rate where no navigator passes (>= 95 %), the worst where none fails (<= 80 %).
 GAPS: dict[ON, Measured] = {
     ON.STAND_ON_SPEED: Measured(
-        "no navigator fails: the worst is sbmpc at {worst} (23/26, it slows in stand-on crossings); "
-        "the others never change speed. On 10,000 encounters sbmpc passes 87.7 %",
-        {"worst": quote(23 / 26, 1e-9, "fraction of runs")}),
+        "no navigator fails: the worst on the ci campaign (generator version 2) is colregs at {worst} "
+        "(18/20, its half-speed candidate under 17(a)(ii)), then sbmpc 19/20 (it slows in stand-on "
+        "crossings); the others never change speed. On 10,000 encounters (version 1) sbmpc passes 87.7 %",
+        {"worst": quote(18 / 20, 1e-9, "fraction of runs")}),
     ON.RUDDER_ANGLE_LIMIT: Measured(
         "no navigator fails: the simulator's actuator saturates at the limit (worst pass rate {worst}); "
         "scripted trajectories fail it (tests/harness/oracles)",
