@@ -136,7 +136,7 @@ def _load_rows(state: Path, config, chunk: int) -> tuple[list[dict], float, int]
 
 def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int:
     """Search every measured encounter without a witness again with `fine_grid()`; the results
-    go to STATE/<campaign>-recheck.json (replaced: it is cheap next to the measurement)."""
+    go to STATE/<campaign>-recheck.json, and a rerun rechecks only the misses not in it yet."""
     from harness.campaign.generate import generate_scenarios
     from harness.pipeline import HarnessContext
     from harness.witness import search_witnesses
@@ -145,17 +145,29 @@ def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int
     rows, _, missing = _load_rows(state, config, chunk)
     if missing:
         print(f"note: {missing} chunks not measured yet; rechecking the misses of the others", file=sys.stderr)
-    misses = [r for r in rows if not r["found"]]
+    path = _recheck_path(state, config)
+    done = {"generator_version": GENERATOR_VERSION, "cpu_s": 0.0, "rows": []}
+    if path.exists():
+        done = json.loads(path.read_text(encoding="utf-8"))
+        if done.get("generator_version") != GENERATOR_VERSION:
+            raise InputError(str(path), "generator_version", GENERATOR_VERSION, done.get("generator_version"))
+    seen = {r["index"] for r in done["rows"]}
+    misses = [r for r in rows if not r["found"] and r["index"] not in seen]
+    if seen:
+        print(f"skipped {len(seen)} misses rechecked already", file=sys.stderr)
+    if not misses:
+        return 0
     encounters = config.encounters()
     scenarios = generate_scenarios([encounters[r["index"]] for r in misses], "mvff")
     c0 = time.process_time()
     results = search_witnesses(scenarios, HarnessContext.default(), fine_grid(), not_applicable=config.not_applicable)
     cpu_s = time.process_time() - c0
-    doc = {"generator_version": GENERATOR_VERSION, "cpu_s": cpu_s,
-           "rows": [{"index": r["index"], "found": w.found, "n_candidates": w.n_candidates, "witness_spec": w.spec,
-                     "failed_oracles": list(w.failed), "margins": json.loads(w.margins_json())}
-                    for r, w in zip(misses, results)]}
-    write_text_atomic(_recheck_path(state, config), json.dumps(doc, indent=1, sort_keys=True))
+    done["cpu_s"] += cpu_s
+    done["rows"] += [{"index": r["index"], "found": w.found, "n_candidates": w.n_candidates, "witness_spec": w.spec,
+                      "failed_oracles": list(w.failed), "margins": json.loads(w.margins_json())}
+                     for r, w in zip(misses, results)]
+    done["rows"].sort(key=lambda r: r["index"])
+    write_text_atomic(path, json.dumps(done, indent=1, sort_keys=True))
     print(f"recheck: {sum(w.found for w in results)}/{len(results)} with a witness on the fine grid, "
           f"{cpu_s:.1f} s CPU", file=sys.stderr)
     return 0
