@@ -10,12 +10,18 @@ target's risk window opening 12 min before its CPA, a readily apparent alteratio
 cannot both be kept: no manoeuvre passes both oracles, and the encounter says nothing about a
 navigator. The witness search found exactly that in the ci campaign (docs/witness.md).
 
-So, in a drawn multi-target encounter that has a target obliging own ship to act, every
-stand-on target is drawn as its give-way mirror instead (crossing-stand-on -> crossing-give-way,
-overtaking-stand-on -> overtaking-give-way): the same number of targets and the same other
-draws, and every obligation points the same way (act early, substantially, to starboard where
-the rules say so). An encounter whose targets all make own ship stand on is kept: standing on
-for all of them is one consistent behaviour.
+Two stand-on targets conflict the same way once neither gives way (the generator's targets keep
+course and speed): Rule 17(a)(ii) and (b) then oblige own ship to act for the first from its
+in-extremis point, and that action and its return fall inside the second's stand-on window
+unless their CPAs lie far apart. The witness search found those too (generator version 2 kept
+all-stand-on encounters: 8 of the first 34 multi-target encounters without a witness in the
+nightly sample).
+
+So every stand-on target of a drawn multi-target encounter is drawn as its give-way mirror
+(crossing-stand-on -> crossing-give-way, overtaking-stand-on -> overtaking-give-way): the same
+number of targets and the same other draws, and every obligation points the same way (act
+early and substantially, to starboard where the rules say so). A single-target encounter keeps
+its stand-on type: standing on against one target is Rule 17 itself.
 """
 
 from __future__ import annotations
@@ -39,9 +45,8 @@ STAND_ON_MIRROR: dict[EncounterType, EncounterType] = {
 
 def keepable_multi_types(types: Sequence[EncounterType]) -> tuple[EncounterType, ...]:
     """The drawn types of a multi-target encounter with every stand-on type replaced by its
-    give-way mirror when some target obliges own ship to act (see the module doc); unchanged
-    otherwise (a single target is never changed)."""
+    give-way mirror (see the module doc); a single target is never changed."""
     out = tuple(types)
-    if len(out) < 2 or not any(t in ACTING_TYPES for t in out):
+    if len(out) < 2:
         return out
     return tuple(STAND_ON_MIRROR.get(t, t) for t in out)

@@ -34,9 +34,11 @@ DEFAULT_TAIL_MIN = 25.0
 # whose only COLREG-keeping manoeuvres missed the goal (docs/witness.md).
 GOAL_SLACK_MIN = 15.0
 # Version of what the generator makes of the drawn parameters (the goal, multi-target types);
-# docs quoting generated-campaign figures name it. 2: GOAL_SLACK_MIN 15 min (was 5) and
-# harness.encounters.multi.keepable_multi_types.
-GENERATOR_VERSION = 2
+# docs quoting generated-campaign figures name it. 2: GOAL_SLACK_MIN 15 min (was 5), and a
+# stand-on target beside an acting one drawn as its give-way mirror; 3: every stand-on target of
+# a multi-target encounter so drawn (harness.encounters.multi.keepable_multi_types). 3 differs
+# from 2 only in multi-target encounters that held stand-on targets only (their ids change).
+GENERATOR_VERSION = 3
 MULTI_LABEL = "multi"
 GENERATED_ID_RE = re.compile(r"^gen-(?P<label>[a-z-]+?)-(?P<digest>[0-9a-f]{12})$")
 

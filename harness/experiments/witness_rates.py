@@ -39,6 +39,10 @@ from mvff.errors import InputError
 __all__ = ["main", "measure", "table"]
 
 DEFAULT_CHUNK = 70
+# Generator versions whose results stand for an encounter with the same id: version 3 differs
+# from 2 only in the types of some multi-target encounters, which changes their ids; an encounter
+# whose id is unchanged is the same scenario. (Version 1 had another goal under the same ids.)
+REUSABLE_VERSIONS = frozenset({2})
 
 
 def fine_grid():
@@ -87,26 +91,43 @@ def measure(state: Path, profile: str, count: int, seed: int, chunk: int, part: 
     starts = list(range(0, count, chunk))[part[0]::part[1]]
     encounters = None
     skipped = 0
+    reused = 0
     for start in starts:
         path = _chunk_path(state, config, start)
+        old: dict[int, dict] = {}
+        old_cpu_s = 0.0
         if path.exists():
-            skipped += 1
-            continue
+            doc = json.loads(path.read_text(encoding="utf-8"))
+            if doc.get("generator_version") == GENERATOR_VERSION:
+                skipped += 1
+                continue
+            if doc.get("generator_version") in REUSABLE_VERSIONS:
+                old = {r["index"]: r for r in doc["rows"]}
+                old_cpu_s = doc["cpu_s"]
         if encounters is None:
             encounters = config.encounters()
         idx = list(range(start, min(start + chunk, count)))
         scenarios = generate_scenarios([encounters[k] for k in idx], "mvff")
+        # An older version's row stands when its encounter is the same (same id; see REUSABLE_VERSIONS).
+        keep = {k: old[k] for k, s in zip(idx, scenarios) if k in old and old[k]["scenario_id"] == s.id}
+        todo = [(k, s) for k, s in zip(idx, scenarios) if k not in keep]
+        reused += len(keep)
         c0 = time.process_time()
-        results = search_witnesses(scenarios, ctx, not_applicable=config.not_applicable)
+        results = search_witnesses([s for _, s in todo], ctx, not_applicable=config.not_applicable) if todo else []
         cpu_s = time.process_time() - c0
-        rows = [{"index": k, "kind": encounter_kind(k, config.kinds), "scenario_id": r.scenario_id,
-                 "found": r.found, "n_candidates": r.n_candidates, "witness_spec": r.spec,
-                 "failed_oracles": list(r.failed), "margins": json.loads(r.margins_json())}
-                for k, r in zip(idx, results)]
+        new_rows = {k: {"index": k, "kind": encounter_kind(k, config.kinds), "scenario_id": r.scenario_id,
+                        "found": r.found, "n_candidates": r.n_candidates, "witness_spec": r.spec,
+                        "failed_oracles": list(r.failed), "margins": json.loads(r.margins_json())}
+                    for (k, _), r in zip(todo, results)}
+        rows = [keep.get(k) or new_rows[k] for k in idx]
         doc = {"generator_version": GENERATOR_VERSION, "campaign": f"{config.profile.value}-s{seed}-n{count}",
-               "start": start, "cpu_s": cpu_s, "rows": rows}
+               "start": start, "cpu_s": cpu_s + (old_cpu_s if keep else 0.0), "rows": rows}
         write_text_atomic(path, json.dumps(doc, indent=1, sort_keys=True))
-        print(f"{path.name}: {sum(r['found'] for r in rows)}/{len(rows)} with a witness, {cpu_s:.1f} s CPU",
+        print(f"{path.name}: {sum(r['found'] for r in rows)}/{len(rows)} with a witness "
+              f"({len(todo)} searched, {len(keep)} kept from an earlier version), {cpu_s:.1f} s CPU",
+              file=sys.stderr)
+    if reused:
+        print(f"kept {reused} results of an earlier generator version whose encounters did not change",
               file=sys.stderr)
     if skipped:
         print(f"skipped {skipped} chunks already measured in {state}", file=sys.stderr)
@@ -163,7 +184,7 @@ def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int
     results = search_witnesses(scenarios, HarnessContext.default(), fine_grid(), not_applicable=config.not_applicable)
     cpu_s = time.process_time() - c0
     done["cpu_s"] += cpu_s
-    done["rows"] += [{"index": r["index"], "found": w.found, "n_candidates": w.n_candidates, "witness_spec": w.spec,
+    done["rows"] += [{"index": r["index"], "scenario_id": w.scenario_id, "found": w.found, "n_candidates": w.n_candidates, "witness_spec": w.spec,
                       "failed_oracles": list(w.failed), "margins": json.loads(w.margins_json())}
                      for r, w in zip(misses, results)]
     done["rows"].sort(key=lambda r: r["index"])

@@ -41,8 +41,8 @@ def collision_run(ctx):
                               own_heading_deg=0.0, own_speed_kn=15.0, rel_course_deg=180.0,
                               speed_ratio=1.0, tcpa_min=20.0, dcpa_nm=0.0, config=GenerationConfig())
     enc = Encounter(0.0, 0.0, 0.0, 15.0, (target,))
-    # 30 min: the goal (5 min short of the end) lies beyond the meeting point at 20 min.
-    scenario = encounter_to_scenario(enc, navigator="track-keeping", duration_min=30.0, dt_min=0.5)
+    # 40 min: the goal (GOAL_SLACK_MIN, 15 min, short of the end) lies beyond the meeting point at 20 min.
+    scenario = encounter_to_scenario(enc, navigator="track-keeping", duration_min=40.0, dt_min=0.5)
     result = evaluate_batch([scenario], ctx)
     return scenario, result
 
