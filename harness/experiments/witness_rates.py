@@ -13,6 +13,10 @@ chunk whose file exists is skipped (said on stderr): a rerun resumes. `--part I/
 I, I+N, ... so N processes share the work. Each chunk records the generator version it was
 measured with; `table` refuses chunks of another version.
 
+`recheck` searches every measured encounter without a witness again on `fine_grid()` (a rerun
+rechecks only new misses); `examples --out DIR [--per-kind K]` writes the generated scenario
+files of the first K misses of each kind.
+
 `table` prints the markdown block (per kind: encounters, with a witness, rate, candidates; the
 oracles the closest candidate of each miss fails; every miss by id), stamped with the commit,
 the date and the CPU seconds of the search, or replaces the block between
@@ -194,6 +198,31 @@ def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int
     return 0
 
 
+def write_examples(state: Path, profile: str, count: int, seed: int, chunk: int, out: Path, per_kind: int) -> int:
+    """The generated scenario files (own ship on mvff, as the campaign runs them) of the first
+    `per_kind` encounters without a witness of every kind, as OUT/<scenario id>.toml: `mvff
+    witness FILE` repeats the search on one."""
+    from harness.campaign.generate import generate_scenarios
+    from mvff.scenario import scenario_to_toml
+
+    config = _config(profile, count, seed)
+    rows, _, _ = _load_rows(state, config, chunk)
+    encounters = config.encounters()
+    picked: dict[str, list[dict]] = {}
+    for r in sorted(rows, key=lambda r: r["index"]):
+        if not r["found"] and len(picked.setdefault(r["kind"], [])) < per_kind:
+            picked[r["kind"]].append(r)
+    out.mkdir(parents=True, exist_ok=True)
+    n = 0
+    for kind_rows in picked.values():
+        for r in kind_rows:
+            (scenario,) = generate_scenarios([encounters[r["index"]]], "mvff")
+            write_text_atomic(out / f"{scenario.id}.toml", scenario_to_toml(scenario))
+            n += 1
+    print(f"wrote {n} scenario file(s) to {out}", file=sys.stderr)
+    return 0
+
+
 def _commit() -> str:
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True)
@@ -260,7 +289,7 @@ def table(state: Path, profile: str, count: int, seed: int, chunk: int) -> tuple
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m harness.experiments.witness_rates", description=__doc__.split("\n")[0])
-    parser.add_argument("step", choices=("measure", "recheck", "table"))
+    parser.add_argument("step", choices=("measure", "recheck", "table", "examples"))
     parser.add_argument("state", type=Path, help="directory of the per-chunk results")
     parser.add_argument("--profile", choices=("ci", "nightly"), required=True)
     parser.add_argument("--count", type=int, required=True)
@@ -268,12 +297,20 @@ def main(argv=None) -> int:
     parser.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
     parser.add_argument("--part", default="0/1", help="I/N: this process measures chunks I, I+N, ...")
     parser.add_argument("--write", type=Path, metavar="FILE", help="table: replace the marked block in FILE")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="examples: where the scenario files go")
+    parser.add_argument("--per-kind", type=int, default=3, help="examples: files per encounter kind")
     args = parser.parse_args(argv)
     try:
         if args.count <= 0 or args.chunk <= 0:
             raise InputError("command line", "--count/--chunk", "positive integers", (args.count, args.chunk))
         if args.step == "measure":
             return measure(args.state, args.profile, args.count, args.seed, args.chunk, _parse_part(args.part))
+        if args.step == "examples":
+            if args.out is None or args.per_kind <= 0:
+                raise InputError("command line", "--out/--per-kind", "a directory and a positive count",
+                                 (args.out, args.per_kind))
+            return write_examples(args.state, args.profile, args.count, args.seed, args.chunk, args.out,
+                                  args.per_kind)
         if args.step == "recheck":
             return recheck(args.state, args.profile, args.count, args.seed, args.chunk)
         block, complete = table(args.state, args.profile, args.count, args.seed, args.chunk)
