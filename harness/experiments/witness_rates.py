@@ -57,8 +57,11 @@ def fine_grid():
 
     return WitnessGrid(alter_sizes_deg=(30.0, 35.0, 45.0, 60.0, 75.0, 90.0),
                        give_way_leads_min=(20.0, 16.0, 12.0, 10.0, 8.0),
-                       stand_on_leads_min=(5.9, 5.5, 4.5, 3.5, 3.1),
-                       stand_on_early_leads_min=(26.0, 22.0, 16.0),
+                       # Leads up to 10 min too: the profile's in-extremis point is TCPA 6 min
+                       # *or* range 1 nm, and a slow overtaking (closing at 6 kn) reaches 1 nm
+                       # at TCPA 10 min; early leads up to 40 min for the same slow closings.
+                       stand_on_leads_min=(10.0, 9.0, 8.0, 7.0, 5.9, 5.5, 4.5, 3.5, 3.1),
+                       stand_on_early_leads_min=(40.0, 30.0, 26.0, 22.0, 16.0),
                        stand_on_early_sizes_deg=(10.0, 15.0, 25.0),
                        hold_times_min=(6.0, 12.0, 16.0, 20.0, 30.0, 40.0),
                        speed_factors=(0.5, 0.2))
@@ -159,9 +162,23 @@ def _load_rows(state: Path, config, chunk: int) -> tuple[list[dict], float, int]
     return rows, cpu_s, missing
 
 
-def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int:
-    """Search every measured encounter without a witness again with `fine_grid()`; the results
-    go to STATE/<campaign>-recheck.json, and a rerun rechecks only the misses not in it yet."""
+RECHECK_GROUP = 8
+
+
+def _load_recheck(state: Path, config) -> dict[int, dict]:
+    out: dict[int, dict] = {}
+    for p in sorted(state.glob(f"{_recheck_path(state, config).stem}-*.json")):
+        doc = json.loads(p.read_text(encoding="utf-8"))
+        if doc.get("generator_version") != GENERATOR_VERSION:
+            raise InputError(str(p), "generator_version", GENERATOR_VERSION, doc.get("generator_version"))
+        out.update({r["index"]: r for r in doc["rows"]})
+    return out
+
+
+def recheck(state: Path, profile: str, count: int, seed: int, chunk: int, part: tuple[int, int] = (0, 1)) -> int:
+    """Search every measured encounter without a witness again with `fine_grid()`, in groups of
+    RECHECK_GROUP stored as STATE/<campaign>-recheck-<first index>.json when done; a rerun
+    rechecks only the misses not stored yet; `part` I/N takes groups I, I+N, ..."""
     from harness.campaign.generate import generate_scenarios
     from harness.pipeline import HarnessContext
     from harness.witness import search_witnesses
@@ -170,31 +187,30 @@ def recheck(state: Path, profile: str, count: int, seed: int, chunk: int) -> int
     rows, _, missing = _load_rows(state, config, chunk)
     if missing:
         print(f"note: {missing} chunks not measured yet; rechecking the misses of the others", file=sys.stderr)
-    path = _recheck_path(state, config)
-    done = {"generator_version": GENERATOR_VERSION, "cpu_s": 0.0, "rows": []}
-    if path.exists():
-        done = json.loads(path.read_text(encoding="utf-8"))
-        if done.get("generator_version") != GENERATOR_VERSION:
-            raise InputError(str(path), "generator_version", GENERATOR_VERSION, done.get("generator_version"))
-    seen = {r["index"] for r in done["rows"]}
-    misses = [r for r in rows if not r["found"] and r["index"] not in seen]
-    if seen:
-        print(f"skipped {len(seen)} misses rechecked already", file=sys.stderr)
-    if not misses:
+    seen = set(_load_recheck(state, config))
+    all_misses = [r for r in sorted(rows, key=lambda r: r["index"]) if not r["found"]]
+    groups = [all_misses[g:g + RECHECK_GROUP] for g in range(0, len(all_misses), RECHECK_GROUP)][part[0]::part[1]]
+    todo = [g for g in groups if not {r["index"] for r in g} <= seen]
+    if len(todo) < len(groups):
+        print(f"skipped {len(groups) - len(todo)} groups rechecked already", file=sys.stderr)
+    if not todo:
         return 0
     encounters = config.encounters()
-    scenarios = generate_scenarios([encounters[r["index"]] for r in misses], "mvff")
-    c0 = time.process_time()
-    results = search_witnesses(scenarios, HarnessContext.default(), fine_grid(), not_applicable=config.not_applicable)
-    cpu_s = time.process_time() - c0
-    done["cpu_s"] += cpu_s
-    done["rows"] += [{"index": r["index"], "scenario_id": w.scenario_id, "found": w.found, "n_candidates": w.n_candidates, "witness_spec": w.spec,
-                      "failed_oracles": list(w.failed), "margins": json.loads(w.margins_json())}
-                     for r, w in zip(misses, results)]
-    done["rows"].sort(key=lambda r: r["index"])
-    write_text_atomic(path, json.dumps(done, indent=1, sort_keys=True))
-    print(f"recheck: {sum(w.found for w in results)}/{len(results)} with a witness on the fine grid, "
-          f"{cpu_s:.1f} s CPU", file=sys.stderr)
+    ctx = HarnessContext.default()
+    stem = _recheck_path(state, config).stem
+    for group in todo:
+        scenarios = generate_scenarios([encounters[r["index"]] for r in group], "mvff")
+        c0 = time.process_time()
+        results = search_witnesses(scenarios, ctx, fine_grid(), not_applicable=config.not_applicable)
+        cpu_s = time.process_time() - c0
+        out = [{"index": r["index"], "scenario_id": w.scenario_id, "found": w.found, "n_candidates": w.n_candidates,
+                "witness_spec": w.spec, "failed_oracles": list(w.failed), "margins": json.loads(w.margins_json())}
+               for r, w in zip(group, results)]
+        write_text_atomic(state / f"{stem}-{group[0]['index']:05d}.json",
+                          json.dumps({"generator_version": GENERATOR_VERSION, "cpu_s": cpu_s, "rows": out},
+                                     indent=1, sort_keys=True))
+        print(f"recheck: {sum(w.found for w in results)}/{len(results)} with a witness on the fine grid, "
+              f"{cpu_s:.1f} s CPU", file=sys.stderr)
     return 0
 
 
@@ -237,13 +253,7 @@ def table(state: Path, profile: str, count: int, seed: int, chunk: int) -> tuple
     """(the markdown block, complete?)."""
     config = _config(profile, count, seed)
     rows, cpu_s, missing = _load_rows(state, config, chunk)
-    rp = _recheck_path(state, config)
-    fine = {}
-    if rp.exists():
-        doc = json.loads(rp.read_text(encoding="utf-8"))
-        if doc.get("generator_version") != GENERATOR_VERSION:
-            raise InputError(str(rp), "generator_version", GENERATOR_VERSION, doc.get("generator_version"))
-        fine = {r["index"]: r for r in doc["rows"]}
+    fine = _load_recheck(state, config)
     kinds = list(config.kinds)
     marker = f"witness-rates:{profile}"
     out = [f"<!-- {marker} -->",
@@ -312,7 +322,7 @@ def main(argv=None) -> int:
             return write_examples(args.state, args.profile, args.count, args.seed, args.chunk, args.out,
                                   args.per_kind)
         if args.step == "recheck":
-            return recheck(args.state, args.profile, args.count, args.seed, args.chunk)
+            return recheck(args.state, args.profile, args.count, args.seed, args.chunk, _parse_part(args.part))
         block, complete = table(args.state, args.profile, args.count, args.seed, args.chunk)
         if args.write is None:
             print(block, end="")
