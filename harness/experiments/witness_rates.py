@@ -175,6 +175,11 @@ def _load_recheck(state: Path, config) -> dict[int, dict]:
     return out
 
 
+def _recheck_cpu(state: Path, config) -> list[float]:
+    return [json.loads(p.read_text(encoding="utf-8"))["cpu_s"]
+            for p in sorted(state.glob(f"{_recheck_path(state, config).stem}-*.json"))]
+
+
 def recheck(state: Path, profile: str, count: int, seed: int, chunk: int, part: tuple[int, int] = (0, 1)) -> int:
     """Search every measured encounter without a witness again with `fine_grid()`, in groups of
     RECHECK_GROUP stored as STATE/<campaign>-recheck-<first index>.json when done; a rerun
@@ -263,7 +268,12 @@ def table(state: Path, profile: str, count: int, seed: int, chunk: int) -> tuple
            f"search {cpu_s:.0f} s CPU in all.", ""]
     if missing:
         out += [f"**{missing} chunks of {chunk} encounters not measured.**", ""]
-    out += ["| encounter kind | encounters | with a witness | rate | candidates tried |", "|---|---:|---:|---:|---:|"]
+    head = "| encounter kind | encounters | with a witness | rate | candidates tried |"
+    rule = "|---|---:|---:|---:|---:|"
+    if fine:
+        head += " with a witness, default or fine grid | rate |"
+        rule += "---:|---:|"
+    out += [head, rule]
     for kind in kinds + ["all"]:
         sel = [r for r in rows if kind == "all" or r["kind"] == kind]
         if not sel:
@@ -271,8 +281,16 @@ def table(state: Path, profile: str, count: int, seed: int, chunk: int) -> tuple
         n_found = sum(r["found"] for r in sel)
         name = f"**{kind}**" if kind == "all" else kind
         rate = f"{100.0 * n_found / len(sel):.1f} %"
-        out.append(f"| {name} | {len(sel)} | {n_found} | {f'**{rate}**' if kind == 'all' else rate} | "
-                   f"{sum(r['n_candidates'] for r in sel):,} |")
+        line = (f"| {name} | {len(sel)} | {n_found} | {f'**{rate}**' if kind == 'all' else rate} | "
+                f"{sum(r['n_candidates'] for r in sel):,} |")
+        if fine:
+            n_any = n_found + sum(1 for r in sel if not r["found"] and fine.get(r["index"], {}).get("found"))
+            line += f" {n_any} | {100.0 * n_any / len(sel):.1f} % |"
+        out.append(line)
+    if fine:
+        out += ["", f"The fine grid re-checked {len(fine)} encounters without a witness "
+                f"({sum(f['found'] for f in fine.values())} found, {sum(f['n_candidates'] for f in fine.values()):,} "
+                f"candidate runs, {sum(_recheck_cpu(state, config)):.0f} s CPU)."]
     misses = [r for r in rows if not r["found"]]
     if misses:
         groups = Counter((r["kind"], ", ".join(r["failed_oracles"])) for r in misses)
