@@ -30,12 +30,8 @@ from collections.abc import Sequence
 
 from harness.encounters.types import EncounterType
 
-__all__ = ["ACTING_TYPES", "STAND_ON_MIRROR", "keepable_multi_types"]
+__all__ = ["STAND_ON_MIRROR", "keepable_multi_types"]
 
-# Targets towards which own ship must act (give way, or keep clear of a static danger).
-ACTING_TYPES: frozenset[EncounterType] = frozenset({
-    EncounterType.HEAD_ON, EncounterType.CROSSING_GIVE_WAY, EncounterType.OVERTAKING_GIVE_WAY, EncounterType.STATIC,
-})
 # A stand-on type -> the give-way type of the same geometry family (crossing, overtaking).
 STAND_ON_MIRROR: dict[EncounterType, EncounterType] = {
     EncounterType.CROSSING_STAND_ON: EncounterType.CROSSING_GIVE_WAY,
