@@ -47,8 +47,8 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from harness.campaign.generate import ALL_KINDS, encounter_kind, generate_encounters, generate_scenarios, parse_kinds
-from harness.campaign.summary import RunSummary, summary_from_row
+from harness.campaign.generate import ALL_KINDS, generate_encounters, generate_scenarios, parse_kinds
+from harness.campaign.summary import RunSummary, matrix_kind, summary_from_row
 from harness.encounters import GenerationConfig
 from harness.oracles import OracleConfig, OracleName, OracleResult, default_oracle_config
 from harness.pipeline import BatchResult, CounterfactualCache, HarnessContext, evaluate_batch, primary_encounter, run_id
@@ -369,7 +369,7 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
                              defer_worst=True)
         written, n_mcap, skipped = stored.runs_written, len(stored.mcap_files), stored.runs_skipped
     summaries = tuple(
-        summary_from_row(row, index=k, kind=encounter_kind(k, config.kinds), encounter=primary[i],
+        summary_from_row(row, index=k, kind=matrix_kind(scenarios[i].id, primary[i]), encounter=primary[i],
                          navigator=unit.navigator_name, scenario_id=scenarios[i].id)
         for i, (k, row) in enumerate(zip(indices, rows)))
     return UnitResult(unit.index, summaries, written, n_mcap, skipped, counterfactuals_shared=hits)
@@ -443,7 +443,7 @@ def _stored_units(config: CampaignConfig, units: Sequence[WorkUnit],
                 config.out, config.name, ids, [json.loads(rows[i]["oracles_json"]) for i in ids],
                 config.mcap, config.mcap_worst_n, config.oracles.score.near_miss_dist_nm, defer_worst=True):
             done[unit.index] = UnitResult(unit.index, tuple(
-                summary_from_row(rows[rid], index=k, kind=encounter_kind(k, config.kinds),
+                summary_from_row(rows[rid], index=k, kind=matrix_kind(s.id, rows[rid]["encounter"]),
                                  encounter=rows[rid]["encounter"], navigator=unit.navigator_name,
                                  scenario_id=s.id)
                 for k, rid, s in zip(unit.indices, ids, scenarios)))

@@ -11,6 +11,7 @@ those of an uninterrupted one. Missing numbers are None, not NaN, so summaries c
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -18,7 +19,28 @@ from typing import Any
 from harness.severity import Severity, run_severity
 from harness.verdicts import OracleVerdict, finite_or_none, oracle_verdicts
 
-__all__ = ["OracleVerdict", "RunSummary", "oracle_verdicts", "summary_from_row"]
+__all__ = ["OracleVerdict", "RunSummary", "is_target_view", "matrix_kind", "oracle_verdicts", "summary_from_row"]
+
+# A generated scenario's id: `gen-<label>-<hash12>`, the label being the generated kind (the
+# single target's intended type, or `multi`; harness.encounters.situation.encounter_to_scenario).
+_GENERATED_ID = re.compile(r"gen-([a-z-]+)-[0-9a-f]{12}")
+
+
+def is_target_view(scenario_json: str) -> bool:
+    """Whether a stored run is a navigating target's own run (its scenario's `view_of` is set,
+    mvff.sim.traffic): stored and judged beside own ship's run, but not one of the campaign's
+    runs, so not in its matrix (a campaign summarises the scenarios it was given only)."""
+    return json.loads(scenario_json).get("view_of") is not None
+
+
+def matrix_kind(scenario_id: str, encounter: str) -> str:
+    """The compliance matrix's row of a run, for `mvff campaign` and the report alike: a
+    generated scenario's kind (from its id), else the run's stored encounter type (the
+    classifier's primary type). Why not the stored type for every run: with realism (currents,
+    sensor noise) the classifier can call a generated head-on a crossing, which regrouped the
+    report's matrix away from the campaign's."""
+    match = _GENERATED_ID.fullmatch(str(scenario_id))
+    return match.group(1) if match else str(encounter)
 
 
 @dataclass(frozen=True, slots=True)

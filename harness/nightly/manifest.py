@@ -13,10 +13,11 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns
 from harness.severity import most_severe, run_severity
+from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
 
-__all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest",
-           "headline_of", "list_nights", "load_manifest", "write_manifest"]
+__all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest", "OracleRate",
+           "headline_of", "list_nights", "load_manifest", "oracle_rates_of", "write_manifest"]
 
 MANIFEST_NAME = "night.json"
 MANIFEST_SCHEMA_VERSION = 1
@@ -57,6 +58,30 @@ def headline_of(stored: StoredRuns, campaign: str | None = None, near_miss_dist_
                     collisions=collisions, **worst)
 
 
+class OracleRate(BaseModel):
+    """One oracle's verdicts over one navigator's runs of a night: the report's per-oracle trend."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    navigator: str
+    oracle: str
+    runs: int                        # runs the oracle applied to
+    passed: int
+
+
+def oracle_rates_of(stored: StoredRuns) -> list[OracleRate]:
+    """Per navigator and oracle, the runs it applied to and how many passed (harness.verdicts:
+    a per-target oracle's verdict covers all of a run's targets, as in the compliance matrix)."""
+    counts: dict[tuple[str, str], list[int]] = {}
+    for nav, runs in stored.by_navigator():
+        for results in runs.runs["oracle_results"]:
+            for v in oracle_verdicts(results):
+                c = counts.setdefault((nav, v.name), [0, 0])
+                c[0] += 1
+                c[1] += int(v.passed)
+    return [OracleRate(navigator=n, oracle=o, runs=r, passed=p) for (n, o), (r, p) in sorted(counts.items())]
+
+
 class CampaignRecord(BaseModel):
     """One campaign of a night: a frozen suite (directory of scenario files) or the generated one."""
 
@@ -92,6 +117,8 @@ class NightManifest(BaseModel):
     baseline_path: str | None
     changes: dict[str, int]
     exit_code: int
+    # Absent from nights written before the per-oracle trend: they show in the headline trend only.
+    oracle_rates: list[OracleRate] = []
 
     def groups(self) -> dict[str, str]:
         return {c.campaign: c.group for c in self.campaigns}

@@ -37,7 +37,7 @@ from harness.nightly.config import NightlyConfig, new_night_id
 from harness.atomic_files import write_json_atomic
 from harness.nightly.junit import write_junit
 from harness.nightly.manifest import (
-    CampaignRecord, NightManifest, headline_of, write_manifest,
+    CampaignRecord, NightManifest, headline_of, oracle_rates_of, write_manifest,
 )
 from harness.storage.runs import StoredRuns, load_stored_runs
 from harness.nightly.suites import Suite, discover_suites
@@ -223,7 +223,8 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
         wall_time_s=round(time.time() - t0, 3), code_version=ctx.code_version,
         rule_base_hash=ctx.sim.rules.hash, versions=_versions(), campaigns=records,
         headline=headline_of(stored), baseline_status=comparison.status.value,
-        baseline_path=comparison.baseline_path, changes=comparison.counts(), exit_code=code)
+        baseline_path=comparison.baseline_path, changes=comparison.counts(), exit_code=code,
+        oracle_rates=oracle_rates_of(stored))
     write_json_atomic(night_dir / COMPARISON_NAME, comparison.model_dump(mode="json"))
     junit = write_junit(night_dir / JUNIT_NAME, stored, comparison, groups)
     write_manifest(night_dir, manifest)

@@ -24,9 +24,10 @@ from __future__ import annotations
 
 import json
 import os
+from importlib import resources
 import re
 import shlex
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,14 +38,16 @@ import pandas as pd
 from pydantic import ValidationError
 
 from harness.atomic_files import write_text_atomic
-from harness.campaign.matrix import Cell, ComplianceMatrix, compliance_matrix
-from harness.campaign.summary import summary_from_row
+from harness.campaign.matrix import ALL_COLUMN, Cell, ComplianceMatrix, compliance_matrix
+from harness.campaign.summary import is_target_view, matrix_kind, summary_from_row
 from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.nightly.junit import describe_failure
 from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
 from harness.oracles import OracleConfig, default_oracle_config
-from harness.report import figures
+from harness.report import explore, figures
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
+from harness.report.navigators import Navigators
+from harness.report.trend import oracle_trend_svgs
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories, scenario_of_row
 from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of, navigator_spec_of,
@@ -62,11 +65,13 @@ COMPARISON_NAME = "comparison.json"
 class ReportConfig:
     """worst_n: the 6 most severe runs (harness.severity) drawn in full; regression_plots: up
     to 6 runs with a new failure or drift drawn too; max_listed: at most 200 failed runs listed
-    (a nightly of thousands stays a page; the dataset holds the rest)."""
+    (a nightly of thousands stays a page; the dataset holds the rest), each with a card; max_rows:
+    at most 5000 runs in the filterable runs table."""
 
     worst_n: int = 6
     regression_plots: int = 6
     max_listed: int = 200
+    max_rows: int = 5000
 
 
 def _load_comparison(run_dir: Path) -> Comparison | None:
@@ -90,7 +95,9 @@ class _Reruns:
     judged by another profile than the default gets that profile (the given one, or the one
     kept beside the runs) copied beside the report."""
 
-    def __init__(self, run_dir: Path, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig):
+    def __init__(self, run_dir: Path, out_dir: Path, manifest: NightManifest | None, oracles: OracleConfig,
+                 navigators: Navigators):
+        self.navigators = navigators      # the specs resolved once for the whole build
         self.run_dir = run_dir
         self.out_dir = out_dir
         self.generated = {c.campaign: c for c in manifest.campaigns if c.kind == "generated"} if manifest else {}
@@ -108,19 +115,19 @@ class _Reruns:
             if profile is None:
                 return [], (f"# judged by the oracle profile {name} ({digest}), not kept beside the runs: "
                             "add --oracles FILE naming that profile")
-            self._profiles[digest] = Path(os.path.relpath(write_profile(self.out_dir, profile),
-                                                          self.out_dir)).as_posix()
+            self._profiles[digest] = str(write_profile(self.out_dir, profile).resolve())
         return ["--oracles", self._profiles[digest]], None
 
     def argv(self, row: dict[str, Any]) -> list[str]:
-        """The `mvff run` command line (relative to the report's directory) of one stored run."""
+        """The `mvff run` command line of one stored run; its paths are absolute, so it works from
+        any directory (a report moved away from its files keeps its relative links, not these)."""
         key = (row["campaign"], row["run_id"])
         if key not in self._done:
             scenario = scenario_of_row(row["scenario_json"], f"run {row['run_id']}")
             navigator = navigator_of(row)
             rel = Path("scenarios") / row["campaign"] / _path_token(navigator) / f"{scenario.id}.toml"
             write_text_atomic(self.out_dir / rel, scenario_to_toml(scenario))
-            argv = ["mvff", "run", rel.as_posix(), "--navigator", navigator_spec_of(row)]
+            argv = ["mvff", "run", str((self.out_dir / rel).resolve()), "--navigator", navigator_spec_of(row)]
             rule_base = row.get("rule_base")
             if isinstance(rule_base, str) and rule_base != DEFAULT_RULE_BASE:
                 argv += ["--rule-base", rule_base]
@@ -140,11 +147,7 @@ class _Reruns:
 
 
 def _mcap_link(run_dir: Path, out_dir: Path, row: dict[str, Any]) -> Raw:
-    path = mcap_file(run_dir, row["campaign"], row["run_id"])
-    if not path.exists():
-        return Raw('<span class="muted">no recording</span>')
-    rel = Path(os.path.relpath(path, out_dir)).as_posix()
-    return Raw(f'<a href="{escape(quote(rel))}">{escape(path.name)}</a>')
+    return explore.recording_html(run_dir, out_dir, row)
 
 
 def _failing(row: dict[str, Any]) -> list[dict[str, Any]]:
@@ -178,11 +181,26 @@ def _headline_cards(h) -> list[tuple[str, str]]:
              + ("" if h.worst_ratio is None else f" ({h.worst_ratio:+.2f} x threshold)"))]
 
 
+def _what_ran(stored: StoredRuns, manifest: NightManifest | None) -> str:
+    """'night', 'campaign' or 'run': a night has its manifest; `mvff run --out` stores campaign `run`."""
+    if manifest is not None:
+        return "night"
+    campaigns = set(map(str, stored.runs["campaign"])) if len(stored.runs) else set()
+    return "run" if campaigns <= {"run"} else "campaign"
+
+
 def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: NightManifest | None) -> str:
     h = headline_of(stored)
     by_navigator = stored.by_navigator()
     cards: list[tuple[str, str]] = []
-    if comparison is None or comparison.status is BaselineStatus.NO_BASELINE:
+    what = _what_ran(stored, manifest)
+    if manifest is None and comparison is None:
+        # Not a night: no baseline and no exit code to speak of, only the runs' own verdicts.
+        failing = h.failed > 0
+        verdict = (f"{h.failed} of {h.runs} run(s) failed at least one oracle" if failing
+                   else f"every one of the {h.runs} run(s) passed every oracle that applied")
+        label = f"{what.upper()}: {'FAILED RUNS' if failing else 'ALL PASSED'}"
+    elif comparison is None or comparison.status is BaselineStatus.NO_BASELINE:
         failing = h.failed > 0
         verdict = ("no baseline: the night is judged by its failures alone"
                    + (f" \u2013 {h.failed} failed run(s)" if failing else " \u2013 every run passed"))
@@ -195,6 +213,8 @@ def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: Night
                    ) + f" ({c['new-scenario']} new, {c['missing-scenario']} missing scenario(s))"
     code = manifest.exit_code if manifest is not None else int(failing)
     css = "bad" if code else "ok"
+    if manifest is not None or comparison is not None:
+        label = f"{'FAIL' if code else 'PASS'} (exit {code})"
     # One block of cards per navigator: pooling navigators would mix a baseline's failures
     # into the navigator under test.
     parts = [f"<h3 id=\"{anchor_id('headline', nav)}\">navigator {escape(nav)}</h3>"
@@ -212,7 +232,7 @@ def _headline(stored: StoredRuns, comparison: Comparison | None, manifest: Night
                      ch.worst_severity or "\u2013", fmt(ch.worst_margin, 3, ch.worst_units or ""),
                      ch.worst_oracle or "\u2013"))
     return _section("headline", "Headline", *parts,
-                    f'<div class="verdict {css}">{"FAIL" if code else "PASS"} (exit {code}): {escape(verdict)}</div>',
+                    f'<div class="verdict {css}">{escape(label)}: {escape(verdict)}</div>',
                     table(["campaign", "navigator", "kind", "runs", "passed", "failed", "pass rate", "collisions",
                            "most severe", "its margin", "its oracle"], rows))
 
@@ -221,7 +241,8 @@ def _run_row_index(stored: StoredRuns) -> dict[tuple[str, str], dict[str, Any]]:
     return {(r["campaign"], r["run_id"]): r for r in stored.runs.to_dict("records")}
 
 
-def _plots(stored: StoredRuns, rows: Sequence[dict[str, Any]], prefix: str) -> dict[tuple[str, str], str]:
+def _plots(stored: StoredRuns, rows: Sequence[dict[str, Any]], prefix: str,
+           navigators: Navigators) -> dict[tuple[str, str], str]:
     """Trajectory SVG per (campaign, run id), from the stored steps."""
     if not rows:
         return {}
@@ -235,7 +256,8 @@ def _plots(stored: StoredRuns, rows: Sequence[dict[str, Any]], prefix: str) -> d
             title = f"{row['scenario_id']} ({navigator_of(row)}, {row['encounter']})" + (
                 f"\nfailed: {', '.join(names)}" if names else "\npassed")
             out[key] = figures.trajectory_svg(batch.trajectory, k, f"{prefix}{b}-{k}", title=title,
-                                              failures=failing)
+                                              failures=failing,
+                                              ca_circle="ca_circle" in navigators.overlays(row))
     return out
 
 
@@ -276,7 +298,7 @@ def _worst_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _Re
     """The `worst_n` most severe runs of each navigator (a baseline's collisions would otherwise
     crowd out the navigator under test)."""
     by_navigator = [(nav, _worst_rows(sub, config.worst_n)) for nav, sub in stored.by_navigator()]
-    plots = _plots(stored, [r for _, rows in by_navigator for r in rows], "worst")
+    plots = _plots(stored, [r for _, rows in by_navigator for r in rows], "worst", reruns.navigators)
     note = ("<p class=\"muted\">Per navigator: collisions first, then near misses, then failed runs by "
             "oracle kind, each by its margin relative to the oracle's threshold (harness.severity). "
             "Tracks: x = east, y = north (nm), equal scale; squares mark the starts, dots "
@@ -322,7 +344,7 @@ def _regressions_section(stored: StoredRuns, comparison: Comparison | None, run_
         if (c.campaign, c.run_id) in index and (c.campaign, c.run_id) not in keys:
             keys.append((c.campaign, c.run_id))
     plot_rows = [index[k] for k in keys[: config.regression_plots]]
-    plots = _plots(stored, plot_rows, "reg")
+    plots = _plots(stored, plot_rows, "reg", reruns.navigators)
     anchors = {(r["campaign"], r["run_id"]) for r in plot_rows}
     headers = ["change", "group", "scenario", "oracle / metric", "baseline", "tonight", "tolerance"]
     head = (f"<p>Baseline {escape(str(comparison.baseline_path))} (from {escape(str(comparison.baseline_source))}, "
@@ -356,27 +378,51 @@ def _regressions_section(stored: StoredRuns, comparison: Comparison | None, run_
 def stored_matrix(stored: StoredRuns) -> ComplianceMatrix:
     """The compliance matrix (harness.campaign.matrix) of stored runs, one table per navigator.
 
-    Rows of a table are the runs' stored encounter types (the classifier's primary type,
-    `multi` when a run's targets differ), which for a generated campaign are its kinds."""
-    summaries = [summary_from_row(row, index=k, kind=row["encounter"], encounter=row["encounter"],
+    Rows of a table are the campaign's own (harness.campaign.summary.matrix_kind: a generated
+    run's kind, else its stored encounter type), from the same rows through the same
+    constructor as `mvff campaign`'s matrix; navigating targets' own runs (harness.campaign.summary.
+    is_target_view) are left out, as the campaign leaves them out."""
+    rows = [row for row in stored.runs.to_dict("records") if not is_target_view(row["scenario_json"])]
+    summaries = [summary_from_row(row, index=k, kind=matrix_kind(row["scenario_id"], row["encounter"]),
+                                  encounter=row["encounter"],
                                   navigator=navigator_of(row), scenario_id=row["scenario_id"])
-                 for k, row in enumerate(stored.runs.to_dict("records"))]
+                 for k, row in enumerate(rows)]
     return compliance_matrix(summaries)
 
 
-def _matrix_table(columns: Sequence[str], rows: Sequence[tuple[str, Sequence[Any]]], corner: str) -> str:
+_COUNT_DRILLS = {"runs": {}, "runs passing every oracle": {"verdict": "pass"},
+                 "collisions": {"severity": "collision"}}
+
+
+def _drill(navigator: str, kind: str, label: str) -> dict[str, str] | None:
+    """The runs-table filters of one matrix cell (explore.EXPLORE_JS sets them on a click)."""
+    base = {"navigator": navigator, **({} if kind == ALL_COLUMN else {"kind": kind})}
+    if label in _COUNT_DRILLS:
+        return base | _COUNT_DRILLS[label]
+    return base | {"oracle": f"applied:{label.split(' [', 1)[0]}"}
+
+
+def _drill_link(text: str, drill: dict[str, str] | None) -> str:
+    if drill is None:
+        return text
+    return f'<a href="#runs" class="drill" data-drill="{escape(json.dumps(drill))}">{text}</a>'
+
+
+def _matrix_table(columns: Sequence[str], rows: Sequence[tuple[str, Sequence[Any]]], corner: str,
+                  drill: Callable[[str, str], dict[str, str] | None] = lambda column, label: None) -> str:
     head = "".join(f"<th>{escape(c)}</th>" for c in columns)
     body = []
     for label, values in rows:
         cells = []
-        for v in values:
+        for column, v in zip(columns, values):
             if v is None:
                 cells.append('<td class="muted">\u2013</td>')
             elif isinstance(v, Cell):
                 pct = "" if v.rate is None else f"<br>{100 * v.rate:.0f} %"
-                cells.append(f'<td class="rate {_rate_class(v.rate)}">{escape(str(v))}{pct}</td>')
+                cells.append(f'<td class="rate {_rate_class(v.rate)}">'
+                             f"{_drill_link(escape(str(v)) + pct, drill(column, label))}</td>")
             else:
-                cells.append(f"<td>{escape(str(v))}</td>")
+                cells.append(f"<td>{_drill_link(escape(str(v)), drill(column, label))}</td>")
         body.append(f"<tr><th>{escape(label)}</th>{''.join(cells)}</tr>")
     return (f"<table><thead><tr><th>{escape(corner)}</th>{head}</tr></thead>"
             f"<tbody>{''.join(body)}</tbody></table>")
@@ -387,12 +433,16 @@ def _matrix_section(matrix: ComplianceMatrix) -> str:
     note = ("<p class=\"muted\">Per navigator, per encounter type: passed / runs the oracle applied to "
             "(worst margin in the oracle's units; negative = violated by that much). A run's verdict on a "
             "per-target oracle covers all its targets (harness.verdicts). The same matrix as "
-            "<code>mvff campaign</code> prints.</p>")
+            "<code>mvff campaign</code> prints: the same function over the same rows, grouped by the "
+            "campaign's encounter kinds (harness.campaign.summary.matrix_kind). A cell shows its runs in "
+            "the runs table. Navigating targets' own runs are not in it (as in the campaign's); the runs "
+            "table lists them as <i>(target's view)</i>.</p>")
     parts = [note]
     for nav in matrix.navigators:
         columns, rows = matrix.grid(nav)
         parts.append(f"<h3 id=\"{anchor_id('matrix', nav)}\">navigator {escape(nav)}</h3>")
-        parts.append(_matrix_table(columns, rows, "oracle [units]"))
+        parts.append(_matrix_table(columns, rows, "oracle [units]",
+                                   lambda column, label, nav=nav: _drill(nav, column, label)))
     if not matrix.navigators:
         parts.append("<p>No runs.</p>")
     return _section("matrix", "Compliance matrix", *parts)
@@ -404,7 +454,8 @@ def _comparison_section(matrix: ComplianceMatrix) -> str:
     note = ("<p class=\"muted\">Each navigator's <code>all</code> column of its compliance matrix: "
             "passed / runs the oracle applied to (worst margin).</p>")
     return _section("comparison", f"Navigators compared ({len(navigators)})", note,
-                    _matrix_table(navigators, rows, "oracle [units]"))
+                    _matrix_table(navigators, rows, "oracle [units]",
+                                  lambda column, label: _drill(column, ALL_COLUMN, label)))
 
 
 def _distributions_section(stored: StoredRuns, oracles: OracleConfig) -> str:
@@ -452,25 +503,6 @@ def _witness_html(row: dict[str, Any], run_dir: Path) -> str:
             + (f"<br>replay: <code>{escape(command)}</code>" if command else "") + "</div>")
 
 
-def _failed_section(stored: StoredRuns, run_dir: Path, out_dir: Path, reruns: _Reruns, config: ReportConfig) -> str:
-    failed = stored.runs[~stored.runs["passed"]]
-    rows = []
-    for row in failed.sort_values(["campaign", "scenario_id"]).head(config.max_listed).to_dict("records"):
-        detail = Raw("<br>".join(escape(describe_failure(r)) for r in _failing(row)) + _witness_html(row, run_dir))
-        rows.append((row["campaign"], Raw(f"{escape(row['scenario_id'])}<br><span class=\"muted\">"
-                                          f"{escape(row['run_id'])}</span>" + _degenerate_note(row)),
-                     navigator_of(row), row["encounter"],
-                     detail, _mcap_link(run_dir, out_dir, row), reruns.command(row)))
-    more = len(failed) - len(rows)
-    extra = (f"<p class=\"muted\">{more} more failed run(s) are in the dataset: "
-             "<code>mvff query DIR/dataset \"SELECT * FROM runs WHERE NOT passed\"</code>.</p>") if more > 0 else ""
-    if not rows:
-        return _section("failed", "Failed runs", "<p>None.</p>")
-    return _section("failed", f"Failed runs ({len(failed)})",
-                    table(["campaign", "scenario / run id", "navigator", "encounter", "failures (rule, oracle, where, actual, "
-                           "expected, margin)", "recording", "re-run"], rows, css="failed"), extra)
-
-
 def _history_section(history: Sequence[HistoryEntry], current: str | None) -> str:
     good = [h for h in history if h.manifest is not None]
     rows = []
@@ -492,10 +524,18 @@ def _history_section(history: Sequence[HistoryEntry], current: str | None) -> st
             [h.night_id for h in good], [h.manifest.headline.pass_rate for h in good],
             [h.manifest.headline.collisions for h in good], [h.manifest.headline.worst_margin for h in good],
             "history") + "</div>")
+    trends = oracle_trend_svgs(history)
+    if trends:
+        parts.append("<h3>Pass rate of each oracle per night, by navigator</h3>"
+                     '<div class="figures">' + "".join(trends) + "</div>")
+    else:
+        parts.append('<p class="muted">Per-oracle trend: needs two or more nights whose manifest holds '
+                     "oracle_rates (nights written since it was added).</p>")
     return _section("history", f"History ({len(history)} night(s) under this root)", *parts)
 
 
-def _provenance_section(stored: StoredRuns, manifest: NightManifest | None, comparison: Comparison | None) -> str:
+def _provenance_section(stored: StoredRuns, manifest: NightManifest | None, comparison: Comparison | None,
+                        navigators: Navigators) -> str:
     runs = stored.runs
     items: list[tuple[str, Any]] = []
     if manifest is not None:
@@ -519,7 +559,10 @@ def _provenance_section(stored: StoredRuns, manifest: NightManifest | None, comp
         items += [("baseline", f"{comparison.baseline_path} (from {comparison.baseline_source}, "
                                f"{comparison.baseline_created_utc})"),
                   ("baseline rule-base hashes", ", ".join(comparison.baseline_rule_base_hashes))]
-    return _section("provenance", "Provenance", table(["item", "value"], items))
+    per_navigator = table(["navigator", "spec", "version", "package (as installed now)", "params hash", "runs"],
+                          navigators.provenance(runs))
+    return _section("provenance", "Provenance", "<h3>Navigators</h3>", per_navigator,
+                    "<h3>Runs</h3>", table(["item", "value"], items))
 
 
 def _profiles_in(runs: Any) -> str:
@@ -566,29 +609,46 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
     oracles = oracles or _profile_of(stored) or default_oracle_config()
     history = list_nights(run_dir.parent) if manifest is not None else []
     out_dir.mkdir(parents=True, exist_ok=True)
-    reruns = _Reruns(run_dir, out_dir, manifest, oracles)
+    navigators = Navigators()
+    reruns = _Reruns(run_dir, out_dir, manifest, oracles, navigators)
     matrix = stored_matrix(stored)
     several = len(matrix.navigators) > 1
+    what = _what_ran(stored, manifest)
+    views = explore.run_views(stored.runs, manifest.night_id if manifest is not None else "\u2013")
+    has_recordings = (run_dir / "mcap").is_dir() and any((run_dir / "mcap").rglob("*.mcap"))
+    # The layout the Foxglove line names, beside the report (copied once; kept when present).
+    layout = out_dir / explore.FOXGLOVE_LAYOUT
+    if not layout.exists():
+        write_text_atomic(layout, resources.files("harness.data").joinpath("foxglove_layout.json")
+                          .read_text(encoding="utf-8"))
 
     body = [
         _headline(stored, comparison, manifest),
         _regressions_section(stored, comparison, run_dir, out_dir, reruns, config),
         _matrix_section(matrix),
         *([_comparison_section(matrix)] if several else []),
+        explore.runs_section(views, config.max_rows),
         _distributions_section(stored, oracles),
         _worst_section(stored, run_dir, out_dir, reruns, config),
-        _failed_section(stored, run_dir, out_dir, reruns, config),
+        explore.cards_section(views, run_dir, out_dir, reruns.command, navigators.circle_nm, config.max_listed,
+                              has_recordings),
     ]
     if manifest is not None:
         body.append(_history_section(history, manifest.night_id))
-    body.append(_provenance_section(stored, manifest, comparison))
+    body.append(_provenance_section(stored, manifest, comparison, navigators))
     nav = [("headline", "Headline"), ("regressions", "Regressions"), ("matrix", "Compliance"),
-           *([("comparison", "Navigators compared")] if several else []),
+           *([("comparison", "Navigators compared")] if several else []), ("runs", "Runs"),
            ("distributions", "Distributions"), ("worst", "Worst cases"), ("failed", "Failed runs")]
     if manifest is not None:
         nav.append(("history", "History"))
     nav.append(("provenance", "Provenance"))
-    title = f"mvff nightly {manifest.night_id}" if manifest else f"mvff runs in {run_dir.name}"
-    subtitle = (f"{stored.n_runs} runs; MVFF collision avoidance (Lee, Kwon & Joh 2004) judged against the "
-                "COLREGs; every figure is drawn from stored runs")
-    return write_text_atomic(out_dir / "index.html", page(title, subtitle, nav, body))
+    names = ", ".join(matrix.navigators) or "none"
+    if manifest is not None:
+        title = f"mvff nightly {manifest.night_id}"
+    elif what == "campaign":
+        title = f"mvff campaign {', '.join(sorted(set(map(str, stored.runs['campaign']))))}"
+    else:
+        title = f"mvff runs in {run_dir.name}"
+    subtitle = (f"{stored.n_runs} runs of {len(matrix.navigators)} navigator(s): {names}; judged against the "
+                "COLREGs by the harness's oracles; every figure is drawn from stored runs")
+    return write_text_atomic(out_dir / "index.html", page(title, subtitle, nav, body, script=explore.EXPLORE_JS))

@@ -56,12 +56,15 @@ def histogram_svg(values: Sequence[float], prefix: str, *, xlabel: str, title: s
 
 
 def trajectory_svg(traj: Trajectory, index: int, prefix: str, *, title: str,
-                   failures: Sequence[dict[str, Any]] = ()) -> str:
-    """One run as in the paper's figures, with a cross where each failing oracle was decided."""
+                   failures: Sequence[dict[str, Any]] = (), ca_circle: bool = False) -> str:
+    """One run as in the paper's figures, with a cross where each failing oracle was decided.
+
+    ca_circle: draw the collision-avoidance circle, for a navigator that declares it
+    (Navigator.overlays): never by default, since most navigators have no such circle."""
     fig = Figure(figsize=(5.2, 4.6), layout="constrained")
     ax = fig.add_subplot()
     setup_chart_axes(ax)
-    plot_run(ax, traj, index, show_ca_circle=True, time_tick_min=5.0, time_label_min=10.0)
+    plot_run(ax, traj, index, show_ca_circle=ca_circle, time_tick_min=5.0, time_label_min=10.0)
     t = traj.t_min
     for r in failures:
         t_min = r.get("t_min")

@@ -1,5 +1,6 @@
 """Small HTML building blocks: every value is escaped here, so no caller writes raw markup
-from data. The page has no script: nothing to load, nothing to fail in a console."""
+from data. The only script is the report's own inline one (harness.report.explore): nothing to
+load, no request."""
 
 from __future__ import annotations
 
@@ -80,7 +81,7 @@ table{border-collapse:collapse;font-size:12px;background:#fff;margin:6px 0}
 th,td{border:1px solid #d5dde5;padding:3px 7px;text-align:left;vertical-align:top}
 th{background:#eef2f6} tr.bad td{background:#fdf0ee} tr.good td{background:#f0f8ef}
 td.rate{text-align:right}
-table.failed td:nth-child(4){min-width:420px} table pre{white-space:pre-wrap;word-break:break-word}
+table.failed td:nth-child(4){min-width:420px}
 code,pre{font-family:"DejaVu Sans Mono",Menlo,Consolas,monospace;font-size:12px}
 pre{background:#f1f3f5;padding:6px 8px;border-radius:4px;overflow-x:auto;margin:4px 0}
 .figures{display:flex;flex-wrap:wrap;gap:12px;align-items:flex-start}
@@ -89,14 +90,26 @@ pre{background:#f1f3f5;padding:6px 8px;border-radius:4px;overflow-x:auto;margin:
  display:flex;flex-wrap:wrap;gap:14px}
 .case .info{flex:1;min-width:360px}
 .muted{color:#666;font-size:12px}
+.filters{display:flex;flex-wrap:wrap;gap:10px;align-items:center;font-size:12px;margin:6px 0}
+table.runs th[data-key]{cursor:pointer} table.runs th[data-dir=asc]:after{content:" \\25b2"}
+table.runs th[data-dir=desc]:after{content:" \\25bc"}
+details.run-card{background:#fff;border:1px solid #d5dde5;border-radius:6px;margin:6px 0;padding:4px 8px}
+details.run-card summary{cursor:pointer;font-size:13px} details.run-card .case{border:none;margin:4px 0}
+.case .plots{display:flex;flex-direction:column;gap:6px} svg.track,svg.diagnostics{background:#fafafa}
+td pre,.case pre{white-space:pre;overflow-x:auto;max-width:900px}
 .m0{background:#fbe0dc}.m1{background:#fdeede}.m2{background:#fbf6dc}.m3{background:#e3f4e1}
 """
 
 
-def page(title: str, subtitle: str, nav: Sequence[tuple[str, str]], body: Sequence[str]) -> str:
+def page(title: str, subtitle: str, nav: Sequence[tuple[str, str]], body: Sequence[str], *,
+         script: str = "") -> str:
+    """The whole document; `script`: inline JavaScript of this package (never data), run at the end."""
+    if "</script" in script.lower():
+        raise ValueError("an inline script must not contain '</script'")
     links = "".join(f'<a href="#{escape(a)}">{escape(t)}</a>' for a, t in nav)
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>{escape(title)}</title><style>{PAGE_CSS}</style></head><body>"
             f"<header><h1>{escape(title)}</h1><p>{escape(subtitle)}</p></header>"
-            f"<nav>{links}</nav><main>{''.join(body)}</main></body></html>\n")
+            f"<nav>{links}</nav><main>{''.join(body)}</main>"
+            + (f"<script>{script}</script>" if script else "") + "</body></html>\n")

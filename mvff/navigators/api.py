@@ -119,6 +119,10 @@ class Navigator(ABC):
     # Seconds each call of __init__, init_state and step may take before the run fails (exit 2)
     # instead of hanging (mvff.navigators.deadline); None: no deadline.
     step_timeout_s: ClassVar[float | None] = 60.0
+    # What a report may draw for this navigator beyond its tracks, by declaration (never
+    # guessed from its name): "ca_circle" = the scenario's collision-avoidance radius
+    # (own_ship.navigator.ca_radius_nm) around own ship, for a navigator that steers by it.
+    overlays: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, scenarios: Sequence["Scenario"], params: Sequence[NavigatorParams],
                  ctx: "SimContext") -> None:

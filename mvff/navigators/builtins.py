@@ -116,6 +116,7 @@ class MVFF(_FuzzyNavigator):
 
     name = "mvff"
     version = "1"
+    overlays = ("ca_circle",)      # collision_avoidance_offset acts inside ca_radius_nm
 
     def step(self, obs: Observation, state: None) -> StepResult:
         p = self.shared.take(obs.rows)
@@ -135,6 +136,7 @@ class VFF(Navigator):
 
     name = "vff"
     version = "1"
+    overlays = ("ca_circle",)      # vff_heading repels inside ca_radius_nm
 
     def __init__(self, scenarios, params, ctx) -> None:
         super().__init__(scenarios, params, ctx)

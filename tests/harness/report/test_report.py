@@ -15,9 +15,11 @@ import pytest
 from harness.cli import main
 from harness.pipeline import HarnessContext, evaluate_batch
 from harness.report import ReportConfig, build_report
+from harness.report.explore import EXPLORE_JS
 from mvff.scenario import load_scenario
 
-SECTIONS = ("headline", "regressions", "matrix", "distributions", "worst", "failed", "history", "provenance")
+SECTIONS = ("headline", "regressions", "matrix", "runs", "distributions", "worst", "failed", "history",
+            "provenance")
 
 
 class _Collect(HTMLParser):
@@ -58,8 +60,12 @@ def test_report_has_no_url_and_no_external_resource(html):
     assert not re.search(r"https?://", html, flags=re.I)
     assert "xmlns" not in html and "<!DOCTYPE svg" not in html
     doc = parse(html)
-    assert not doc.tags & {"script", "link", "img", "iframe", "object", "embed"}
+    assert not doc.tags & {"link", "img", "iframe", "object", "embed"}
     assert not [v for k, v in doc.attrs if k == "src"]
+    # One script: the report's own inline one (filter, sort, drill-down), which requests nothing.
+    [script] = re.findall(r"<script>(.*?)</script>", html, flags=re.S)
+    assert html.count("<script") == 1 and script == EXPLORE_JS
+    assert not re.search(r"fetch|XMLHttpRequest|import\(|\.src\b|WebSocket|sendBeacon", script)
 
 
 def test_report_has_every_section_and_figure(night, html):
@@ -90,8 +96,11 @@ def test_recording_links_resolve_to_the_mcap_files(night, html):
 
 
 def test_every_rerun_command_reproduces_its_run(night, html):
-    commands = re.findall(r"mvff run (scenarios/\S+\.toml)", html)
-    assert commands
+    # Absolute paths (the commands work from any directory), under the report's scenarios/.
+    root = str(night.report.parent.resolve()) + "/"
+    commands = [c[len(root):] for c in re.findall(r"mvff run (/\S+\.toml)", html) if c.startswith(root)]
+    assert commands and len(commands) == len(re.findall(r"mvff run (/\S+\.toml)", html)) - html.count(
+        "mvff run " + str(night.night_dir.resolve()) + "/witness/")
     runs = night.stored.runs.set_index("scenario_id")
     files = sorted(set(commands))
     for rel in files:
@@ -143,7 +152,9 @@ def test_report_of_a_run_directory_without_manifest(night, tmp_path):
     html = path.read_text()
     doc = parse(html)
     assert "history" not in doc.ids and "provenance" in doc.ids
-    assert "mvff runs in runs" in html
+    # Titled by what ran (campaigns, not a night) and judged by its runs alone: no exit code.
+    assert re.search(r"<title>mvff campaign [^<]*suite-simc", html)
+    assert "CAMPAIGN: FAILED RUNS" in html and "(exit " not in html and "no baseline" not in html
     assert not re.search(r"https?://", html)
 
 

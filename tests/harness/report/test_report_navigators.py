@@ -36,7 +36,7 @@ def _worst_cases(html: str) -> list[tuple[str, list[str]]]:
     cases = []
     for block in worst.split('<div class="case">')[1:]:
         run_id = re.search(r"<tbody><tr><td>[^<]*</td><td>([^<]*)</td>", block).group(1)  # campaign, run id
-        command = re.search(r"<pre>([^<]*)</pre>", block).group(1).splitlines()[0]
+        command = re.search(r"<pre>(mvff run [^<]*)</pre>", block).group(1).splitlines()[0]
         cases.append((run_id, shlex.split(command.replace("&#x27;", "'").replace("&quot;", '"'))))
     return cases
 
@@ -82,7 +82,7 @@ def test_one_headline_matrix_and_worst_cases_per_navigator_and_a_comparison(camp
     # The stored runs' matrix is the campaign's: per navigator, the same totals per oracle.
     assert stored_matrix(load_stored_runs(out)).comparison() == result.matrix().comparison()
     runs_row = re.search(r"<tr><th>runs</th>(.*?)</tr>", comparison).group(1)
-    assert re.findall(r"<td>(\d+)</td>", runs_row) == [str(COUNT)] * len(NAVIGATORS)
+    assert re.findall(r"<td><a [^>]*>(\d+)</a></td>", runs_row) == [str(COUNT)] * len(NAVIGATORS)
 
 
 def test_every_worst_case_reruns_exactly_under_the_navigator_that_ran_it(campaign, monkeypatch):
@@ -112,7 +112,7 @@ def test_rerun_names_a_rule_base_and_an_oracle_profile_that_are_not_the_defaults
     [(run_id, argv)] = _worst_cases(report.read_text(encoding="utf-8"))
     assert argv[argv.index("--navigator") + 1] == "vff"
     assert argv[argv.index("--rule-base") + 1] == "ruspini"
-    assert argv[argv.index("--oracles") + 1] == f"oracles/wide-berth-{profile.hash}.toml"
+    assert argv[argv.index("--oracles") + 1] == str((report.parent / "oracles" / f"wide-berth-{profile.hash}.toml").resolve())
     _assert_reproduces(runs.loc[run_id].to_dict() | {"run_id": run_id}, _rerun(report.parent, argv, monkeypatch))
 
 

@@ -54,8 +54,17 @@ def report(tmp_path_factory):
     return (out / "report" / "index.html").read_text(encoding="utf-8")
 
 
+def _without_own_script(report: str) -> str:
+    """The page less its one inline script, which must be exactly the report's own."""
+    from harness.report.explore import EXPLORE_JS
+
+    own = f"<script>{EXPLORE_JS}</script>"
+    assert report.count(own) == 1
+    return report.replace(own, "")
+
+
 def test_no_payload_reaches_the_page_raw(report):
-    assert "<script" not in report.lower()
+    assert "<script" not in _without_own_script(report).lower()
     assert "<img" not in report.lower()
     assert "onmouseover=\"alert" not in report and "onfocus='alert" not in report
     assert "\x00" not in report
@@ -67,10 +76,11 @@ def test_payloads_are_shown_escaped(report):
 
 
 def test_every_tag_is_one_the_report_writes(report):
-    tags = {t.lower() for t in re.findall(r"<\s*([a-zA-Z][a-zA-Z0-9]*)", report)}
+    tags = {t.lower() for t in re.findall(r"<\s*([a-zA-Z][a-zA-Z0-9]*)", _without_own_script(report))}
     assert tags <= {"html", "head", "meta", "title", "style", "body", "header", "h1", "h2", "h3", "p", "nav",
                     "a", "section", "div", "table", "thead", "tbody", "tr", "th", "td", "pre", "code", "span",
                     "svg", "g", "path", "defs", "use", "clippath", "rect", "ul", "li", "details", "summary",
                     "small", "b", "em", "strong", "br", "figure", "figcaption", "main", "footer", "dl", "dt",
                     "dd", "polyline", "line", "circle", "text", "ellipse", "polygon", "style", "symbol", "image",
-                    "metadata", "desc", "i", "hr", "caption", "colgroup", "col", "label", "sup", "sub"}, tags
+                    "metadata", "desc", "i", "hr", "caption", "colgroup", "col", "label", "sup", "sub", "select",
+                    "option", "button"}, tags

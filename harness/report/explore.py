@@ -1,0 +1,383 @@
+"""The report's explorable parts: the runs table (filter, sort, drill-down from the matrix) and
+a card per failed run (its tracks with its witness's beside them, its navigator's diagnostics as
+time plots, failing oracles with margins, recording or `mvff record` command, re-run command).
+
+Interaction is ~40 lines of plain JavaScript inline in the page (EXPLORE_JS), not a library:
+filtering rows by data attributes, sorting them and opening a <details> card is all the page
+does, which needs no dependency to vendor, audit or update, and makes no request. Without
+JavaScript the page still shows every row and every card.
+
+Cost: cards are drawn with harness.report.tracks (milliseconds each); the only simulation is a
+witness's track (below), one batch for every labelled failed run that gets a card.
+
+Witness tracks are re-simulated from the stored witness scenario (`witness_replay`, written by
+the witness step beside the runs) rather than stored by the witness step: storing would add
+steps of every candidate's winner to every labelled campaign (the report draws at most
+`max_listed` of them), while one simulate() batch of the drawn witnesses costs a fraction of a
+second (docs/report.md measures it). A replay file that is missing is named in the card.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import numpy as np
+import pandas as pd
+
+from harness.campaign.summary import is_target_view, matrix_kind
+from harness.report.html import Raw, anchor_id, escape, fmt, table
+from harness.report.tracks import Track, diagnostics_svg, track_svg
+from harness.severity import run_severity
+from harness.storage.restore import restore_trajectories
+from harness.storage.runs import finite_or_none, mcap_file, navigator_of
+from harness.verdicts import oracle_verdicts
+
+__all__ = ["EXPLORE_JS", "FOXGLOVE_LAYOUT", "RunView", "cards_section", "foxglove_line", "record_command",
+           "runs_section", "run_views"]
+
+FOXGLOVE_LAYOUT = "foxglove_layout.json"
+FILTERS = (("navigator", "navigator"), ("kind", "encounter type"), ("oracle", "oracle"), ("verdict", "verdict"),
+           ("severity", "severity"), ("night", "night"))
+
+
+@dataclass(frozen=True)
+class RunView:
+    """What the runs table and a card show of one stored run."""
+
+    row: dict[str, Any]
+    navigator: str
+    kind: str
+    verdict: str                 # "pass" / "fail"
+    severity: str
+    night: str
+    applied: tuple[str, ...]
+    failed: tuple[str, ...]
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return self.row["campaign"], self.row["run_id"]
+
+    @property
+    def card_id(self) -> str:
+        return anchor_id("card", *self.key)
+
+
+def run_views(runs: pd.DataFrame, night: str) -> list[RunView]:
+    views = []
+    for row in runs.to_dict("records"):
+        verdicts = oracle_verdicts(row["oracle_results"])
+        kind = (f"{row['encounter']} (target's view)" if is_target_view(row["scenario_json"])
+                else matrix_kind(row["scenario_id"], row["encounter"]))
+        views.append(RunView(row, navigator_of(row), kind,
+                             "pass" if bool(row["passed"]) else "fail", run_severity(row["oracle_results"]).label,
+                             night, tuple(v.name for v in verdicts), tuple(v.name for v in verdicts if not v.passed)))
+    return views
+
+
+def record_command(run_dir: Path, row: dict[str, Any]) -> str:
+    """The command that writes a run's MCAP recording (re-simulated, checked against its digest)."""
+    return shlex.join(["mvff", "record", str(run_dir.resolve()), "--campaign", row["campaign"],
+                       "--run-id", row["run_id"]])
+
+
+def recording_html(run_dir: Path, out_dir: Path, row: dict[str, Any],
+                   parents: Sequence[dict[str, Any]] = ()) -> Raw:
+    """A link to the run's recording (relative, so the report and runs move together; the
+    absolute path in its tooltip), or the `mvff record` command that writes it.
+
+    A navigating target's own run (`parents`: own ship's runs of its scenario) is recorded in
+    own ship's recording, which holds the whole traffic: re-simulating the target's view alone
+    is not the run (its digest differs), so the link or command is own ship's."""
+    if parents:
+        return Raw("in own ship's recording: " + ", ".join(recording_html(run_dir, out_dir, p) for p in parents))
+    path = mcap_file(run_dir, row["campaign"], row["run_id"])
+    if path.exists():
+        rel = Path(os.path.relpath(path, out_dir)).as_posix()
+        return Raw(f'<a class="mcap" href="{escape(quote(rel))}" title="{escape(str(path.resolve()))}">'
+                   f"{escape(path.name)}</a>")
+    return Raw(f'<span class="muted">not recorded; write it with</span><pre class="record">'
+               f"{escape(record_command(run_dir, row))}</pre>")
+
+
+def parents_of(row: dict[str, Any], index: dict[tuple[str, str], list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Own ship's runs a navigating target's run belongs to (the one of the same navigator when
+    there is one; else every own-ship run of that scenario); [] for own ship's runs."""
+    view = json.loads(row["scenario_json"]).get("view_of")
+    if view is None:
+        return []
+    given = index.get((row["campaign"], str(view.get("scenario_id"))), [])
+    same = [p for p in given if navigator_of(p) == navigator_of(row)]
+    return same or given
+
+
+def foxglove_line(has_recordings: bool) -> str:
+    what = "the recordings linked below" if has_recordings else "a recording written by <code>mvff record</code>"
+    return (f'<p class="foxglove">Open {what} in Foxglove (or Lichtblick): File &rarr; Open local file, '
+            f'or drop the <code>.mcap</code> on its window; then Layout &rarr; Import from file: '
+            f'<a href="{FOXGLOVE_LAYOUT}">{FOXGLOVE_LAYOUT}</a> beside this report (the packaged '
+            "<code>harness/data/foxglove_layout.json</code>).</p>")
+
+
+def _select(name: str, label: str, values: Sequence[tuple[str, str]]) -> str:
+    options = '<option value="">any</option>' + "".join(
+        f'<option value="{escape(v)}">{escape(t)}</option>' for v, t in values)
+    return f'<label>{escape(label)} <select name="{name}" data-filter="{name}">{options}</select></label>'
+
+
+def runs_section(views: Sequence[RunView], max_rows: int) -> str:
+    """Every run (up to max_rows) as a row with its filter and sort keys as data attributes."""
+    shown = list(views)[:max_rows]
+
+    def distinct(get: Callable[[RunView], Sequence[str] | str]) -> list[str]:
+        out: list[str] = []
+        for v in shown:
+            vals = get(v)
+            for x in ([vals] if isinstance(vals, str) else vals):
+                if x not in out:
+                    out.append(x)
+        return out
+
+    oracles = sorted(distinct(lambda v: v.applied))
+    filters = [
+        _select("navigator", "navigator", [(x, x) for x in distinct(lambda v: v.navigator)]),
+        _select("kind", "encounter type", [(x, x) for x in distinct(lambda v: v.kind)]),
+        _select("oracle", "oracle", [(f"failed:{o}", f"{o} failed") for o in oracles]
+                + [(f"applied:{o}", f"{o} applied") for o in oracles]),
+        _select("verdict", "verdict", [("fail", "failed"), ("pass", "passed")]),
+        _select("severity", "severity", [(x, x) for x in distinct(lambda v: v.severity)]),
+        _select("night", "night", [(x, x) for x in distinct(lambda v: v.night)]),
+    ]
+    head = "".join(f'<th data-key="{k}" data-type="{t}" title="sort">{escape(label)}</th>' for k, t, label in (
+        ("navigator", "text", "navigator"), ("kind", "text", "encounter type"), ("scenario", "text", "scenario"),
+        ("verdict", "text", "verdict"), ("severity", "text", "severity"), ("failed", "text", "failed oracles"),
+        ("margin", "num", "worst margin"), ("mindist", "num", "min distance (nm)"), ("night", "text", "night")))
+    body = []
+    for v in shown:
+        r = v.row
+        margin, dist = finite_or_none(r.get("worst_margin")), finite_or_none(r.get("min_dist_nm"))
+        data = {"navigator": v.navigator, "kind": v.kind, "scenario": r["scenario_id"], "verdict": v.verdict,
+                "severity": v.severity, "night": v.night, "applied": " ".join(v.applied),
+                "failed": " ".join(v.failed), "margin": "" if margin is None else repr(margin),
+                "mindist": "" if dist is None else repr(dist), "run": r["run_id"]}
+        attrs = " ".join(f'data-{k}="{escape(x)}"' for k, x in data.items())
+        name = (f'<a href="#{v.card_id}" data-open="{v.card_id}">{escape(r["scenario_id"])}</a>'
+                if v.verdict == "fail" else escape(r["scenario_id"]))
+        cells = [escape(v.navigator), escape(v.kind), name, escape(v.verdict), escape(v.severity),
+                 escape(", ".join(v.failed) or "\u2013"), escape(fmt(margin, 3)), escape(fmt(dist, 3)),
+                 escape(v.night)]
+        body.append(f'<tr class="{"bad" if v.verdict == "fail" else ""}" {attrs}>'
+                    + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    more = len(views) - len(shown)
+    note = ('<p class="muted">Filter, then sort by a column header (again to reverse); a matrix cell '
+            "drills down to its runs here, a failed run's scenario opens its card below. The oracle "
+            "filter: runs an oracle applied to, or failed. "
+            + (f"{more} more run(s) are in the dataset only (<code>mvff query DIR/dataset ...</code>)." if more > 0
+               else "") + "</p>")
+    return (f'<section id="runs"><h2>Runs ({len(views)})</h2>{note}<div id="runs-filters" class="filters">'
+            f'{"".join(filters)} <button type="button" id="runs-reset">reset</button> '
+            f'<span id="runs-count" class="muted">{len(shown)} of {len(shown)} runs shown</span></div>'
+            f'<table id="runs-table" class="runs"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody>'
+            "</table></section>")
+
+
+def _diagnostics(run_dir: Path, keys: Sequence[tuple[str, str]]) -> dict[tuple[str, str], tuple[np.ndarray, dict]]:
+    """The navigator's stored commands and diagnostics of the given runs: (t_min, name -> series)."""
+    if not keys:
+        return {}
+    from harness.storage import connect
+
+    con = connect(run_dir / "dataset")
+    try:
+        con.register("_card_keys", pd.DataFrame(keys, columns=["campaign", "run_id"]))
+        frame = con.execute("SELECT s.campaign, s.run_id, s.t_min, s.psi_ca_deg, s.speed_cmd_kn, s.diagnostics "
+                            "FROM steps AS s JOIN _card_keys AS k "
+                            "ON s.campaign = k.campaign AND s.run_id = k.run_id ORDER BY s.campaign, s.run_id, s.step").df()
+    finally:
+        con.close()
+    out = {}
+    for key, group in frame.groupby(["campaign", "run_id"], sort=False, observed=True):
+        names: dict[str, list[float]] = {}
+        maps = list(group["diagnostics"])
+        for i, m in enumerate(maps):
+            items = m.items() if isinstance(m, dict) else (zip(m["key"], m["value"]) if m is not None else ())
+            for name, value in items:
+                names.setdefault(name, [np.nan] * len(maps))[i] = np.nan if value is None else float(value)
+        # The navigator's commands beside its own diagnostics: its collision-avoidance offset
+        # (psi_ca_deg) and commanded speed (all NaN, so left out, for a navigator that commands none).
+        series = {"psi_ca_deg (command offset)": group["psi_ca_deg"].to_numpy(float),
+                  "speed_cmd_kn": group["speed_cmd_kn"].to_numpy(float)}
+        series |= {n: np.asarray(v) for n, v in names.items()}
+        out[(str(key[0]), str(key[1]))] = (group["t_min"].to_numpy(float), series)
+    return out
+
+
+def _witness_tracks(run_dir: Path, rows: Sequence[dict[str, Any]]) -> tuple[dict[str, Track], dict[str, str]]:
+    """Own ship's track under each drawn witness (replay path -> Track), re-simulated in one batch
+    per rule base; and replay path -> why it could not be drawn."""
+    from harness.pipeline import HarnessContext
+    from mvff.errors import InputError
+    from mvff.scenario import load_scenario
+    from mvff.sim import simulate
+
+    by_rules: dict[str | None, list[tuple[str, Any]]] = {}
+    problems: dict[str, str] = {}
+    for row in rows:
+        replay = row.get("witness_replay")
+        if not isinstance(replay, str) or replay in problems or any(replay == p for g in by_rules.values() for p, _ in g):
+            continue
+        path = run_dir / replay
+        try:
+            scenario = load_scenario(path)
+        except (InputError, OSError) as exc:
+            problems[replay] = f"witness scenario {path} does not load: {exc}"
+            continue
+        rules = row.get("rule_base") if isinstance(row.get("rule_base"), str) else None
+        by_rules.setdefault(rules, []).append((replay, scenario))
+    out: dict[str, Track] = {}
+    for rules, items in by_rules.items():
+        traj = simulate([s for _, s in items], HarnessContext.for_rule_base(rules).sim)
+        for k, (replay, _) in enumerate(items):
+            out[replay] = Track.of(traj, k)
+    return out, problems
+
+
+def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun: Callable[[dict], Raw],
+                  overlay_radius: Callable[[dict], float | None], max_cards: int, has_recordings: bool) -> str:
+    """A closed <details> card per failed run (up to max_cards), drawn from its stored steps."""
+    failed = [v for v in views if v.verdict == "fail"]
+    shown = failed[:max_cards]
+    kept = [v for v in shown if bool(v.row.get("steps_kept", True))]
+    tracks: dict[tuple[str, str], Track] = {}
+    if kept:
+        frame = pd.DataFrame([v.row for v in kept])
+        for batch in restore_trajectories(run_dir / "dataset", frame):
+            for k, key in enumerate(batch.keys):
+                tracks[key] = Track.of(batch.trajectory, k)
+    diags = _diagnostics(run_dir, [v.key for v in kept])
+    witnesses, problems = _witness_tracks(run_dir, [v.row for v in shown])
+    by_scenario: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for v in views:
+        by_scenario.setdefault((v.row["campaign"], v.row["scenario_id"]), []).append(v.row)
+    cards = []
+    for v in shown:
+        r = v.row
+        failing = [x for x in r["oracle_results"] if x.get("applicable", True) is not False and not x["passed"]]
+        replay = r.get("witness_replay") if isinstance(r.get("witness_replay"), str) else None
+        witness = witnesses.get(replay) if replay else None
+        if v.key in tracks:
+            plot = track_svg(tracks[v.key], witness=witness, failures=failing, circle_nm=overlay_radius(r),
+                             title=f"{r['scenario_id']} ({v.navigator})")
+            t, series = diags.get(v.key, (np.zeros(0), {}))
+            diag = diagnostics_svg(t, series, title=f"diagnostics of {v.navigator}")
+        else:
+            plot = ('<p class="muted">steps not stored for this run (campaign --steps); its recording '
+                    "holds the track.</p>")
+            diag = ""
+        oracle_rows = [(x.get("rule") or "", x["name"], x.get("target") or "own ship", x.get("t_min"),
+                        f"{fmt(finite_or_none(x.get('actual')), 4)} {x.get('units') or ''}", x.get("expected") or "",
+                        fmt(finite_or_none(x.get("margin")), 4)) for x in failing]
+        info = [table(["rule", "oracle", "target", "t (min)", "actual", "expected", "margin"], oracle_rows,
+                      css="failures"),
+                _witness_block(r, run_dir, witness is not None, problems.get(replay or "")),
+                f"<div>recording: {recording_html(run_dir, out_dir, r, parents_of(r, by_scenario))}</div>"
+                "<div>re-run (from any directory):</div>",
+                rerun(r)]
+        cards.append(f'<details class="run-card" id="{v.card_id}"><summary><b>{escape(r["scenario_id"])}</b> '
+                     f'{escape(v.navigator)}, {escape(v.kind)}: {escape(", ".join(v.failed))} '
+                     f'<span class="muted">({escape(r["campaign"])} / {escape(r["run_id"])}; {escape(v.severity)})'
+                     f'</span></summary><div class="case"><div class="plots">{plot}{diag}</div>'
+                     f'<div class="info">{"".join(info)}</div></div></details>')
+    more = len(failed) - len(shown)
+    extra = (f'<p class="muted">{more} more failed run(s) have no card (ReportConfig.max_listed); each is in the '
+             "runs table and the dataset: <code>mvff query DIR/dataset \"SELECT * FROM runs WHERE NOT passed\""
+             "</code>.</p>") if more > 0 else ""
+    if not failed:
+        return '<section id="failed"><h2>Failed runs</h2><p>None.</p></section>'
+    note = ('<p class="muted">Each card: own ship (blue) and targets, the witness\'s own track (green, dashed) '
+            "when the run is labelled, crosses where oracles failed, the navigator's diagnostics against time; "
+            "a circle only where the navigator declares one (Navigator.overlays).</p>")
+    return (f'<section id="failed"><h2>Failed runs ({len(failed)})</h2>{foxglove_line(has_recordings)}{note}'
+            f'{"".join(cards)}{extra}</section>')
+
+
+def _witness_block(row: dict[str, Any], run_dir: Path, drawn: bool, problem: str | None) -> str:
+    label = row.get("witness_label")
+    if not isinstance(label, str):
+        return '<div class="muted">witness: not labelled (<code>mvff witness --campaign DIR</code>)</div>'
+    spec = escape(str(row.get("witness_spec")))
+    what = (f"{spec} passes every oracle" if label == "avoidable" else
+            f"no manoeuvre passes; closest {spec} fails {escape(str(row.get('witness_failed_oracles')))}")
+    replay = row.get("witness_replay")
+    command = shlex.join(["mvff", "run", str((run_dir / replay).resolve())]) if isinstance(replay, str) else ""
+    margins = row.get("witness_margins_json")
+    try:
+        margins_text = ", ".join(f"{k} {fmt(finite_or_none(v), 3)}" for k, v in json.loads(margins).items()) \
+            if isinstance(margins, str) else ""
+    except (ValueError, AttributeError):
+        margins_text = str(margins)
+    return (f'<div class="witness">witness: <b>{escape(label)}</b>: {what}'
+            + (f"<br>margins: {escape(margins_text)}" if margins_text else "")
+            + ("<br>track drawn in green" if drawn else f"<br>{escape(problem)}" if problem else "")
+            + (f"<br>replay: <code>{escape(command)}</code>" if command else "") + "</div>")
+
+
+EXPLORE_JS = """
+(function () {
+  var table = document.getElementById('runs-table');
+  if (!table) return;
+  var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+  var selects = Array.prototype.slice.call(document.querySelectorAll('#runs-filters select'));
+  function keep(tr) {
+    return selects.every(function (s) {
+      if (!s.value) return true;
+      if (s.name === 'oracle') {
+        var p = s.value.split(':'), list = (tr.dataset[p[0]] || '').split(' ');
+        return list.indexOf(p[1]) >= 0;
+      }
+      return tr.dataset[s.name] === s.value;
+    });
+  }
+  function apply() {
+    var n = 0;
+    rows.forEach(function (tr) { var ok = keep(tr); tr.hidden = !ok; if (ok) n++; });
+    document.getElementById('runs-count').textContent = n + ' of ' + rows.length + ' runs shown';
+  }
+  selects.forEach(function (s) { s.addEventListener('change', apply); });
+  document.getElementById('runs-reset').addEventListener('click', function () {
+    selects.forEach(function (s) { s.value = ''; }); apply();
+  });
+  Array.prototype.forEach.call(table.tHead.querySelectorAll('th[data-key]'), function (th) {
+    th.addEventListener('click', function () {
+      var key = th.dataset.key, num = th.dataset.type === 'num', dir = th.dataset.dir === 'asc' ? 'desc' : 'asc';
+      Array.prototype.forEach.call(table.tHead.querySelectorAll('th'), function (h) { delete h.dataset.dir; });
+      th.dataset.dir = dir;
+      function val(tr) { var v = tr.dataset[key] || ''; return num ? (v === '' ? null : parseFloat(v)) : v; }
+      rows.sort(function (a, b) {
+        var x = val(a), y = val(b);
+        if (x === null || y === null) return (x === null) - (y === null);   /* missing values last */
+        var c = num ? x - y : x.localeCompare(y);
+        return dir === 'asc' ? c : -c;
+      });
+      rows.forEach(function (tr) { body.appendChild(tr); });
+    });
+  });
+  Array.prototype.forEach.call(document.querySelectorAll('a[data-drill]'), function (a) {
+    a.addEventListener('click', function () {
+      var d = JSON.parse(a.dataset.drill);
+      selects.forEach(function (s) { s.value = d[s.name] || ''; });
+      apply();
+    });
+  });
+  Array.prototype.forEach.call(document.querySelectorAll('a[data-open]'), function (a) {
+    a.addEventListener('click', function () { var c = document.getElementById(a.dataset.open); if (c) c.open = true; });
+  });
+  apply();
+})();
+"""
