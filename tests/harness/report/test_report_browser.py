@@ -7,6 +7,7 @@ download: `playwright install` is never run). Skipped, with the reason, when /us
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -55,7 +56,10 @@ def test_report_loads_offline_without_errors_and_plots_render(browser_page, nigh
                 drawn: s.getBBox().width * s.getBBox().height, broken: broken};
     })""")
     html = night.report.read_text()
-    assert len(figures) == len(re.findall(r"<svg ", html)) >= 4
+    # matplotlib figures are drawn open; the failed runs' cards (svg.track, svg.diagnostics) are
+    # closed <details>, drawn when opened (the last test).
+    assert len(figures) == len(re.findall(r'<svg class="figure"', html)) >= 4
+    assert len(re.findall(r"<svg ", html)) == len(figures) + len(re.findall(r'<svg class="(?:track|diagnostics)"', html))
     for f in figures:
         assert f["w"] > 100 and f["h"] > 100, f
         assert f["paths"] > 10 and f["drawn"] > 0 and f["broken"] == 0, f
@@ -79,4 +83,70 @@ def test_fragment_links_land_on_their_sections(browser_page, night):
     top, scrolled, height = page.evaluate("""() => [document.getElementById('provenance').getBoundingClientRect().top,
                                                   window.scrollY, window.innerHeight]""")
     assert scrolled > 0 and 0 <= top < height
+    page.close()
+
+
+def _visible_rows(page) -> list[dict]:
+    return page.evaluate("""() => Array.from(document.querySelectorAll('#runs-table tbody tr'))
+        .filter(tr => !tr.hidden).map(tr => Object.assign({}, tr.dataset))""")
+
+
+def test_filter_sort_drill_down_and_open_a_card_without_any_request(browser_page, night):
+    page = browser_page.new_page()
+    problems, requests = [], []
+    page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+    page.on("console", lambda m: problems.append(m.text) if m.type in ("error", "warning") else None)
+    page.on("request", lambda r: requests.append(r.url))
+    url = night.report.resolve().as_uri()
+    page.goto(url, wait_until="load")
+    runs = night.stored.runs
+    total = len(runs)
+    assert len(_visible_rows(page)) == total
+
+    # Filter: failed runs only; then sort by worst margin (ascending, then descending).
+    page.select_option("#runs-filters select[name=verdict]", "fail")
+    shown = _visible_rows(page)
+    assert len(shown) == int((~runs["passed"]).sum()) > 1
+    assert {r["verdict"] for r in shown} == {"fail"}
+    assert page.inner_text("#runs-count") == f"{len(shown)} of {total} runs shown"
+    page.click("#runs-table th[data-key=margin]")
+    margins = [float(r["margin"]) for r in _visible_rows(page) if r["margin"]]
+    assert margins == sorted(margins) and len(margins) == len(shown)
+    page.click("#runs-table th[data-key=margin]")
+    margins_desc = [float(r["margin"]) for r in _visible_rows(page) if r["margin"]]
+    assert margins_desc == sorted(margins, reverse=True)
+    # The rows are the stored failed runs with their stored worst margins.
+    stored = runs[~runs["passed"]].set_index("run_id")["worst_margin"]
+    assert sorted((r["run"], float(r["margin"])) for r in _visible_rows(page)) == sorted(stored.items())
+
+    # Drill down from a matrix cell (an oracle's cell of one kind): its filters are set and the
+    # rows shown are the runs the cell counts.
+    cell = page.locator("#matrix a.drill[data-drill*='applied:']").first
+    drill = json.loads(cell.get_attribute("data-drill"))
+    counted = int(re.match(r"(\d+)/(\d+)", cell.inner_text()).group(2))
+    cell.click()
+    shown = _visible_rows(page)
+    assert len(shown) == counted
+    assert page.input_value("#runs-filters select[name=verdict]") == ""
+    oracle = drill["oracle"].split(":", 1)[1]
+    for r in shown:
+        assert r["navigator"] == drill["navigator"] and oracle in r["applied"].split()
+        assert "kind" not in drill or r["kind"] == drill["kind"]
+    assert page.evaluate("() => document.getElementById('runs').getBoundingClientRect().top") < 200
+
+    # Open a failed run's card from its row: its track and diagnostics are drawn.
+    page.click("#runs-reset")
+    page.select_option("#runs-filters select[name=verdict]", "fail")
+    link = page.locator("#runs-table tbody tr:not([hidden]) a[data-open]").first
+    card_id = link.get_attribute("data-open")
+    assert page.evaluate(f"() => document.getElementById('{card_id}').open") is False
+    link.click()
+    assert page.evaluate(f"() => document.getElementById('{card_id}').open") is True
+    sizes = page.evaluate(f"""() => Array.from(document.getElementById('{card_id}')
+        .querySelectorAll('svg.track, svg.diagnostics')).map(s => s.getBoundingClientRect().width)""")
+    assert sizes and min(sizes) > 100
+
+    # No network: the page itself is the only request.
+    assert requests == [url], requests
+    assert problems == []
     page.close()
