@@ -89,6 +89,18 @@ def _path_token(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "navigator"
 
 
+def _absolute_spec(spec: str) -> str:
+    """A plugin file spec (`path/to/file.py:Class`) with its path made absolute when it is
+    relative and the file is found from here, so the re-run works from any directory. A spec
+    that is not found is kept as stored (relative to where the campaign ran), and the command
+    shows it as given."""
+    target, sep, attr = spec.rpartition(":")
+    if not sep or not target.endswith(".py") or Path(target).is_absolute():
+        return spec
+    path = Path(target)
+    return f"{path.resolve()}:{attr}" if path.is_file() else spec
+
+
 class _Reruns:
     """Writes each listed run's scenario next to the report, once, and the command that re-runs
     exactly that run (module docstring). `oracles`: the profile the report was given; a run
@@ -127,7 +139,8 @@ class _Reruns:
             navigator = navigator_of(row)
             rel = Path("scenarios") / row["campaign"] / _path_token(navigator) / f"{scenario.id}.toml"
             write_text_atomic(self.out_dir / rel, scenario_to_toml(scenario))
-            argv = ["mvff", "run", str((self.out_dir / rel).resolve()), "--navigator", navigator_spec_of(row)]
+            argv = ["mvff", "run", str((self.out_dir / rel).resolve()), "--navigator",
+                    _absolute_spec(navigator_spec_of(row))]
             rule_base = row.get("rule_base")
             if isinstance(rule_base, str) and rule_base != DEFAULT_RULE_BASE:
                 argv += ["--rule-base", rule_base]
@@ -495,7 +508,7 @@ def _witness_html(row: dict[str, Any], run_dir: Path) -> str:
     if not isinstance(label, str):
         return ""
     replay = row.get("witness_replay")
-    command = f"mvff run {Path(run_dir) / replay}" if isinstance(replay, str) else ""
+    command = shlex.join(["mvff", "run", str((Path(run_dir) / replay).resolve())]) if isinstance(replay, str) else ""
     what = (f"{escape(str(row.get('witness_spec')))} passes every oracle" if label == "avoidable" else
             f"no manoeuvre passes; closest {escape(str(row.get('witness_spec')))} fails "
             f"{escape(str(row.get('witness_failed_oracles')))}")

@@ -88,7 +88,7 @@ pre{background:#f1f3f5;padding:6px 8px;border-radius:4px;overflow-x:auto;margin:
 .figure{background:#fff;border:1px solid #d5dde5;max-width:100%;height:auto}
 .case{background:#fff;border:1px solid #d5dde5;border-radius:6px;padding:10px;margin:10px 0;
  display:flex;flex-wrap:wrap;gap:14px}
-.case .info{flex:1;min-width:360px}
+.case .info{flex:1;min-width:360px;font-size:12px}
 .muted{color:#666;font-size:12px}
 .filters{display:flex;flex-wrap:wrap;gap:10px;align-items:center;font-size:12px;margin:6px 0}
 table.runs th[data-key]{cursor:pointer} table.runs th[data-dir=asc]:after{content:" \\25b2"}
