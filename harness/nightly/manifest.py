@@ -71,10 +71,15 @@ class OracleRate(BaseModel):
 
 def oracle_rates_of(stored: StoredRuns) -> list[OracleRate]:
     """Per navigator and oracle, the runs it applied to and how many passed (harness.verdicts:
-    a per-target oracle's verdict covers all of a run's targets, as in the compliance matrix)."""
+    a per-target oracle's verdict covers all of a run's targets), over the compliance matrix's
+    rows: its `all` column, night by night."""
+    from harness.campaign.summary import is_target_view
+
     counts: dict[tuple[str, str], list[int]] = {}
     for nav, runs in stored.by_navigator():
-        for results in runs.runs["oracle_results"]:
+        for results, scenario_json in zip(runs.runs["oracle_results"], runs.runs["scenario_json"]):
+            if is_target_view(scenario_json):
+                continue          # as in the compliance matrix: own ship's runs only
             for v in oracle_verdicts(results):
                 c = counts.setdefault((nav, v.name), [0, 0])
                 c[0] += 1

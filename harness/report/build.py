@@ -493,15 +493,6 @@ def _distributions_section(stored: StoredRuns, oracles: OracleConfig) -> str:
     return _section("distributions", "Distributions", note, '<div class="figures">' + "".join(svgs) + "</div>")
 
 
-def _degenerate_note(row: dict[str, Any]) -> str:
-    """The runs table's `degenerate` label (harness.degenerate), when the run has one."""
-    label = row.get("degenerate")
-    if not isinstance(label, str) or not label:
-        return ""
-    return (f"<br><span class=\"degenerate\">DEGENERATE start: {escape(label)} (a target starts inside the "
-            "collision or passing distance: not the navigator's failure)</span>")
-
-
 def _witness_html(row: dict[str, Any], run_dir: Path) -> str:
     """The run's witness label (harness.witness), its manoeuvre and the command replaying it."""
     label = row.get("witness_label")
@@ -640,7 +631,7 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
         _regressions_section(stored, comparison, run_dir, out_dir, reruns, config),
         _matrix_section(matrix),
         *([_comparison_section(matrix)] if several else []),
-        explore.runs_section(views, config.max_rows),
+        explore.runs_section(views, config.max_rows, config.max_listed),
         _distributions_section(stored, oracles),
         _worst_section(stored, run_dir, out_dir, reruns, config),
         explore.cards_section(views, run_dir, out_dir, reruns.command, navigators.circle_nm, config.max_listed,

@@ -71,7 +71,7 @@ class RunView:
 
 def run_views(runs: pd.DataFrame, night: str) -> list[RunView]:
     views = []
-    for row in runs.to_dict("records"):
+    for row in sorted(runs.to_dict("records"), key=lambda r: (r["campaign"], r["scenario_id"], navigator_of(r))):
         verdicts = oracle_verdicts(row["oracle_results"])
         kind = (f"{row['encounter']} (target's view)" if is_target_view(row["scenario_json"])
                 else matrix_kind(row["scenario_id"], row["encounter"]))
@@ -79,6 +79,14 @@ def run_views(runs: pd.DataFrame, night: str) -> list[RunView]:
                              "pass" if bool(row["passed"]) else "fail", run_severity(row["oracle_results"]).label,
                              night, tuple(v.name for v in verdicts), tuple(v.name for v in verdicts if not v.passed)))
     return views
+
+
+def carded_views(views: Sequence[RunView], max_cards: int) -> list[RunView]:
+    """The failed runs that get a card: the max_cards most severe (harness.severity), in order."""
+    failed = [v for v in views if v.verdict == "fail"]
+    failed.sort(key=lambda v: (run_severity(v.row["oracle_results"]).key, v.row["campaign"], v.row["scenario_id"],
+                               v.navigator))
+    return failed[:max_cards]
 
 
 def record_command(run_dir: Path, row: dict[str, Any]) -> str:
@@ -131,9 +139,11 @@ def _select(name: str, label: str, values: Sequence[tuple[str, str]]) -> str:
     return f'<label>{escape(label)} <select name="{name}" data-filter="{name}">{options}</select></label>'
 
 
-def runs_section(views: Sequence[RunView], max_rows: int) -> str:
-    """Every run (up to max_rows) as a row with its filter and sort keys as data attributes."""
+def runs_section(views: Sequence[RunView], max_rows: int, max_cards: int) -> str:
+    """Every run (up to max_rows) as a row with its filter and sort keys as data attributes; a
+    failed run with a card (the first max_cards, as `cards_section`) links to it."""
     shown = list(views)[:max_rows]
+    carded = {v.key for v in carded_views(views, max_cards)}
 
     def distinct(get: Callable[[RunView], Sequence[str] | str]) -> list[str]:
         out: list[str] = []
@@ -168,7 +178,7 @@ def runs_section(views: Sequence[RunView], max_rows: int) -> str:
                 "mindist": "" if dist is None else repr(dist), "run": r["run_id"]}
         attrs = " ".join(f'data-{k}="{escape(x)}"' for k, x in data.items())
         name = (f'<a href="#{v.card_id}" data-open="{v.card_id}">{escape(r["scenario_id"])}</a>'
-                if v.verdict == "fail" else escape(r["scenario_id"]))
+                if v.key in carded else escape(r["scenario_id"])) + degenerate_note(r)
         cells = [escape(v.navigator), escape(v.kind), name, escape(v.verdict), escape(v.severity),
                  escape(", ".join(v.failed) or "\u2013"), escape(fmt(margin, 3)), escape(fmt(dist, 3)),
                  escape(v.night)]
@@ -250,9 +260,9 @@ def _witness_tracks(run_dir: Path, rows: Sequence[dict[str, Any]]) -> tuple[dict
 
 def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun: Callable[[dict], Raw],
                   overlay_radius: Callable[[dict], float | None], max_cards: int, has_recordings: bool) -> str:
-    """A closed <details> card per failed run (up to max_cards), drawn from its stored steps."""
+    """A closed <details> card per failed run (the max_cards most severe), from its stored steps."""
     failed = [v for v in views if v.verdict == "fail"]
-    shown = failed[:max_cards]
+    shown = carded_views(views, max_cards)
     kept = [v for v in shown if bool(v.row.get("steps_kept", True))]
     tracks: dict[tuple[str, str], Track] = {}
     if kept:
@@ -292,7 +302,7 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
         cards.append(f'<details class="run-card" id="{v.card_id}"><summary><b>{escape(r["scenario_id"])}</b> '
                      f'{escape(v.navigator)}, {escape(v.kind)}: {escape(", ".join(v.failed))} '
                      f'<span class="muted">({escape(r["campaign"])} / {escape(r["run_id"])}; {escape(v.severity)})'
-                     f'</span></summary><div class="case"><div class="plots">{plot}{diag}</div>'
+                     f'</span>{degenerate_note(r)}</summary><div class="case"><div class="plots">{plot}{diag}</div>'
                      f'<div class="info">{"".join(info)}</div></div></details>')
     more = len(failed) - len(shown)
     extra = (f'<p class="muted">{more} more failed run(s) have no card (ReportConfig.max_listed); each is in the '
@@ -305,6 +315,15 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
             "a circle only where the navigator declares one (Navigator.overlays).</p>")
     return (f'<section id="failed"><h2>Failed runs ({len(failed)})</h2>{foxglove_line(has_recordings)}{note}'
             f'{"".join(cards)}{extra}</section>')
+
+
+def degenerate_note(row: dict[str, Any]) -> str:
+    """The runs table's `degenerate` label (harness.degenerate), when the run has one."""
+    label = row.get("degenerate")
+    if not isinstance(label, str) or not label:
+        return ""
+    return (f"<br><span class=\"degenerate\">DEGENERATE start: {escape(label)} (a target starts inside the "
+            "collision or passing distance: not the navigator's failure)</span>")
 
 
 def _witness_block(row: dict[str, Any], run_dir: Path, drawn: bool, problem: str | None) -> str:

@@ -73,6 +73,16 @@ def test_history_accumulates_under_the_root(nights):
     for night in (nights.a, nights.b, nights.c):
         assert night.name in html
     assert 'data-figure="history"' in html
+    # Each oracle's pass rate per night, per navigator: the manifests' oracle_rates, which are
+    # the compliance matrix's `all` column of each night.
+    assert 'data-figure="trend0"' in html
+    from harness.report.build import stored_matrix
+    from harness.storage import load_stored_runs
+
+    matrix = stored_matrix(load_stored_runs(nights.c))
+    rates = {(r.navigator, r.oracle): (r.passed, r.runs) for r in load_manifest(nights.c / "night.json").oracle_rates}
+    cells = matrix.cells.groupby(["navigator", "oracle"])[["passed", "runs"]].sum()
+    assert rates == {k: (int(v["passed"]), int(v["runs"])) for k, v in cells.iterrows()}
 
 
 def test_corrupt_baseline_is_bad_input_and_runs_nothing(nights, tmp_path):
