@@ -7,14 +7,15 @@ nights under the same root for the history (harness.nightly's file models: the r
 above the nightly, which never imports it).
 
 By navigator: the headline and the compliance matrix (harness.campaign.matrix, the same
-matrix `mvff campaign` prints) have one part per navigator that ran (the stored navigator
-column, harness.storage.runs.navigator_of), and a side-by-side comparison when there are
-several.
+matrix `mvff campaign` prints, from the same rows: `stored_matrix`) have one part per navigator
+that ran (the stored navigator column, harness.storage.runs.navigator_of), and a side-by-side
+comparison when there are several. The runs table, the failed runs' cards and the inline script
+are harness.report.explore's (docs/report.md).
 
 Writes `<out>/index.html` and, for every run the page lists, its scenario as
 `<out>/scenarios/<campaign>/<navigator>/<scenario id>.toml` (one encounter run by several
-navigators has one file per navigator), so the printed `mvff run` command (run from the
-report's directory) reproduces that run exactly: the TOML holds the stored canonical scenario,
+navigators has one file per navigator), so the printed `mvff run` command (absolute paths:
+it works from any directory) reproduces that run exactly: the TOML holds the stored canonical scenario,
 and the command names the navigator that ran it and, when they are not the defaults, its rule
 base and its oracle profile (copied beside the report as `oracles/<name>-<hash>.toml` from the
 profile the report was given or the one kept beside the runs, harness.storage.runs).
@@ -23,7 +24,6 @@ profile the report was given or the one kept beside the runs, harness.storage.ru
 from __future__ import annotations
 
 import json
-import os
 from importlib import resources
 import re
 import shlex
@@ -31,7 +31,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-from urllib.parse import quote
 
 import numpy as np
 import pandas as pd
@@ -41,7 +40,6 @@ from harness.atomic_files import write_text_atomic
 from harness.campaign.matrix import ALL_COLUMN, Cell, ComplianceMatrix, compliance_matrix
 from harness.campaign.summary import is_target_view, matrix_kind, summary_from_row
 from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
-from harness.nightly.junit import describe_failure
 from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
 from harness.oracles import OracleConfig, default_oracle_config
 from harness.report import explore, figures
@@ -50,7 +48,7 @@ from harness.report.navigators import Navigators
 from harness.report.trend import oracle_trend_svgs
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories, scenario_of_row
-from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, mcap_file, navigator_of, navigator_spec_of,
+from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, navigator_of, navigator_spec_of,
                                   stored_profile, write_profile)
 from mvff.errors import InputError
 from mvff.fuzzy import DEFAULT_RULE_BASE
