@@ -224,7 +224,7 @@ def write_examples(state: Path, profile: str, count: int, seed: int, chunk: int,
     `per_kind` encounters without a witness of every kind, as OUT/<scenario id>.toml: `mvff
     witness FILE` repeats the search on one."""
     from harness.campaign.generate import generate_scenarios
-    from mvff.scenario import scenario_to_toml
+    from mvff.scenario_io import scenario_to_toml
 
     config = _config(profile, count, seed)
     rows, _, _ = _load_rows(state, config, chunk)

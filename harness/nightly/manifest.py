@@ -13,11 +13,12 @@ from pydantic import ValidationError
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns
 from harness.severity import most_severe, run_severity
+from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
 from mvff.strict import FrozenModel
 
-__all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest",
-           "headline_of", "list_nights", "load_manifest", "write_manifest"]
+__all__ = ["MANIFEST_NAME", "CampaignRecord", "Headline", "HistoryEntry", "NightManifest", "OracleRate",
+           "headline_of", "list_nights", "load_manifest", "oracle_rates_of", "write_manifest"]
 
 MANIFEST_NAME = "night.json"
 MANIFEST_SCHEMA_VERSION = 1
@@ -56,6 +57,33 @@ def headline_of(stored: StoredRuns, campaign: str | None = None, near_miss_dist_
                     collisions=collisions, **worst)
 
 
+class OracleRate(FrozenModel):
+    """One oracle's verdicts over one navigator's runs of a night: the report's per-oracle trend."""
+
+    navigator: str
+    oracle: str
+    runs: int                        # runs the oracle applied to
+    passed: int
+
+
+def oracle_rates_of(stored: StoredRuns) -> list[OracleRate]:
+    """Per navigator and oracle, the runs it applied to and how many passed (harness.verdicts:
+    a per-target oracle's verdict covers all of a run's targets), over the compliance matrix's
+    rows: its `all` column, night by night."""
+    from harness.campaign.summary import is_target_view
+
+    counts: dict[tuple[str, str], list[int]] = {}
+    for nav, runs in stored.by_navigator():
+        for results, scenario_json in zip(runs.runs["oracle_results"], runs.runs["scenario_json"]):
+            if is_target_view(scenario_json):
+                continue          # as in the compliance matrix: own ship's runs only
+            for v in oracle_verdicts(results):
+                c = counts.setdefault((nav, v.name), [0, 0])
+                c[0] += 1
+                c[1] += int(v.passed)
+    return [OracleRate(navigator=n, oracle=o, runs=r, passed=p) for (n, o), (r, p) in sorted(counts.items())]
+
+
 class CampaignRecord(FrozenModel):
     """One campaign of a night: a frozen suite (directory of scenario files) or the generated one."""
 
@@ -87,6 +115,8 @@ class NightManifest(FrozenModel):
     baseline_path: str | None
     changes: dict[str, int]
     exit_code: int
+    # Absent from nights written before the per-oracle trend: they show in the headline trend only.
+    oracle_rates: list[OracleRate] = []
 
     def groups(self) -> dict[str, str]:
         return {c.campaign: c.group for c in self.campaigns}
