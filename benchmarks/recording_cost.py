@@ -4,7 +4,8 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
 
 - `today`: the reference writer (`write_run_mcap(reference=True)`: Foxglove message objects built
   step by step on the SDK's typed channels) with the installed-version lookups uncached before
-  every recording, which is the writer as it was before this change;
+  every recording and the SDK's default writer options, which is the writer as it was before
+  this change;
 - `reference`: the same writer with those lookups cached (what the reference costs now);
 - `encoded`: `write_run_mcap` (harness.storage.pbwire: every per-step message encoded for all
   steps at once).
@@ -39,6 +40,14 @@ def _content(path: Path):
             [(a.name, a.data) for a in reader.iter_attachments()]
 
 
+def _sdk_default_options():
+    """The writer options of the recordings before this change: the SDK's defaults (1 MiB chunks,
+    compression on the SDK's threads)."""
+    from foxglove.mcap import MCAPWriteOptions
+
+    return MCAPWriteOptions()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--count", type=int, default=70, help="generated encounters recorded (default 70)")
@@ -65,16 +74,17 @@ def main(argv: list[str] | None = None) -> int:
     def write(path: Path, i: int, writer: str) -> None:
         stored = {**rows[i], "passed": result.passed[i]}
         inputs = RecordingInputs.of_batch(result, i)
+        original, options = mcap_writer.write_run_mcap, mcap_writer.writer_options
         if writer == "today":
             schema._versions.cache_clear()
             mcap_writer._dist_version.cache_clear()
-        original = mcap_writer.write_run_mcap
+            mcap_writer.writer_options = _sdk_default_options
         if writer != "encoded":   # write_recording's own call, with reference=True
             mcap_writer.write_run_mcap = lambda *a, **k: original(*a, **k, reference=True)
         try:
             write_recording(path, inputs, stored)
         finally:
-            mcap_writer.write_run_mcap = original
+            mcap_writer.write_run_mcap, mcap_writer.writer_options = original, options
 
     with tempfile.TemporaryDirectory() as tmp:
         for rnd in range(args.rounds):

@@ -184,14 +184,17 @@ class CampaignConfig:
     scheduler: None, or a Dask scheduler address `tcp://HOST:PORT`.
     scheduler_timeout_s: 10 s to connect to the scheduler before giving up (InputError).
     out: None = nothing stored; else runs under out/dataset, recordings under out/mcap.
-    mcap: which runs get an MCAP recording with `out` (store.py): by default `collisions+worst`,
-        every collision and the mcap_worst_n most severe runs of the campaign per navigator, so
-        recordings stay a bounded set whatever the campaign size and pass rate (any other stored
-        run is recorded later with `mvff record`);
-    mcap_worst_n: 10 (per navigator and campaign for `collisions+worst`, per unit otherwise).
-    steps: whose steps tables are stored with `out`: by default `failures`, every run that failed
-        a safety check and each unit's 10 most severe runs (store.STEPS_WORST_N); the others have
-        their trajectory digest, to be re-simulated on demand (`mvff record`).
+    mcap: which runs get an MCAP recording with `out` (store.py): by default `most-severe`, the
+        mcap_worst_n most severe runs of the campaign per navigator (collisions rank first), so
+        recordings stay a bounded set whatever the campaign size and pass rate (`collisions+worst`
+        adds every collision: 562 recordings, 170 MB, for MVFF's 10,000-encounter night; any
+        other stored run is recorded later with `mvff record`);
+    mcap_worst_n: 10 (per navigator and campaign for `collisions+worst` and `most-severe`, per
+        unit otherwise).
+    steps: whose steps tables are stored with `out`: by default `most-severe`, each unit's 10
+        most severe runs (store.STEPS_WORST_N; among them the campaign's recorded ones);
+        `failures` adds every run that failed a safety check. The others have their trajectory
+        digest, to be re-simulated on demand (`mvff record`).
     kinds: ALL_KINDS (five COLREG types, static, multi), cycled k % len(kinds).
     generation: GenerationConfig() (harness.encounters.construct documents its defaults).
     not_applicable: DEFAULT_NOT_APPLICABLE, oracles whose results are marked not applicable
@@ -209,7 +212,7 @@ class CampaignConfig:
     scheduler: str | None = None
     scheduler_timeout_s: float = 10.0
     out: Path | None = None
-    mcap: McapSelection = McapSelection.COLLISIONS_AND_WORST
+    mcap: McapSelection = McapSelection.MOST_SEVERE
     mcap_worst_n: int = 10
     kinds: tuple[str, ...] = ALL_KINDS
     generation: GenerationConfig = field(default_factory=GenerationConfig)
@@ -218,7 +221,7 @@ class CampaignConfig:
     # Current, wind drift, sensors and ship size drawn per encounter (a generation profile's
     # [realism]); None = still water, exact sensors, point ships.
     realism: Realism | None = None
-    steps: StepsSelection = StepsSelection.FAILURES
+    steps: StepsSelection = StepsSelection.MOST_SEVERE
 
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731  (frozen)

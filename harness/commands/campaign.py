@@ -7,7 +7,8 @@ from pathlib import Path
 
 from harness.commands.common import (NAVIGATOR_HELP, navigator_spec, add_oracles_option, add_plugin_options,
                                      add_rule_base_option, context_factory, plugin_policy)
-from harness.storage.store import SKIP_REASON, McapSelection, StepsSelection
+from harness.storage.store import (SKIP_REASON, UNRECORDED_COLLISIONS_WHERE, McapSelection, StepsSelection,
+                                   unrecorded_collisions)
 
 
 def register(sub) -> None:
@@ -34,15 +35,17 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the units on this Dask scheduler")
     p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH_SIZE, metavar="N",
                    help=f"encounters per work unit (default {DEFAULT_BATCH_SIZE})")
-    p.add_argument("--mcap", default=McapSelection.COLLISIONS_AND_WORST.value,
+    p.add_argument("--mcap", default=McapSelection.MOST_SEVERE.value,
                    metavar="|".join(m.value for m in McapSelection),
-                   help="which runs get an MCAP recording with --out (default collisions+worst: every collision "
-                        "plus the 10 most severe runs of the campaign per navigator; any other stored run can be "
-                        "recorded later with mvff record)")
-    p.add_argument("--steps", default=StepsSelection.FAILURES.value, metavar="|".join(m.value for m in StepsSelection),
-                   help="whose steps tables are stored with --out (default failures: the runs that failed a safety "
-                        "check and the 10 most severe runs of each work unit; every run keeps its trajectory digest, and mvff record "
-                        "re-simulates a run whose steps were not kept)")
+                   help="which runs get an MCAP recording with --out (default most-severe: the 10 most severe runs "
+                        "of the campaign per navigator, collisions first; collisions+worst adds every collision; any "
+                        "other stored run can be recorded later with mvff record)")
+    p.add_argument("--steps", default=StepsSelection.MOST_SEVERE.value,
+                   metavar="|".join(m.value for m in StepsSelection),
+                   help="whose steps tables are stored with --out (default most-severe: the 10 most severe runs of "
+                        "each work unit, collisions first; failures adds every run that failed a safety check; "
+                        "every run keeps its trajectory digest, and mvff record re-simulates a run whose steps "
+                        "were not kept)")
     add_oracles_option(p)
     add_plugin_options(p)
     p.add_argument("--generation", type=Path, metavar="FILE",
@@ -113,6 +116,11 @@ def main(args) -> int:
         if result.runs_skipped:
             print(f"skipped {result.runs_skipped} run(s) already stored under {args.out}: {SKIP_REASON}",
                   file=sys.stderr)
+        unrecorded = unrecorded_collisions(config, matrix.total_collisions)
+        if unrecorded:
+            print(f"not recorded: {unrecorded} collision(s) beyond the {config.mcap_worst_n} most severe run(s) "
+                  f"(--mcap {config.mcap.value}); record them with: mvff record {args.out} "
+                  f"--where \"{UNRECORDED_COLLISIONS_WHERE}\"", file=sys.stderr)
     _witness(args, config, result, context_factory(args))
     return 0 if result.passed else 1
 

@@ -43,9 +43,10 @@ class NightlyConfig:
     navigator: None = each scenario's own navigator (mvff for the generated campaign); else
         every run uses this one (to measure another navigator against the baseline).
     workers: the generated campaign's worker processes (None = its default, harness.campaign).
-    suite_mcap: ALL: suites are small and frozen, so every suite run gets a recording; the
-        generated campaign records every safety failure and its most severe runs (a bounded
-        number per unit).
+    suite_mcap: MOST_SEVERE: each chunk of a suite records its 5 most severe runs (every suite
+        run recorded was 29 MB a night, the paper's long runs 22 MB of it); the generated campaign
+        records its 10 most severe runs (harness.campaign.CampaignConfig.mcap). Any other stored
+        run is recorded later with `mvff record`.
     progress: tqdm bars with ETA on stderr.
     night_id: None = new_night_id() (a suffix -1, -2... if that directory exists).
     command_line: recorded in the manifest and the report's provenance.
@@ -62,7 +63,7 @@ class NightlyConfig:
     campaign_count: int | None = None
     navigator: str | None = None     # a navigator spec (mvff.navigators.registry)
     workers: int | None = None
-    suite_mcap: McapSelection = McapSelection.ALL
+    suite_mcap: McapSelection = McapSelection.MOST_SEVERE
     progress: bool = True
     night_id: str | None = None
     command_line: str = "mvff nightly"

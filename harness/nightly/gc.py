@@ -31,7 +31,7 @@ import pyarrow.compute as pc
 
 from harness.atomic_files import write_json_atomic
 from harness.nightly.manifest import list_nights
-from harness.storage.parts import list_parts, read_part, write_part
+from harness.storage.parts import COMPACT_ZSTD_LEVEL, list_parts, read_part, write_part
 from harness.storage.runs import dataset_dir
 from harness.storage.schema import Table
 from mvff.errors import InputError
@@ -119,6 +119,31 @@ def _collect_night(night: Path) -> NightCollected:
     return result
 
 
+@dataclass(frozen=True)
+class NightCompacted:
+    parts_before: int
+    parts_after: int
+    bytes_before: int
+    bytes_after: int
+
+
+def compact_night(night: Path) -> NightCompacted:
+    """Compact a finished night's tables in place, every row kept: one Parquet file per table and
+    partition instead of one per work unit (the nightly calls it once everything is stored).
+    Steps tables first, the runs table last, so that no steps part is ever left without the runs
+    part of its unit (`RunDataset.remove_orphans` would take it for a killed writer's)."""
+    night = Path(night)
+    _finish_journal(night)
+    root = dataset_dir(night)
+    before = [p for t in Table for p in list_parts(root / t.value)]
+    bytes_before = _size(before)
+    for table in (Table.STEPS, Table.TARGET_STEPS, Table.RUNS):
+        for partition in sorted({p.parent for p in list_parts(root / table.value)}):
+            _compact(night, partition, None)
+    after = [p for t in Table for p in list_parts(root / t.value)]
+    return NightCompacted(len(before), len(after), bytes_before, _size(after))
+
+
 def _compact(night: Path, partition: Path, keep: set[str] | None) -> int:
     """Replace a partition's part files by one (rows of `keep` runs only, unless None). Returns
     the rows written."""
@@ -142,7 +167,7 @@ def _compact(night: Path, partition: Path, keep: set[str] | None) -> int:
     if table.num_rows:
         if target.exists():
             target.unlink()       # a compaction of these same sources, never committed (no journal end)
-        write_part(target, table)
+        write_part(target, table, zstd_level=COMPACT_ZSTD_LEVEL)
     for p in sources:
         if p != target:
             p.unlink()

@@ -167,6 +167,16 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
                            n_scenarios=len(result.summaries), seed=config.seed)]
 
 
+def _compact(night_dir: Path) -> None:
+    """The night's many part files (one per work unit, table and partition) as one per table and
+    partition (harness.nightly.gc.compact_night), said on stderr."""
+    from harness.nightly.gc import compact_night
+
+    done = compact_night(night_dir)
+    print(f"mvff nightly: compacted the night's tables: {done.parts_before} part file(s), "
+          f"{done.bytes_before / 1e6:.1f} MB -> {done.parts_after}, {done.bytes_after / 1e6:.1f} MB", file=sys.stderr)
+
+
 def _label_witnesses(night_dir: Path, config: NightlyConfig) -> None:
     """Witness labels on the night's failed runs (every campaign), stored beside them."""
     from harness.witness.label import summary_lines
@@ -205,6 +215,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = _run_suites(night_dir, suites, ctx, config) if suites else []
     records += _run_generated(night_dir, config, ctx_factory)
     _label_witnesses(night_dir, config)
+    _compact(night_dir)
 
     # From here on only stored runs are read.
     stored = load_stored_runs(night_dir)

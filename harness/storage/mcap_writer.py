@@ -68,6 +68,13 @@ from harness.storage.topics import (
 # course over ground; 1 drew the speed through the water along the heading.
 MCAP_FORMAT_VERSION = 2
 NS_PER_MIN = 60_000_000_000
+# One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
+# and path re-sent at every update are mostly the previous update's points, which zstd finds
+# again only within a chunk. Measured on 10 recordings of a 2,000-encounter campaign, the same
+# messages: 255 KiB per file with the defaults, 199 KiB with one chunk; and compression on the
+# writing thread (compression_threads=0) cost 7 against 10 CPU ms per file, without the SDK's
+# thread pool per recording. 16 MiB bounds the chunk a reader holds for the longest runs.
+CHUNK_BYTES = 16 << 20
 
 
 @dataclass(frozen=True)
@@ -577,16 +584,24 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     update_of = {j: u for u, j in enumerate(updates)}
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
     t_min = (run.t_min - 1e-9).tolist()
+    # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
+    # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
+    # time, no sink filter.
+    tf_log, ships_log, fix_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log
+    metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
+    pending = event_log.next < len(events)
     for j, t_ns in enumerate(run.ns.tolist()):
-        event_log.flush(t_min[j])
-        tf_ch.log(tf[j], log_time=t_ns)
-        ships_ch.log(ships[j], log_time=t_ns)
-        fix_ch.log(fix[j], log_time=t_ns)
-        metrics_ch.log(metrics[j], log_time=t_ns)
+        if pending:
+            event_log.flush(t_min[j])
+            pending = event_log.next < len(events)
+        tf_log(tf[j], t_ns, None)
+        ships_log(ships[j], t_ns, None)
+        fix_log(fix[j], t_ns, None)
+        metrics_log(metrics[j], t_ns, None)
         u = update_of.get(j)
         if u is not None:
-            tracks_ch.log(tracks[u], log_time=t_ns)
-            path_ch.log(path[u], log_time=t_ns)
+            tracks_log(tracks[u], t_ns, None)
+            path_log(path[u], t_ns, None)
     event_log.flush(None)
 
 
@@ -620,12 +635,12 @@ def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]
 def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
            encounters: list[str | None], events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any],
            o: McapOptions, reference: bool = False) -> None:
-    foxglove, ch, msg, MCAPWriteOptions = _fg()
+    foxglove, ch, msg, _ = _fg()
     sc = traj.scenarios[k]
     run = _run_steps(traj, k, cpa, slots, encounters, o)
     s = _Scene(msg, o)
     ctx = foxglove.Context()
-    writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=MCAPWriteOptions())
+    writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
         t0 = int(run.ns[0])
         static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
@@ -638,6 +653,11 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
         _write_records(writer, sc, t0, toml_text, run_meta)
     finally:
         writer.close()
+
+
+def writer_options():
+    """The SDK's MCAP writer options of every recording (see CHUNK_BYTES)."""
+    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0)
 
 
 def _sdk_os_error(text: str, first: str | None) -> OSError:

@@ -55,12 +55,29 @@ class StepsSelection(str, Enum):
     # Every run that failed a safety check (collision, near miss, minimum passing distance) and
     # the batch's STEPS_WORST_N most severe runs (among which the campaign's recorded ones).
     FAILURES = "failures"
+    # Only the batch's STEPS_WORST_N most severe runs (collisions rank first): an absolute bound
+    # per work unit whatever the pass rate, the campaigns' default (a navigator that fails a
+    # safety check in a third of its runs would otherwise keep a third of its steps).
+    MOST_SEVERE = "most-severe"
     NONE = "none"
 
 
 # With --steps failures, a batch also keeps the steps of its this many most severe runs: a
 # campaign's 10 most severe runs per navigator (its recordings by default) are among them.
 STEPS_WORST_N = 10
+
+# The runs a `most-severe` campaign leaves without a recording that `mvff record --where` picks
+# up again (the runs view's column of the no-collision oracle).
+UNRECORDED_COLLISIONS_WHERE = "NOT oracle_no_collision_passed"
+
+
+def unrecorded_collisions(config, collisions: int) -> int:
+    """How many of a campaign's collisions have no recording under its --mcap (an upper bound per
+    navigator: the most severe runs are each navigator's, collisions first)."""
+    if config.out is None or config.mcap is not McapSelection.MOST_SEVERE:
+        return 0
+    return max(0, collisions - config.mcap_worst_n * len(config.navigators))
+
 
 # Why a run found in --out is not run or written again (printed by run, campaign and nightly).
 SKIP_REASON = ("the same run id (same scenario and seed, navigator name, version and params, rule base "
@@ -154,6 +171,8 @@ def keep_steps_of(severities: Sequence[Severity], steps: StepsSelection) -> list
     if steps is StepsSelection.NONE:
         return [False] * len(severities)
     worst = set(sorted(range(len(severities)), key=lambda i: (severities[i].key, i))[:STEPS_WORST_N])
+    if steps is StepsSelection.MOST_SEVERE:
+        return [i in worst for i in range(len(severities))]
     return [sev.is_safety_failure or i in worst for i, sev in enumerate(severities)]
 
 
