@@ -499,7 +499,10 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
             record[key] = value
         for name in metric_names:
             record[name] = _scalar(row.get(name))
-        results = json.loads(oracles_json(row.get("oracles") or ()))
+        # The stored text is this one: oracles_json of its own parse gives it back (the parse's
+        # values are JSON-safe already and the keys are sorted), so it is encoded once.
+        results_text = oracles_json(row.get("oracles") or ())
+        results = json.loads(results_text)
         for res in results:
             if "name" not in res or "passed" not in res:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", "results with 'name' and 'passed'", res)
@@ -510,7 +513,7 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
             tok = oracle_token(verdict.name)
             record.update({f"oracle_{tok}_passed": verdict.passed, f"oracle_{tok}_margin": verdict.margin,
                            f"oracle_{tok}_t_min": verdict.t_min})
-        record["oracles_json"] = oracles_json(results)
+        record["oracles_json"] = results_text
         record["targets_json"] = json.dumps([_json_safe(dict(t)) for t in row.get("targets") or ()],
                                             sort_keys=True, allow_nan=False)
         record[DEGENERATE_COLUMN.name] = row.get(DEGENERATE_COLUMN.name)

@@ -69,6 +69,14 @@ class NavigatorInfo:
 
 
 def _entry_points() -> dict[str, metadata.EntryPoint]:
+    # Every scenario read checks its navigator's spec here; reading every installed package's
+    # entry_points.txt took 2.3 ms a call (23 % of a 1,000-encounter campaign's CPU), so the
+    # registry is read once per import path: a changed sys.path reads it again.
+    return _entry_points_on(tuple(sys.path))
+
+
+@functools.lru_cache(maxsize=8)
+def _entry_points_on(path: tuple[str, ...]) -> dict[str, metadata.EntryPoint]:
     return {ep.name: ep for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)}
 
 
