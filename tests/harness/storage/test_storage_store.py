@@ -67,6 +67,17 @@ def test_steps_kept_for_safety_failures_and_the_most_severe():
     assert all(kept[i] for i in range(25) if many[i].is_safety_failure) and sum(kept) == 10
 
 
+def test_most_severe_steps_are_bounded_whatever_the_failures():
+    many = SEVERITIES * 7          # 35 runs: 7 collisions and 7 near misses, 14 safety failures
+    assert sum(keep_steps_of(many, StepsSelection.FAILURES)) == 14
+    kept = keep_steps_of(many, StepsSelection.MOST_SEVERE)
+    # STEPS_WORST_N runs: every collision first, then the near misses in batch order
+    assert sum(kept) == 10
+    assert all(kept[i] for i in range(35) if many[i].collision)
+    assert [i for i in range(35) if kept[i] and not many[i].collision] == [3, 8, 13]
+    assert keep_steps_of(SEVERITIES, StepsSelection.MOST_SEVERE) == [True] * 5
+
+
 def test_missing_recordings_are_the_selected_runs_not_on_disk(tmp_path):
     ids = [f"r{k}" for k in range(5)]
     args = (tmp_path, "c", ids, RESULTS, McapSelection.FAILURES_AND_WORST, 1, 0.25)

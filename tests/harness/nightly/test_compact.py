@@ -1,0 +1,62 @@
+"""A finished night's tables compacted in place (harness.nightly.gc.compact_night, which the
+nightly calls once everything is stored): the same rows, one file per table and partition, and a
+campaign run again into the compacted directory finds every run stored."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from harness.campaign import CampaignConfig, run_campaign
+from harness.campaign.runner import DATASET_DIR
+from harness.encounters import GenerationConfig
+from harness.nightly.gc import compact_night
+from harness.storage import query
+from harness.storage.parts import list_parts
+
+SHORT = GenerationConfig(min_range_nm=2.0, tcpa_min=(6.0, 8.0), max_tcpa_min=30.0)
+# Two kinds in units of 2 encounters: 3 units, so each partition holds a part per unit.
+CONFIG = dict(count=6, navigators=("mvff",), batch_size=2, generation=SHORT, kinds=("head-on", "crossing-give-way"),
+              mcap="none", steps="all")
+TABLES = ("runs", "steps", "target_steps")
+ORDER = {"runs": "run_id", "steps": "run_id, step", "target_steps": "run_id, target_id, step"}
+
+
+def _rows(root) -> dict[str, pd.DataFrame]:
+    out = {}
+    for table in TABLES:
+        df = query(root, f"SELECT * FROM {table} ORDER BY {ORDER[table]}")
+        out[table] = df.astype({c: str for c in df.columns if isinstance(df[c].dtype, pd.CategoricalDtype)})
+    return out
+
+
+@pytest.fixture()
+def night(tmp_path):
+    run_campaign(CampaignConfig(**CONFIG, workers=1, out=tmp_path))
+    return tmp_path
+
+
+def test_compaction_keeps_every_row_in_one_file_per_partition(night):
+    root = night / DATASET_DIR
+    before = _rows(root)
+    parts_before = {t: list_parts(root / t) for t in TABLES}
+    assert all(len(p) > len({x.parent for x in p}) for p in parts_before.values())   # several per partition
+
+    done = compact_night(night)
+
+    assert done.parts_before == sum(map(len, parts_before.values())) > done.parts_after
+    for table in TABLES:
+        parts = list_parts(root / table)
+        assert len(parts) == len({p.parent for p in parts}) == len({p.parent for p in parts_before[table]})
+        pd.testing.assert_frame_equal(_rows(root)[table], before[table])
+    assert done.bytes_after < done.bytes_before
+    again = compact_night(night)                 # one file per partition already: nothing to do
+    assert again.parts_before == again.parts_after == done.parts_after
+
+
+def test_a_campaign_run_again_into_a_compacted_night_finds_its_runs(night):
+    compact_night(night)
+    again = run_campaign(CampaignConfig(**CONFIG, workers=1, out=night))
+    assert again.units_run == 0 and again.units_from_store == 3 and again.runs_written == 0
+    stored = query(night / DATASET_DIR, "SELECT run_id FROM runs_all")["run_id"]
+    assert stored.is_unique and len(stored) == 6
