@@ -1,8 +1,12 @@
 """JUnit XML of a night, for CI test views.
 
-One <testsuite> per campaign (each frozen suite, the generated campaign), one <testcase> per
-scenario and applicable oracle (classname `<campaign>.<scenario id>`, name = oracle); a failure
-names rule, time, target, actual, expected and margin of every failing result. A last suite,
+One <testsuite> per campaign (each frozen suite, the generated campaign). A suite has one
+<testcase> per scenario and applicable oracle (classname `<campaign>.<scenario id>`, name =
+oracle); a failure names rule, time, target, actual, expected and margin of every failing result.
+The generated campaign has one <testcase> per oracle (classname `<campaign>`): its failure counts
+the failing runs and names the GENERATED_WORST_N worst of them (smallest margin) as above. Per
+scenario and oracle, a 10,000-encounter night's file was 16 MB (102,186 testcases), most of a
+night's storage budget; every run's results stay in the runs table and the report. A last suite,
 `baseline`, has one testcase per scenario compared with the baseline, failing on a new failure
 or a metric beyond its tolerance, so a CI view shows regressions apart from known failures.
 """
@@ -14,7 +18,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from harness.nightly.baseline import entry_key
+from harness.nightly.baseline import GENERATED_GROUP, entry_key
 from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.atomic_files import write_text_atomic
 from harness.storage.runs import StoredRuns, finite_or_none
@@ -66,6 +70,50 @@ def _finish(suite: ET.Element) -> tuple[int, int]:
     return len(cases), failures
 
 
+# The failing runs a generated campaign's testcase names, per oracle.
+GENERATED_WORST_N = 20
+
+
+def _generated_cases(suite: ET.Element, campaign: str, runs, known) -> None:
+    """One testcase per oracle of a generated campaign (see the module). known(key, oracle):
+    whether that failure is not new against the baseline."""
+    applicable: dict[str, int] = {}
+    failing: dict[str, list[tuple[float, str, dict[str, Any], dict[str, Any]]]] = {}
+    for row in runs.to_dict("records"):
+        seen: set[str] = set()
+        worst: dict[str, dict[str, Any]] = {}
+        for r in row["oracle_results"]:
+            if r.get("applicable", True) is False:
+                continue
+            name = str(r["name"])
+            seen.add(name)
+            if not r["passed"]:
+                margin = finite_or_none(r.get("margin"))
+                if name not in worst or (margin is not None and margin < (finite_or_none(worst[name].get("margin"))
+                                                                          or float("inf"))):
+                    worst[name] = r
+        for name in seen:
+            applicable[name] = applicable.get(name, 0) + 1
+        for name, r in worst.items():
+            margin = finite_or_none(r.get("margin"))
+            failing.setdefault(name, []).append((float("inf") if margin is None else margin, str(row["scenario_id"]),
+                                                 r, row))
+    for name in sorted(applicable):
+        case = ET.SubElement(suite, "testcase", classname=campaign, name=name, time="0")
+        bad = sorted(failing.get(name, []), key=lambda x: (x[0], x[1]))
+        if not bad:
+            continue
+        n_known = sum(known(scenario_id, name) for _, scenario_id, _, _ in bad)
+        lines = [f"{name}: {len(bad)} of {applicable[name]} run(s) fail"
+                 + (f" ({n_known} known: not new against the baseline)" if n_known else "")
+                 + f"; the {min(len(bad), GENERATED_WORST_N)} worst (smallest margin):"]
+        for _, scenario_id, r, row in bad[:GENERATED_WORST_N]:
+            lines.append(f"{scenario_id}: {describe_failure(r)}; run id {row['run_id']}")
+            lines += ["  " + w for w in witness_lines(row)]
+        failure = ET.SubElement(case, "failure", message=lines[0], type=name)
+        failure.text = "\n".join(lines)
+
+
 def junit_xml(stored: StoredRuns, comparison: Comparison, groups: Mapping[str, str] | None = None) -> str:
     """groups: campaign -> baseline group (harness.nightly.baseline), default the campaign."""
     groups = groups or {}
@@ -76,6 +124,16 @@ def junit_xml(stored: StoredRuns, comparison: Comparison, groups: Mapping[str, s
     total = [0, 0]
     for campaign, runs in stored.runs.groupby("campaign", sort=True):
         suite = _suite(root, str(campaign))
+        group = groups.get(str(campaign), str(campaign))
+        if group == GENERATED_GROUP:
+            def known(scenario_id: str, name: str, group=group) -> bool:
+                key = entry_key(group, scenario_id)
+                return compared and key not in new_keys and (key, name) not in new_failures
+
+            _generated_cases(suite, str(campaign), runs, known)
+            for i, n in enumerate(_finish(suite)):
+                total[i] += n
+            continue
         for row in runs.sort_values("scenario_id").to_dict("records"):
             by_oracle: dict[str, list[dict[str, Any]]] = {}
             for r in row["oracle_results"]:

@@ -56,6 +56,10 @@ JUNIT_NAME = "junit.xml"
 # Suite scenarios evaluated per batch: small enough for a progress bar that moves, large enough
 # to share the simulator's per-step overhead (a suite is tens of files).
 SUITE_CHUNK = 64
+# With suite_mcap most-severe, each suite chunk records its this many most severe runs: the five
+# suites' 5 each were 5.1 MB a night (the paper's long runs ~0.35 MB each), a quarter of the
+# night's 20 MB; the others are recorded on demand (`mvff record`).
+SUITE_MCAP_WORST_N = 2
 
 
 @dataclass(frozen=True)
@@ -123,7 +127,8 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
                             metrics=RunColumns.from_rows(result.run_rows()[:1]).metrics,
                             oracles=tuple(o.name.value for o in default_oracles())))
                     stored = store_batch(night_dir, dataset, result, campaign=suite.campaign,
-                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap,
+                                         worst_n=SUITE_MCAP_WORST_N)
                     if stored.runs_skipped:
                         print(f"mvff nightly: {suite.name}: skipped {stored.runs_skipped} run(s) already stored: "
                               f"{SKIP_REASON}", file=sys.stderr)
