@@ -43,7 +43,7 @@ class NightlyConfig:
     navigator: None = each scenario's own navigator (mvff for the generated campaign); else
         every run uses this one (to measure another navigator against the baseline).
     workers: the generated campaign's worker processes (None = its default, harness.campaign).
-    suite_mcap: MOST_SEVERE: each chunk of a suite records its 2 most severe runs (every suite
+    suite_mcap: MOST_SEVERE: each chunk of a suite records its most severe run (every suite
         run recorded was 29 MB a night, the paper's long runs 22 MB of it); the generated campaign
         records its 10 most severe runs (harness.campaign.CampaignConfig.mcap). Any other stored
         run is recorded later with `mvff record`.

@@ -8,7 +8,8 @@ the failing runs and names the GENERATED_WORST_N worst of them (smallest margin)
 scenario and oracle, a 10,000-encounter night's file was 16 MB (102,186 testcases), most of a
 night's storage budget; every run's results stay in the runs table and the report. A last suite,
 `baseline`, has one testcase per scenario compared with the baseline, failing on a new failure
-or a metric beyond its tolerance, so a CI view shows regressions apart from known failures.
+or a metric beyond its tolerance, so a CI view shows regressions apart from known failures (the
+generated scenarios without regression pass as one testcase).
 """
 
 from __future__ import annotations
@@ -159,13 +160,23 @@ def junit_xml(stored: StoredRuns, comparison: Comparison, groups: Mapping[str, s
         failing: dict[str, list] = {}
         for c in comparison.failing:
             failing.setdefault(c.key, []).append(c)
-        present = {entry_key(groups.get(c, c), s) for c, s in zip(stored.runs["campaign"], stored.runs["scenario_id"])}
-        for key in sorted(present):
+        present = {(groups.get(c, c), entry_key(groups.get(c, c), s))
+                   for c, s in zip(stored.runs["campaign"], stored.runs["scenario_id"])}
+        unchanged_generated = 0
+        for group, key in sorted(present, key=lambda gk: gk[1]):
+            if group == GENERATED_GROUP and key not in failing:
+                unchanged_generated += 1      # counted in one testcase below
+                continue
             case = ET.SubElement(suite, "testcase", classname="baseline", name=key, time="0")
             if key in failing:
                 lines = [f"{c.kind.value}: {c.describe()}" for c in failing[key]]
                 failure = ET.SubElement(case, "failure", message=lines[0], type="regression")
                 failure.text = "\n".join(lines)
+        if unchanged_generated:
+            # A generated scenario without regression is one of many: they pass as one testcase
+            # (10,000 of them were 0.9 MB a night); each regression stays a testcase of its own.
+            ET.SubElement(suite, "testcase", classname="baseline",
+                          name=f"{GENERATED_GROUP}: {unchanged_generated} scenario(s) without regression", time="0")
         for i, n in enumerate(_finish(suite)):
             total[i] += n
     root.set("tests", str(total[0]))

@@ -56,10 +56,10 @@ JUNIT_NAME = "junit.xml"
 # Suite scenarios evaluated per batch: small enough for a progress bar that moves, large enough
 # to share the simulator's per-step overhead (a suite is tens of files).
 SUITE_CHUNK = 64
-# With suite_mcap most-severe, each suite chunk records its this many most severe runs: the five
-# suites' 5 each were 5.1 MB a night (the paper's long runs ~0.35 MB each), a quarter of the
-# night's 20 MB; the others are recorded on demand (`mvff record`).
-SUITE_MCAP_WORST_N = 2
+# With suite_mcap most-severe, each suite chunk records its most severe run: the five suites' 5
+# each were 5.1 MB a night, 2 each 2.1 MB (the paper's long runs ~0.35 MB each), of the night's
+# 20 MB; the others are recorded on demand (`mvff record`).
+SUITE_MCAP_WORST_N = 1
 
 
 @dataclass(frozen=True)

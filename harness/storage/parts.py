@@ -21,9 +21,9 @@ from harness.storage.schema import categorical_columns, float_columns
 PART_SUFFIX = ".parquet"
 # zstd level 3 is the library default: the REFERENCE.md section 6 sizes were measured with it.
 ZSTD_LEVEL = 3
-# A compaction writes each file once, for keeps: level 9 took 0.4 CPU s against level 3's 0.5 s
-# on a 2,000-run campaign's tables and gave 9 % smaller runs, 3-5 % smaller steps tables.
-COMPACT_ZSTD_LEVEL = 9
+# A compaction writes each file once, for keeps. On a 10,000-encounter night's tables (13.8 MB
+# at level 9 in 1.6 CPU s): level 15 13.3 MB in 5.4 s, level 19 12.7 MB in 26.6 s.
+COMPACT_ZSTD_LEVEL = 15
 
 
 def is_visible(name: str) -> bool:

@@ -54,3 +54,27 @@ def test_generated_campaign_has_one_testcase_per_oracle_naming_its_worst_runs():
     assert [(c.get("classname"), c.get("name")) for c in paper] == [
         ("suite-paper.paper-a", "no-collision"), ("suite-paper.paper-a", "goal-reached")]
     assert root.get("tests") == "4" and root.get("failures") == "2"
+
+
+def test_baseline_suite_keeps_each_regression_and_counts_the_unchanged_generated_scenarios():
+    from harness.nightly.baseline import entry_key
+    from harness.nightly.compare import BaselineStatus, Change, ChangeKind, Comparison
+
+    n = 30
+    groups = {"nightly-s0-n30": GENERATED_GROUP, "suite-paper": "suite-paper"}
+    regressed = Change(kind=ChangeKind.NEW_FAILURE, key=entry_key(GENERATED_GROUP, "gen-003"),
+                       campaign="nightly-s0-n30", scenario_id="gen-003", run_id="gen-003~x", baseline_run_id="gen-003~x",
+                       item="no-collision", before=True, after=False)
+    comparison = Comparison(status=BaselineStatus.COMPARED, baseline_path="b.json", changes=[regressed],
+                            n_compared=n + 1)
+    root = ET.fromstring(junit_xml(_stored(n), comparison, groups))
+    baseline = {s.get("name"): s for s in root.findall("testsuite")}["baseline"]
+    cases = {c.get("name"): c for c in baseline.findall("testcase")}
+    assert set(cases) == {entry_key(GENERATED_GROUP, "gen-003"), entry_key("suite-paper", "paper-a"),
+                          f"{GENERATED_GROUP}: {n - 1} scenario(s) without regression"}
+    assert "no-collision: pass -> fail" in cases[entry_key(GENERATED_GROUP, "gen-003")].find("failure").text
+    assert cases[entry_key("suite-paper", "paper-a")].find("failure") is None
+    assert baseline.get("tests") == "3" and baseline.get("failures") == "1"
+    # the regression is also counted apart from the known failures in the campaign's testcase
+    generated = {c.get("name"): c for c in root.findall("testsuite")[0].findall("testcase")}
+    assert f"({n // 3 - 1} known: not new against the baseline)" in generated["no-collision"].find("failure").get("message")
