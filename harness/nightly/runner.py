@@ -56,6 +56,10 @@ JUNIT_NAME = "junit.xml"
 # Suite scenarios evaluated per batch: small enough for a progress bar that moves, large enough
 # to share the simulator's per-step overhead (a suite is tens of files).
 SUITE_CHUNK = 64
+# With suite_mcap most-severe, each suite chunk records its most severe run: the five suites' 5
+# each were 5.1 MB a night, 2 each 2.1 MB (the paper's long runs ~0.35 MB each), of the night's
+# 20 MB; the others are recorded on demand (`mvff record`).
+SUITE_MCAP_WORST_N = 1
 
 
 @dataclass(frozen=True)
@@ -123,7 +127,8 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
                             metrics=RunColumns.from_rows(result.run_rows()[:1]).metrics,
                             oracles=tuple(o.name.value for o in default_oracles())))
                     stored = store_batch(night_dir, dataset, result, campaign=suite.campaign,
-                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap)
+                                         part_name=f"{suite.name}-{a // SUITE_CHUNK:04d}", mcap=config.suite_mcap,
+                                         worst_n=SUITE_MCAP_WORST_N)
                     if stored.runs_skipped:
                         print(f"mvff nightly: {suite.name}: skipped {stored.runs_skipped} run(s) already stored: "
                               f"{SKIP_REASON}", file=sys.stderr)
@@ -167,6 +172,16 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
                            n_scenarios=len(result.summaries), seed=config.seed)]
 
 
+def _compact(night_dir: Path) -> None:
+    """The night's many part files (one per work unit, table and partition) as one per table and
+    partition (harness.nightly.gc.compact_night), said on stderr."""
+    from harness.nightly.gc import compact_night
+
+    done = compact_night(night_dir)
+    print(f"mvff nightly: compacted the night's tables: {done.parts_before} part file(s), "
+          f"{done.bytes_before / 1e6:.1f} MB -> {done.parts_after}, {done.bytes_after / 1e6:.1f} MB", file=sys.stderr)
+
+
 def _label_witnesses(night_dir: Path, config: NightlyConfig) -> None:
     """Witness labels on the night's failed runs (every campaign), stored beside them."""
     from harness.witness.label import summary_lines
@@ -205,6 +220,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = _run_suites(night_dir, suites, ctx, config) if suites else []
     records += _run_generated(night_dir, config, ctx_factory)
     _label_witnesses(night_dir, config)
+    _compact(night_dir)
 
     # From here on only stored runs are read.
     stored = load_stored_runs(night_dir)
