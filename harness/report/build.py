@@ -44,6 +44,7 @@ from harness.nightly.junit import describe_failure
 from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
 from harness.oracles import OracleConfig, default_oracle_config
 from harness.report import figures
+from harness.report.failure_maps import failure_map_section
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories, scenario_of_row
@@ -578,6 +579,7 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
         _distributions_section(stored, oracles),
         _worst_section(stored, run_dir, out_dir, reruns, config),
         _failed_section(stored, run_dir, out_dir, reruns, config),
+        failure_map_section(stored),  # harness.search's failure map (issue 28), a section of its own
     ]
     if manifest is not None:
         body.append(_history_section(history, manifest.night_id))

@@ -140,3 +140,45 @@ def write_search_map(result) -> Path:
     frame = pd.read_parquet(out / TRIALS_PARQUET)
     points = search_points(frame)
     return write_failure_map(out / MAP_NAME, points, f"search {result.config.name}", marked=points)
+
+
+def stored_points(runs) -> list[MapPoint]:
+    """Points of stored runs (a runs frame with scenario_json, oracle_results and campaign, as
+    `harness.storage.runs.load_stored_runs` gives it): the geometry at the start of each run,
+    the type by the classifier, the run's severity label; runs of a `search-` campaign count as
+    searched."""
+    from harness.encounters import classify, decode_codes, relative_bearings
+    from harness.severity import run_severity
+    from harness.storage.runs import navigator_labels
+
+    if not len(runs):
+        return []
+    labels = navigator_labels(runs)
+    out: list[MapPoint] = []
+    for (_, row), nav in zip(runs.iterrows(), labels):
+        data = json.loads(row["scenario_json"])
+        own = data["own_ship"]
+        obstacles = data.get("obstacles") or []
+        if not obstacles:
+            continue
+        static = np.array([o.get("kind") == "static" for o in obstacles])
+        course = np.array([0.0 if o.get("course_deg") is None else float(o["course_deg"]) for o in obstacles])
+        speed = np.array([float(o.get("speed_kn") or 0.0) for o in obstacles])
+        north = np.array([float(o["north_nm"]) for o in obstacles])
+        east = np.array([float(o["east_nm"]) for o in obstacles])
+        codes = classify(own["north_nm"], own["east_nm"], own["heading_deg"], own["speed_kn"],
+                         north, east, course, speed, static)
+        beta, _ = relative_bearings(own["north_nm"], own["east_nm"], own["heading_deg"], north, east, course)
+        label = run_severity(row["oracle_results"]).label
+        searched = str(row["campaign"]).startswith("search-")
+        for typ, b, c, s in zip(decode_codes(codes), np.atleast_1d(beta), course, static):
+            out.append(MapPoint(str(nav), "static" if s else str(typ), _signed(float(b)),
+                                None if s else _signed(float(c) - float(own["heading_deg"])), label, searched))
+    return out
+
+
+def stored_map_figure(runs, title: str) -> Figure:
+    """The map of stored runs, searched runs' failures crossed."""
+    points = stored_points(runs)
+    return failure_map_figure([p for p in points if not p.searched] or points, title,
+                              marked=[p for p in points if p.searched])
