@@ -192,6 +192,15 @@ def shrink_failure(encounter: Encounter, navigator: str, oracle: str, ctx: Harne
     return ShrinkResult(final, oracle, rounds, runs)
 
 
+def failing_oracle_to_keep(deciding: str | None, failed: Sequence[str]) -> str:
+    """The oracle a shrunk failure must keep failing: the run's deciding oracle (harness.severity)
+    when it failed; for a near miss (no-collision passed) min-passing-distance, else the first
+    failed oracle."""
+    if deciding in failed:
+        return deciding
+    return "min-passing-distance" if "min-passing-distance" in failed else sorted(failed)[0]
+
+
 def regression_id(navigator: str, encounter: Encounter, oracle: str) -> str:
     return f"search-{navigator}-{encounter.label}-{oracle}"
 
@@ -212,9 +221,10 @@ def promote_search_failures(result, directory: Path, ctx: HarnessContext) -> lis
             lines.append(f"{nav}: no failure to promote")
             continue
         trial, sev = worst
-        shrunk = shrink_failure(trial.encounter, nav, sev.oracle, ctx, result.config.generation)
+        oracle = failing_oracle_to_keep(sev.oracle, trial.failed_oracles)
+        shrunk = shrink_failure(trial.encounter, nav, oracle, ctx, result.config.generation)
         lines.append(promote_one(shrunk, nav, ctx, Path(directory),
-                                 f"mvff search {result.config.name} trial {trial.number} (shrunk for {sev.oracle})"))
+                                 f"mvff search {result.config.name} trial {trial.number} (shrunk for {oracle})"))
     return lines
 
 
@@ -234,3 +244,73 @@ def promote_one(shrunk: ShrinkResult, navigator: str, ctx: HarnessContext, direc
                 f"({shrunk.rounds} rounds, {shrunk.runs} runs)")
     return (f"{navigator}: promoted {path} ({shrunk.oracle} fails; shrunk in {shrunk.rounds} round(s), "
             f"{shrunk.runs} run(s)): {scenario.description}")
+
+
+def promote_stored_failures(search_dir: Path, directory: Path, ctx: HarnessContext,
+                            navigators: tuple[str, ...] | None = None) -> list[str]:
+    """`promote_search_failures` for a stored search (its search.json and trials.parquet): the
+    encounters are rebuilt from the stored parameters (`harness.search.space.encounter_of`)."""
+    import json
+
+    import pandas as pd
+
+    from harness.search.runner import SEARCH_JSON, TRIALS_PARQUET
+    from harness.search.space import encounter_of
+
+    search_dir = Path(search_dir)
+    try:
+        meta = json.loads((search_dir / SEARCH_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(str(search_dir / SEARCH_JSON), "<file>", "the search.json of an mvff search --out DIR",
+                         str(exc)) from None
+    if meta.get("realism") is not None:
+        return ["not promoted: shrinking works on the encounter alone, and this search drew realism factors"]
+    config = GenerationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in meta["generation"].items()})
+    frame = pd.read_parquet(search_dir / TRIALS_PARQUET)
+    lines = []
+    for nav in navigators or tuple(meta["navigators"]):
+        from mvff.navigators.registry import resolve_navigator
+
+        rows = frame[(frame["navigator"] == resolve_navigator(nav).name) & ~frame["passed"]]
+        rows = rows[rows["severity_rank"].notna()]
+        if not len(rows):
+            lines.append(f"{nav}: no failure to promote")
+            continue
+        ranked = rows.assign(_ratio=rows["severity_ratio"].fillna(float("inf"))).sort_values(
+            ["severity_rank", "_ratio", "trial"], kind="stable")
+        row = ranked.iloc[0]
+        params = json.loads(row["params_json"])
+        encounter = encounter_of(params, config)
+        failed = json.loads(row["failed_oracles"])
+        # the deciding oracle of the run's severity: collision -> no-collision
+        label = str(row["severity_label"])
+        oracle = "no-collision" if label in ("collision",) else label.removeprefix("failed ")
+        oracle = failing_oracle_to_keep(oracle, failed)
+        shrunk = shrink_failure(encounter, nav, oracle, ctx, config)
+        lines.append(promote_one(shrunk, nav, ctx, Path(directory),
+                                 f"mvff search {meta['name']} trial {int(row['trial'])} (shrunk for {oracle})"))
+    return lines
+
+
+def main(argv=None) -> int:
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="python -m harness.search.shrink",
+                                     description="Shrink and promote the most severe failure of stored searches.")
+    parser.add_argument("searches", nargs="+", type=Path, metavar="SEARCH_DIR")
+    parser.add_argument("--into", type=Path, required=True, metavar="DIR", help="regressions folder")
+    args = parser.parse_args(argv)
+    try:
+        ctx = HarnessContext.default()
+        for d in args.searches:
+            for line in promote_stored_failures(d, args.into, ctx):
+                print(line)
+        return 0
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
