@@ -105,3 +105,18 @@ def test_oracle_objective_is_the_oracle_margin_and_not_applicable_scores_one():
 def test_bad_configuration_is_an_input_error(bad):
     with pytest.raises(InputError):
         _config(**bad)
+
+
+def test_command_stores_trials_and_map_and_exit_codes(tmp_path, capsys):
+    from harness.cli import main
+
+    out = tmp_path / "s"
+    code = main(["search", "--navigator", "track-keeping", "--budget", "4", "--population", "2",
+                 "--types", "crossing-give-way", "--out", str(out)])
+    printed = capsys.readouterr().out
+    # track keeping never gives way: every crossing-give-way run fails, so exit 1
+    assert code == 1 and "track-keeping: 4 of 4 run(s) failed" in printed
+    assert (out / "failure_map.svg").read_text().startswith("<?xml")
+    assert len(pd.read_parquet(out / TRIALS_PARQUET)) == 4
+    assert main(["search", "--navigator", "mvff", "--budget", "4", "--objective", "nope"]) == 2
+    assert main(["borders", "--navigator", "mvff", "--per-side", "0"]) == 2
