@@ -139,7 +139,7 @@ def write_search_map(result) -> Path:
     out = result.config.out
     frame = pd.read_parquet(out / TRIALS_PARQUET)
     points = search_points(frame)
-    return write_failure_map(out / MAP_NAME, points, f"search {result.config.name}", marked=points)
+    return write_failure_map(out / MAP_NAME, points, f"search {result.config.name} (every point searched)")
 
 
 def stored_points(runs) -> list[MapPoint]:
