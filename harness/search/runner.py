@@ -38,6 +38,7 @@ import dataclasses
 import hashlib
 import json
 import os
+import time
 import warnings
 import zlib
 from collections.abc import Callable, Sequence
@@ -170,6 +171,7 @@ class SearchResult:
     trials: tuple[Trial, ...]
     runs_written: int
     runs_skipped: int
+    sampler_cpu_s: float = 0.0      # not part of the fingerprint: a measurement
 
     def of(self, navigator: str) -> list[Trial]:
         name = resolve_navigator(navigator).name
@@ -322,11 +324,16 @@ def run_search(config: SearchConfig, ctx_factory: Callable[[], HarnessContext] =
     near_miss = config.oracles.score.near_miss_dist_nm
     trials: list[Trial] = []
     written = skipped = 0
+    # CPU seconds of this process spent asking and telling the sampler and building the scenarios
+    # of each generation (the rest is simulation and judging, in this process or the workers):
+    # reported in search.json, never asserted.
+    sampler_cpu_s = 0.0
     owner, pool = _make_pool(config)
     try:
         for g in range(config.n_generations):
             size = min(config.population, config.budget - g * config.population)
             batches, asked = [], []
+            t0 = time.process_time()
             for v, nav in enumerate(config.navigators):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
@@ -338,7 +345,9 @@ def run_search(config: SearchConfig, ctx_factory: Callable[[], HarnessContext] =
                                   for e, n, val in zip(encounters, numbers, values))
                 batches.append(SearchBatch(v, nav, g, numbers, tuple(val["kind"] for val in values), scenarios))
                 asked.append((nav, ots, values, encounters))
+            sampler_cpu_s += time.process_time() - t0
             outcomes = _execute(config, batches, ctx_factory, pool)
+            t0 = time.process_time()
             for (nav, ots, values, encounters), outcome in zip(asked, outcomes):
                 written += outcome.written
                 skipped += outcome.skipped
@@ -347,6 +356,7 @@ def run_search(config: SearchConfig, ctx_factory: Callable[[], HarnessContext] =
                     value = objective_value(config.objective, odicts, near_miss)
                     studies[nav].tell(ot, value)
                     trials.append(Trial(summ.navigator, ot.number, g, val["kind"], val, enc, value, summ))
+            sampler_cpu_s += time.process_time() - t0
             if progress is not None:
                 done = (g + 1) * config.population if g + 1 < config.n_generations else config.budget
                 progress(f"generation {g + 1}/{config.n_generations}: {done} run(s) per navigator")
@@ -356,7 +366,7 @@ def run_search(config: SearchConfig, ctx_factory: Callable[[], HarnessContext] =
                 owner.close()
             else:
                 owner.shutdown(wait=True, cancel_futures=True)
-    result = SearchResult(config, tuple(trials), written, skipped)
+    result = SearchResult(config, tuple(trials), written, skipped, sampler_cpu_s)
     if config.out is not None:
         write_search_output(result)
     return result
@@ -399,4 +409,5 @@ def write_search_output(result: SearchResult) -> None:
     frame = pd.DataFrame(trial_rows(result.trials))
     atomic_write_via_path(out / TRIALS_PARQUET, lambda p: frame.to_parquet(p, index=False))
     write_json_atomic(out / SEARCH_JSON, {**result.config.describe(), "fingerprint": result.fingerprint(),
-                                          "trials": len(result.trials)})
+                                          "trials": len(result.trials),
+                                          "sampler_cpu_s": round(result.sampler_cpu_s, 2)})
