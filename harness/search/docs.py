@@ -108,8 +108,8 @@ def _maps(nav: str, search_dir: Path, random_dir: Path, figures: Path, rel: str,
     searched = search_points(trials)
     random_points = stored_points(load_stored_runs(random_dir).runs)
     random_points = [p for p in random_points if p.navigator == nav]
-    a = write_failure_map(figures / f"search-map-{nav}-n{runs}.svg", searched, f"{nav}: search (every point searched)")
-    b = write_failure_map(figures / f"random-map-{nav}-n{runs}.svg", random_points, f"{nav}: random campaign, searched "
+    a = write_failure_map(figures / f"search-map-{nav}-n{runs}.png", searched, f"{nav}: search (every point searched)")
+    b = write_failure_map(figures / f"random-map-{nav}-n{runs}.png", random_points, f"{nav}: random campaign, searched "
                           "failures crossed", marked=[p for p in searched if p.navigator == nav])
     return [f"![{nav} search failure map]({rel}/{a.name})", "", f"![{nav} random failure map]({rel}/{b.name})", ""]
 

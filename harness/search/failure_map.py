@@ -120,9 +120,16 @@ def failure_map_figure(points: Sequence[MapPoint], title: str, marked: Sequence[
 
 
 def write_failure_map(path: Path, points: Sequence[MapPoint], title: str, marked: Sequence[MapPoint] = ()) -> Path:
-    """The map as a standalone SVG file, written atomically."""
-    from harness.atomic_files import write_text_atomic
+    """The map as a standalone file, written atomically: SVG, or PNG (100 dpi) for a path
+    ending in .png (docs: a map of thousands of points is ~1 MB as SVG, ~0.1 MB as PNG)."""
+    from harness.atomic_files import write_bytes_atomic, write_text_atomic
 
+    if Path(path).suffix == ".png":
+        raw = io.BytesIO()
+        with rc_context(_RC):
+            failure_map_figure(points, title, marked).savefig(raw, format="png", dpi=100,
+                                                              metadata={"Software": None})
+        return write_bytes_atomic(Path(path), raw.getvalue())
     buf = io.StringIO()
     with rc_context(_RC):
         failure_map_figure(points, title, marked).savefig(
