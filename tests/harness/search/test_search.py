@@ -120,3 +120,13 @@ def test_command_stores_trials_and_map_and_exit_codes(tmp_path, capsys):
     assert len(pd.read_parquet(out / TRIALS_PARQUET)) == 4
     assert main(["search", "--navigator", "mvff", "--budget", "4", "--objective", "nope"]) == 2
     assert main(["borders", "--navigator", "mvff", "--per-side", "0"]) == 2
+
+
+def test_dask_local_cluster_gives_the_same_search(one_worker, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        result = run_search(_config(scheduler=cluster.scheduler_address, out=tmp_path))
+    assert _table(result) == _table(one_worker)
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / TRIALS_PARQUET),
+                                  pd.read_parquet(one_worker.config.out / TRIALS_PARQUET))
