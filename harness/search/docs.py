@@ -72,7 +72,9 @@ def _pair_section(nav: str, search_dir: Path, random_dir: Path) -> tuple[list[st
     s_name, s_runs = stored_summaries(search_dir, nav)
     r_name, r_runs = stored_summaries(random_dir, nav)
     s, r = count_findings(s_runs), count_findings(r_runs)
-    lines = [f"### {nav}: search `{s_name}` against random `{r_name}`", "",
+    partial = "" if (Path(search_dir) / "trials.parquet").exists() else \
+        f" (unfinished search: the {len(s_runs)} runs stored when this page was generated)"
+    lines = [f"### {nav}: search `{s_name}` against random `{r_name}`{partial}", "",
              "| | search | random | search / random (per run) |", "|---|---:|---:|---:|",
              f"| runs | {s.runs} | {r.runs} | |",
              f"| failed runs (any oracle) | {_rate(s, s.failed_runs)} | {_rate(r, r.failed_runs)} | "
@@ -104,6 +106,8 @@ def _maps(nav: str, search_dir: Path, random_dir: Path, figures: Path, rel: str,
     from harness.search.runner import TRIALS_PARQUET
     from harness.storage.runs import load_stored_runs
 
+    if not (Path(search_dir) / TRIALS_PARQUET).exists():
+        return [f"(no failure map: {nav}'s search had not finished, its trials.parquet is written at the end)", ""]
     trials = pd.read_parquet(Path(search_dir) / TRIALS_PARQUET)
     searched = search_points(trials)
     random_points = stored_points(load_stored_runs(random_dir).runs)
