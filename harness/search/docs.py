@@ -131,6 +131,8 @@ def main(argv=None) -> int:
     parser.add_argument("--borders", type=Path, metavar="DIR", help="an mvff borders --out directory")
     parser.add_argument("--time-log", nargs=2, action="append", default=[], metavar=("LABEL", "FILE"))
     parser.add_argument("--command", action="append", default=[], metavar="TEXT", help="a command that was run")
+    parser.add_argument("--sampler-bench", type=Path, metavar="FILE",
+                        help="the table printed by python -m benchmarks.search_sampler")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
     try:
@@ -163,6 +165,13 @@ def main(argv=None) -> int:
                 cpu = _cpu_s(Path(path))
                 lines.append(f"| {label} | {'-' if cpu is None else f'{cpu:.1f}'} |")
             lines.append("")
+        if args.sampler_bench is not None:
+            lines += ["## What the search's CPU goes to", "",
+                      "`python -m benchmarks.search_sampler` (the sampler alone: asking, building the encounters and "
+                      "telling a pseudo-random value, no simulation; both samplers in one run). TPE's cost per "
+                      "trial grows with the trials it has seen, so at 2,000 runs it, not the simulator, is most of "
+                      "a search's CPU (compare the CPU table above with the random campaign's).", "",
+                      args.sampler_bench.read_text(encoding="utf-8").strip(), ""]
         if args.borders is not None:
             table = (args.borders / "borders.md").read_text(encoding="utf-8")
             lines += ["## Verdicts on both sides of each role border", "",

@@ -92,7 +92,9 @@ def _build(p: _Params, config: GenerationConfig) -> Encounter | None:
         return None
     if not config.own_speed_kn[0] <= p.own_speed_kn <= config.own_speed_kn[1]:
         return None
-    if any(not config.tcpa_min[0] <= t.tcpa_min <= config.tcpa_min[1] for t in p.targets):
+    # TCPA only from below: construct_target raises a TCPA to reach min_range_nm, so a found
+    # failure may hold one above the drawn range.
+    if any(t.tcpa_min < config.tcpa_min[0] for t in p.targets):
         return None
     return Encounter(0.0, 0.0, p.own_heading_deg % 360.0, p.own_speed_kn, targets)
 
