@@ -43,6 +43,7 @@ from harness.nightly.compare import BaselineStatus, ChangeKind, Comparison
 from harness.nightly.manifest import MANIFEST_NAME, HistoryEntry, NightManifest, headline_of, list_nights, load_manifest
 from harness.oracles import OracleConfig, default_oracle_config
 from harness.report import explore, figures
+from harness.report.failure_maps import failure_map_section
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
 from harness.report.navigators import Navigators
 from harness.report.trend import oracle_trend_svgs
@@ -634,6 +635,7 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None, *, stor
         _worst_section(stored, run_dir, out_dir, reruns, config),
         explore.cards_section(views, run_dir, out_dir, reruns.command, navigators.circle_nm, config.max_listed,
                               has_recordings),
+        failure_map_section(stored),  # harness.search's failure map (issue 28), a section of its own
     ]
     if manifest is not None:
         body.append(_history_section(history, manifest.night_id))
