@@ -149,6 +149,21 @@ def write_search_map(result) -> Path:
     return write_failure_map(out / MAP_NAME, points, f"search {result.config.name} (every point searched)")
 
 
+def _start(o: dict) -> tuple[float, float, float, float]:
+    """An obstacle's start (north_nm, east_nm, course_deg, speed_kn) as mvff.scenario reads it: a
+    routed obstacle starts at its first route point, heading along its first leg."""
+    route = o.get("route")
+    if route:
+        a, b = route[0], route[1]
+        course = float(np.degrees(np.arctan2(float(b["east_nm"]) - float(a["east_nm"]),
+                                             float(b["north_nm"]) - float(a["north_nm"])))) % 360.0
+        speed = a.get("speed_kn") if a.get("speed_kn") is not None else o.get("speed_kn")
+        return float(a["north_nm"]), float(a["east_nm"]), course, float(speed or 0.0)
+    course = o.get("course_deg")
+    return (float(o["north_nm"]), float(o["east_nm"]), 0.0 if course is None else float(course),
+            float(o.get("speed_kn") or 0.0))
+
+
 def stored_points(runs) -> list[MapPoint]:
     """Points of stored runs (a runs frame with scenario_json, oracle_results and campaign, as
     `harness.storage.runs.load_stored_runs` gives it): the geometry at the start of each run,
@@ -169,10 +184,11 @@ def stored_points(runs) -> list[MapPoint]:
         if not obstacles:
             continue
         static = np.array([o.get("kind") == "static" for o in obstacles])
-        course = np.array([0.0 if o.get("course_deg") is None else float(o["course_deg"]) for o in obstacles])
-        speed = np.array([float(o.get("speed_kn") or 0.0) for o in obstacles])
-        north = np.array([float(o["north_nm"]) for o in obstacles])
-        east = np.array([float(o["east_nm"]) for o in obstacles])
+        starts = [_start(o) for o in obstacles]
+        north = np.array([st[0] for st in starts])
+        east = np.array([st[1] for st in starts])
+        course = np.array([st[2] for st in starts])
+        speed = np.array([st[3] for st in starts])
         codes = classify(own["north_nm"], own["east_nm"], own["heading_deg"], own["speed_kn"],
                          north, east, course, speed, static)
         beta, _ = relative_bearings(own["north_nm"], own["east_nm"], own["heading_deg"], north, east, course)
