@@ -37,7 +37,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("pipeline", ("harness.pipeline",)),
     ("storage, paper, regressions", ("harness.storage", "harness.paper", "harness.regressions")),
     ("campaign, tracks", ("harness.campaign", "harness.tracks")),
-    ("ais, interop, witness", ("harness.ais", "harness.interop", "harness.witness")),
+    ("ais, interop, witness, search", ("harness.ais", "harness.interop", "harness.witness", "harness.search")),
     ("inputs", ("harness.inputs",)),
     ("api, nightly", ("harness.api", "harness.nightly")),
     ("report", ("harness.report",)),

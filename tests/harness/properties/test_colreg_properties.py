@@ -145,6 +145,13 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "vessel 5.04 nm away at bearing 341.3 deg (relative course 5.2 deg, DCPA +0.43 nm, TCPA 74.2 min); "
         "passes at {min_dist_nm:.3f} nm",
         actual=(0.0, 0.001, MIN), t_min=(71.2, 0.05, MIN), min_dist_nm=(1.164, 0.001, NM)),
+    # Found when generator version 3 gave own ship a 15 min goal slack (docs/witness.md): the
+    # strategies' runs last longer, past the slow overtaking's close quarters.
+    (ET.OVERTAKING_GIVE_WAY, ON.NO_COLLISION): _m(
+        "collides, minimum range {actual:.3f} nm at t {t_min:.1f} min: own 13.1 kn overtaking an 8.8 kn vessel "
+        "5.05 nm away at bearing 339.6 deg (relative course 14.2 deg, DCPA -0.43 nm, TCPA 59.7 min); "
+        "the committed regression of this case (an earlier failure) passes",
+        actual=(0.0830, 0.001, NM), t_min=(63.2, 0.05, MIN)),
     (ET.CROSSING_STAND_ON, ON.NO_COLLISION): _m(
         "manoeuvres as stand-on vessel and collides: minimum range {actual:.3f} nm at t {t_min:.1f} min "
         "with a 19.6 kn target from port, own 15.7 kn, DCPA -0.46 nm",
@@ -161,6 +168,11 @@ KNOWN_FAILURES: dict[tuple[EncounterType, OracleName], Measured] = {
         "passes at {actual:.3f} nm (< 0.5) at t {t_min:.1f} min: own 11.9 kn overtaken by a 19.4 kn vessel "
         "5.04 nm away at bearing 150.1 deg (relative course 349.7 deg, DCPA +0.36 nm, TCPA 37.8 min)",
         actual=(0.112, 0.001, NM), t_min=(30.6, 0.05, MIN)),
+    (ET.OVERTAKING_STAND_ON, ON.NO_COLLISION): _m(
+        "collides, minimum range {actual:.3f} nm at t {t_min:.1f} min: own 11.9 kn overtaken by a 19.4 kn vessel "
+        "5.04 nm away at bearing 150.1 deg (relative course 349.7 deg, DCPA +0.36 nm, TCPA 37.8 min); "
+        "the committed regression of this case (an earlier failure) passes",
+        actual=(0.0717, 0.001, NM), t_min=(34.0, 0.05, MIN)),
     (ET.OVERTAKING_STAND_ON, ON.STAND_ON_COURSE): _m(
         "heading change {actual:.2f} deg (> 5) at t {t_min:.1f} min while being overtaken by a 22.5 kn "
         "vessel from 144.7 deg relative (DCPA +0.43 nm); then collides at {min_dist_nm:.3f} nm",
