@@ -258,6 +258,29 @@ def _witness_tracks(run_dir: Path, rows: Sequence[dict[str, Any]]) -> tuple[dict
     return out, problems
 
 
+def _resimulated_tracks(run_dir: Path, views: Sequence[RunView]
+                        ) -> tuple[dict[tuple[str, str], tuple[Track, tuple[np.ndarray, dict]]], dict[str, str]]:
+    """Track and diagnostics of each run simulated again (harness.storage.record.resimulate_stored:
+    the run's identity and trajectory digest checked); and run id -> why a run is not drawn."""
+    if not views:
+        return {}, {}
+    from harness.storage.record import resimulate_stored
+
+    done, problems = resimulate_stored(run_dir, [v.row for v in views])
+    out = {}
+    for run in done:
+        traj, k = run.result.trajectory, run.index
+        track = Track.of(traj, k)
+        keep = traj.t_min <= float(traj.end_time_min()[k]) + 1e-9
+        series = {"psi_ca_deg (command offset)": traj.psi_ca_deg[k, keep],
+                  "speed_cmd_kn": (traj.speed_cmd_kn[k, keep] if traj.speed_cmd_kn is not None
+                                   else np.full(int(keep.sum()), np.nan))}
+        series |= {name: np.asarray(v[k, keep], dtype=float) for name, v in traj.diagnostics.items()
+                   if np.isfinite(np.asarray(v[k, keep], dtype=float)).any()}
+        out[(str(run.row["campaign"]), str(run.row["run_id"]))] = (track, (traj.t_min[keep], series))
+    return out, {run_id: str(err) for run_id, err in problems.items()}
+
+
 def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun: Callable[[dict], Raw],
                   overlay_radius: Callable[[dict], float | None], max_cards: int, has_recordings: bool) -> str:
     """A closed <details> card per failed run (the max_cards most severe), from its stored steps."""
@@ -271,6 +294,12 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
             for k, key in enumerate(batch.keys):
                 tracks[key] = Track.of(batch.trajectory, k)
     diags = _diagnostics(run_dir, [v.key for v in kept])
+    # A run whose steps were not kept (campaign --steps) is drawn from a re-simulation, as
+    # `mvff record` writes its recording: only where the present code reproduces its stored
+    # trajectory digest; otherwise its card says why it is not drawn.
+    redrawn, not_drawn = _resimulated_tracks(run_dir, [v for v in shown if not bool(v.row.get("steps_kept", True))])
+    tracks |= {key: track for key, (track, _) in redrawn.items()}
+    diags |= {key: diag for key, (_, diag) in redrawn.items()}
     witnesses, problems = _witness_tracks(run_dir, [v.row for v in shown])
     by_scenario: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for v in views:
@@ -287,8 +316,9 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
             t, series = diags.get(v.key, (np.zeros(0), {}))
             diag = diagnostics_svg(t, series, title=f"diagnostics of {v.navigator}")
         else:
-            plot = ('<p class="muted">steps not stored for this run (campaign --steps); its recording '
-                    "holds the track.</p>")
+            why = not_drawn.get(r["run_id"])
+            plot = ('<p class="muted">steps not stored for this run (campaign --steps), and its re-simulation '
+                    f"is not drawn: {escape(str(why) if why else 'not re-simulated')}.</p>")
             diag = ""
         oracle_rows = [(x.get("rule") or "", x["name"], x.get("target") or "own ship", x.get("t_min"),
                         f"{fmt(finite_or_none(x.get('actual')), 4)} {x.get('units') or ''}", x.get("expected") or "",

@@ -110,15 +110,76 @@ def stored_runs(run_dir: Path, *, run_ids: Sequence[str] = (), where: str | None
     return rows
 
 
+@dataclass(frozen=True)
+class Resimulated:
+    """A stored run simulated again: run `index` of `result` (a pipeline BatchResult), checked
+    to have the stored run identity and trajectory digest."""
+
+    row: dict[str, Any]
+    result: Any
+    index: int
+
+
+def resimulate_stored(run_dir: Path, rows: Sequence[Mapping[str, Any]]
+                      ) -> tuple[list[Resimulated], dict[str, InputError]]:
+    """Simulate the given stored runs (rows with STORED_COLUMNS) again, batched per rule base and
+    oracle profile, in the context each names. A run whose identity or trajectory digest the
+    present code does not reproduce is not returned: it is in the second value (run id -> the
+    error naming it), never passed off as that run."""
+    from harness.pipeline import HarnessContext, evaluate_scenarios, run_id
+    from mvff.fuzzy.rulebase import load_rule_base
+    from mvff.scenario_io import scenario_from_dict
+    from mvff.sim import SimContext
+
+    run_dir = Path(run_dir)
+    done: list[Resimulated] = []
+    problems: dict[str, InputError] = {}
+    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
+    for row in rows:
+        row = dict(row)
+        if not isinstance(row.get("trajectory_digest"), str):
+            problems[row["run_id"]] = InputError(
+                f"run {row['run_id']}", "trajectory_digest", "a stored trajectory digest (runs stored before "
+                "storage format 4 have none, so a re-simulation cannot be checked)", None)
+            continue
+        groups.setdefault((row["rule_base"], row["oracles_name"], row["oracles_hash"]), []).append(row)
+    for (rule_base, oracles_name, oracles_hash), group in groups.items():
+        profile = stored_profile(run_dir, oracles_name, oracles_hash)
+        if profile is None:
+            raise InputError(str(run_dir), "oracles", f"the oracle profile {oracles_name} ({oracles_hash}) that "
+                             "judged the runs, kept under oracles/", "not there")
+        ctx = HarnessContext(sim=SimContext(rules=load_rule_base(rule_base)), oracles=profile)
+        scenarios, same = [], []
+        for r in group:
+            sc = scenario_from_dict(json.loads(r["scenario_json"]), f"run {r['run_id']}")
+            now = run_id(sc, ctx.sim.rule_base_of(sc).key, ctx.oracles.hash)
+            if now != r["run_id"]:
+                problems[r["run_id"]] = InputError(
+                    f"run {r['run_id']}", "run_id", "the same run identity from the present code (navigator "
+                    "version and params, rule base, oracle profile)", now)
+                continue
+            scenarios.append(sc)
+            same.append(r)
+        if not scenarios:
+            continue
+        for idx, result in evaluate_scenarios(scenarios, ctx):
+            digests = trajectory_digests(result.trajectory)
+            for i, k in enumerate(idx):
+                r = same[k]
+                if digests[i] != r["trajectory_digest"]:
+                    problems[r["run_id"]] = InputError(
+                        f"run {r['run_id']}", "trajectory_digest",
+                        f"the stored trajectory {r['trajectory_digest']} (the code that simulates the run has "
+                        "changed since it was stored: it cannot be shown from a re-simulation)", digests[i])
+                else:
+                    done.append(Resimulated(r, result, i))
+    return done, problems
+
+
 def record_stored(run_dir: Path, rows: pd.DataFrame) -> list[Recorded]:
     """Re-simulate the given stored runs (a frame of STORED_COLUMNS) and write their recordings;
     recordings on disk are kept. Refuses (InputError) a run whose identity or trajectory digest
-    the present code does not reproduce."""
-    from harness.pipeline import HarnessContext, evaluate_scenarios, run_id
-    from mvff.scenario_io import scenario_from_dict
-    from mvff.sim import SimContext
-    from mvff.fuzzy.rulebase import load_rule_base
-
+    the present code does not reproduce, before writing any."""
     run_dir = Path(run_dir)
     out: list[Recorded] = []
     todo = []
@@ -128,39 +189,15 @@ def record_stored(run_dir: Path, rows: pd.DataFrame) -> list[Recorded]:
             out.append(Recorded(row["run_id"], row["campaign"], target, False))
         else:
             todo.append(row)
-    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
-    for row in todo:
-        if not isinstance(row.get("trajectory_digest"), str):
-            raise InputError(f"run {row['run_id']}", "trajectory_digest", "a stored trajectory digest (runs "
-                             "stored before storage format 4 have none, so a re-simulation cannot be checked)",
-                             None)
-        groups.setdefault((row["rule_base"], row["oracles_name"], row["oracles_hash"]), []).append(row)
-    for (rule_base, oracles_name, oracles_hash), group in groups.items():
-        profile = stored_profile(run_dir, oracles_name, oracles_hash)
-        if profile is None:
-            raise InputError(str(run_dir), "oracles", f"the oracle profile {oracles_name} ({oracles_hash}) that "
-                             "judged the runs, kept under oracles/", "not there")
-        ctx = HarnessContext(sim=SimContext(rules=load_rule_base(rule_base)), oracles=profile)
-        scenarios = [scenario_from_dict(json.loads(r["scenario_json"]), f"run {r['run_id']}") for r in group]
-        for sc, r in zip(scenarios, group):
-            now = run_id(sc, ctx.sim.rule_base_of(sc).key, ctx.oracles.hash)
-            if now != r["run_id"]:
-                raise InputError(f"run {r['run_id']}", "run_id", "the same run identity from the present code "
-                                 "(navigator version and params, rule base, oracle profile)", now)
-        for idx, result in evaluate_scenarios(scenarios, ctx):
-            digests = trajectory_digests(result.trajectory)
-            for i, k in enumerate(idx):
-                r = group[k]
-                if digests[i] != r["trajectory_digest"]:
-                    raise InputError(
-                        f"run {r['run_id']}", "trajectory_digest",
-                        f"the stored trajectory {r['trajectory_digest']} (the code that simulates the run has "
-                        "changed since it was stored: its recording cannot be written from a re-simulation)",
-                        digests[i])
-                target = mcap_file(run_dir, r["campaign"], r["run_id"])
-                stored = {**r, "oracles": json.loads(r["oracles_json"])}
-                write_recording(target, RecordingInputs.of_batch(result, i), stored)
-                out.append(Recorded(r["run_id"], r["campaign"], target, True))
+    done, problems = resimulate_stored(run_dir, todo)
+    if problems:
+        raise next(iter(problems.values()))
+    for run in done:
+        r = run.row
+        target = mcap_file(run_dir, r["campaign"], r["run_id"])
+        stored = {**r, "oracles": json.loads(r["oracles_json"])}
+        write_recording(target, RecordingInputs.of_batch(run.result, run.index), stored)
+        out.append(Recorded(r["run_id"], r["campaign"], target, True))
     order = {r: i for i, r in enumerate(rows["run_id"])}
     return sorted(out, key=lambda rec: order[rec.run_id])
 
