@@ -135,12 +135,13 @@ def test_every_failed_run_has_a_recording_or_a_record_command_that_writes_it(cam
         else:
             command = re.search(r'<pre class="record">([^<]+)</pre>', card).group(1)
             commands.append(shlex.split(html_lib.unescape(command)))
-        # Its tracks when its steps are stored (`--steps failures` keeps safety failures and the
-        # worst runs), else a note saying so; the recording (or the command writing it) has them.
-        if row["steps_kept"]:
+        # Its tracks: from its stored steps, else from a re-simulation checked against its digest
+        # (own ship's runs reproduce; a navigating target's view alone may not, and says why).
+        if row["steps_kept"] or not is_target_view(row["scenario_json"]):
             assert '<svg class="track"' in card and '<svg class="diagnostics"' in card
         else:
-            assert "steps not stored for this run" in card
+            assert '<svg class="track"' in card or ("steps not stored for this run" in card
+                                                    and "is not drawn" in card)
         assert "re-run (from any directory)" in card
     assert linked + len(commands) == len(failed)
     # A run without its recording (removed here, as `--mcap none` leaves it) gets the command,
