@@ -1,0 +1,429 @@
+"""Learn the membership functions of the MVFF rule base from generated encounters (issue 30).
+
+Run: `python -m harness.experiments.learn_rule_base --seed 0 --log learn.jsonl` (optimise), then
+`python -m harness.experiments.learn_rule_base --from-log learn.jsonl --write learned
+--report docs/rule_base_learning.md` (choose, gate on the paper's 12 cases, package, measure out
+of sample). `--quick` is a seconds-long smoke run of the machinery (it proves nothing).
+
+What is learned. The 32 continuous collision-avoidance parameters of the family
+(mvff/fuzzy/family.py: the trapezoids of d_obs, v_rel, theta, phi), starting from the packaged
+`identified` member. Held fixed: Table 1's consequents (the 210 cells, so every packaged rules
+file stays Table 1 under its documented reading), the discrete reading of Table 1, the phi
+convention, the t-norm, the v_rel reading, and the track-keeping partition (so the no-avoidance
+counterfactual of every encounter, steered by track keeping, is the same for every candidate and
+is simulated once).
+
+Objective (minimised, per candidate, over the training runs; rates in [0, 1]):
+  1000 x collision rate + 100 x (1 - min-passing-distance pass rate)
+  + 10 x (1 - give-way-starboard-first pass rate) + 10 x (1 - action-readily-apparent pass rate)
+  + 1 x (1 - rate of runs passing every oracle)
+so collisions dominate, then the passing distance, then starboard-first and readily-apparent
+action, as the issue orders them. Hard constraints: the paper's 12 cases under the checks of
+harness.experiments.identify_rule_base (no collision and >= 0.5 nm, obstacle met, starboard
+first, passes to the right, regains the track, goal): a candidate may violate only what
+`identified` itself violates (Sim. B (b): the obstacle never enters the circle); each further
+violation adds 10,000 x its size, so an infeasible candidate never beats a feasible one.
+
+Optimiser: CMA-ES (the `cma` package, N. Hansen's reference implementation). The objective is a
+simulation (non-smooth, noisy in its parameters through thresholded oracles, no gradients);
+CMA-ES is derivative-free, invariant to the parameters' scales once given per-coordinate
+standard deviations, bounded (box handling), and learns the correlations of the 32 parameters
+from small populations (4 + 3 ln n = 14 candidates), so a short run can improve on a good start
+(the identified member is the mean of the first generation). Differential evolution, used for
+the identification, needs populations of several times the dimension to do the same.
+
+Evaluation: each generation is simulated as batches of the vectorised simulator (candidates x
+training encounters; every row with its own candidate rule base, mvff.fuzzy.stack.RuleBaseStack)
+and judged by the oracles (harness.pipeline.judge) against the shared counterfactuals.
+
+Split: training encounters are campaign encounters of seeds TRAIN_SEEDS, disjoint from the ci and
+nightly seed (0, harness.nightly.config.DEFAULT_SEED and CampaignConfig's default); the checked
+disjointness is an error, not a warning. Out-of-sample figures (ci campaign; a prefix of the
+nightly seed-0 campaign) are measured after the choice and never feed back.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import functools
+import json
+import resource
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from harness.atomic_files import write_text_atomic
+from harness.campaign import CampaignConfig, run_campaign
+from harness.campaign.generate import generate_encounters, generate_scenarios
+from harness.campaign.summary import RunSummary, summary_from_row
+from harness.experiments import identify_rule_base as ident
+from harness.nightly.config import DEFAULT_SEED as NIGHTLY_SEED
+from harness.paper import load_paper_cases, simulate_cases_with_counterfactuals, summarise
+from harness.pipeline import HarnessContext, judge, primary_encounter, simulate_with_counterfactual
+from harness.campaign.generate import encounter_kind
+from mvff.errors import InputError
+from mvff.fuzzy import family, load_rule_base
+from mvff.fuzzy.stack import RuleBaseStack
+from mvff.scenario import NavigatorKind
+from mvff.sim import SimContext, simulate
+
+__all__ = ["LEARNED", "OBJECTIVE_WEIGHTS", "TRAIN_SEEDS", "identified_vector", "main", "objective_value"]
+
+ROOT = Path(__file__).resolve().parents[2]
+START_BASE = "identified"
+TRAIN_SEEDS = (30_001,)
+OUT_OF_SAMPLE_SEEDS = (NIGHTLY_SEED, CampaignConfig().seed)
+# Indices into family.PARAMS that are learned: the collision-avoidance memberships.
+LEARNED = tuple(i for i, p in enumerate(family.PARAMS)
+                if not p.integer and p.name.split("_")[0] in ("d", "v", "th", "ph"))
+OBJECTIVE_WEIGHTS = {"collision": 1000.0, "min-passing-distance": 100.0, "give-way-starboard-first": 10.0,
+                     "action-readily-apparent": 10.0, "all": 1.0}
+HARD_WEIGHT = 10_000.0
+HEADLINE_ORACLES = ("min-passing-distance", "give-way-starboard-first", "action-readily-apparent")
+MIN_DIST_NM = 0.5
+
+
+def identified_vector() -> np.ndarray:
+    """The packaged `identified` base as a family vector: its trapezoids read back into the
+    family's free numbers (checked: decoding the vector gives the packaged trapezoids)."""
+    rb = load_rule_base(START_BASE)
+    d, v, th, ph = (p.array for p in rb.collision.inputs)
+    tk = rb.track_d.array
+
+    def centre(t):
+        return (t[1] + t[2]) / 2, (t[2] - t[1]) / 2, t[1] - t[0], t[3] - t[2]
+
+    x = {"d_near_core": d[0, 2], "d_near_ramp": d[0, 3] - d[0, 2], "d_far_ramp": d[1, 1] - d[1, 0],
+         "d_far_core": d[1, 1], "v_s_core": v[0, 2], "v_s_ramp": v[0, 3] - v[0, 2],
+         "v_b_ramp": v[2, 1] - v[2, 0], "v_b_core": v[2, 1],
+         "th_f_half": th[3, 2], "th_f_ramp": th[3, 3] - th[3, 2], "th_rb_ramp": th[6, 1] - th[6, 0],
+         "th_rb_core": th[6, 1], "ph_f_half": ph[2, 2], "ph_f_ramp": ph[2, 3] - ph[2, 2],
+         "ph_rb_ramp": ph[4, 1] - ph[4, 0], "ph_rb_core": ph[4, 1],
+         "tk_near_core": tk[0, 2], "tk_near_ramp": tk[0, 3] - tk[0, 2], "tk_far_ramp": tk[2, 1] - tk[2, 0],
+         "tk_far_core": tk[2, 1]}
+    for prefix, t in (("v_m", v[1]), ("th_rf", th[4]), ("th_rs", th[5]), ("ph_rs", ph[3])):
+        c, h, lo, hi = centre(t)
+        x.update({f"{prefix}_centre": c, f"{prefix}_half": h, f"{prefix}_left": lo, f"{prefix}_right": hi})
+    c, h, lo, hi = centre(tk[1])
+    x.update({"tk_mid_centre": c, "tk_mid_half": h, "tk_mid_ramp": lo})
+    x["reading"] = family.READINGS.index((rb.table1_rows, rb.table1_columns, rb.table1_theta_order,
+                                          rb.table1_phi_order))
+    x.update({"phi_from": float(rb.phi_from), "product": float(rb.collision.t_norm.value == "product"),
+              "closing": float(rb.v_rel_reading.value == "closing_speed")})
+    vec = np.array([x[n] for n in family.NAMES], dtype=float)
+    member = family.decode(vec)
+    for a, b in zip(member.collision.inputs + (member.track_d,), rb.collision.inputs + (rb.track_d,)):
+        if not np.allclose(a.array, b.array, atol=1e-4):
+            raise ValueError(f"the family does not reproduce {START_BASE}'s {a.name}: {a.array} vs {b.array}")
+    if not np.array_equal(member.collision.consequents, rb.collision.consequents):
+        raise ValueError(f"the family does not reproduce {START_BASE}'s consequents")
+    return vec
+
+
+def learned_bounds(x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The family's bounds on the learned coordinates, widened to hold the start."""
+    lo = np.minimum(family.BOUNDS[list(LEARNED), 0], x0[list(LEARNED)])
+    hi = np.maximum(family.BOUNDS[list(LEARNED), 1], x0[list(LEARNED)])
+    return lo, hi
+
+
+def full_vector(x0: np.ndarray, z: np.ndarray) -> np.ndarray:
+    x = np.array(x0, dtype=float)
+    x[list(LEARNED)] = z
+    return x
+
+
+def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
+    """Rates over runs: collisions, each headline oracle's pass rate, every oracle passing."""
+    n = max(len(summaries), 1)
+    out = {"runs": len(summaries), "collision": sum(s.collision for s in summaries) / n,
+           "all": sum(s.passed for s in summaries) / n}
+    for name in HEADLINE_ORACLES:
+        out[name] = sum(all(v.passed for v in s.oracles if v.name == name) for s in summaries) / n
+    return out
+
+
+def objective_value(rates: dict[str, float], hard: float) -> float:
+    w = OBJECTIVE_WEIGHTS
+    return (w["collision"] * rates["collision"] + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
+            + w["give-way-starboard-first"] * (1 - rates["give-way-starboard-first"])
+            + w["action-readily-apparent"] * (1 - rates["action-readily-apparent"])
+            + w["all"] * (1 - rates["all"]) + HARD_WEIGHT * hard)
+
+
+@dataclass(frozen=True)
+class Training:
+    scenarios: tuple
+    kinds: tuple[str, ...]
+    counterfactual: object
+    cases: tuple
+    allowed: np.ndarray      # (cases, constraints) bool: violations `identified` has too
+    ctx: HarnessContext
+
+
+def training_set(count: int, seeds: tuple[int, ...], quick: bool) -> Training:
+    clash = set(seeds) & set(OUT_OF_SAMPLE_SEEDS)
+    if clash:
+        raise InputError("learn_rule_base", "--train-seeds", f"seeds other than the ci/nightly seeds "
+                         f"{sorted(set(OUT_OF_SAMPLE_SEEDS))}", sorted(clash))
+    scenarios, kinds = [], []
+    for seed in seeds:
+        encounters = generate_encounters(count, seed)
+        scenarios += generate_scenarios(encounters, NavigatorKind.MVFF)
+        kinds += [encounter_kind(k) for k in range(count)]
+    ctx = HarnessContext.for_rule_base(START_BASE)
+    _, counterfactual = simulate_with_counterfactual(scenarios, ctx.sim)
+    cases = ident.load_cases(quick)
+    start = load_rule_base(START_BASE)
+    allowed = ident.simulate_candidates([start], cases, ctx.sim).violations[0] > 0
+    return Training(tuple(scenarios), tuple(kinds), counterfactual, cases, allowed, ctx)
+
+
+def evaluate(members, training: Training, per_batch: int) -> tuple[list[dict], np.ndarray]:
+    """Rates on the training runs and hard violations on the paper's cases, per member."""
+    n = len(training.scenarios)
+    rates = []
+    for start in range(0, len(members), per_batch):
+        group = members[start:start + per_batch]
+        stack = RuleBaseStack.of(group)
+        rows = np.repeat(np.arange(len(group)), n)
+        sim = dataclasses.replace(training.ctx.sim, rule_stack=stack, rule_rows=rows)
+        traj = simulate(list(training.scenarios) * len(group), sim)
+        cf = training.counterfactual.select(np.tile(np.arange(n), len(group)))
+        result = judge(traj, training.ctx, cf)
+        primary = primary_encounter(result.encounters)
+        summaries = [summary_from_row(row, index=i % n, kind=training.kinds[i % n], encounter=primary[i],
+                                      navigator="mvff", scenario_id=training.scenarios[i % n].id)
+                     for i, row in enumerate(result.run_rows())]
+        rates += [run_rates(summaries[k * n:(k + 1) * n]) for k in range(len(group))]
+    viol = ident.simulate_candidates(members, training.cases, training.ctx.sim).violations > 0
+    hard = (viol & ~training.allowed[None]).sum(axis=(1, 2)).astype(float)
+    return rates, hard
+
+
+def cpu_s() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def learn(args, progress) -> list[dict]:
+    import cma
+
+    training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
+    x0 = identified_vector()
+    lo, hi = learned_bounds(x0)
+    z0 = x0[list(LEARNED)]
+    opts = cma.CMAOptions()
+    opts.set({"bounds": [lo.tolist(), hi.tolist()], "CMA_stds": (args.sigma * (hi - lo)).tolist(),
+              "seed": args.seed + 1, "popsize": args.popsize, "verbose": -9, "maxiter": args.maxiter})
+    es = cma.CMAEvolutionStrategy(z0, 1.0, opts)
+    log: list[dict] = []
+    t0, c0 = time.perf_counter(), cpu_s()
+    # Generation 0: the start itself, so the log holds the baseline measured the same way.
+    candidates = [z0]
+    generation = 0
+    while True:
+        xs = [full_vector(x0, z) for z in candidates]
+        members, ok = [], []
+        for i, x in enumerate(xs):
+            try:
+                members.append(family.decode(x, name="candidate"))
+                ok.append(i)
+            except ValueError:
+                pass
+        f = np.full(len(xs), 1e9)
+        if members:
+            rates, hard = evaluate(members, training, args.per_batch)
+            for k, i in enumerate(ok):
+                f[i] = objective_value(rates[k], hard[k])
+                log.append({"generation": generation, "x": xs[i].tolist(), "f": float(f[i]), "hard": float(hard[k]),
+                            "rates": rates[k]})
+        best = min(log, key=lambda r: r["f"]) if log else None
+        progress(f"generation {generation}: {len(xs)} candidates, best f so far {best['f'] if best else None:.3f}, "
+                 f"{time.perf_counter() - t0:.0f} s wall, {cpu_s() - c0:.0f} s CPU")
+        if generation > 0:
+            es.tell(candidates, f.tolist())
+        meta = {"seed": args.seed, "train_seeds": list(args.train_seeds), "train_count": args.train_count,
+                "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
+                "evaluations": len(log), "runs_simulated": len(log) * (len(training.scenarios) + len(training.cases)),
+                "wall_s": time.perf_counter() - t0, "cpu_s": cpu_s() - c0, "quick": args.quick}
+        if args.log:
+            write_text_atomic(args.log, "".join(json.dumps(r) + "\n" for r in log))
+            write_text_atomic(args.log.with_suffix(".meta.json"), json.dumps(meta, indent=1))
+        generation += 1
+        if generation > args.maxiter or es.stop() and generation > 1 or (
+                args.max_seconds and time.perf_counter() - t0 > args.max_seconds):
+            break
+        candidates = es.ask()
+    return log
+
+
+# ---- choosing, packaging, out-of-sample measurement ------------------------------------------
+
+def paper_check(name: str) -> tuple[int, list[str]]:
+    """The paper's 12 obstacle cases as tests/harness/test_paper.py checks them: no collision,
+    >= 0.5 nm, starboard first for a moving obstacle, goal reached, the circle entered (Sim. B
+    (b) does not enter it under any packaged base: a known failure, reported, not counted)."""
+    from harness.experiments.rule_base_tables import PAPER_CASES
+    cases = load_paper_cases(ROOT / "scenarios" / "paper", only=PAPER_CASES)
+    refs, cfs = simulate_cases_with_counterfactuals(cases, HarnessContext.for_rule_base(name).sim)
+    lines, ok = [], 0
+    for r in summarise(cases, refs, cfs):
+        holds = (not r.collision and r.min_dist_nm >= MIN_DIST_NM and r.goal_reached
+                 and (r.first_turn == "starboard" or not r.id.startswith("paper-c")))
+        ok += holds
+        lines.append(f"| {r.id} | {r.min_dist_nm:.3f} | {r.first_turn} | {'yes' if r.goal_reached else 'no'} | "
+                     f"{'yes' if r.entered_ca else 'no'} | {'holds' if holds else '**fails**'} |")
+    return ok, lines
+
+
+def out_of_sample(name: str, count: int | None) -> tuple[dict, float]:
+    config = CampaignConfig(profile="ci", count=count, navigators=(NavigatorKind.MVFF,), workers=1)
+    c0 = cpu_s()
+    result = run_campaign(config, functools.partial(HarnessContext.for_rule_base, name))
+    return run_rates(list(result.summaries)), cpu_s() - c0
+
+
+def stamp() -> str:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return f"commit {commit}, {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
+
+
+def _rates_row(name: str, r: dict, cpu: float) -> str:
+    return (f"| `{name}` | {r['runs']} | {r['collision'] * 100:.1f} % | {r['min-passing-distance'] * 100:.1f} % | "
+            f"{r['give-way-starboard-first'] * 100:.1f} % | {r['action-readily-apparent'] * 100:.1f} % | "
+            f"{r['all'] * 100:.1f} % | {cpu:.0f} |")
+
+
+def report(args, argv) -> int:
+    log = [json.loads(line) for line in args.from_log.read_text().splitlines() if line.strip()]
+    meta = json.loads(args.from_log.with_suffix(".meta.json").read_text())
+    if not log:
+        raise InputError(str(args.from_log), "<lines>", "evaluated candidates", "none")
+    start = log[0]
+    feasible = [r for r in log if r["hard"] == 0]
+    chosen = min(feasible, key=lambda r: r["f"]) if feasible else None
+    lines = ["# Learning the rule base from generated encounters (issue 30)", "",
+             f"Generated by `python -m harness.experiments.learn_rule_base "
+             f"{' '.join(Path(a).name if '/' in a else a for a in argv)}`; {stamp()}.", "",
+             "Reproduce the learning from its seed:", "", "```",
+             f"python -m harness.experiments.learn_rule_base --seed {meta['seed']} --train-seeds "
+             f"{' '.join(map(str, meta['train_seeds']))} --train-count {meta['train_count']} --popsize "
+             f"{meta['popsize']} --sigma {meta['sigma']} --maxiter {meta['generations'] - 1} --log learn.jsonl",
+             "```", "",
+             "(`--max-seconds` stops a run early; the run reported here ended after the generations stated below.) "
+             "Method, objective weights, hard constraints and the optimiser's justification: the docstring of "
+             "`harness/experiments/learn_rule_base.py`.", "",
+             "## Training budget and cost", "",
+             f"- training set: {meta['train_count']} encounters of campaign seed(s) {meta['train_seeds']} "
+             f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
+             f"paper's {len(ident.CASES)} cases as hard constraints;",
+             f"- CMA-ES, seed {meta['seed']}, {meta['popsize']} candidates per generation, {meta['generations']} "
+             f"generations including generation 0 (the `identified` start alone); {meta['evaluations']} candidate "
+             f"evaluations, {meta['runs_simulated']} simulated runs (plus the counterfactuals once);",
+             f"- cost: {meta['cpu_s']:.0f} CPU s ({meta['wall_s']:.0f} s wall, 1 process under nice on a shared "
+             "2-core machine).", "",
+             f"Training-set figures (in sample): start f = {start['f']:.2f} ({_fmt(start['rates'])}); "
+             + (f"chosen f = {chosen['f']:.2f} ({_fmt(chosen['rates'])}), generation {chosen['generation']}."
+                if chosen else "no feasible candidate."), ""]
+    status = 0
+    names = [START_BASE, "ruspini"]
+    if chosen is not None and args.write:
+        member = family.decode(np.array(chosen["x"]), name=args.write)
+        target = ROOT / "mvff" / "data" / "rule_bases" / args.write
+        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']})\n"
+                  f"The identified member's memberships learned on generated encounters (seeds "
+                  f"{meta['train_seeds']}); Table 1 unchanged. See docs/rule_base_learning.md.")
+        ok, _ = paper_check(START_BASE)
+        family.write_rule_base(member, target, header)
+        ok_new, _ = paper_check(args.write)
+        if ok_new < ok:
+            import shutil
+            shutil.rmtree(target)
+            lines += [f"The chosen member holds {ok_new} of the paper's 12 cases against `identified`'s {ok}: "
+                      "not packaged.", ""]
+            status = 1
+        else:
+            names.insert(1, args.write)
+    lines += ["## The paper's 12 cases (as tests/harness/test_paper.py checks them)", ""]
+    for name in names:
+        ok, rows = paper_check(name)
+        lines += [f"**`{name}`** ({load_rule_base(name).key}): {ok}/12 hold (no collision, >= 0.5 nm, "
+                  "starboard first when moving, goal).", "",
+                  "| case | min dist (nm) | first turn | goal | enters 4 nm circle | checks |", "|---|---|---|---|---|---|",
+                  *rows, ""]
+    head = ["| rule base | runs | collisions | min-passing-distance | give-way-starboard-first | "
+            "action-readily-apparent | every oracle | CPU s |", "|---|---|---|---|---|---|---|---|"]
+    for title, count in (("ci campaign (70 encounters, seed 0)", None),
+                         (f"nightly campaign, seed 0, its first {args.oos_count} encounters", args.oos_count)):
+        if count == 0:
+            continue
+        lines += [f"## Out of sample: {title}", "", *head]
+        for name in names:
+            r, cpu = out_of_sample(name, count)
+            lines.append(_rates_row(name, r, cpu))
+        lines.append("")
+    lines += _LIMITS
+    if args.report:
+        write_text_atomic(args.report, "\n".join(lines) + "\n")
+    else:
+        print("\n".join(lines))
+    return status
+
+
+def _fmt(r: dict) -> str:
+    return (f"collisions {r['collision'] * 100:.1f} %, min-passing-distance {r['min-passing-distance'] * 100:.1f} %, "
+            f"starboard-first {r['give-way-starboard-first'] * 100:.1f} %, readily-apparent "
+            f"{r['action-readily-apparent'] * 100:.1f} %, every oracle {r['all'] * 100:.1f} %")
+
+
+_LIMITS = ["## What was not reached", "",
+           "- Only memberships are learned; Table 1's consequents are kept (the packaged-file test checks every "
+           "rules file against Table 1).",
+           "- No streamlined (fewer-rule) base, no Pareto picture, no inference-speed table, no trafficgen fixtures.",
+           "- The nightly 10,000 is measured on a prefix only (stated above), for CPU reasons.",
+           "- The default rule base is unchanged.", ""]
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smoke run: 7 encounters, 2 cases, 1 generation of 3")
+    parser.add_argument("--seed", type=int, default=0, help="the optimiser's seed")
+    parser.add_argument("--train-seeds", type=int, nargs="+", default=list(TRAIN_SEEDS))
+    parser.add_argument("--train-count", type=int, default=140, help="encounters per training seed")
+    parser.add_argument("--popsize", type=int, default=14)
+    parser.add_argument("--sigma", type=float, default=0.08, help="initial step, as a fraction of each bound range")
+    parser.add_argument("--maxiter", type=int, default=30)
+    parser.add_argument("--max-seconds", type=float, default=0.0, help="stop after this wall time (0: none)")
+    parser.add_argument("--per-batch", type=int, default=4, help="candidates per simulator batch")
+    parser.add_argument("--log", type=Path, help="every evaluated candidate as JSON lines (+ .meta.json)")
+    parser.add_argument("--from-log", type=Path, help="choose from a previous --log instead of optimising")
+    parser.add_argument("--write", metavar="NAME", help="package the chosen member as rule base NAME")
+    parser.add_argument("--report", type=Path, help="write the markdown report here")
+    parser.add_argument("--oos-count", type=int, default=1000,
+                        help="encounters of the nightly seed-0 campaign measured out of sample (0: none)")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.train_count, args.popsize, args.maxiter = 7, 3, 1
+    if args.from_log:
+        return report(args, argv)
+    log = learn(args, progress=lambda s: print(s, file=sys.stderr))
+    best = min(log, key=lambda r: r["f"])
+    print(json.dumps({"evaluations": len(log), "best_f": best["f"], "start_f": log[0]["f"],
+                      "best_rates": best["rates"], "best_hard": best["hard"]}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

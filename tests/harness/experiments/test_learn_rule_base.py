@@ -1,0 +1,60 @@
+"""The learning experiment (issue 30): its start, its split, its objective, its quick run."""
+
+import json
+
+import numpy as np
+import pytest
+
+from harness.experiments import learn_rule_base as learn
+from mvff.errors import InputError
+from mvff.fuzzy import family, load_rule_base
+
+
+def test_the_start_vector_decodes_to_the_identified_base():
+    x = learn.identified_vector()
+    member, packaged = family.decode(x), load_rule_base("identified")
+    for a, b in zip(member.collision.inputs + (member.track_d,), packaged.collision.inputs + (packaged.track_d,)):
+        assert np.allclose(a.array, b.array, atol=1e-4), a.name
+    assert member.phi_from == packaged.phi_from and member.table1_rows == packaged.table1_rows
+
+
+def test_only_collision_memberships_are_learned():
+    names = [family.NAMES[i] for i in learn.LEARNED]
+    assert len(names) == 32
+    assert not any(n.startswith("tk_") for n in names)
+    assert not any(family.PARAMS[i].integer for i in learn.LEARNED)
+
+
+def test_training_on_an_out_of_sample_seed_is_an_input_error():
+    with pytest.raises(InputError, match="ci/nightly"):
+        learn.training_set(7, (0,), quick=True)
+
+
+def test_the_objective_orders_collisions_before_distance_before_the_rest():
+    base = {"collision": 0.0, "min-passing-distance": 1.0, "give-way-starboard-first": 1.0,
+            "action-readily-apparent": 1.0, "all": 1.0}
+    one_collision = dict(base, collision=0.01)
+    all_distance_fail = dict(base, **{"min-passing-distance": 0.0})
+    everything_else_fails = dict(base, **{"give-way-starboard-first": 0.0, "action-readily-apparent": 0.0,
+                                          "all": 0.0})
+    assert learn.objective_value(base, 0) == 0
+    assert learn.objective_value(everything_else_fails, 0) < learn.objective_value(all_distance_fail, 0)
+    # One collision in 100 runs costs as much as 10 % of runs too close.
+    assert learn.objective_value(one_collision, 0) == pytest.approx(
+        learn.objective_value(dict(base, **{"min-passing-distance": 0.9}), 0))
+    # A paper-case violation outweighs any training figure.
+    worst = dict(base, collision=1.0, **{"min-passing-distance": 0.0, "give-way-starboard-first": 0.0,
+                                         "action-readily-apparent": 0.0, "all": 0.0})
+    assert learn.objective_value(base, 1) > learn.objective_value(worst, 0)
+
+
+def test_quick_learning_runs_logs_and_measures_the_start(tmp_path, capsys):
+    log = tmp_path / "learn.jsonl"
+    assert learn.main(["--quick", "--log", str(log)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    meta = json.loads(log.with_suffix(".meta.json").read_text())
+    assert rows[0]["generation"] == 0 and np.allclose(rows[0]["x"], learn.identified_vector())
+    assert rows[0]["rates"]["runs"] == 7 and rows[0]["hard"] == 0   # identified meets its own constraints
+    assert out["evaluations"] == len(rows) == meta["evaluations"] >= 2
+    assert out["best_f"] <= out["start_f"]
