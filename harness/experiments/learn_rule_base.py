@@ -73,7 +73,8 @@ from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import NavigatorKind
 from mvff.sim import SimContext, simulate
 
-__all__ = ["LEARNED", "OBJECTIVE_WEIGHTS", "TRAIN_SEEDS", "identified_vector", "main", "objective_value"]
+__all__ = ["LEARNED", "OBJECTIVE_WEIGHTS", "TRAIN_SEEDS", "identified_vector", "main", "objective_value",
+           "out_of_sample", "paper_check", "run_rates", "stamp"]
 
 ROOT = Path(__file__).resolve().parents[2]
 START_BASE = "identified"
@@ -266,13 +267,19 @@ def learn(args, progress) -> list[dict]:
 
 # ---- choosing, packaging, out-of-sample measurement ------------------------------------------
 
-def paper_check(name: str) -> tuple[int, list[str]]:
+def _context(base) -> HarnessContext:
+    """A packaged base by name, or an in-memory RuleBase (the streamlined variants)."""
+    rb = load_rule_base(base) if isinstance(base, str) else base
+    return HarnessContext(sim=SimContext(rules=rb))
+
+
+def paper_check(base) -> tuple[int, list[str]]:
     """The paper's 12 obstacle cases as tests/harness/test_paper.py checks them: no collision,
     >= 0.5 nm, starboard first for a moving obstacle, goal reached, the circle entered (Sim. B
     (b) does not enter it under any packaged base: a known failure, reported, not counted)."""
     from harness.experiments.rule_base_tables import PAPER_CASES
     cases = load_paper_cases(ROOT / "scenarios" / "paper", only=PAPER_CASES)
-    refs, cfs = simulate_cases_with_counterfactuals(cases, HarnessContext.for_rule_base(name).sim)
+    refs, cfs = simulate_cases_with_counterfactuals(cases, _context(base).sim)
     lines, ok = [], 0
     for r in summarise(cases, refs, cfs):
         holds = (not r.collision and r.min_dist_nm >= MIN_DIST_NM and r.goal_reached
@@ -283,10 +290,11 @@ def paper_check(name: str) -> tuple[int, list[str]]:
     return ok, lines
 
 
-def out_of_sample(name: str, count: int | None) -> tuple[dict, float]:
+def out_of_sample(base, count: int | None) -> tuple[dict, float]:
+    """Rates on the ci campaign (count None) or the first `count` encounters of seed 0, and the CPU s."""
     config = CampaignConfig(profile="ci", count=count, navigators=(NavigatorKind.MVFF,), workers=1)
     c0 = cpu_s()
-    result = run_campaign(config, functools.partial(HarnessContext.for_rule_base, name))
+    result = run_campaign(config, functools.partial(_context, base))
     return run_rates(list(result.summaries)), cpu_s() - c0
 
 
