@@ -145,7 +145,8 @@ def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
     n = max(len(summaries), 1)
     out = {"runs": len(summaries), "collision": sum(s.collision for s in summaries) / n,
            "all": sum(s.passed for s in summaries) / n}
-    for name in HEADLINE_ORACLES:
+    names = list(dict.fromkeys(v.name for s in summaries for v in s.oracles))
+    for name in list(HEADLINE_ORACLES) + [m for m in names if m not in HEADLINE_ORACLES]:
         out[name] = sum(all(v.passed for v in s.oracles if v.name == name) for s in summaries) / n
     return out
 
@@ -346,15 +347,17 @@ def report(args, argv) -> int:
                 if chosen else "no feasible candidate."), ""]
     status = 0
     names = [START_BASE, "ruspini"]
+    paper = {name: paper_check(name) for name in names}
     if chosen is not None and args.write:
         member = family.decode(np.array(chosen["x"]), name=args.write)
         target = ROOT / "mvff" / "data" / "rule_bases" / args.write
         header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']})\n"
                   f"The identified member's memberships learned on generated encounters (seeds "
                   f"{meta['train_seeds']}); Table 1 unchanged. See docs/rule_base_learning.md.")
-        ok, _ = paper_check(START_BASE)
+        ok = paper[START_BASE][0]
         family.write_rule_base(member, target, header)
-        ok_new, _ = paper_check(args.write)
+        paper[args.write] = paper_check(args.write)
+        ok_new = paper[args.write][0]
         if ok_new < ok:
             import shutil
             shutil.rmtree(target)
@@ -365,9 +368,11 @@ def report(args, argv) -> int:
             names.insert(1, args.write)
     lines += ["## The paper's 12 cases (as tests/harness/test_paper.py checks them)", ""]
     for name in names:
-        ok, rows = paper_check(name)
+        ok, rows = paper[name]
+        entered = sum(row.split(" | ")[4] == "yes" for row in rows)
         lines += [f"**`{name}`** ({load_rule_base(name).key}): {ok}/12 hold (no collision, >= 0.5 nm, "
-                  "starboard first when moving, goal).", "",
+                  f"starboard first when moving, goal); the obstacle enters the 4 nm circle in {entered}/12 "
+                  "(paper-b-b never does under any packaged base: the strict xfail of test_paper.py).", "",
                   "| case | min dist (nm) | first turn | goal | enters 4 nm circle | checks |", "|---|---|---|---|---|---|",
                   *rows, ""]
     head = ["| rule base | runs | collisions | min-passing-distance | give-way-starboard-first | "
@@ -377,9 +382,17 @@ def report(args, argv) -> int:
         if count == 0:
             continue
         lines += [f"## Out of sample: {title}", "", *head]
+        measured = {}
         for name in names:
             r, cpu = out_of_sample(name, count)
+            measured[name] = r
             lines.append(_rates_row(name, r, cpu))
+        oracles = [k for k in measured[names[0]] if k not in ("runs", "collision", "all")]
+        lines += ["", "Every oracle's pass rate (a run passes an oracle when every target's verdict passes; "
+                  "not-applicable counts as passed):", "",
+                  "| oracle | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---|" * len(names)]
+        lines += [f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
+                  for k in oracles]
         lines.append("")
     lines += _LIMITS
     if args.report:
@@ -395,11 +408,17 @@ def _fmt(r: dict) -> str:
             f"{r['action-readily-apparent'] * 100:.1f} %, every oracle {r['all'] * 100:.1f} %")
 
 
-_LIMITS = ["## What was not reached", "",
-           "- Only memberships are learned; Table 1's consequents are kept (the packaged-file test checks every "
-           "rules file against Table 1).",
-           "- No streamlined (fewer-rule) base, no Pareto picture, no inference-speed table, no trafficgen fixtures.",
-           "- The nightly 10,000 is measured on a prefix only (stated above), for CPU reasons.",
+_LIMITS = ["## What the method cannot do", "",
+           "MVFF has no notion of roles: it avoids whatever enters its circle. The oracles it cannot pass by "
+           "construction are the stand-on ones (stand-on-course, stand-on-speed: Rule 17's hold course and "
+           "speed): when a give-way vessel comes inside the circle before the stand-on window closes, MVFF "
+           "turns, whatever its memberships. They stay in the per-oracle table above and in `every oracle`.", "",
+           "## What was not reached", "",
+           "- Only memberships are learned; Table 1's consequents are kept (every packaged rules file is checked "
+           "against Table 1 by tests/mvff/test_fuzzy.py).",
+           "- The nightly 10,000 (seed 0) is measured on a prefix only (stated above), for CPU reasons; the "
+           "trafficgen fixtures are not measured.",
+           "- Streamlined bases: docs/rule_base_streamlining.md (built in memory, not packaged).",
            "- The default rule base is unchanged.", ""]
 
 
