@@ -410,9 +410,10 @@ def _fmt(r: dict) -> str:
 
 _LIMITS = ["## What the method cannot do", "",
            "MVFF has no notion of roles: it avoids whatever enters its circle. The oracles it cannot pass by "
-           "construction are the stand-on ones (stand-on-course, stand-on-speed: Rule 17's hold course and "
-           "speed): when a give-way vessel comes inside the circle before the stand-on window closes, MVFF "
-           "turns, whatever its memberships. They stay in the per-oracle table above and in `every oracle`.", "",
+           "construction are the stand-on ones that ask it to hold its course (stand-on-course, Rule 17(a)(i)): "
+           "when a give-way vessel comes inside the circle before the stand-on window closes, MVFF turns, "
+           "whatever its memberships (stand-on-speed passes only because MVFF never changes speed). They stay "
+           "in the per-oracle table above and in `every oracle`.", "",
            "## What was not reached", "",
            "- Only memberships are learned; Table 1's consequents are kept (every packaged rules file is checked "
            "against Table 1 by tests/mvff/test_fuzzy.py).",
