@@ -222,6 +222,7 @@ def learn(args, progress) -> list[dict]:
     lo, hi = learned_bounds(x0)
     z0 = x0[list(LEARNED)]
     opts = cma.CMAOptions()
+    # cma reads seed 0 as "seed from the clock": --seed k is cma's seed k + 1, so every --seed is reproducible.
     opts.set({"bounds": [lo.tolist(), hi.tolist()], "CMA_stds": (args.sigma * (hi - lo)).tolist(),
               "seed": args.seed + 1, "popsize": args.popsize, "verbose": -9, "maxiter": args.maxiter})
     es = cma.CMAEvolutionStrategy(z0, 1.0, opts)
