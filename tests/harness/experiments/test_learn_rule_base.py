@@ -58,3 +58,17 @@ def test_quick_learning_runs_logs_and_measures_the_start(tmp_path, capsys):
     assert rows[0]["rates"]["runs"] == 7 and rows[0]["hard"] == 0   # identified meets its own constraints
     assert out["evaluations"] == len(rows) == meta["evaluations"] >= 2
     assert out["best_f"] <= out["start_f"]
+
+
+def test_the_packaged_learned_base_keeps_the_papers_12_cases():
+    # The packaging gate, kept as a test: the learned memberships must not cost a paper case.
+    held, rows = learn.paper_check("learned")
+    assert held == 12, "\n".join(rows)
+    entered = [r.split(" | ")[0].strip("| ") for r in rows if r.split(" | ")[4] == "yes"]
+    assert len(entered) >= 11   # identified's 11: paper-b-b never enters (test_paper.py's strict xfail)
+
+
+def test_the_learned_base_keeps_table_1():
+    learned, identified = load_rule_base("learned"), load_rule_base("identified")
+    assert np.array_equal(learned.collision.consequents, identified.collision.consequents)
+    assert np.allclose(learned.track_d.array, identified.track_d.array)
