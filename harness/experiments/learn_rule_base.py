@@ -395,7 +395,9 @@ def report(args, argv) -> int:
         lines += [f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
                   for k in oracles]
         lines.append("")
-    lines += _LIMITS
+    nightly = ("" if args.oos_count >= 10_000 else
+               f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
+    lines += [line.replace("{nightly}", nightly) for line in _LIMITS]
     if args.report:
         write_text_atomic(args.report, "\n".join(lines) + "\n")
     else:
@@ -418,8 +420,7 @@ _LIMITS = ["## What the method cannot do", "",
            "## What was not reached", "",
            "- Only memberships are learned; Table 1's consequents are kept (every packaged rules file is checked "
            "against Table 1 by tests/mvff/test_fuzzy.py).",
-           "- The nightly 10,000 (seed 0) is measured on a prefix only (stated above), for CPU reasons; the "
-           "trafficgen fixtures are not measured.",
+           "- {nightly}The trafficgen fixtures are not measured.",
            "- Streamlined bases: docs/rule_base_streamlining.md (built in memory, not packaged).",
            "- The default rule base is unchanged.", ""]
 
