@@ -235,6 +235,7 @@ def _witness_tracks(run_dir: Path, rows: Sequence[dict[str, Any]]) -> tuple[dict
     from mvff.errors import InputError
     from mvff.scenario_io import load_scenario
     from mvff.sim import simulate
+    from mvff.sim.batch import group_for_batching
 
     by_rules: dict[str | None, list[tuple[str, Any]]] = {}
     problems: dict[str, str] = {}
@@ -252,9 +253,12 @@ def _witness_tracks(run_dir: Path, rows: Sequence[dict[str, Any]]) -> tuple[dict
         by_rules.setdefault(rules, []).append((replay, scenario))
     out: dict[str, Track] = {}
     for rules, items in by_rules.items():
-        traj = simulate([s for _, s in items], HarnessContext.for_rule_base(rules).sim)
-        for k, (replay, _) in enumerate(items):
-            out[replay] = Track.of(traj, k)
+        ctx = HarnessContext.for_rule_base(rules).sim
+        # One simulate() per time step: the witnesses of different suites may not share dt_min.
+        for idx in group_for_batching([s for _, s in items]):
+            traj = simulate([items[i][1] for i in idx], ctx)
+            for k, i in enumerate(idx):
+                out[items[i][0]] = Track.of(traj, k)
     return out, problems
 
 
