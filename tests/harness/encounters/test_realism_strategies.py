@@ -124,10 +124,14 @@ def test_every_navigating_target_is_judged_and_sees_own_ships_true_track(scenari
         view = traj.scenarios[r]
         assert view.view_of.scenario_id == scenario.id and view.view_of.ship_id in [o.id for o in ships]
         # The view's own ship is the target's track in the scenario's run, and its target
-        # "own-ship" is own ship's track, step for step.
+        # "own-ship" is own ship's track, step for step while the view runs: the view ends when
+        # the target reaches the end of its route (its goal), while in the scenario's run the
+        # target sails on along its course; after that end a view's samples are padding.
+        running = traj.t_min <= traj.end_time_min()[r] + 1e-9
+        assert running.sum() > 1
         slot = traj.target_ids(0).index(view.view_of.ship_id)
-        np.testing.assert_array_equal(traj.own_north_nm[r], traj.target_north_nm[0, slot])
+        np.testing.assert_array_equal(traj.own_north_nm[r][running], traj.target_north_nm[0, slot][running])
         mine = traj.target_ids(r).index(OWN_SHIP_ID)
-        np.testing.assert_array_equal(traj.target_east_nm[r, mine], traj.own_east_nm[0])
+        np.testing.assert_array_equal(traj.target_east_nm[r, mine][running], traj.own_east_nm[0][running])
         names = [o["name"] for o in result.summary(r)["oracles"]]
         assert "no-collision" in names
