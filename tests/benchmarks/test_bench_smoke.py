@@ -141,11 +141,12 @@ def test_evaluation_rows_compare_judging_and_time_a_reference_checkout(tmp_path)
 def test_fuzzy_engines_compare_each_rule_base_and_a_high_overlap_one_with_the_first_windowed_engine():
     from benchmarks.fuzzy_engines import run_fuzzy_engines, wide_overlap
     from mvff.fuzzy import load_rule_base
+    from mvff.fuzzy.rulebase import rule_base_names
 
     assert max(wide_overlap(p).max_firing for p in load_rule_base("ruspini").collision.inputs) == 4
     section = run_fuzzy_engines(FuzzyConfig(batch_sizes=(1, 300), repeat_s=0.0, repeats=1))
     names = {r.benchmark.split(", ")[1].split(" (")[0] for r in section.rows}
-    assert names == {"identified", "ruspini", "overlap-4"} and {r.size for r in section.rows} == {1, 300}
+    assert names == set(rule_base_names()) | {"overlap-4"} and {r.size for r in section.rows} == {1, 300}
     for name in names:
         assert section.facts[f"engines.{name}.v1_vs_windowed_max_abs"] == 0.0
         assert section.facts[f"engines.{name}.v2_vs_windowed_identical"] == 1.0
