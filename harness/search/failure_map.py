@@ -26,6 +26,8 @@ from matplotlib.figure import Figure
 
 from harness.encounters import COLREG_TYPES
 from harness.severity import COLLISION_LABEL, NEAR_MISS_LABEL, PASSED_LABEL
+from mvff.scenario import ObstacleSpec
+from mvff.sim.traffic import start_course_speed
 
 __all__ = ["MapPoint", "campaign_points", "failure_map_figure", "search_points", "write_failure_map",
            "write_search_map"]
@@ -150,18 +152,10 @@ def write_search_map(result) -> Path:
 
 
 def _start(o: dict) -> tuple[float, float, float, float]:
-    """An obstacle's start (north_nm, east_nm, course_deg, speed_kn) as mvff.scenario reads it: a
-    routed obstacle starts at its first route point, heading along its first leg."""
-    route = o.get("route")
-    if route:
-        a, b = route[0], route[1]
-        course = float(np.degrees(np.arctan2(float(b["east_nm"]) - float(a["east_nm"]),
-                                             float(b["north_nm"]) - float(a["north_nm"])))) % 360.0
-        speed = a.get("speed_kn") if a.get("speed_kn") is not None else o.get("speed_kn")
-        return float(a["north_nm"]), float(a["east_nm"]), course, float(speed or 0.0)
-    course = o.get("course_deg")
-    return (float(o["north_nm"]), float(o["east_nm"]), 0.0 if course is None else float(course),
-            float(o.get("speed_kn") or 0.0))
+    """A stored obstacle's start (north_nm, east_nm, course_deg, speed_kn) as the simulator reads it
+    (mvff.sim.traffic.start_course_speed); no course or speed (a static obstacle) reads as 0."""
+    north, east, course, speed = start_course_speed(ObstacleSpec.model_validate(o))
+    return float(north), float(east), float(course or 0.0), float(speed or 0.0)
 
 
 def stored_points(runs) -> list[MapPoint]:

@@ -43,7 +43,7 @@ from mvff.scenario import (OWN_SHIP_ID, ControllerSpec, NavigatorKind, ObstacleK
                            OwnShipSpec, Point, Scenario, ShipModelSpec, ViewOf, _spec_text)
 from mvff.units import course_to_velocity, kn_to_nm_per_min
 
-__all__ = ["GOAL_MARGIN_MIN", "TargetMotion", "Traffic", "expand", "navigating_slots", "ship_view", "view_id",
+__all__ = ["GOAL_MARGIN_MIN", "TargetMotion", "Traffic", "expand", "navigating_slots", "ship_view", "start_course_speed", "view_id",
            "with_ship_navigator"]
 
 # A target without a route is given the goal its course reaches this long before the end.
@@ -72,8 +72,9 @@ def view_id(scenario_id: str, ship_id: str, taken: set[str] = frozenset()) -> st
     return candidate
 
 
-def _start_course_speed(ob: ObstacleSpec) -> tuple[float, float, float, float]:
-    """(north_nm, east_nm, course_deg, speed_kn) at the start of a moving obstacle."""
+def start_course_speed(ob: ObstacleSpec) -> tuple[float, float, float, float]:
+    """(north_nm, east_nm, course_deg, speed_kn) at the start of an obstacle: a routed one starts at its
+    first route point, heading along its first leg (a static one has no course or speed: None)."""
     if ob.route is None:
         return ob.north_nm, ob.east_nm, ob.course_deg, ob.speed_kn
     a, b = ob.route[0], ob.route[1]
@@ -83,7 +84,7 @@ def _start_course_speed(ob: ObstacleSpec) -> tuple[float, float, float, float]:
 
 
 def _own_ship_of(ob: ObstacleSpec, scenario: Scenario) -> OwnShipSpec:
-    north, east, course, speed = _start_course_speed(ob)
+    north, east, course, speed = start_course_speed(ob)
     if ob.route is not None:
         waypoints = [Point(north_nm=p.north_nm, east_nm=p.east_nm) for p in ob.route]
     else:

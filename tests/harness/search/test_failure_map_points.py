@@ -12,10 +12,10 @@ ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_a_routed_target_starts_at_its_first_route_point_heading_along_its_first_leg():
-    o = {"kind": "moving", "speed_kn": 12.0,
+    o = {"id": "t1", "kind": "moving", "speed_kn": 12.0,
          "route": [{"north_nm": 8.0, "east_nm": 8.0}, {"north_nm": 8.0, "east_nm": -8.0}]}
     assert _start(o) == (8.0, 8.0, 270.0, 12.0)
-    assert _start({"kind": "static", "north_nm": 1.0, "east_nm": 2.0}) == (1.0, 2.0, 0.0, 0.0)
+    assert _start({"id": "s1", "kind": "static", "north_nm": 1.0, "east_nm": 2.0}) == (1.0, 2.0, 0.0, 0.0)
 
 
 def test_stored_runs_of_a_traffic_scenario_with_a_routed_target_give_map_points(tmp_path):
