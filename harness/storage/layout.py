@@ -20,9 +20,11 @@ from harness.storage.topics import (
     TOPIC_METRICS,
     TOPIC_ORACLE_LOG,
     TOPIC_PATH,
+    TOPIC_PATH_RECENT,
     TOPIC_SCENE_SHIPS,
     TOPIC_SCENE_STATIC,
     TOPIC_SCENE_TRACKS,
+    TOPIC_SCENE_TRACKS_RECENT,
     TOPIC_TF,
     WORLD_FRAME,
 )
@@ -52,7 +54,9 @@ def foxglove_layout() -> dict[str, Any]:
             TOPIC_SCENE_STATIC: {"visible": True},
             TOPIC_SCENE_SHIPS: {"visible": True},
             TOPIC_SCENE_TRACKS: {"visible": True},
+            TOPIC_SCENE_TRACKS_RECENT: {"visible": True},
             TOPIC_PATH: {"visible": False, "type": "line", "lineWidth": 20},
+            TOPIC_PATH_RECENT: {"visible": False, "type": "line", "lineWidth": 20},
         },
         "layers": {
             "nm-grid": {
@@ -134,5 +138,6 @@ def write_foxglove_layout(path: str | Path) -> Path:
 
 
 # Topics the layout refers to (the tests check each is written by mcap_writer).
-LAYOUT_TOPICS = (TOPIC_TF, TOPIC_SCENE_STATIC, TOPIC_SCENE_SHIPS, TOPIC_SCENE_TRACKS, TOPIC_PATH, TOPIC_FIX,
+LAYOUT_TOPICS = (TOPIC_TF, TOPIC_SCENE_STATIC, TOPIC_SCENE_SHIPS, TOPIC_SCENE_TRACKS, TOPIC_SCENE_TRACKS_RECENT,
+                 TOPIC_PATH, TOPIC_PATH_RECENT, TOPIC_FIX,
                  TOPIC_METRICS, TOPIC_ORACLE_LOG)

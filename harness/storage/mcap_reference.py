@@ -1,10 +1,12 @@
 """The reference recording writer: Foxglove message objects built step by step (foxglove-sdk typed channels).
 
 This is how `mcap_writer` wrote every recording until the per-step messages were encoded for
-all steps at once (`harness.storage.pbwire`, about 10x cheaper: docs/recordings.md). It stays as
-the reference the encoded writer is checked against, message by message and byte for byte
-(tests/harness/storage/test_mcap_fast.py), and as the yardstick of `benchmarks.recording_cost`.
-Use it through `write_run_mcap(..., reference=True)`.
+all steps at once (`harness.storage.pbwire`) and the tracks and path were sent in two parts
+(format 3; this is format 2: each whole track re-sent at every update). It stays as the
+reference the encoded writer is checked against: the same bytes on every other topic
+(tests/harness/storage/test_mcap_fast.py) and the same content on all of them
+(`recording_state`, tests/harness/storage/test_recording_state.py), and as the yardstick of
+`benchmarks.recording_cost`. Use it through `write_run_mcap(..., reference=True)`.
 """
 
 from __future__ import annotations

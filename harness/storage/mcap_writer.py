@@ -23,8 +23,14 @@ and speed are over ground already.
 Time: log_time = start_time_ns + t_min * 60 s, so the timeline reads as elapsed scenario time.
 
 Topics (see `topics`): static scene once at t0 (route, CA circle locked to own_ship, static
-obstacles), ships every step, tracks and path re-sent in full at a bounded number of steps (a
-panel that seeks shows the latest message per topic, so each message must stand on its own).
+obstacles), ships every step, and the tracks and path at a bounded number of update steps, each
+in two parts on two topics (format 3): the part up to the last block boundary, re-sent once per
+block of updates, and the recent part since the boundary, sent at every update. A panel that
+seeks shows the latest message per topic, so the two latest messages together must be the whole
+track: they are, and a playing panel, which replaces an entity by the next one of its id on its
+topic, shows the same. Format 2 (`mcap_reference`) re-sent each whole track at every update,
+87 % of a recording's message bytes. `recording_state` rebuilds what a panel shows at every
+message time from either format; tests/harness/storage/test_recording_state.py checks both agree.
 """
 
 from __future__ import annotations
@@ -58,16 +64,21 @@ from harness.storage.topics import (
     TOPIC_METRICS,
     TOPIC_ORACLE_LOG,
     TOPIC_PATH,
+    TOPIC_PATH_RECENT,
     TOPIC_SCENE_SHIPS,
     TOPIC_SCENE_STATIC,
     TOPIC_SCENE_TRACKS,
+    TOPIC_SCENE_TRACKS_RECENT,
     TOPIC_TF,
     WORLD_FRAME,
 )
 
 # 2: own ship's arrow and metrics are over ground (current and wind drift), the arrow along the
 # course over ground; 1 drew the speed through the water along the heading.
-MCAP_FORMAT_VERSION = 2
+# 3: the tracks and path in two parts (the boundary part once per block, the recent part at every
+# update), on the stride grid of the whole run; 2 re-sent each whole track at every update.
+MCAP_FORMAT_VERSION = 3
+REFERENCE_FORMAT_VERSION = 2     # what `mcap_reference` writes
 NS_PER_MIN = 60_000_000_000
 # One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
 # and path re-sent at every update are mostly the previous update's points, which zstd finds
@@ -85,8 +96,9 @@ class McapOptions:
     ship_length_m / ship_beam_m: 300 x 60 m symbols, big enough to see at a 10 nm view (a real
         ship would be a dot); they are symbols, not hulls.
     vector_time_min: 6 min velocity vectors (over ground), the radar convention of a tenth of an hour.
-    track_updates_max: tracks and path are re-sent in full at most 200 times per run, and
-    track_points_max: with at most 500 points each, bounding the file to O(100k) points.
+    track_updates_max: tracks and path are updated at most 200 times per run (in two parts,
+        see `track_blocks`), and
+    track_points_max: with at most about 500 points each (every `track_stride`-th step).
     circle_segments: 72 segments (5 deg) for the collision-avoidance circle.
     start_time_ns: 0, so times read as elapsed scenario time.
     """
@@ -195,7 +207,8 @@ def write_run_mcap(
         "mvff.run" (values converted to strings).
     target_encounters: encounter type per target slot, for the labels and the metrics channel.
     reference: write with the reference writer (`mcap_reference`: message objects step by step,
-        typed channels), which gives the same messages, byte for byte, about 10x slower.
+        typed channels, format 2: whole tracks re-sent), which shows the same content
+        (`recording_state`) and gives the same bytes on every topic but the tracks and path.
     """
     path = Path(path)
     n = trajectory.n_scenarios
@@ -509,43 +522,67 @@ def _ld(field: int, payload: bytes) -> bytes:
     return bytes(head) + payload
 
 
-class _Thinned:
-    """Encoded items (points, poses: one repeated field each) and the `_thinned` selection of
-    items[0..j] as one blob: a prefix of the encoded items while every item is kept."""
-
-    def __init__(self, rows: pb.Rows, max_points: int):
-        self.blob, self.offsets, self.items, self.max_points = rows.data.tobytes(), rows.offsets.tolist(), None, max_points
-
-    def upto(self, j: int) -> bytes:
-        stride = max(1, math.ceil((j + 1) / self.max_points))
-        if stride == 1:
-            return self.blob[:self.offsets[j + 1]]
-        if self.items is None:
-            off = self.offsets
-            self.items = [self.blob[a:b] for a, b in zip(off[:-1], off[1:])]
-        kept = self.items[0:j + 1:stride]
-        return b"".join(kept + [self.items[j]] if j % stride else kept)
+def track_blocks(n_updates: int) -> int:
+    """Updates per block of the tracks and path (format 3): the part up to the block boundary is
+    re-sent once per block and the recent part at every update, so a run sends about
+    P / 2 * (U / B + B) points for P points and U updates, least at B = sqrt(U) (200 updates:
+    14 per block, 7x fewer points than re-sending the whole track at every update)."""
+    return max(1, round(math.sqrt(n_updates)))
 
 
-def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> tuple[list[bytes], list[bytes]]:
-    """The tracks scene and the own path at each update step (the reference's `_Tracks.log`)."""
+def track_stride(n_steps: int, max_points: int) -> int:
+    """Every `stride`-th step of a run is a track point (plus the current one): one stride for
+    the whole run, so the points already sent stay points (format 3; format 2 widened the stride
+    as the run went on, which re-sends need)."""
+    return max(1, math.ceil(n_steps / max_points))
+
+
+class _Polyline:
+    """Encoded items (points, poses: one repeated field each) on the stride grid of a run, and
+    the slices of them the two parts send: items[0..b] up to a boundary step b on the grid, and
+    items[b..j] (grid points, then step j when off the grid) since it."""
+
+    def __init__(self, rows: pb.Rows, stride: int):
+        self.stride = stride
+        on_grid = rows if stride == 1 else pb.take(rows, np.arange(0, rows.n, stride))
+        self.blob, self.offsets = on_grid.data.tobytes(), on_grid.offsets.tolist()
+        self.items = rows.tolist() if stride > 1 else None
+
+    def upto(self, b: int) -> bytes:
+        return self.blob[:self.offsets[b // self.stride + 1]]
+
+    def since(self, b: int, j: int) -> bytes:
+        s = self.stride
+        part = self.blob[self.offsets[b // s]:self.offsets[j // s + 1]]
+        return part + self.items[j] if j % s else part
+
+
+def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> list[tuple[bytes | None, ...]]:
+    """Per update step: (tracks up to the boundary or None, recent tracks, path up to the
+    boundary or None, recent path). A boundary is the last grid step at or before each B-th update."""
     m = s.m
     stamps = pb.message(1, _pb_ts(run.ns[updates])).tolist()
     line_head = m.LinePrimitive(pose=s.pose(0.0, 0.0), thickness=2.0, scale_invariant=True).encode()
     tracks = [("track/own_ship", run.own_x, run.own_y, OWN_RGBA)]
     tracks += [(f"track/{tid}", run.tx[i], run.ty[i], TARGET_RGBA)
                for i, tid in enumerate(run.ids) if not run.is_static[i]]
+    stride = track_stride(run.steps.size, o.track_points_max)
     encoded = [(m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id).encode(), _pb_field(6, s.color(rgba)),
-                _Thinned(pb.message(5, pb.concat(pb.double(1, x), pb.double(2, y))), o.track_points_max))
+                _Polyline(pb.message(5, pb.concat(pb.double(1, x), pb.double(2, y))), stride))
                for entity_id, x, y, rgba in tracks]
-    poses = _Thinned(pb.message(3, _pb_pose(run.own_x, run.own_y, run.heading)), o.track_points_max)
+    poses = _Polyline(pb.message(3, _pb_pose(run.own_x, run.own_y, run.heading)), stride)
     world = _ld(2, WORLD_FRAME.encode())
-    scenes, paths = [], []
-    for stamp, j in zip(stamps, updates):
-        scenes.append(b"".join(_ld(2, stamp + head + _ld(11, line_head + points.upto(j) + color))
-                               for head, color, points in encoded))
-        paths.append(stamp + world + poses.upto(j))
-    return scenes, paths
+    block = track_blocks(len(updates))
+    out, b = [], 0
+    for u, (stamp, j) in enumerate(zip(stamps, updates)):
+        boundary = u % block == 0
+        if boundary:
+            b = stride * (j // stride)
+        scene = lambda cut: b"".join(_ld(2, stamp + head + _ld(11, line_head + cut(points) + color))  # noqa: E731
+                                     for head, color, points in encoded)
+        out.append((scene(lambda p: p.upto(b)) if boundary else None, scene(lambda p: p.since(b, j)),
+                    stamp + world + poses.upto(b) if boundary else None, stamp + world + poses.since(b, j)))
+    return out
 
 
 def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
@@ -556,7 +593,9 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
         topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
     tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
     ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
-    path_ch, fix_ch, log_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
+    recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
+    path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
+    fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
     metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
     event_log = _EventLog(events, s, lambda message, t: log_ch.log(message.encode(), log_time=t), run,
                           o.start_time_ns)
@@ -581,7 +620,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
                     pb.string(7, OWN_SHIP_FRAME, n)).tolist()
     metrics = _metrics_json(traj, k, run, modes)
     updates = sorted(run.update_at)
-    tracks, path = _pb_tracks(s, run, updates, o)
+    tracks = _pb_tracks(s, run, updates, o)
     update_of = {j: u for u, j in enumerate(updates)}
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
     t_min = (run.t_min - 1e-9).tolist()
@@ -590,6 +629,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     # time, no sink filter.
     tf_log, ships_log, fix_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log
     metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
+    recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
     pending = event_log.next < len(events)
     for j, t_ns in enumerate(run.ns.tolist()):
         if pending:
@@ -601,8 +641,13 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
         metrics_log(metrics[j], t_ns, None)
         u = update_of.get(j)
         if u is not None:
-            tracks_log(tracks[u], t_ns, None)
-            path_log(path[u], t_ns, None)
+            upto, recent, path_upto, path_recent = tracks[u]
+            if upto is not None:
+                tracks_log(upto, t_ns, None)
+            recent_log(recent, t_ns, None)
+            if path_upto is not None:
+                path_log(path_upto, t_ns, None)
+            path_recent_log(path_recent, t_ns, None)
     event_log.flush(None)
 
 
@@ -615,7 +660,8 @@ def _schema(foxglove, message_type):
     schema = message_type.get_schema()
     return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
 
-def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]) -> None:
+def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any],
+                   mcap_format: int = MCAP_FORMAT_VERSION) -> None:
     """The scenario attachments and the metadata records (run, versions)."""
     writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
                   data=toml_text.encode("utf-8"))
@@ -626,7 +672,7 @@ def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]
                                        for key, v in run_meta.items()})
     writer.write_metadata("mvff.versions", {
         **{key: str(v) for key, v in versions().items()},
-        "mcap_format": str(MCAP_FORMAT_VERSION),
+        "mcap_format": str(mcap_format),
         "foxglove_sdk": _dist_version("foxglove-sdk"),
         "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
         "time": "log_time = start_time_ns + t_min * 60 s",
@@ -651,7 +697,8 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
             log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
         else:
             _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
-        _write_records(writer, sc, t0, toml_text, run_meta)
+        _write_records(writer, sc, t0, toml_text, run_meta,
+                       REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
     finally:
         writer.close()
 

@@ -1,10 +1,13 @@
-"""The encoded recording writer against the reference writer: the same messages, byte for byte.
+"""The encoded recording writer against the reference writer: the same messages, byte for byte,
+on every topic but the tracks and path.
 
 `write_run_mcap` encodes each per-step message for all steps at once (harness.storage.pbwire);
 `reference=True` builds Foxglove message objects step by step on the SDK's typed channels, as
 every recording was written before. Both must give the same channels, schemas, message bytes
-and log times in the same order, the same metadata and attachments, on real simulated runs
-(static obstacles, several targets, oracle violations) and on the synthetic ones.
+and log times in the same order, the same attachments and metadata (but the format number), on
+real simulated runs (static obstacles, several targets, oracle violations) and on the synthetic
+ones. The tracks and path differ by design (format 3 sends them in two parts, format 2 re-sent
+them whole): their content is compared in test_recording_state.py.
 """
 
 from __future__ import annotations
@@ -18,20 +21,28 @@ import foxglove.messages as fm
 from harness.campaign import CampaignConfig
 from harness.campaign.runner import unit_scenarios
 from harness.pipeline import HarnessContext, evaluate_batch
-from harness.storage import McapOptions, pbwire as pb, write_run_mcap
+from harness.storage import McapOptions, pbwire as pb, topics, write_run_mcap
 from mvff.scenario_io import scenario_to_toml
 
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 
 
+TRACK_TOPICS = {topics.TOPIC_SCENE_TRACKS, topics.TOPIC_SCENE_TRACKS_RECENT, topics.TOPIC_PATH,
+                topics.TOPIC_PATH_RECENT}
+
+
 def _content(path):
+    """Messages of every topic but the tracks and path, metadata without the format number,
+    attachments; and the format number."""
     with open(path, "rb") as fh:
         reader = make_reader(fh)
         messages = [(c.topic, c.message_encoding, s.name if s else None, s.data if s else None, m.log_time, m.data)
-                    for s, c, m in reader.iter_messages(log_time_order=False)]
-        meta = [(r.name, r.metadata) for r in reader.iter_metadata()]
+                    for s, c, m in reader.iter_messages(log_time_order=False) if c.topic not in TRACK_TOPICS]
+        meta = [(r.name, {k: v for k, v in r.metadata.items() if k != "mcap_format"})
+                for r in reader.iter_metadata()]
+        fmt = [r.metadata.get("mcap_format") for r in reader.iter_metadata() if r.name == "mvff.versions"]
         attachments = [(a.name, a.media_type, a.data) for a in reader.iter_attachments()]
-    return messages, meta, attachments
+    return messages, meta, attachments, fmt
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +68,8 @@ def test_generated_runs_give_the_reference_messages_byte_for_byte(batch, tmp_pat
         fast, ref = _content(_write(tmp_path / f"f{i}.mcap", batch, i, False)), \
             _content(_write(tmp_path / f"r{i}.mcap", batch, i, True))
         assert fast[0] == ref[0], f"run {i}: messages differ"
-        assert fast[1:] == ref[1:]
+        assert fast[1:3] == ref[1:3]
+        assert (fast[3], ref[3]) == (["3"], ["2"])
         kinds.add((int(traj.target_present[i].sum()), any(traj.target_static()[i])))
         assert len(fast[0]) > 3 * int(traj.active()[i].sum())
     assert any(n > 1 for n, _ in kinds) and any(static for _, static in kinds), kinds
@@ -75,7 +87,8 @@ def test_synthetic_runs_and_thinned_tracks_match(tmp_path, max_points):
                                 options=options, reference=ref,
                                 oracle_events=[{"name": "goal-reached", "t_min": None, "passed": False}])
                  for ref in (False, True)]
-        assert _content(paths[0]) == _content(paths[1])
+        fast, ref = _content(paths[0]), _content(paths[1])
+        assert fast[:3] == ref[:3]
 
 
 def test_wire_encoding_equals_the_sdk_encoder():

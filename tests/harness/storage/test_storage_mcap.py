@@ -19,6 +19,7 @@ from mvff.scenario_io import scenario_from_dict
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import McapOptions, read_run_mcap, topics, write_run_mcap
+from harness.storage.recording_state import states
 
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory, without_targets
 
@@ -51,7 +52,9 @@ def test_topics_and_foxglove_schemas(recording):
         topics.TOPIC_SCENE_STATIC: "foxglove.SceneUpdate",
         topics.TOPIC_SCENE_SHIPS: "foxglove.SceneUpdate",
         topics.TOPIC_SCENE_TRACKS: "foxglove.SceneUpdate",
+        topics.TOPIC_SCENE_TRACKS_RECENT: "foxglove.SceneUpdate",
         topics.TOPIC_PATH: "foxglove.PosesInFrame",
+        topics.TOPIC_PATH_RECENT: "foxglove.PosesInFrame",
         topics.TOPIC_FIX: "foxglove.LocationFix",
         topics.TOPIC_METRICS: topics.METRICS_SCHEMA_NAME,
         topics.TOPIC_ORACLE_LOG: "foxglove.Log",
@@ -105,11 +108,15 @@ def test_scene_holds_ships_circle_and_route(recording):
     assert target.cubes[0].pose.position.x == pytest.approx(traj.target_east_nm[1, 0, 5] * METRES_PER_NM)
     _, per_target = fake_encounters(traj)
     assert per_target[1, 0] in target.texts[0].text
-    _, tracks = run.messages[topics.TOPIC_SCENE_TRACKS][-1]
-    own_track = next(e for e in tracks.entities if e.id == "track/own_ship")
-    assert len(own_track.lines[0].points) == int(traj.active()[1].sum())
-    _, path = run.messages[topics.TOPIC_PATH][-1]
-    assert path.frame_id == topics.WORLD_FRAME and len(path.poses) == int(traj.active()[1].sum())
+    # the last update shows the whole track: the part up to the boundary joined to the recent part
+    _, final = states(recording[1])[-1]
+    own_track = next(points for eid, _, points in final.tracks if eid == "track/own_ship")
+    steps = np.flatnonzero(traj.active()[1])
+    assert own_track == tuple((x * METRES_PER_NM, y * METRES_PER_NM, 0.0) for x, y in
+                              zip(traj.own_east_nm[1, steps], traj.own_north_nm[1, steps]))
+    frame, poses = final.path
+    assert frame == topics.WORLD_FRAME and len(poses) == steps.size
+    assert len(run.messages[topics.TOPIC_SCENE_TRACKS]) < len(run.messages[topics.TOPIC_SCENE_TRACKS_RECENT])
 
 
 def test_metrics_channel_and_oracle_logs(recording):
