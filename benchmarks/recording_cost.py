@@ -1,21 +1,27 @@
-"""The cost of one MCAP recording, today's writer and the encoded one side by side (issue 23).
+"""The cost of one MCAP recording: the original writer and the present one side by side (issue 23).
 
 The same runs (one generated batch of mvff runs, the campaigns' kinds) are recorded in turn by:
 
-- `today`: the reference writer (`write_run_mcap(reference=True)`: Foxglove message objects built
-  step by step on the SDK's typed channels) with the installed-version lookups uncached before
-  every recording and the SDK's default writer options, which is the writer as it was before
-  this change;
-- `reference`: the same writer with those lookups cached (what the reference costs now);
-- `encoded`: `write_run_mcap` (harness.storage.pbwire: every per-step message encoded for all
-  steps at once).
+- `today`: the reference writer (`write_run_mcap(reference=True)`, `mcap_reference`: Foxglove
+  message objects built step by step on the SDK's typed channels, format 2: each whole track and
+  path re-sent at every update) with the installed-version look-ups uncached before every
+  recording and the SDK's default writer options: the writer before issue 23;
+- `reference`: the same writer with those look-ups cached and the present container options;
+- `format3`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
+  `pbwire`; the tracks and path in two parts, format 3).
 
-The writers alternate run by run so the machine's load falls on all of them alike. Every
-`encoded` recording is checked against its `reference` twin before timing counts: same
-channels, schemas, message bytes and log times, metadata and attachments. Printed: CPU and wall
-milliseconds per recording, file size, and the ratios. Run:
+The writers alternate run by run so the machine's load falls on all of them alike. Before any
+timing counts, every `format3` recording is checked to show what its `reference` twin shows at
+every message time (`harness.storage.recording_state.first_difference`: per-step topics byte
+for byte, tracks and path point for point); runs longer than `track_points_max` steps, where
+format 3 keeps one stride for the whole run, are checked equal at their end and counted.
 
-    python -m benchmarks.recording_cost [--count 70] [--rounds 2]
+Also printed: per topic, messages, raw KiB and zstd KiB (the topic's messages of each recording
+compressed alone, level 3) per recording, for both formats; and the CPU of the present writer's
+stages on the same runs (the private encoders called alone, and the SDK logging the finished
+messages into a file). Run:
+
+    python -m benchmarks.recording_cost [--count 40] [--rounds 2] [--seed 21]
 """
 
 from __future__ import annotations
@@ -24,52 +30,112 @@ import argparse
 import os
 import tempfile
 import time
+from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
-WRITERS = ("today", "reference", "encoded")
+__all__ = ["WRITERS", "main", "measure", "render"]
+
+WRITERS = ("today", "reference", "format3")
 
 
-def _content(path: Path):
+def _messages(path: Path) -> list[tuple[str, Any, int, bytes]]:
     from mcap.reader import make_reader
 
     with open(path, "rb") as fh:
-        reader = make_reader(fh)
-        messages = [(c.topic, s.name if s else None, m.log_time, m.data)
-                    for s, c, m in reader.iter_messages(log_time_order=False)]
-        return messages, [(r.name, r.metadata) for r in reader.iter_metadata()], \
-            [(a.name, a.data) for a in reader.iter_attachments()]
+        return [(c.topic, s, m.log_time, bytes(m.data)) for s, c, m in make_reader(fh).iter_messages(log_time_order=False)]
 
 
 def _sdk_default_options():
-    """The writer options of the recordings before this change: the SDK's defaults (1 MiB chunks,
+    """The writer options of the recordings before issue 23: the SDK's defaults (1 MiB chunks,
     compression on the SDK's threads)."""
     from foxglove.mcap import MCAPWriteOptions
 
     return MCAPWriteOptions()
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--count", type=int, default=70, help="generated encounters recorded (default 70)")
-    parser.add_argument("--rounds", type=int, default=2, help="times each run is recorded by each writer")
-    parser.add_argument("--seed", type=int, default=21)
-    args = parser.parse_args(argv)
+def _relog(path: Path, messages) -> None:
+    """The SDK container alone: the finished messages logged into a new file."""
+    import foxglove
+    from harness.storage import mcap_writer
 
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=ctx, writer_options=mcap_writer.writer_options())
+    channels: dict[str, Any] = {}
+    for topic, schema, t, data in messages:
+        ch = channels.get(topic)
+        if ch is None:
+            ch = channels[topic] = foxglove.Channel(topic, schema=foxglove.Schema(
+                name=schema.name, encoding=schema.encoding, data=schema.data),
+                message_encoding="protobuf" if schema.encoding == "protobuf" else "json", context=ctx)
+        ch.base.log(data, t, None)
+    writer.close()
+
+
+def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
+    """CPU seconds, summed over the runs, of the present writer's stages called alone."""
+    import foxglove.messages as msg
+
+    from harness.storage import mcap_writer as mw
+    from harness.storage import pbwire as pb
+    from mvff.sim.trajectory import GuidanceMode
+
+    o = mw.McapOptions()
+    traj = result.trajectory
+    cpu: dict[str, float] = defaultdict(float)
+    labels = {g.value: g.label for g in GuidanceMode}
+    for i in range(n):
+        c0 = time.process_time()
+        slots = [m for m in range(traj.max_targets) if traj.target_present[i, m]]
+        cpa = {"tcpa_min": result.cpa.tcpa_min[i], "dcpa_nm": result.cpa.dcpa_nm[i]}
+        run = mw._run_steps(traj, i, cpa, slots, list(result.encounters[i]), o)
+        s = mw._Scene(msg, o)
+        c1 = time.process_time()
+        modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
+        ts = mw._pb_ts(run.ns)
+        own_labels, target_labels = mw._labels(run, modes)
+        mw._pb_ships(s, ts, run, own_labels, target_labels)
+        c2 = time.process_time()
+        pb.concat(pb.message(1, ts), pb.message(4, pb.concat(pb.double(1, run.own_x), pb.double(2, run.own_y))),
+                  pb.message(5, mw._pb_quat(run.heading))).tolist()
+        pb.concat(pb.double(1, run.lat), pb.double(2, run.lon), pb.message(6, ts)).tolist()
+        c3 = time.process_time()
+        mw._metrics_json(traj, i, run, modes)
+        c4 = time.process_time()
+        mw._pb_tracks(s, run, sorted(run.update_at), o)
+        c5 = time.process_time()
+        messages = _messages(paths[i])
+        c6 = time.process_time()
+        _relog(tmp / "relog.mcap", messages)
+        c7 = time.process_time()
+        for name, dt in (("run arrays", c1 - c0), ("ships scene (with labels)", c2 - c1),
+                         ("frame transform + fix", c3 - c2), ("metrics JSON", c4 - c3), ("tracks + path", c5 - c4),
+                         ("SDK: log the finished messages, compress, close", c7 - c6)):
+            cpu[name] += dt
+    return dict(cpu)
+
+
+def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
+    """Record `count` generated mvff runs `rounds` times with each writer, alternating; see the
+    module docstring. Raises SystemExit when a format 3 recording shows other content."""
     from harness.campaign import CampaignConfig
     from harness.campaign.runner import unit_scenarios
     from harness.pipeline import HarnessContext, evaluate_batch
     from harness.storage import mcap_writer, schema
     from harness.storage.record import RecordingInputs, write_recording
+    from harness.storage.recording_state import first_difference, states
 
-    config = CampaignConfig(count=args.count, seed=args.seed, navigators=("mvff",), batch_size=args.count)
+    config = CampaignConfig(count=count, seed=seed, navigators=("mvff",), batch_size=count)
     result = evaluate_batch(unit_scenarios(config, config.units()[0]), HarnessContext.default())
     rows = result.run_rows()
     n = result.trajectory.n_scenarios
-    steps = int(result.trajectory.active()[:n].sum())
+    active = result.trajectory.active()[:n].sum(axis=1)
+    max_points = mcap_writer.McapOptions().track_points_max
     cpu = {w: 0.0 for w in WRITERS}
     wall = {w: 0.0 for w in WRITERS}
     size = {w: 0 for w in WRITERS}
-    identical = 0
+    topics: dict[str, dict[str, list[float]]] = {w: defaultdict(lambda: [0, 0, 0]) for w in ("reference", "format3")}
+    same, long_runs = 0, 0
 
     def write(path: Path, i: int, writer: str) -> None:
         stored = {**rows[i], "passed": result.passed[i]}
@@ -79,38 +145,110 @@ def main(argv: list[str] | None = None) -> int:
             schema._versions.cache_clear()
             mcap_writer._dist_version.cache_clear()
             mcap_writer.writer_options = _sdk_default_options
-        if writer != "encoded":   # write_recording's own call, with reference=True
+        if writer != "format3":   # write_recording's own call, with reference=True
             mcap_writer.write_run_mcap = lambda *a, **k: original(*a, **k, reference=True)
         try:
             write_recording(path, inputs, stored)
         finally:
             mcap_writer.write_run_mcap, mcap_writer.writer_options = original, options
 
-    with tempfile.TemporaryDirectory() as tmp:
-        for rnd in range(args.rounds):
+    import zstandard
+
+    zstd = zstandard.ZstdCompressor(level=3)
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
+        kept: list[Path] = []
+        for rnd in range(rounds):
             for i in range(n):
                 paths = {}
                 for writer in (WRITERS if (i + rnd) % 2 == 0 else WRITERS[::-1]):
-                    path = paths[writer] = Path(tmp) / f"{writer}-{rnd}-{i}.mcap"
+                    path = paths[writer] = tmp / f"{writer}-{rnd}-{i}.mcap"
                     w0, c0 = time.perf_counter(), time.process_time()
                     write(path, i, writer)
                     cpu[writer] += time.process_time() - c0
                     wall[writer] += time.perf_counter() - w0
                     size[writer] += path.stat().st_size
-                if _content(paths["encoded"]) != _content(paths["reference"]):
-                    raise SystemExit(f"run {i}: the encoded recording differs from the reference")
-                identical += 1
-                for path in paths.values():
-                    path.unlink()
-    k = n * args.rounds
-    print(f"recordings of {n} generated mvff runs ({steps} active steps, {steps / n:.0f} per run), each written "
-          f"{args.rounds} time(s) by each writer, alternating; load average {os.getloadavg()[0]:.1f} at the end")
-    print(f"encoded vs reference: {identical} of {k} recordings with identical messages, metadata and attachments")
-    print("| writer | CPU ms per recording | wall ms per recording | KiB per recording | today / this (CPU) |")
-    print("|---|---:|---:|---:|---:|")
+                if rnd == 0:
+                    if active[i] <= max_points:
+                        diff = first_difference(paths["format3"], paths["reference"])
+                        if diff is not None:
+                            raise SystemExit(f"run {i}: the format 3 recording shows other content: {diff}")
+                        same += 1
+                    else:
+                        if states(paths["format3"])[-1][1] != states(paths["reference"])[-1][1]:
+                            raise SystemExit(f"run {i}: the format 3 recording ends with other content")
+                        long_runs += 1
+                    for writer in ("reference", "format3"):
+                        by_topic: dict[str, list[bytes]] = defaultdict(list)
+                        for topic, _, _, data in _messages(paths[writer]):
+                            by_topic[topic].append(data)
+                        for topic, items in by_topic.items():
+                            row = topics[writer][topic]
+                            row[0] += len(items)
+                            row[1] += sum(map(len, items))
+                            row[2] += len(zstd.compress(b"".join(items)))
+                for writer, path in paths.items():
+                    if rnd == 0 and writer == "format3":
+                        kept.append(path)
+                    else:
+                        path.unlink()
+        stages = _stages(result, n, tmp, kept)
+    k = n * rounds
+    return {
+        "count": count, "rounds": rounds, "seed": seed, "runs": n, "steps_per_run": float(active.mean()),
+        "same_content": same, "long_runs": long_runs, "max_points": max_points,
+        "cpu_ms": {w: cpu[w] / k * 1e3 for w in WRITERS}, "wall_ms": {w: wall[w] / k * 1e3 for w in WRITERS},
+        "kib": {w: size[w] / k / 1024 for w in WRITERS},
+        "topics": {w: {t: [v / n for v in row] for t, row in by.items()} for w, by in topics.items()},
+        "stages_ms": {name: v / n * 1e3 for name, v in stages.items()},
+        "load": os.getloadavg()[0],
+    }
+
+
+def render(m: dict[str, Any]) -> list[str]:
+    """Markdown lines of a measurement."""
+    cpu, base = m["cpu_ms"], m["cpu_ms"]["today"]
+    lines = [f"{m['runs']} generated mvff runs (seed {m['seed']}, {m['steps_per_run']:.0f} active steps per run on "
+             f"average), each recorded {m['rounds']} time(s) by each writer, alternating; 1-minute load average "
+             f"{m['load']:.1f} at the end.",
+             f"Same content (`recording_state`, every message time): {m['same_content']} of {m['runs']} runs; "
+             f"{m['long_runs']} run(s) longer than {m['max_points']} steps checked equal at their end.",
+             "",
+             "| writer | CPU ms per recording | wall ms per recording | KiB per recording | today / this (CPU) |",
+             "|---|---:|---:|---:|---:|"]
     for w in WRITERS:
-        print(f"| {w} | {cpu[w] / k * 1e3:.1f} | {wall[w] / k * 1e3:.1f} | {size[w] / k / 1024:.0f} | "
-              f"{cpu['today'] / cpu[w]:.2f}x |")
+        lines.append(f"| {w} | {cpu[w]:.1f} | {m['wall_ms'][w]:.1f} | {m['kib'][w]:.0f} | {base / cpu[w]:.2f}x |")
+    lines += ["", "Per topic and recording (zstd: the topic's messages of one recording compressed alone, level 3):", "",
+              "| topic | messages, format 2 | raw KiB, format 2 | zstd KiB, format 2 | messages, format 3 | "
+              "raw KiB, format 3 | zstd KiB, format 3 |",
+              "|---|---:|---:|---:|---:|---:|---:|"]
+    ref, new = m["topics"]["reference"], m["topics"]["format3"]
+    total = {w: [0.0, 0.0, 0.0] for w in ("reference", "format3")}
+    for topic in sorted(set(ref) | set(new), key=lambda t: -(new.get(t, [0, 0, 0])[1] + ref.get(t, [0, 0, 0])[1])):
+        a, b = ref.get(topic, [0, 0, 0]), new.get(topic, [0, 0, 0])
+        for w, row in (("reference", a), ("format3", b)):
+            total[w] = [x + y for x, y in zip(total[w], row)]
+        cells = [f"{a[0]:.0f}", f"{a[1] / 1024:.1f}", f"{a[2] / 1024:.1f}", f"{b[0]:.0f}", f"{b[1] / 1024:.1f}",
+                 f"{b[2] / 1024:.1f}"]
+        lines.append(f"| `{topic}` | " + " | ".join(c if c not in ("0", "0.0") else "-" for c in cells) + " |")
+    a, b = total["reference"], total["format3"]
+    lines.append(f"| **all** | {a[0]:.0f} | {a[1] / 1024:.1f} | {a[2] / 1024:.1f} | {b[0]:.0f} | {b[1] / 1024:.1f} | "
+                 f"{b[2] / 1024:.1f} |")
+    lines += ["", "CPU of the present writer's stages, called alone on the same runs:", "",
+              "| stage | CPU ms per recording |", "|---|---:|"]
+    lines += [f"| {name} | {v:.2f} |" for name, v in m["stages_ms"].items()]
+    lines.append(f"| sum of the stages | {sum(m['stages_ms'].values()):.2f} |")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--count", type=int, default=40, help="generated encounters recorded (default 40)")
+    parser.add_argument("--rounds", type=int, default=2, help="times each run is recorded by each writer")
+    parser.add_argument("--seed", type=int, default=21)
+    args = parser.parse_args(argv)
+    for line in render(measure(args.count, args.rounds, args.seed)):
+        print(line)
     return 0
 
 

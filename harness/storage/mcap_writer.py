@@ -438,30 +438,49 @@ def _pb_field(field: int, message) -> bytes:
     return pb.message(field, pb.const(message.encode(), 1)).data.tobytes()
 
 
-def _pb_ship(s: _Scene, ts: pb.Rows, entity_id: str, x, y, heading, course, speed, rgba, labels: list[str],
-             static: bool) -> pb.Rows:
-    """`_Scene.ship` for every step: symbol, velocity arrow over ground, label."""
-    m, o, n = s.m, s.o, x.size
+def _pb_ships(s: _Scene, ts: pb.Rows, run: _RunSteps, own_labels: list[str],
+              target_labels: list[list[str]]) -> list[bytes]:
+    """The ships scene of every step (`_Scene.ship` per ship: symbol, velocity arrow over
+    ground, label), every ship of every step encoded at once: rows are (step, ship) in step
+    order, so each numpy call works on n_steps x n_ships rows, not n_steps."""
+    m, o, n = s.m, s.o, run.steps.size
+    n_ships = 1 + len(run.ids)
+
+    def stacked(own, targets):       # (ships, steps) -> step-major rows
+        return np.vstack([own[None, :], np.asarray(targets, dtype=float).reshape(-1, n)]).T.reshape(-1)
+
+    x, y = stacked(run.own_x, run.tx), stacked(run.own_y, run.ty)
+    # A target's heading is not recorded (only its course and speed over ground), so its symbol
+    # points along its course.
+    heading, course = stacked(run.heading, run.tcourse), stacked(run.course_over_ground_deg, run.tcourse)
+    speed = stacked(run.speed_over_ground_kn, run.tspeed)
+    ship = np.tile(np.arange(n_ships), n)
+    static = np.asarray([False] + list(run.is_static), dtype=bool)[ship]
+    rgba = [OWN_RGBA] + [STATIC_RGBA if st else TARGET_RGBA for st in run.is_static]
+    ids = ["own_ship"] + [f"target/{tid}" for tid in run.ids]
+
+    def per_ship(messages) -> pb.Rows:
+        return pb.take(pb.from_bytes([msg.encode() for msg in messages]), ship)
+
     pose = _pb_pose(x, y, heading)
-    parts = [pb.message(1, ts), _pb_const(m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id), n)]
-    color = s.color(rgba)
-    if static:
+    vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
+    arrow = pb.concat(pb.message(1, _pb_pose(x, y, course)), pb.double(2, vector_m), per_ship(m.ArrowPrimitive(
+        shaft_diameter=o.ship_beam_m / 3, head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
+        color=s.color(c)) for c in rgba))
+    cube = pb.concat(pb.message(1, pose), per_ship(m.CubePrimitive(size=s.cube_size, color=s.color(c)) for c in rgba))
+    parts = [pb.message(1, pb.take(ts, np.repeat(np.arange(n), n_ships))),
+             per_ship(m.SceneEntity(frame_id=WORLD_FRAME, id=i) for i in ids),
+             pb.keep(pb.message(7, arrow), ~static & (vector_m > 0)), pb.keep(pb.message(8, cube), ~static)]
+    if static.any():
         cylinder = pb.concat(pb.message(1, pose), _pb_const(m.CylinderPrimitive(
-            size=s.cylinder_size, bottom_scale=1.0, top_scale=1.0, color=color), n))
-        parts.append(pb.message(10, cylinder))
-    else:
-        vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
-        arrow = pb.concat(pb.message(1, _pb_pose(x, y, course)), pb.double(2, vector_m), _pb_const(m.ArrowPrimitive(
-            shaft_diameter=o.ship_beam_m / 3, head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
-            color=color), n))
-        parts.append(pb.keep(pb.message(7, arrow), vector_m > 0))
-        parts.append(pb.message(8, pb.concat(pb.message(1, pose), _pb_const(m.CubePrimitive(
-            size=s.cube_size, color=color), n))))
+            size=s.cylinder_size, bottom_scale=1.0, top_scale=1.0, color=s.color(STATIC_RGBA)), x.size))
+        parts.append(pb.keep(pb.message(10, cylinder), static))
+    labels = [own_labels, *target_labels]
     text = pb.concat(pb.message(1, _pb_pose(x, y + o.ship_length_m, 90.0, 40.0)), _pb_const(m.TextPrimitive(
-        billboard=True, font_size=14.0, scale_invariant=True, color=s.color((1, 1, 1, 1))), n),
-        pb.string(6, labels))
+        billboard=True, font_size=14.0, scale_invariant=True, color=s.color((1, 1, 1, 1))), x.size),
+        pb.string(6, [labels[k][j] for j in range(n) for k in range(n_ships)]))
     parts.append(pb.message(13, text))
-    return pb.concat(*parts)
+    return pb.group(pb.message(2, pb.concat(*parts)), np.full(n, n_ships)).tolist()
 
 
 def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]]]:
@@ -608,14 +627,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
                    pb.message(4, pb.concat(pb.double(1, run.own_x), pb.double(2, run.own_y))),
                    pb.message(5, _pb_quat(run.heading))).tolist()
     own_labels, target_labels = _labels(run, modes)
-    entities = [_pb_ship(s, ts, "own_ship", run.own_x, run.own_y, run.heading, run.course_over_ground_deg,
-                         run.speed_over_ground_kn, OWN_RGBA, own_labels, False)]
-    # A target's heading is not recorded (only its course and speed over ground), so its symbol
-    # points along its course.
-    entities += [_pb_ship(s, ts, f"target/{tid}", run.tx[i], run.ty[i], run.tcourse[i], run.tcourse[i], run.tspeed[i],
-                          STATIC_RGBA if run.is_static[i] else TARGET_RGBA, target_labels[i], run.is_static[i])
-                 for i, tid in enumerate(run.ids)]
-    ships = pb.concat(*(pb.message(2, e) for e in entities)).tolist()
+    ships = _pb_ships(s, ts, run, own_labels, target_labels)
     fix = pb.concat(pb.double(1, run.lat), pb.double(2, run.lon), pb.message(6, ts),
                     pb.string(7, OWN_SHIP_FRAME, n)).tolist()
     metrics = _metrics_json(traj, k, run, modes)
