@@ -21,22 +21,28 @@ compressed alone, level 3) per recording, for both formats; and the CPU of the p
 stages on the same runs (the private encoders called alone, and the SDK logging the finished
 messages into a file). Run:
 
-    python -m benchmarks.recording_cost [--count 40] [--rounds 2] [--seed 21]
+    python -m benchmarks.recording_cost [--count 40] [--rounds 2] [--seed 21] [--write docs/recordings.md]
+
+With --write, the measured block of docs/recordings.md is replaced (stamped with the command,
+commit, date and machine); `make docs` runs it (harness.experiments.docs_blocks).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-__all__ = ["WRITERS", "main", "measure", "render"]
+__all__ = ["END", "START", "WRITERS", "block", "main", "measure", "render"]
 
 WRITERS = ("today", "reference", "format3")
+START = "<!-- recording-cost:start (python -m benchmarks.recording_cost --write docs/recordings.md) -->"
+END = "<!-- recording-cost:end -->"
 
 
 def _messages(path: Path) -> list[tuple[str, Any, int, bytes]]:
@@ -241,14 +247,41 @@ def render(m: dict[str, Any]) -> list[str]:
     return lines
 
 
+def block(m: dict[str, Any], command: str) -> str:
+    """The docs block of a measurement: markers, stamp, verdict, tables."""
+    from harness.experiments.readme_block import stamp
+
+    ratio = m["cpu_ms"]["today"] / m["cpu_ms"]["format3"]
+    verdict = "met" if ratio >= 10 else "**not met**"
+    return "\n".join([START, "", stamp(command), "",
+                      f"The target, a tenth of the original writer's CPU per recording for the same content: "
+                      f"{verdict}, today / format 3 = **{ratio:.2f}x**.", "", *render(m), "", END])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--count", type=int, default=40, help="generated encounters recorded (default 40)")
     parser.add_argument("--rounds", type=int, default=2, help="times each run is recorded by each writer")
     parser.add_argument("--seed", type=int, default=21)
+    parser.add_argument("--workers", type=int, default=1, help="accepted for `make docs`; the writers alternate in "
+                        "one process")
+    parser.add_argument("--write", type=Path, metavar="FILE", help="replace the marked block in FILE")
     args = parser.parse_args(argv)
-    for line in render(measure(args.count, args.rounds, args.seed)):
-        print(line)
+    m = measure(args.count, args.rounds, args.seed)
+    if args.write is None:
+        for line in render(m):
+            print(line)
+        return 0
+    from harness.experiments.readme_block import write_block
+    from mvff.errors import InputError
+
+    command = f"python -m benchmarks.recording_cost --count {args.count} --rounds {args.rounds} --seed {args.seed} " \
+              f"--write {args.write}"
+    try:
+        write_block(args.write, block(m, command), START, END)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

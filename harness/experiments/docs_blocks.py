@@ -25,6 +25,8 @@ __all__ = ["GENERATORS", "generator", "main", "target_of"]
 # block name (the marker's) -> the module that generates it, cheapest first
 GENERATORS = {
     "compliance-matrix": "harness.experiments.compliance_matrix",
+    "recording-cost": "benchmarks.recording_cost",
+    "recording-budget": "benchmarks.recording_budget",
     "colregs-realism": "harness.experiments.colregs_realism",
     "realism-matrix": "harness.experiments.realism_matrix",
     "rule-base-tables": "harness.experiments.rule_base_tables",
