@@ -50,6 +50,75 @@ def _rows(data: np.ndarray, lengths: np.ndarray) -> Rows:
     return Rows(np.ascontiguousarray(data, dtype=U8), offsets)
 
 
+class Joined:
+    """Rows not laid out yet: row i is the concatenation of row i of each leaf (a Rows, left out
+    of the rows where its mask, if any, is false). `concat`, `message` and `keep` return one
+    and flatten the Joined they are given, so a nested message is laid out once, when it is read
+    (`data`, `offsets`, `tolist`), instead of once per nesting level."""
+
+    def __init__(self, leaves: list[tuple[Rows, np.ndarray | None]], lengths: np.ndarray):
+        self.leaves, self.lengths, self._laid = leaves, lengths, None
+
+    @property
+    def n(self) -> int:
+        return self.lengths.size
+
+    def rows(self) -> Rows:
+        if self._laid is None:
+            self._laid = _layout(self.leaves, self.lengths)
+        return self._laid
+
+    @property
+    def data(self) -> np.ndarray:
+        return self.rows().data
+
+    @property
+    def offsets(self) -> np.ndarray:
+        return self.rows().offsets
+
+    def tolist(self) -> list[bytes]:
+        return self.rows().tolist()
+
+
+AnyRows = Rows | Joined
+
+
+def _leaves(p: AnyRows) -> list[tuple[Rows, np.ndarray | None]]:
+    return p.leaves if isinstance(p, Joined) else [(p, None)]
+
+
+def _laid(p: AnyRows) -> Rows:
+    return p.rows() if isinstance(p, Joined) else p
+
+
+def _layout(leaves: list[tuple[Rows, np.ndarray | None]], lengths: np.ndarray) -> Rows:
+    """The leaves laid row-wise: each into a padded (n, widest row) block (a reshape when its rows
+    are all one length, a boolean mask otherwise: whole-array copies, not a gather per byte), and
+    the valid bytes read out row-major in one pass."""
+    n = lengths.size
+    lens = [r.lengths for r, _ in leaves]
+    widths = [int(ln.max()) if n else 0 for ln in lens]
+    fixed = [n == 0 or int(ln.min()) == w for ln, w in zip(lens, widths)]
+    total_w = sum(widths)
+    block = np.empty((n, total_w), dtype=U8)
+    masked = not all(fixed) or any(m is not None for _, m in leaves)
+    valid = np.empty((n, total_w), dtype=bool) if masked else None
+    col = 0
+    for (r, present), ln, w, is_fixed in zip(leaves, lens, widths, fixed):
+        if not w:
+            continue
+        if is_fixed:
+            block[:, col:col + w] = r.data.reshape(n, w)
+            if valid is not None:
+                valid[:, col:col + w] = True if present is None else present[:, None]
+        else:
+            mask = np.arange(w)[None, :] < ln[:, None]
+            block[:, col:col + w][mask] = r.data
+            valid[:, col:col + w] = mask if present is None else mask & present[:, None]
+        col += w
+    return _rows(block.reshape(-1) if valid is None else block[valid], lengths)
+
+
 def _tag(field: int, wire: int) -> int:
     if not 1 <= field < 16:      # one-byte keys are all the recordings need
         raise ValueError(f"field number {field} outside 1..15")
@@ -85,35 +154,20 @@ def varints(values: np.ndarray) -> Rows:
     return _rows(enc[cols < nbytes[:, None]], nbytes.astype(np.int64))
 
 
-def concat(*parts: Rows) -> Rows:
-    """Row-wise concatenation: row i = parts[0] row i + parts[1] row i + ...
-
-    Each part is laid into a padded (n, widest row) block (a reshape when its rows are all one
-    length, a boolean mask otherwise: whole-array copies, not a gather per byte), and the valid
-    bytes are read out row-major."""
+def concat(*parts: AnyRows) -> Joined:
+    """Row-wise concatenation: row i = parts[0] row i + parts[1] row i + ... (laid out when read)."""
     n = parts[0].n
     if any(p.n != n for p in parts):
         raise ValueError("parts of different row counts")
-    lens = [p.lengths for p in parts]
-    widths = [int(ln.max()) if n else 0 for ln in lens]
-    fixed = [n == 0 or int(ln.min()) == w for ln, w in zip(lens, widths)]
-    block = np.empty((n, sum(widths)), dtype=U8)
-    valid = None if all(fixed) else np.ones((n, sum(widths)), dtype=bool)
-    col = 0
-    for p, ln, w, is_fixed in zip(parts, lens, widths, fixed):
-        if w and is_fixed:
-            block[:, col:col + w] = p.data.reshape(n, w)
-        elif w:
-            mask = np.arange(w)[None, :] < ln[:, None]
-            block[:, col:col + w][mask] = p.data
-            valid[:, col:col + w] = mask
-        col += w
-    total = np.sum(lens, axis=0) if len(lens) > 1 else lens[0]
-    return _rows(block.reshape(-1) if valid is None else block[valid], total)
+    lengths = parts[0].lengths.copy() if len(parts) > 1 else parts[0].lengths
+    for p in parts[1:]:
+        lengths += p.lengths
+    return Joined([leaf for p in parts for leaf in _leaves(p)], lengths)
 
 
-def take(rows: Rows, idx: np.ndarray) -> Rows:
+def take(rows: AnyRows, idx: np.ndarray) -> Rows:
     """Rows idx (in that order, repeats allowed)."""
+    rows = _laid(rows)
     idx = np.asarray(idx, dtype=np.intp)
     lens = rows.lengths[idx]
     out = _rows(np.empty(int(lens.sum()), dtype=U8), lens)
@@ -123,16 +177,16 @@ def take(rows: Rows, idx: np.ndarray) -> Rows:
     return out
 
 
-def keep(rows: Rows, present: np.ndarray) -> Rows:
+def keep(rows: AnyRows, present: np.ndarray) -> Joined:
     """Rows where present holds; empty rows elsewhere (a field left out)."""
     present = np.asarray(present, dtype=bool)
-    lens = np.where(present, rows.lengths, 0)
-    mask = np.repeat(present, rows.lengths)
-    return _rows(rows.data[mask], lens)
+    leaves = [(r, present if m is None else m & present) for r, m in _leaves(rows)]
+    return Joined(leaves, np.where(present, rows.lengths, 0))
 
 
-def group(rows: Rows, counts: np.ndarray) -> Rows:
+def group(rows: AnyRows, counts: np.ndarray) -> Rows:
     """Consecutive rows joined: output row g is the next counts[g] rows, concatenated."""
+    rows = _laid(rows)
     ends = np.cumsum(np.asarray(counts, dtype=np.int64))
     if ends.size and ends[-1] != rows.n:
         raise ValueError("counts do not cover the rows")
@@ -172,7 +226,7 @@ def string(field: int, values: Sequence[str] | str, n: int | None = None) -> Row
     return message(field, from_bytes([s.encode("utf-8") for s in values]), omit_empty=True)
 
 
-def message(field: int, body: Rows, *, omit_empty: bool = False) -> Rows:
+def message(field: int, body: AnyRows, *, omit_empty: bool = False) -> AnyRows:
     """A length-delimited field wrapping each row (a nested message is written even when empty)."""
     out = concat(const(bytes([_tag(field, LENGTH)]), body.n), varints(body.lengths), body)
     return keep(out, body.lengths > 0) if omit_empty else out
