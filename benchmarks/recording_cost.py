@@ -244,6 +244,11 @@ def render(m: dict[str, Any]) -> list[str]:
               "| stage | CPU ms per recording |", "|---|---:|"]
     lines += [f"| {name} | {v:.2f} |" for name, v in m["stages_ms"].items()]
     lines.append(f"| sum of the stages | {sum(m['stages_ms'].values()):.2f} |")
+    sdk = next((v for name, v in m["stages_ms"].items() if name.startswith("SDK")), None)
+    if sdk is not None:
+        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording; the SDK logging format 3's "
+                  f"finished messages alone (no encoding) takes {sdk:.2f} ms of it "
+                  f"({sdk / (base / 10) * 100:.0f} %)."]
     return lines
 
 
