@@ -65,12 +65,13 @@ class ReportConfig:
     """worst_n: the 6 most severe runs (harness.severity) drawn in full; regression_plots: up
     to 6 runs with a new failure or drift drawn too; max_listed: at most 200 failed runs listed
     (a nightly of thousands stays a page; the dataset holds the rest), each with a card; max_rows:
-    at most 5000 runs in the filterable runs table."""
+    None (every run is in the filterable runs table, harness.report.runs_table) or at most that
+    many."""
 
     worst_n: int = 6
     regression_plots: int = 6
     max_listed: int = 200
-    max_rows: int = 5000
+    max_rows: int | None = None
 
 
 def _load_comparison(run_dir: Path) -> Comparison | None:

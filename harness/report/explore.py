@@ -2,10 +2,14 @@
 a card per failed run (its tracks with its witness's beside them, its navigator's diagnostics as
 time plots, failing oracles with margins, recording or `mvff record` command, re-run command).
 
-Interaction is ~40 lines of plain JavaScript inline in the page (EXPLORE_JS), not a library:
-filtering rows by data attributes, sorting them and opening a <details> card is all the page
-does, which needs no dependency to vendor, audit or update, and makes no request. Without
-JavaScript the page still shows every row and every card.
+Interaction is ~200 lines of plain JavaScript inline in the page (EXPLORE_JS), not a library:
+decompressing the page's payloads (harness.report.payload), building the runs table's rows from
+their columns (harness.report.runs_table), drawing the failure map's dots, filtering rows by
+data attributes, sorting them and opening a <details> card is all the page does, which needs no
+dependency to vendor, audit or update, and makes no request. When it is done it sets
+`document.body.dataset.ready` to "1" (the browser tests wait for it). Without JavaScript the
+page shows every card and figure; the runs table and the map's dots need the script (a 10,000-run
+night's rows written as markup were 7.8 MB of the page; docs/report.md).
 
 Cost: cards are drawn with harness.report.tracks (milliseconds each); the only simulation is a
 witness's track (below), one batch for every labelled failed run that gets a card.
@@ -33,6 +37,7 @@ import pandas as pd
 
 from harness.campaign.summary import is_target_view, matrix_kind
 from harness.report.html import Raw, anchor_id, escape, fmt, table
+from harness.report.runs_table import runs_table_section
 from harness.report.tracks import Track, diagnostics_svg, track_svg
 from harness.severity import run_severity
 from harness.storage.restore import restore_trajectories
@@ -133,68 +138,18 @@ def foxglove_line(has_recordings: bool) -> str:
             "<code>harness/data/foxglove_layout.json</code>).</p>")
 
 
-def _select(name: str, label: str, values: Sequence[tuple[str, str]]) -> str:
-    options = '<option value="">any</option>' + "".join(
-        f'<option value="{escape(v)}">{escape(t)}</option>' for v, t in values)
-    return f'<label>{escape(label)} <select name="{name}" data-filter="{name}">{options}</select></label>'
-
-
-def runs_section(views: Sequence[RunView], max_rows: int, max_cards: int) -> str:
-    """Every run (up to max_rows) as a row with its filter and sort keys as data attributes; a
-    failed run with a card (the first max_cards, as `cards_section`) links to it."""
-    shown = list(views)[:max_rows]
-    carded = {v.key for v in carded_views(views, max_cards)}
-
-    def distinct(get: Callable[[RunView], Sequence[str] | str]) -> list[str]:
-        out: list[str] = []
-        for v in shown:
-            vals = get(v)
-            for x in ([vals] if isinstance(vals, str) else vals):
-                if x not in out:
-                    out.append(x)
-        return out
-
-    oracles = sorted(distinct(lambda v: v.applied))
-    filters = [
-        _select("navigator", "navigator", [(x, x) for x in distinct(lambda v: v.navigator)]),
-        _select("kind", "encounter type", [(x, x) for x in distinct(lambda v: v.kind)]),
-        _select("oracle", "oracle", [(f"failed:{o}", f"{o} failed") for o in oracles]
-                + [(f"applied:{o}", f"{o} applied") for o in oracles]),
-        _select("verdict", "verdict", [("fail", "failed"), ("pass", "passed")]),
-        _select("severity", "severity", [(x, x) for x in distinct(lambda v: v.severity)]),
-        _select("night", "night", [(x, x) for x in distinct(lambda v: v.night)]),
-    ]
-    head = "".join(f'<th data-key="{k}" data-type="{t}" title="sort">{escape(label)}</th>' for k, t, label in (
-        ("navigator", "text", "navigator"), ("kind", "text", "encounter type"), ("scenario", "text", "scenario"),
-        ("verdict", "text", "verdict"), ("severity", "text", "severity"), ("failed", "text", "failed oracles"),
-        ("margin", "num", "worst margin"), ("mindist", "num", "min distance (nm)"), ("night", "text", "night")))
-    body = []
-    for v in shown:
-        r = v.row
-        margin, dist = finite_or_none(r.get("worst_margin")), finite_or_none(r.get("min_dist_nm"))
-        data = {"navigator": v.navigator, "kind": v.kind, "scenario": r["scenario_id"], "verdict": v.verdict,
-                "severity": v.severity, "night": v.night, "applied": " ".join(v.applied),
-                "failed": " ".join(v.failed), "margin": "" if margin is None else repr(margin),
-                "mindist": "" if dist is None else repr(dist), "run": r["run_id"]}
-        attrs = " ".join(f'data-{k}="{escape(x)}"' for k, x in data.items())
-        name = (f'<a href="#{v.card_id}" data-open="{v.card_id}">{escape(r["scenario_id"])}</a>'
-                if v.key in carded else escape(r["scenario_id"])) + degenerate_note(r)
-        cells = [escape(v.navigator), escape(v.kind), name, escape(v.verdict), escape(v.severity),
-                 escape(", ".join(v.failed) or "\u2013"), escape(fmt(margin, 3)), escape(fmt(dist, 3)),
-                 escape(v.night)]
-        body.append(f'<tr class="{"bad" if v.verdict == "fail" else ""}" {attrs}>'
-                    + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+def runs_section(views: Sequence[RunView], max_rows: int | None, max_cards: int) -> str:
+    """Every run (or the first max_rows) in the runs table (harness.report.runs_table: its rows
+    are built in the browser from a columnar payload); a failed run with a card (the first
+    max_cards, as `cards_section`) links to it."""
+    shown = list(views) if max_rows is None else list(views)[:max_rows]
+    card_ids = {v.key: v.card_id for v in carded_views(views, max_cards)}
+    section = runs_table_section(shown, card_ids, degenerate_label)
     more = len(views) - len(shown)
-    note = ('<p class="muted">Filter, then sort by a column header (again to reverse); a matrix cell '
-            "drills down to its runs here, a failed run's scenario opens its card below. The oracle "
-            "filter: runs an oracle applied to, or failed. "
-            + (f"{more} more run(s) are in the dataset only (<code>mvff query DIR/dataset ...</code>)." if more > 0
-               else "") + "</p>")
-    return (f'<section id="runs"><h2>Runs ({len(views)})</h2>{note}<div id="runs-filters" class="filters">'
-            f'{"".join(filters)} <button type="button" id="runs-reset">reset</button> '
-            f'<span id="runs-count" class="muted">{len(shown)} of {len(shown)} runs shown</span></div>'
-            f'<table id="runs-table" class="runs"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody>'
-            "</table></section>")
+    if more > 0:
+        section = section.replace("</section>", f'<p class="muted">{more} more run(s) are in the dataset only '
+                                  "(<code>mvff query DIR/dataset ...</code>; ReportConfig.max_rows).</p></section>")
+    return section
 
 
 def _diagnostics(run_dir: Path, keys: Sequence[tuple[str, str]]) -> dict[tuple[str, str], tuple[np.ndarray, dict]]:
@@ -351,10 +306,17 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
             f'{"".join(cards)}{extra}</section>')
 
 
-def degenerate_note(row: dict[str, Any]) -> str:
-    """The runs table's `degenerate` label (harness.degenerate), when the run has one."""
+def degenerate_label(row: dict[str, Any]) -> str | None:
+    """The run's `degenerate` label (harness.degenerate), when it has one."""
     label = row.get("degenerate")
-    if not isinstance(label, str) or not label:
+    return label if isinstance(label, str) and label else None
+
+
+def degenerate_note(row: dict[str, Any]) -> str:
+    """A card's note of the run's `degenerate` label, when it has one (the runs table's rows
+    carry the same words, written by the script: DEGENERATE_NOTE)."""
+    label = degenerate_label(row)
+    if label is None:
         return ""
     return (f"<br><span class=\"degenerate\">DEGENERATE start: {escape(label)} (a target starts inside the "
             "collision or passing distance: not the navigator's failure)</span>")
@@ -383,54 +345,175 @@ def _witness_block(row: dict[str, Any], run_dir: Path, drawn: bool, problem: str
 
 EXPLORE_JS = """
 (function () {
-  var table = document.getElementById('runs-table');
-  if (!table) return;
-  var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);
-  var selects = Array.prototype.slice.call(document.querySelectorAll('#runs-filters select'));
-  function keep(tr) {
-    return selects.every(function (s) {
-      if (!s.value) return true;
-      if (s.name === 'oracle') {
-        var p = s.value.split(':'), list = (tr.dataset[p[0]] || '').split(' ');
-        return list.indexOf(p[1]) >= 0;
+  /* Payloads (harness.report.payload): gzip'd JSON in base64, decompressed by the browser. */
+  function payload(id) {
+    var el = document.getElementById(id);
+    if (!el) return Promise.resolve(null);
+    var bin = atob(el.getAttribute('data-payload')), bytes = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
+    return new Response(stream).text().then(JSON.parse);
+  }
+  /* A number as harness.report.html.fmt(value, 3) writes it. */
+  function fmt3(v) {
+    if (v === null) return '\\u2013';
+    if (Math.abs(v) >= 1000) return v.toFixed(0);
+    var s = (v !== 0 && Math.abs(v) < 1e-4) ? v.toExponential(2) : v.toPrecision(3);
+    var parts = s.split('e'), mant = parts[0];
+    if (mant.indexOf('.') >= 0) mant = mant.replace(/0+$/, '').replace(/\\.$/, '');
+    if (parts.length > 1) {
+      var e = parseInt(parts[1], 10), a = Math.abs(e);
+      mant += 'e' + (e < 0 ? '-' : '+') + (a < 10 ? '0' : '') + a;
+    }
+    return mant;
+  }
+  function td(tr, text) {
+    var c = document.createElement('td');
+    if (text !== null) c.textContent = text;
+    tr.appendChild(c);
+    return c;
+  }
+  /* One row per run, with the filter and sort keys as data attributes (harness.report.runs_table). */
+  function buildRuns(d, body) {
+    var frag = document.createDocumentFragment(), whole = {};
+    d.whole_run.forEach(function (i) { whole[i] = true; });
+    function names(k) { return d.oracle_sets[k].map(function (o) { return d.oracle_values[o]; }); }
+    for (var i = 0; i < d.n; i++) {
+      var tr = document.createElement('tr'), ds = tr.dataset;
+      var scenario = d.scenario[i], failed = names(d.failed[i]), pass = d.pass[i] === 1;
+      ds.navigator = d.navigator_values[d.navigator[i]];
+      ds.kind = d.kind_values[d.kind[i]];
+      ds.scenario = scenario;
+      ds.verdict = pass ? 'pass' : 'fail';
+      ds.severity = d.severity_values[d.severity[i]];
+      ds.night = d.night_values[d.night[i]];
+      ds.applied = names(d.applied[i]).join(' ');
+      ds.failed = failed.join(' ');
+      ds.margin = d.margin[i] === null ? '' : String(d.margin[i]);
+      ds.mindist = d.mindist[i] === null ? '' : String(d.mindist[i]);
+      ds.run = whole[i] ? d.run[i] : scenario + d.run[i];
+      if (!pass) tr.className = 'bad';
+      td(tr, ds.navigator); td(tr, ds.kind);
+      var name = td(tr, null), card = d.cards[i], label = d.degenerate[i];
+      if (card) {
+        var a = document.createElement('a');
+        a.href = '#' + card; a.dataset.open = card; a.textContent = scenario;
+        name.appendChild(a);
+      } else {
+        name.textContent = scenario;
       }
-      return tr.dataset[s.name] === s.value;
+      if (label) {
+        var note = document.createElement('span');
+        note.className = 'degenerate';
+        note.textContent = 'DEGENERATE start: ' + label + ' (a target starts inside the collision or passing ' +
+          "distance: not the navigator's failure)";
+        name.appendChild(document.createElement('br'));
+        name.appendChild(note);
+      }
+      td(tr, ds.verdict); td(tr, ds.severity); td(tr, failed.join(', ') || '\\u2013');
+      td(tr, fmt3(d.margin[i])); td(tr, fmt3(d.mindist[i])); td(tr, ds.night);
+      frag.appendChild(tr);
+    }
+    body.appendChild(frag);
+  }
+  /* The failure map's dots (harness.report.failure_maps): one path per severity label (in the payload's
+     order, passed first, collisions last and on top), each dot a
+     round-capped zero-length stroke at the panel's data-to-SVG transform. */
+  function drawMap(d, svg) {
+    function xy(p, b, c) { var t = d.panels[p]; return (t[0] + t[1] * b).toFixed(1) + ' ' + (t[2] + t[3] * c).toFixed(1); }
+    function add(attrs, dpath) {
+      var el = document.createElementNS(svg.namespaceURI, 'path');
+      Object.keys(attrs).forEach(function (k) { el.setAttribute(k, attrs[k]); });
+      el.setAttribute('d', dpath);
+      el.style.strokeLinecap = 'round';   /* matplotlib's own <style> sets every element's cap to butt */
+      svg.appendChild(el);
+    }
+    var pts = d.points, byLabel = d.labels.map(function () { return []; });
+    for (var i = 0; i < pts.panel.length; i++) {
+      byLabel[pts.label[i]].push('M' + xy(pts.panel[i], pts.bearing[i], pts.course[i]) + 'h0');
+    }
+    byLabel.forEach(function (dots, k) {
+      if (dots.length) add({'class': 'map-dots', 'data-label': d.labels[k], 'data-count': dots.length,
+        fill: 'none', stroke: d.colors[k], 'stroke-width': d.dot_pt}, dots.join(''));
     });
+    var s = d.searched, r = d.cross_pt / 2, crosses = [];
+    for (var j = 0; j < s.panel.length; j++) {
+      var c = xy(s.panel[j], s.bearing[j], s.course[j]).split(' '), x = +c[0], y = +c[1];
+      crosses.push('M' + (x - r).toFixed(1) + ' ' + (y - r).toFixed(1) + 'l' + 2 * r + ' ' + 2 * r +
+                   'm0 ' + (-2 * r) + 'l' + (-2 * r) + ' ' + 2 * r);
+    }
+    if (crosses.length) add({'class': 'map-crosses', 'data-count': crosses.length, fill: 'none', stroke: '#000',
+                             'stroke-width': 0.7}, crosses.join(''));
   }
-  function apply() {
-    var n = 0;
-    rows.forEach(function (tr) { var ok = keep(tr); tr.hidden = !ok; if (ok) n++; });
-    document.getElementById('runs-count').textContent = n + ' of ' + rows.length + ' runs shown';
-  }
-  selects.forEach(function (s) { s.addEventListener('change', apply); });
-  document.getElementById('runs-reset').addEventListener('click', function () {
-    selects.forEach(function (s) { s.value = ''; }); apply();
-  });
-  Array.prototype.forEach.call(table.tHead.querySelectorAll('th[data-key]'), function (th) {
-    th.addEventListener('click', function () {
-      var key = th.dataset.key, num = th.dataset.type === 'num', dir = th.dataset.dir === 'asc' ? 'desc' : 'asc';
-      Array.prototype.forEach.call(table.tHead.querySelectorAll('th'), function (h) { delete h.dataset.dir; });
-      th.dataset.dir = dir;
-      function val(tr) { var v = tr.dataset[key] || ''; return num ? (v === '' ? null : parseFloat(v)) : v; }
-      rows.sort(function (a, b) {
-        var x = val(a), y = val(b);
-        if (x === null || y === null) return (x === null) - (y === null);   /* missing values last */
-        var c = num ? x - y : x.localeCompare(y);
-        return dir === 'asc' ? c : -c;
+  function explore(table) {
+    var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+    var selects = Array.prototype.slice.call(document.querySelectorAll('#runs-filters select'));
+    function keep(tr) {
+      return selects.every(function (s) {
+        if (!s.value) return true;
+        if (s.name === 'oracle') {
+          var p = s.value.split(':'), list = (tr.dataset[p[0]] || '').split(' ');
+          return list.indexOf(p[1]) >= 0;
+        }
+        return tr.dataset[s.name] === s.value;
       });
-      rows.forEach(function (tr) { body.appendChild(tr); });
+    }
+    function apply() {
+      var n = 0;
+      rows.forEach(function (tr) { var ok = keep(tr); tr.hidden = !ok; if (ok) n++; });
+      document.getElementById('runs-count').textContent = n + ' of ' + rows.length + ' runs shown';
+    }
+    selects.forEach(function (s) { s.addEventListener('change', apply); });
+    document.getElementById('runs-reset').addEventListener('click', function () {
+      selects.forEach(function (s) { s.value = ''; }); apply();
     });
-  });
-  Array.prototype.forEach.call(document.querySelectorAll('a[data-drill]'), function (a) {
-    a.addEventListener('click', function () {
-      var d = JSON.parse(a.dataset.drill);
-      selects.forEach(function (s) { s.value = d[s.name] || ''; });
-      apply();
+    Array.prototype.forEach.call(table.tHead.querySelectorAll('th[data-key]'), function (th) {
+      th.addEventListener('click', function () {
+        var key = th.dataset.key, num = th.dataset.type === 'num', dir = th.dataset.dir === 'asc' ? 'desc' : 'asc';
+        Array.prototype.forEach.call(table.tHead.querySelectorAll('th'), function (h) { delete h.dataset.dir; });
+        th.dataset.dir = dir;
+        function val(tr) { var v = tr.dataset[key] || ''; return num ? (v === '' ? null : parseFloat(v)) : v; }
+        rows.sort(function (a, b) {
+          var x = val(a), y = val(b);
+          if (x === null || y === null) return (x === null) - (y === null);   /* missing values last */
+          var c = num ? x - y : x.localeCompare(y);
+          return dir === 'asc' ? c : -c;
+        });
+        var frag = document.createDocumentFragment();
+        rows.forEach(function (tr) { frag.appendChild(tr); });
+        body.appendChild(frag);
+      });
     });
+    Array.prototype.forEach.call(document.querySelectorAll('a[data-drill]'), function (a) {
+      a.addEventListener('click', function () {
+        var d = JSON.parse(a.dataset.drill);
+        selects.forEach(function (s) { s.value = d[s.name] || ''; });
+        apply();
+      });
+    });
+    apply();
+  }
+  document.addEventListener('click', function (e) {
+    var a = e.target.closest ? e.target.closest('a[data-open]') : null;
+    if (a) { var c = document.getElementById(a.dataset.open); if (c) c.open = true; }
   });
-  Array.prototype.forEach.call(document.querySelectorAll('a[data-open]'), function (a) {
-    a.addEventListener('click', function () { var c = document.getElementById(a.dataset.open); if (c) c.open = true; });
+  var table = document.getElementById('runs-table'), map = document.querySelector('#failure-map svg.figure');
+  if (typeof DecompressionStream === 'undefined') { document.body.dataset.ready = 'unsupported'; return; }
+  Promise.all([table ? payload('runs-data') : null, map ? payload('failure-map-data') : null]).then(function (d) {
+    if (table && d[0]) {
+      buildRuns(d[0], table.tBodies[0]);
+      var fallback = document.getElementById('runs-fallback');
+      if (fallback) fallback.hidden = true;
+      explore(table);
+    }
+    if (map && d[1]) drawMap(d[1], map);
+    /* The rows moved what a fragment (#provenance) had scrolled to: scroll to it again. */
+    var target = location.hash ? document.getElementById(decodeURIComponent(location.hash.slice(1))) : null;
+    if (target && target.tagName !== 'DETAILS') target.scrollIntoView();
+    document.body.dataset.ready = '1';
+  }).catch(function (err) {
+    document.body.dataset.ready = 'error';
+    console.error('report: a payload could not be read: ' + err);
   });
-  apply();
 })();
 """

@@ -3,7 +3,7 @@ diagnostics as time plots.
 
 Why not matplotlib here: every failed run gets these (hundreds in a nightly), and a matplotlib
 figure costs about 0.2 s of CPU and 50-100 kB; a few polylines written directly cost
-milliseconds and a few kB. The worst cases keep the paper-style matplotlib figures
+milliseconds and a few kB (the lines simplified in display pixels, the grid one path). The worst cases keep the paper-style matplotlib figures
 (harness.report.figures). Axes are the paper's: x = east, y = north (nm), equal scale.
 """
 
@@ -16,14 +16,17 @@ from typing import Any
 import numpy as np
 
 from harness.report.html import escape
+from harness.report.simplify import svg_points
 
 __all__ = ["Track", "diagnostics_svg", "track_svg"]
 
 OWN, WITNESS, FAIL = "#1f77b4", "#2ca02c", "#c0392b"
 TARGETS = ("#d62728", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2")
-# Tracks are drawn at this time step at most: a 0.1-min run over 40 min is 400 points a ship,
-# which a 360 px figure cannot show apart.
-DRAW_STEP_MIN = 0.5
+# Lines are drawn from every stored step, simplified to within TOLERANCE_PX display pixels of
+# the full-resolution line (harness.report.simplify) and written to DECIMALS decimals (0.05 px):
+# a 40-min run at 0.1 min is 400 points a ship, of which a straight leg needs two.
+TOLERANCE_PX = 0.5
+DECIMALS = 1
 
 
 @dataclass(frozen=True)
@@ -46,18 +49,22 @@ class Track:
                    traj.target_east_nm[k][present][:, keep], traj.target_north_nm[k][present][:, keep])
 
 
-def _thin(t: np.ndarray) -> np.ndarray:
-    if t.size < 3:
-        return np.arange(t.size)
-    dt = float(np.median(np.diff(t))) or DRAW_STEP_MIN
-    step = max(1, int(round(DRAW_STEP_MIN / dt)))
-    idx = np.arange(0, t.size, step)
-    return idx if idx[-1] == t.size - 1 else np.append(idx, t.size - 1)
-
-
 def _points(xs: np.ndarray, ys: np.ndarray, sx, sy) -> str:
-    ok = np.isfinite(xs) & np.isfinite(ys)
-    return " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in zip(xs[ok], ys[ok]))
+    """The line in display pixels, simplified to TOLERANCE_PX and written to DECIMALS."""
+    return svg_points(sx(np.asarray(xs, float)), sy(np.asarray(ys, float)), TOLERANCE_PX, DECIMALS)
+
+
+def _tick(span: float, most: int = 10) -> float:
+    """The grid step: 1, 2 or 5 times a power of ten, at most `most` lines across `span`."""
+    base = 10 ** np.floor(np.log10(span / most))
+    return float(next(m * base for m in (1, 2, 5, 10) if span / (m * base) <= most))
+
+
+def _grid(values: np.ndarray, at, line, label, anchor: str) -> str:
+    """Grid lines (one path) and their labels (one group sharing the font attributes)."""
+    d = "".join(line(at(v)) for v in values)
+    texts = "".join(label(at(v), v) for v in values)
+    return f'<path stroke="#eee" d="{d}"/><g font-size="8" text-anchor="{anchor}">{texts}</g>'
 
 
 def track_svg(track: Track, *, witness: Track | None = None, failures: Sequence[dict[str, Any]] = (),
@@ -65,7 +72,6 @@ def track_svg(track: Track, *, witness: Track | None = None, failures: Sequence[
     """The run's tracks (own blue, targets red/orange...), the witness's own track (green,
     dashed) when given, crosses where oracles failed and, when the navigator declares it, its
     collision-avoidance circle at the closest approach."""
-    idx = _thin(track.t_min)
     xs = [track.own_east_nm, *track.target_east_nm] + ([witness.own_east_nm] if witness else [])
     ys = [track.own_north_nm, *track.target_north_nm] + ([witness.own_north_nm] if witness else [])
     allx = np.concatenate([np.asarray(x, float) for x in xs])
@@ -81,13 +87,13 @@ def track_svg(track: Track, *, witness: Track | None = None, failures: Sequence[
     sx = lambda x: pad + (x - cx + span / 2) * scale           # noqa: E731
     sy = lambda y: 8 + (cy + span / 2 - y) * scale              # noqa: E731
     parts = [f'<rect x="{pad}" y="8" width="{inner}" height="{inner}" fill="#fff" stroke="#ccd"/>']
-    tick = 10 ** np.floor(np.log10(span / 2))
-    for v in np.arange(np.ceil((cx - span / 2) / tick) * tick, cx + span / 2, tick):
-        parts.append(f'<line x1="{sx(v):.1f}" y1="8" x2="{sx(v):.1f}" y2="{8 + inner}" stroke="#eee"/>'
-                     f'<text x="{sx(v):.1f}" y="{size_px - 12}" font-size="8" text-anchor="middle">{v:g}</text>')
-    for v in np.arange(np.ceil((cy - span / 2) / tick) * tick, cy + span / 2, tick):
-        parts.append(f'<line x1="{pad}" y1="{sy(v):.1f}" x2="{pad + inner}" y2="{sy(v):.1f}" stroke="#eee"/>'
-                     f'<text x="{pad - 3}" y="{sy(v) + 3:.1f}" font-size="8" text-anchor="end">{v:g}</text>')
+    tick = _tick(span)
+    xv = np.arange(np.ceil((cx - span / 2) / tick) * tick, cx + span / 2, tick)
+    yv = np.arange(np.ceil((cy - span / 2) / tick) * tick, cy + span / 2, tick)
+    parts.append(_grid(xv, sx, lambda x: f"M{x:.1f} 8V{8 + inner}",
+                       lambda x, v: f'<text x="{x:.1f}" y="{size_px - 12}">{v:g}</text>', "middle"))
+    parts.append(_grid(yv, sy, lambda y: f"M{pad} {y:.1f}H{pad + inner}",
+                       lambda y, v: f'<text x="{pad - 3}" y="{y + 3:.1f}">{v:g}</text>', "end"))
     if circle_nm is not None and track.target_east_nm.size:
         rng = np.hypot(track.target_east_nm - track.own_east_nm, track.target_north_nm - track.own_north_nm)
         k = int(np.unravel_index(np.nanargmin(rng), rng.shape)[1])
@@ -97,14 +103,13 @@ def track_svg(track: Track, *, witness: Track | None = None, failures: Sequence[
     for m in range(track.target_east_nm.shape[0]):
         color = TARGETS[m % len(TARGETS)]
         parts.append(f'<polyline fill="none" stroke="{color}" stroke-width="1.3" '
-                     f'points="{_points(track.target_east_nm[m][idx], track.target_north_nm[m][idx], sx, sy)}"/>')
+                     f'points="{_points(track.target_east_nm[m], track.target_north_nm[m], sx, sy)}"/>')
     if witness is not None:
-        w = _thin(witness.t_min)
         parts.append(f'<polyline class="witness-track" fill="none" stroke="{WITNESS}" stroke-width="1.5" '
-                     f'stroke-dasharray="5 3" points="{_points(witness.own_east_nm[w], witness.own_north_nm[w], sx, sy)}">'
+                     f'stroke-dasharray="5 3" points="{_points(witness.own_east_nm, witness.own_north_nm, sx, sy)}">'
                      "<title>witness: own ship under the witness manoeuvre</title></polyline>")
     parts.append(f'<polyline class="own-track" fill="none" stroke="{OWN}" stroke-width="1.6" '
-                 f'points="{_points(track.own_east_nm[idx], track.own_north_nm[idx], sx, sy)}"/>')
+                 f'points="{_points(track.own_east_nm, track.own_north_nm, sx, sy)}"/>')
     x0, y0 = sx(track.own_east_nm[0]), sy(track.own_north_nm[0])
     parts.append(f'<rect x="{x0 - 3:.1f}" y="{y0 - 3:.1f}" width="6" height="6" fill="{OWN}"/>')
     for r in failures:
@@ -148,8 +153,7 @@ def diagnostics_svg(t_min: np.ndarray, series: Mapping[str, np.ndarray], *, titl
         top = 6 + i * row_px
         h = row_px - 22
         sy = lambda v: top + (hi - v) / (hi - lo) * h                       # noqa: E731
-        idx = _thin(t_min)
-        pts = " ".join(f"{sx(t):.1f},{sy(v):.1f}" for t, v in zip(t_min[idx], y[idx]) if np.isfinite(v))
+        pts = svg_points(sx(np.asarray(t_min, float)), sy(y), TOLERANCE_PX, DECIMALS)
         parts.append(f'<rect x="{left}" y="{top}" width="{right - left}" height="{h}" fill="#fff" stroke="#ccd"/>'
                      f'<polyline fill="none" stroke="{OWN}" stroke-width="1.2" points="{pts}"/>'
                      f'<text x="{left - 3}" y="{top + 8}" font-size="8" text-anchor="end">{hi:.3g}</text>'

@@ -29,8 +29,8 @@ from harness.severity import COLLISION_LABEL, NEAR_MISS_LABEL, PASSED_LABEL
 from mvff.scenario import ObstacleSpec
 from mvff.sim.traffic import start_course_speed
 
-__all__ = ["MapPoint", "campaign_points", "failure_map_figure", "search_points", "write_failure_map",
-           "write_search_map"]
+__all__ = ["MapPoint", "campaign_points", "failure_map_figure", "map_panels", "search_points", "severity_color",
+           "write_failure_map", "write_search_map"]
 
 MAP_NAME = "failure_map.svg"
 _COLORS = {COLLISION_LABEL: "#c0392b", NEAR_MISS_LABEL: "#8e44ad", PASSED_LABEL: "#bbbbbb"}
@@ -82,10 +82,23 @@ def campaign_points(summaries, encounters: Sequence) -> list[MapPoint]:
     return out
 
 
-def failure_map_figure(points: Sequence[MapPoint], title: str, marked: Sequence[MapPoint] = ()) -> Figure:
-    """The map of `points`, with the failures among `marked` (e.g. a search's) crossed."""
-    navigators = sorted({p.navigator for p in points} | {p.navigator for p in marked})
-    types = [t.value for t in COLREG_TYPES]
+def severity_color(label: str) -> str:
+    """The colour of a severity label's dots."""
+    return _color(label)
+
+
+def map_panels(points: Sequence[MapPoint], marked: Sequence[MapPoint] = ()) -> tuple[list[str], list[str]]:
+    """The map's panel rows (navigators) and columns (encounter types), in drawing order: the
+    figure's axes are row-major over them."""
+    return sorted({p.navigator for p in points} | {p.navigator for p in marked}), [t.value for t in COLREG_TYPES]
+
+
+def failure_map_figure(points: Sequence[MapPoint], title: str, marked: Sequence[MapPoint] = (),
+                       *, dots: bool = True) -> Figure:
+    """The map of `points`, with the failures among `marked` (e.g. a search's) crossed. dots=False
+    draws the panels, their titles (with the counts) and the legend without the points, for a
+    page that draws them itself (harness.report.failure_maps)."""
+    navigators, types = map_panels(points, marked)
     fig = Figure(figsize=(3.0 * len(types), 2.8 * max(1, len(navigators)) + 0.6), layout="constrained")
     axes = fig.subplots(max(1, len(navigators)), len(types), squeeze=False)
     for r, nav in enumerate(navigators):
@@ -94,12 +107,12 @@ def failure_map_figure(points: Sequence[MapPoint], title: str, marked: Sequence[
             here = [p for p in points if p.navigator == nav and p.type == typ and p.rel_course_deg is not None]
             # passed first, so failures are drawn on top
             here.sort(key=lambda p: p.label != PASSED_LABEL)
-            if here:
+            if here and dots:
                 ax.scatter([p.rel_bearing_deg for p in here], [p.rel_course_deg for p in here],
                            c=[_color(p.label) for p in here], s=7, linewidths=0)
             crosses = [p for p in marked if p.navigator == nav and p.type == typ and p.rel_course_deg is not None
                        and p.label != PASSED_LABEL]
-            if crosses:
+            if crosses and dots:
                 ax.scatter([p.rel_bearing_deg for p in crosses], [p.rel_course_deg for p in crosses],
                            marker="x", c="black", s=14, linewidths=0.7)
             n_fail = sum(p.label != PASSED_LABEL for p in here)

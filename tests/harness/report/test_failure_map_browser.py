@@ -36,6 +36,10 @@ def test_failure_map_is_drawn_in_the_report(browser, night, tmp_path):
     page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
     page.on("console", lambda m: problems.append(m.text) if m.type in ("error", "warning") else None)
     page.goto(night.report.resolve().as_uri() + "#failure-map", wait_until="load")
+    # The dots are drawn by the page's script from its payload (harness.report.failure_maps).
+    page.wait_for_function("() => document.body.dataset.ready !== undefined")
+    assert page.evaluate("() => document.body.dataset.ready") == "1"
+    assert page.evaluate("() => document.querySelectorAll('#failure-map svg.figure path.map-dots').length") > 0
     info = page.evaluate("""() => {
         const s = document.querySelector('#failure-map svg.figure');
         if (!s) return null;

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import pytest
 
+from harness.report.html import fmt
+from harness.report.runs_table import SHOWN_DIGITS, shown_number
+
 CHROMIUM = Path("/usr/bin/chromium")
 # The project's headless flags (REFERENCE section 6); --headless itself comes from headless=True
 # and --user-data-dir from launch_persistent_context (a fresh directory per test).
@@ -38,6 +41,14 @@ def browser_page(tmp_path_factory):
             context.close()
 
 
+def open_report(page, url: str) -> None:
+    """Load the report and wait for its script to have built the runs table and drawn the map
+    from the page's payloads (decompressed asynchronously: harness.report.payload)."""
+    page.goto(url, wait_until="load")
+    page.wait_for_function("() => document.body.dataset.ready !== undefined")
+    assert page.evaluate("() => document.body.dataset.ready") == "1"
+
+
 def test_report_loads_offline_without_errors_and_plots_render(browser_page, night, tmp_path):
     page = browser_page.new_page()
     problems, requests = [], []
@@ -45,7 +56,7 @@ def test_report_loads_offline_without_errors_and_plots_render(browser_page, nigh
     page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
     page.on("requestfailed", lambda r: problems.append(f"request failed: {r.url}"))
     page.on("request", lambda r: requests.append(r.url))
-    page.goto(night.report.resolve().as_uri(), wait_until="load")
+    open_report(page, night.report.resolve().as_uri())
 
     assert page.title().startswith("mvff nightly")
     figures = page.evaluate("""() => Array.from(document.querySelectorAll('svg.figure')).map(s => {
@@ -79,7 +90,7 @@ def test_report_loads_offline_without_errors_and_plots_render(browser_page, nigh
 
 def test_fragment_links_land_on_their_sections(browser_page, night):
     page = browser_page.new_page()
-    page.goto(night.report.resolve().as_uri() + "#provenance")
+    open_report(page, night.report.resolve().as_uri() + "#provenance")
     top, scrolled, height = page.evaluate("""() => [document.getElementById('provenance').getBoundingClientRect().top,
                                                   window.scrollY, window.innerHeight]""")
     assert scrolled > 0 and 0 <= top < height
@@ -98,7 +109,7 @@ def test_filter_sort_drill_down_and_open_a_card_without_any_request(browser_page
     page.on("console", lambda m: problems.append(m.text) if m.type in ("error", "warning") else None)
     page.on("request", lambda r: requests.append(r.url))
     url = night.report.resolve().as_uri()
-    page.goto(url, wait_until="load")
+    open_report(page, url)
     runs = night.stored.runs
     total = len(runs)
     assert len(_visible_rows(page)) == total
@@ -115,9 +126,14 @@ def test_filter_sort_drill_down_and_open_a_card_without_any_request(browser_page
     page.click("#runs-table th[data-key=margin]")
     margins_desc = [float(r["margin"]) for r in _visible_rows(page) if r["margin"]]
     assert margins_desc == sorted(margins, reverse=True)
-    # The rows are the stored failed runs with their stored worst margins.
+    # The rows are the stored failed runs with their stored worst margins, at the table's stated
+    # precision (harness.report.runs_table.SHOWN_DIGITS significant digits), shown as fmt writes them.
     stored = runs[~runs["passed"]].set_index("run_id")["worst_margin"]
-    assert sorted((r["run"], float(r["margin"])) for r in _visible_rows(page)) == sorted(stored.items())
+    assert sorted((r["run"], float(r["margin"])) for r in _visible_rows(page)) == sorted(
+        (run, shown_number(m)) for run, m in stored.items())
+    texts = page.evaluate("""() => Array.from(document.querySelectorAll('#runs-table tbody tr:not([hidden])'))
+        .map(tr => [tr.dataset.run, tr.cells[6].textContent])""")
+    assert sorted(map(tuple, texts)) == sorted((run, fmt(float(m), SHOWN_DIGITS)) for run, m in stored.items())
 
     # Drill down from a matrix cell (an oracle's cell of one kind): its filters are set and the
     # rows shown are the runs the cell counts.
