@@ -15,12 +15,14 @@ A night fails (exit 1) on any new failure or drift.
 from __future__ import annotations
 
 from enum import Enum
+from typing import Any
 
+from pydantic import model_validator
 
 from mvff.strict import FrozenModel
-from harness.nightly.baseline import BASELINE_METRICS, Baseline, BaselineEntry
+from harness.nightly.baseline import BASELINE_METRICS, Baseline, BaselineEntry, entry_key
 
-__all__ = ["BaselineStatus", "Change", "ChangeKind", "Comparison", "compare_entries",
+__all__ = ["BaselineStatus", "Change", "ChangeKind", "Comparison", "comparison_file", "compare_entries",
            "no_baseline"]
 
 
@@ -63,7 +65,15 @@ class Change(FrozenModel):
         return self.kind.value
 
 
+_SCENARIO_KINDS = (ChangeKind.NEW_SCENARIO, ChangeKind.MISSING_SCENARIO)
+
+
 class Comparison(FrozenModel):
+    """Every change against the baseline. On disk (comparison.json, `comparison_file`) the new and
+    missing scenarios are columns per (kind, group, campaign) under `scenario_changes`: a night
+    compared with a baseline of another profile has ~10,000 of them, which as one object each
+    were 3.4 MB a night; read back they are the same Change objects."""
+
     status: BaselineStatus
     baseline_path: str | None
     baseline_source: str | None = None
@@ -71,6 +81,22 @@ class Comparison(FrozenModel):
     baseline_rule_base_hashes: list[str] = []
     changes: list[Change] = []
     n_compared: int = 0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _expand_scenario_changes(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or "scenario_changes" not in data:
+            return data
+        data = dict(data)
+        blocks = data.pop("scenario_changes")
+        if not isinstance(blocks, list):
+            raise ValueError("scenario_changes: expected a list of column blocks")
+        changes = list(data.get("changes", []))
+        for block in blocks:
+            changes += _block_changes(block)
+        # The file keeps key order (sorted by key, as compare_entries made them).
+        data["changes"] = sorted(changes, key=lambda c: (c["key"] if isinstance(c, dict) else c.key))
+        return data
 
     def of_kind(self, kind: ChangeKind) -> list[Change]:
         return [c for c in self.changes if c.kind is kind]
@@ -132,3 +158,56 @@ def compare_entries(baseline: Baseline, current: dict[str, BaselineEntry], *,
         status=BaselineStatus.COMPARED, baseline_path=baseline_path, baseline_source=baseline.source,
         baseline_created_utc=baseline.created_utc, baseline_rule_base_hashes=baseline.rule_base_hashes,
         changes=changes, n_compared=len(set(baseline.entries) & set(current)))
+
+
+def _block_changes(block: Any) -> list[dict[str, Any]]:
+    """The Change dicts of one scenario_changes block (see `comparison_file`)."""
+    try:
+        kind = ChangeKind(block["kind"])
+        group, campaign = str(block["group"]), str(block["campaign"])
+        ids, tails, passed = block["scenario_id"], block["run_id_tail"], block["passed"]
+        whole = {int(k): (None if v is None else str(v)) for k, v in block.get("run_id_whole", {}).items()}
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"scenario_changes: a block without kind, group, campaign and its columns ({exc})") from None
+    if kind not in _SCENARIO_KINDS or not len(ids) == len(tails) == len(passed):
+        raise ValueError(f"scenario_changes: block {kind.value}/{group}: expected a scenario kind and columns "
+                         f"of one length, got {len(ids)}, {len(tails)}, {len(passed)}")
+    out = []
+    for i, (sid, tail, ok) in enumerate(zip(ids, tails, passed)):
+        run = whole[i] if i in whole else f"{sid}{tail}"
+        side = {"run_id": run, "baseline_run_id": None, "after": ok} if kind is ChangeKind.NEW_SCENARIO else \
+            {"run_id": None, "baseline_run_id": run, "before": ok}
+        out.append({"kind": kind.value, "key": entry_key(group, sid), "campaign": campaign, "scenario_id": sid, **side})
+    return out
+
+
+def comparison_file(comparison: Comparison) -> dict[str, Any]:
+    """comparison.json's content: as model_dump, with the new and missing scenarios as columns
+    per (kind, group, campaign): scenario ids, each run id as what follows its scenario id in it
+    (`<scenario id>~<hash>`; `run_id_whole` by index where it does not start with it), and the
+    verdict (tonight's for a new scenario, the baseline's for a missing one)."""
+    data = comparison.model_dump(mode="json")
+    blocks: dict[tuple[str, str, str], dict[str, Any]] = {}
+    kept = []
+    for c in comparison.changes:
+        if c.kind not in _SCENARIO_KINDS:
+            kept.append(c.model_dump(mode="json"))
+            continue
+        group = c.key[: len(c.key) - len(c.scenario_id) - 1]
+        if entry_key(group, c.scenario_id) != c.key:      # not '<group>/<scenario id>': keep it whole
+            kept.append(c.model_dump(mode="json"))
+            continue
+        block = blocks.setdefault((c.kind.value, group, c.campaign), {
+            "kind": c.kind.value, "group": group, "campaign": c.campaign, "scenario_id": [], "run_id_tail": [],
+            "passed": [], "run_id_whole": {}})
+        run = c.run_id if c.kind is ChangeKind.NEW_SCENARIO else c.baseline_run_id
+        if run is not None and run.startswith(c.scenario_id):
+            block["run_id_tail"].append(run[len(c.scenario_id):])
+        else:
+            block["run_id_whole"][str(len(block["scenario_id"]))] = run
+            block["run_id_tail"].append("")
+        block["scenario_id"].append(c.scenario_id)
+        block["passed"].append(c.after if c.kind is ChangeKind.NEW_SCENARIO else c.before)
+    data["changes"] = kept
+    data["scenario_changes"] = list(blocks.values())
+    return data

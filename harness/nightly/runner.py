@@ -20,6 +20,7 @@ before anything runs.
 
 from __future__ import annotations
 
+import json
 import dataclasses
 import platform
 import shlex
@@ -32,9 +33,9 @@ from pathlib import Path
 
 from harness.inputs import load_inputs
 from harness.nightly.baseline import GENERATED_GROUP, Baseline, baseline_entries, load_baseline
-from harness.nightly.compare import Comparison, compare_entries, no_baseline
+from harness.nightly.compare import Comparison, compare_entries, comparison_file, no_baseline
 from harness.nightly.config import NightlyConfig, new_night_id
-from harness.atomic_files import write_json_atomic
+from harness.atomic_files import write_text_atomic
 from harness.nightly.junit import write_junit
 from harness.nightly.manifest import (
     CampaignRecord, NightManifest, headline_of, oracle_rates_of, write_manifest,
@@ -241,7 +242,9 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
         headline=headline_of(stored), baseline_status=comparison.status.value,
         baseline_path=comparison.baseline_path, changes=comparison.counts(), exit_code=code,
         oracle_rates=oracle_rates_of(stored))
-    write_json_atomic(night_dir / COMPARISON_NAME, comparison.model_dump(mode="json"))
+    # Compact JSON, the new and missing scenarios as columns (harness.nightly.compare.comparison_file).
+    write_text_atomic(night_dir / COMPARISON_NAME, json.dumps(comparison_file(comparison), sort_keys=True,
+                                                              separators=(",", ":"), allow_nan=False) + "\n")
     junit = write_junit(night_dir / JUNIT_NAME, stored, comparison, groups)
     write_manifest(night_dir, manifest)
     return NightOutcome(night_dir, manifest, comparison, stored, junit, code)

@@ -33,6 +33,43 @@ _REFS = (
 _RC = {"svg.fonttype": "path", "svg.hashsalt": "mvff-report"}
 
 
+# matplotlib writes coordinates to 6 decimals of a point, indents every element and names
+# every group: a figure of the report was ~65 kB, half of it that. SVG_DECIMALS decimals of a
+# point (0.01 pt) is far below a display pixel; ids nothing refers to are dropped.
+SVG_DECIMALS = 2
+_NUMBER = re.compile(r"-?\d+\.\d+")
+_NUMERIC_ATTR = re.compile(r'\b(d|x|y|x1|y1|x2|y2|width|height|transform|points|r|cx|cy)="([^"]*)"')
+_PATH_SPACE = re.compile(r"\s*([MLQCZmlqcz])\s*")
+_UNUSED_ID = re.compile(r'\s+id="([^"]+)"')
+
+
+def _round(match: re.Match) -> str:
+    text = f"{float(match.group(0)):.{SVG_DECIMALS}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def _lean_attr(match: re.Match) -> str:
+    name, value = match.group(1), match.group(2)
+    if name == "transform":
+        # Positions and angles only: a glyph's scale(0.015625) is not a coordinate.
+        value = re.sub(r"(translate|rotate)\(([^)]*)\)", lambda m: f"{m.group(1)}({_NUMBER.sub(_round, m.group(2))})",
+                       value)
+    else:
+        value = _NUMBER.sub(_round, value)
+    if name == "d":
+        value = _PATH_SPACE.sub(lambda m: m.group(1), value).strip()
+        value = re.sub(r"\s+", " ", value)
+    return f'{name}="{value}"'
+
+
+def _lean(text: str) -> str:
+    """The same drawing in fewer bytes: numbers to SVG_DECIMALS, no indentation, no unused ids."""
+    text = re.sub(r">\s+<", "><", text)
+    text = _NUMERIC_ATTR.sub(_lean_attr, text)
+    used = set(re.findall(r'href="#([^"]+)"', text)) | set(re.findall(r"url\(#([^)]+)\)", text))
+    return _UNUSED_ID.sub(lambda m: m.group(0) if m.group(1) in used else "", text)
+
+
 def figure_svg(fig: Figure, prefix: str, *, title: str | None = None) -> str:
     """The figure as an <svg> element for inline use, ids prefixed with `prefix`."""
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_-]*", prefix):
@@ -48,6 +85,7 @@ def figure_svg(fig: Figure, prefix: str, *, title: str | None = None) -> str:
     # matplotlib puts each text's string in a comment beside its glyph paths: user strings
     # (ids, titles) have no business in the markup, even inside comments.
     text = re.sub(r"<!--.*?-->", "", text, flags=re.S)
+    text = _lean(text)
     text = _ID.sub(lambda m: f'id="{prefix}-{m.group(1)}"', text)
     for pattern, template in _REFS:
         text = pattern.sub(lambda m: template.format(p=f"{prefix}-", id=m.group(1)), text)
