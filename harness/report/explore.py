@@ -37,6 +37,7 @@ import pandas as pd
 
 from harness.campaign.summary import is_target_view, matrix_kind
 from harness.report.html import Raw, anchor_id, escape, fmt, table
+from harness.report.payload import CARDS_PAYLOAD_ID, payload_element
 from harness.report.runs_table import runs_table_section
 from harness.report.tracks import Track, diagnostics_svg, track_svg
 from harness.severity import run_severity
@@ -263,7 +264,8 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
     by_scenario: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for v in views:
         by_scenario.setdefault((v.row["campaign"], v.row["scenario_id"]), []).append(v.row)
-    cards = []
+    cards: list[str] = []
+    bodies: dict[str, str] = {}
     for v in shown:
         r = v.row
         failing = [x for x in r["oracle_results"] if x.get("applicable", True) is not False and not x["passed"]]
@@ -288,11 +290,14 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
                 f"<div>recording: {recording_html(run_dir, out_dir, r, parents_of(r, by_scenario))}</div>"
                 "<div>re-run (from any directory):</div>",
                 rerun(r)]
+        # The card's summary is in the page; its body (plots, oracles, commands: ~5 kB a card) in the
+        # cards payload, put back into the card by the page's script (harness.report.payload).
         cards.append(f'<details class="run-card" id="{v.card_id}"><summary><b>{escape(r["scenario_id"])}</b> '
                      f'{escape(v.navigator)}, {escape(v.kind)}: {escape(", ".join(v.failed))} '
                      f'<span class="muted">({escape(r["campaign"])} / {escape(r["run_id"])}; {escape(v.severity)})'
-                     f'</span>{degenerate_note(r)}</summary><div class="case"><div class="plots">{plot}{diag}</div>'
-                     f'<div class="info">{"".join(info)}</div></div></details>')
+                     f'</span>{degenerate_note(r)}</summary></details>')
+        bodies[v.card_id] = (f'<div class="case"><div class="plots">{plot}{diag}</div>'
+                             f'<div class="info">{"".join(info)}</div></div>')
     more = len(failed) - len(shown)
     extra = (f'<p class="muted">{more} more failed run(s) have no card (ReportConfig.max_listed); each is in the '
              "runs table and the dataset: <code>mvff query DIR/dataset \"SELECT * FROM runs WHERE NOT passed\""
@@ -303,7 +308,7 @@ def cards_section(views: Sequence[RunView], run_dir: Path, out_dir: Path, rerun:
             "when the run is labelled, crosses where oracles failed, the navigator's diagnostics against time; "
             "a circle only where the navigator declares one (Navigator.overlays).</p>")
     return (f'<section id="failed"><h2>Failed runs ({len(failed)})</h2>{foxglove_line(has_recordings)}{note}'
-            f'{"".join(cards)}{extra}</section>')
+            f'{"".join(cards)}{extra}{payload_element(CARDS_PAYLOAD_ID, {"version": 1, "bodies": bodies})}</section>')
 
 
 def degenerate_label(row: dict[str, Any]) -> str | None:
@@ -499,7 +504,14 @@ EXPLORE_JS = """
   });
   var table = document.getElementById('runs-table'), map = document.querySelector('#failure-map svg.figure');
   if (typeof DecompressionStream === 'undefined') { document.body.dataset.ready = 'unsupported'; return; }
-  Promise.all([table ? payload('runs-data') : null, map ? payload('failure-map-data') : null]).then(function (d) {
+  Promise.all([table ? payload('runs-data') : null, map ? payload('failure-map-data') : null,
+               payload('cards-data')]).then(function (d) {
+    if (d[2]) {
+      Object.keys(d[2].bodies).forEach(function (id) {
+        var card = document.getElementById(id);
+        if (card) card.insertAdjacentHTML('beforeend', d[2].bodies[id]);
+      });
+    }
     if (table && d[0]) {
       buildRuns(d[0], table.tBodies[0]);
       var fallback = document.getElementById('runs-fallback');

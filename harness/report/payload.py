@@ -10,7 +10,11 @@ attributes was ~780 bytes a run; the same columns as JSON arrays with shared dic
 4/3 of the compressed bytes, and the page still makes no request: the page's own inline
 script (harness.report.explore) decodes it.
 
-`decode_payload` is the same decoding in Python (tests and benchmarks read pages with it).
+The failed runs' card bodies are a payload too (id CARDS_PAYLOAD_ID: card id -> its markup,
+escaped as every other part of the page, harness.report.html): the script puts each back into
+its <details> when the page loads. `decode_payload` is the same decoding in Python, and
+`expanded_html` the page with the card bodies put back, as the browser's DOM holds it (tests
+and benchmarks read pages with them).
 """
 
 from __future__ import annotations
@@ -23,9 +27,11 @@ from typing import Any
 
 from harness.report.html import escape
 
-__all__ = ["ENCODING", "decode_payload", "encode_payload", "page_payloads", "payload_element"]
+__all__ = ["CARDS_PAYLOAD_ID", "ENCODING", "decode_payload", "encode_payload", "expanded_html", "page_payloads",
+           "payload_element"]
 
 ENCODING = "gzip+base64"
+CARDS_PAYLOAD_ID = "cards-data"
 # gzip's level 9 on these payloads is a few per cent smaller than 6 for a few ms more; mtime=0
 # keeps the page byte-stable for the same runs.
 _LEVEL = 9
@@ -54,3 +60,12 @@ _ELEMENT = re.compile(r'<div hidden class="payload" id="([^"]+)" data-encoding="
 def page_payloads(html: str) -> dict[str, Any]:
     """Every payload of a report page, decoded: element id -> data."""
     return {m.group(1): decode_payload(m.group(2)) for m in _ELEMENT.finditer(html)}
+
+
+_CARD = re.compile(r'(<details class="run-card" id="([^"]+)"><summary>.*?</summary>)(</details>)', re.S)
+
+
+def expanded_html(html: str) -> str:
+    """The page with every card's body (the cards payload) back inside its <details>."""
+    bodies = page_payloads(html).get(CARDS_PAYLOAD_ID, {}).get("bodies", {})
+    return _CARD.sub(lambda m: m.group(1) + bodies.get(m.group(2), "") + m.group(3), html)

@@ -2,8 +2,10 @@
 
 Why inline SVG rather than plotly: a figure costs tens of kilobytes instead of plotly's 4.7 MB of
 embedded JavaScript (REFERENCE section 6), needs no script at all (nothing to fail in a
-browser console), and stays crisp when zoomed or printed. Glyphs are embedded as paths
-(matplotlib's svg.fonttype "path"), so the page renders the same without any installed font.
+browser console), and stays crisp when zoomed or printed. Text is SVG text in DejaVu Sans
+(matplotlib's font), falling back to the browser's sans-serif where it is not installed
+(svg.fonttype "none"): glyphs embedded as paths ("path") drew the same everywhere but were
+half of every figure's bytes, 0.55 MB of a 10,000-run night's page (docs/report.md).
 
 An SVG written as a file carries an XML declaration, a DOCTYPE and namespace declarations, all
 with http:// URLs; inside HTML the parser supplies the SVG namespace itself, so they are
@@ -30,7 +32,7 @@ _REFS = (
 )
 # Same-content figures get the same ids from matplotlib's hash salt: a fixed salt keeps the
 # report byte-stable for the same data.
-_RC = {"svg.fonttype": "path", "svg.hashsalt": "mvff-report"}
+_RC = {"svg.fonttype": "none", "font.sans-serif": ["DejaVu Sans"], "svg.hashsalt": "mvff-report"}
 
 
 # matplotlib writes coordinates to 6 decimals of a point, indents every element and names
@@ -62,8 +64,18 @@ def _lean_attr(match: re.Match) -> str:
     return f'{name}="{value}"'
 
 
+_TEXT = re.compile(r"(<text\b[^>]*>)([^<]*)(</text>)")
+
+
+def _quoted(match: re.Match) -> str:
+    """A text's content with its quotes escaped too: matplotlib escapes only <, > and &, and a
+    label is data (a target id, a title), which the page escapes wholly (harness.report.html)."""
+    return match.group(1) + match.group(2).replace('"', "&quot;").replace("'", "&#x27;") + match.group(3)
+
+
 def _lean(text: str) -> str:
     """The same drawing in fewer bytes: numbers to SVG_DECIMALS, no indentation, no unused ids."""
+    text = _TEXT.sub(_quoted, text)
     text = re.sub(r">\s+<", "><", text)
     text = _NUMERIC_ATTR.sub(_lean_attr, text)
     used = set(re.findall(r'href="#([^"]+)"', text)) | set(re.findall(r"url\(#([^)]+)\)", text))

@@ -46,7 +46,8 @@ def test_failure_map_is_drawn_in_the_report(browser, night, tmp_path):
         const r = s.getBoundingClientRect();
         const broken = Array.from(s.querySelectorAll('use')).filter(
             u => !document.getElementById((u.getAttribute('href') || '').slice(1))).length;
-        return {w: r.width, h: r.height, paths: s.querySelectorAll('path').length, broken: broken,
+        // Its text is SVG text (harness.report.svg): paths and texts together draw the panels.
+        return {w: r.width, h: r.height, paths: s.querySelectorAll('path, text').length, broken: broken,
                 title: (s.querySelector('title') || {}).textContent};
     }""")
     assert info is not None, "no failure map in the report"

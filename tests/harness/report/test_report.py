@@ -16,6 +16,7 @@ from harness.cli import main
 from harness.pipeline import HarnessContext, evaluate_batch
 from harness.report import ReportConfig, build_report
 from harness.report.explore import EXPLORE_JS
+from harness.report.payload import expanded_html
 from mvff.scenario_io import load_scenario
 
 SECTIONS = ("headline", "regressions", "matrix", "runs", "distributions", "worst", "failed", "history",
@@ -53,7 +54,8 @@ def parse(html: str) -> _Collect:
 
 @pytest.fixture(scope="module")
 def html(night) -> str:
-    return night.report.read_text(encoding="utf-8")
+    # As the browser's DOM holds it: the failed runs' card bodies put back from their payload.
+    return expanded_html(night.report.read_text(encoding="utf-8"))
 
 
 @pytest.mark.slow

@@ -25,6 +25,7 @@ from harness.report import ReportConfig, build_report
 from harness.report.build import stored_matrix
 from harness.storage import load_stored_runs
 from harness.storage.runs import navigator_of
+from harness.report.payload import expanded_html
 
 ROOT = Path(__file__).resolve().parents[3]
 PLUGIN = f"{ROOT / 'examples' / 'navigators' / 'starboard_rule.py'}:StarboardRule"
@@ -65,7 +66,7 @@ def test_the_reports_matrix_is_the_campaigns(campaign):
         theirs.collisions.sort_values(["navigator", "kind"]).reset_index(drop=True))
     assert ours.render() == theirs.render()
     # The page prints those numbers: each navigator's runs row is the campaign's, kind by kind.
-    page = report.read_text(encoding="utf-8")
+    page = expanded_html(report.read_text(encoding="utf-8"))
     for nav in theirs.navigators:
         columns, rows = theirs.grid(nav)
         part = page[page.index(f'id="matrix-{nav}"'):]
@@ -84,7 +85,7 @@ def test_the_reports_matrix_is_the_campaigns(campaign):
 
 def test_titles_banner_and_overlays_follow_what_ran(campaign):
     out, result, report = campaign
-    page = report.read_text(encoding="utf-8")
+    page = expanded_html(report.read_text(encoding="utf-8"))
     assert "Lee, Kwon &amp; Joh" not in page and "MVFF collision avoidance" not in page
     assert f"<title>mvff campaign {result.config.name}</title>" in page
     assert "no baseline" not in page and "exit 1" not in page
@@ -120,7 +121,7 @@ def _cards(page: str) -> dict[str, str]:
 
 def test_every_failed_run_has_a_recording_or_a_record_command_that_writes_it(campaign, tmp_path, monkeypatch):
     out, _, report = campaign
-    page = report.read_text(encoding="utf-8")
+    page = expanded_html(report.read_text(encoding="utf-8"))
     stored = load_stored_runs(out).runs
     failed = stored[~stored["passed"]]
     cards = _cards(page)
@@ -150,7 +151,7 @@ def test_every_failed_run_has_a_recording_or_a_record_command_that_writes_it(cam
     path = out / "mcap" / own["campaign"] / f"{own['run_id']}.mcap"
     path.unlink()
     again = build_report(out, tmp_path / "again", config=ReportConfig(worst_n=1))
-    card = _cards(again.read_text(encoding="utf-8"))[
+    card = _cards(expanded_html(again.read_text(encoding="utf-8")))[
         re.sub(r"[^A-Za-z0-9_.-]", "_", f"card-{own['campaign']}-{own['run_id']}")]
     argv = shlex.split(html_lib.unescape(re.search(r'<pre class="record">([^<]+)</pre>', card).group(1)))
     monkeypatch.chdir(tmp_path)
@@ -160,7 +161,7 @@ def test_every_failed_run_has_a_recording_or_a_record_command_that_writes_it(cam
 
 def test_a_rerun_command_works_from_any_directory(campaign, tmp_path, monkeypatch):
     out, _, report = campaign
-    page = report.read_text(encoding="utf-8")
+    page = expanded_html(report.read_text(encoding="utf-8"))
     stored = load_stored_runs(out).runs.set_index("run_id")
     plugin_runs = stored[stored["navigator"] == "starboard-rule"]
     commands = [html_lib.unescape(c) for c in re.findall(r"<pre>(mvff run [^<\n]+)", page)]

@@ -12,12 +12,13 @@ from harness.campaign import CampaignConfig, run_campaign
 from harness.report import ReportConfig, build_report
 from harness.storage import load_stored_runs
 from harness.storage.store import StepsSelection
+from harness.report.payload import expanded_html
 from mvff.navigators import builtins
 
 
 def _cards(html: str) -> dict[str, str]:
     return {m["id"]: m["body"] for m in re.finditer(r'<details class="run-card" id="(?P<id>[^"]+)">(?P<body>.*?)</details>',
-                                                   html, re.S)}
+                                                   expanded_html(html), re.S)}
 
 
 @pytest.fixture(scope="module")

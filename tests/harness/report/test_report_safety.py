@@ -13,6 +13,7 @@ import pytest
 import tomli_w
 
 from harness.cli import main
+from harness.report.payload import expanded_html
 
 pytestmark = pytest.mark.slow  # slow tier: a campaign of hostile payloads, reported
 
@@ -53,7 +54,8 @@ def report(tmp_path_factory):
     code = main(["run", str(scenario), str(sit_path), "--navigator", "track-keeping", "--out", str(out), "--mcap", "all"])
     assert code == 1
     assert main(["report", str(out)]) == 0
-    return (out / "report" / "index.html").read_text(encoding="utf-8")
+    # As the browser's DOM holds it: the failed runs' card bodies put back from their payload.
+    return expanded_html((out / "report" / "index.html").read_text(encoding="utf-8"))
 
 
 def _without_own_script(report: str) -> str:
