@@ -8,7 +8,8 @@ start marker, and tests/harness/experiments/test_docs_blocks.py checks that ever
 and that the generator exists. Cost (the whole was not timed): the compliance matrix is one ci
 campaign of four navigators (its CPU seconds are in its block); the realism matrices run several
 ci campaigns per navigator; the rule-base tables a 10,000-encounter campaign per rule base, by
-far the most. `--only` picks some.
+far the most; the night-storage block measures nights it is given, so `make docs` skips it and
+says so. `--only` picks some.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ GENERATORS = {
     "colregs-realism": "harness.experiments.colregs_realism",
     "realism-matrix": "harness.experiments.realism_matrix",
     "rule-base-tables": "harness.experiments.rule_base_tables",
+    # Measures stored nights given as arguments (NEEDS): skipped by `make docs`, which says so.
+    "night-storage": "harness.experiments.night_storage",
 }
 
 
@@ -50,8 +53,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     names = args.only or list(GENERATORS)
     for name in names:
         module = generator(name)
+        needs = getattr(module, "NEEDS", None)
         if args.list:
-            print(f"{name}: python -m {GENERATORS[name]} --write {target_of(module)}")
+            print(f"{name}: python -m {GENERATORS[name]} {needs + ' ' if needs else ''}--write {target_of(module)}")
+            continue
+        if needs:
+            print(f"docs: {name} skipped: it measures {needs}, given to "
+                  f"`python -m {GENERATORS[name]} {needs} --write {target_of(module)}`", file=sys.stderr)
             continue
         print(f"docs: {name} -> {target_of(module)}", file=sys.stderr)
         code = module.main(["--workers", str(args.workers), "--write", target_of(module)])
