@@ -8,8 +8,9 @@ their columns (harness.report.runs_table), drawing the failure map's dots, filte
 data attributes, sorting them and opening a <details> card is all the page does, which needs no
 dependency to vendor, audit or update, and makes no request. When it is done it sets
 `document.body.dataset.ready` to "1" (the browser tests wait for it). Without JavaScript the
-page shows every card and figure; the runs table and the map's dots need the script (a 10,000-run
-night's rows written as markup were 7.8 MB of the page; docs/report.md).
+page shows its figures, matrix and the cards' summaries; the runs table's rows, the map's dots and
+the cards' bodies are payloads the script decodes (a 10,000-run night's rows written as markup
+were 7.2 MB of the page; docs/report.md).
 
 Cost: cards are drawn with harness.report.tracks (milliseconds each); the only simulation is a
 witness's track (below), one batch for every labelled failed run that gets a card.
