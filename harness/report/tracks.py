@@ -91,9 +91,9 @@ def track_svg(track: Track, *, witness: Track | None = None, failures: Sequence[
     xv = np.arange(np.ceil((cx - span / 2) / tick) * tick, cx + span / 2, tick)
     yv = np.arange(np.ceil((cy - span / 2) / tick) * tick, cy + span / 2, tick)
     parts.append(_grid(xv, sx, lambda x: f"M{x:.1f} 8V{8 + inner}",
-                       lambda x, v: f'<text x="{x:.1f}" y="{size_px - 12}">{v:g}</text>', "middle"))
+                       lambda x, v: f'<text x="{x:.1f}" y="{size_px - 12}">{v + 0.0:g}</text>', "middle"))
     parts.append(_grid(yv, sy, lambda y: f"M{pad} {y:.1f}H{pad + inner}",
-                       lambda y, v: f'<text x="{pad - 3}" y="{y + 3:.1f}">{v:g}</text>', "end"))
+                       lambda y, v: f'<text x="{pad - 3}" y="{y + 3:.1f}">{v + 0.0:g}</text>', "end"))
     if circle_nm is not None and track.target_east_nm.size:
         rng = np.hypot(track.target_east_nm - track.own_east_nm, track.target_north_nm - track.own_north_nm)
         k = int(np.unravel_index(np.nanargmin(rng), rng.shape)[1])
