@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow venv bench docs browser clean
+.PHONY: run test test-slow venv bench docs docs-quick browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -39,10 +39,13 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 # The measured blocks of docs/ (harness.experiments.docs_blocks lists them; DOCS="--only NAME" picks
-# some). Each runs campaigns; the whole was not timed: most of it is the rule-base tables'
-# 10,000-encounter campaign per rule base.
+# some), at full size: hours of CPU (docs/benchmarks.md's 10,000-encounter campaigns, the oracle
+# validity and rule-base campaigns). docs-quick runs each at the smaller size its stamp names.
 docs: $(STAMP)
-	$(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
+	nice -n 10 $(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
+
+docs-quick: $(STAMP)
+	nice -n 10 $(BIN)/python -m harness.experiments.docs_blocks --quick $(DOCS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info

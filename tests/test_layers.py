@@ -32,6 +32,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("simulator", ("mvff.sim",)),
     ("mvff package", ("=mvff",)),
     ("harness foundations", ("=harness", "harness.data", "harness.trajectory_geometry", "harness.atomic_files",
+                             "harness.stamps",
                              "harness.degenerate", "harness.resources", "harness.verdicts")),
     ("judging", ("harness.encounters", "harness.oracles", "harness.metrics", "harness.plots", "harness.severity")),
     ("pipeline", ("harness.pipeline",)),

@@ -9,10 +9,8 @@ prints it. Campaigns are out-of-sample results: reported, never used to tune a n
 
 from __future__ import annotations
 
-import resource
-
 from harness.campaign import CampaignConfig, run_campaign
-from harness.experiments.readme_block import run_cli
+from harness.experiments.readme_block import cpu_s, run_cli
 from harness.pipeline import HarnessContext
 from mvff.scenario import NavigatorKind
 
@@ -25,17 +23,12 @@ NAVIGATORS = tuple(k.value for k in (NavigatorKind.MVFF, NavigatorKind.TRACK_KEE
 CI_COUNT = 70
 
 
-def _cpu_s() -> float:
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
-
-
 def build(count: int, workers: int) -> str:
     config = CampaignConfig(profile="ci", count=None if count == CI_COUNT else count, navigators=NAVIGATORS,
                             workers=workers)
-    before = _cpu_s()
+    before = cpu_s()
     result = run_campaign(config, HarnessContext.default)
-    cpu = _cpu_s() - before
+    cpu = cpu_s() - before
     matrix = result.matrix()
     failed = sum(not s.passed for s in result.summaries)
     return "\n".join([

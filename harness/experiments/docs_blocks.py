@@ -1,14 +1,18 @@
 """The generators of the measured blocks in docs/, and `make docs`, which runs them all.
 
-Run: `python -m harness.experiments.docs_blocks [--only NAME]... [--workers N] [--list]`
+Run: `python -m harness.experiments.docs_blocks [--only NAME]... [--quick] [--workers N] [--list]`
 
-Each generator is an experiment module with START and END markers and a `main(argv)` taking
-`--write FILE` (harness.experiments.readme_block). A page's block names its generator in its
-start marker, and tests/harness/experiments/test_docs_blocks.py checks that every block does so
-and that the generator exists. Cost (the whole was not timed): the compliance matrix is one ci
-campaign of four navigators (its CPU seconds are in its block); the realism matrices run several
-ci campaigns per navigator; the rule-base tables a 10,000-encounter campaign per rule base, by
-far the most. `--only` picks some.
+Each generator is a module (in harness/experiments/ or benchmarks/) with START and END markers
+and a `main(argv)` taking `--write FILE` (harness.experiments.readme_block); it measures its
+table and writes it between the markers under a stamp line (harness.stamps: command, commit,
+date, machine). A page's block names its generator in its start marker, and
+tests/harness/experiments/test_docs_blocks.py checks that every block does so, that the
+generator exists and that the block is stamped; it also fails on a measured-looking table
+outside any block. `STORED` names the blocks written from stored measurements and `REPORTS`
+the pages a report command writes whole; the test covers their stamps too.
+
+`--quick` (`make docs-quick`) passes each generator of `QUICK` its smaller size, which its stamp
+then names; each generator's CPU seconds are printed on stderr as it ends. `--only` picks some.
 """
 
 from __future__ import annotations
@@ -18,16 +22,47 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from harness.experiments.readme_block import marker_command
+from harness.experiments.readme_block import cpu_s, marker_command
 
-__all__ = ["GENERATORS", "generator", "main", "target_of"]
+__all__ = ["GENERATORS", "QUICK", "REPORTS", "STORED", "generator", "main", "target_of"]
 
 # block name (the marker's) -> the module that generates it, cheapest first
 GENERATORS = {
     "compliance-matrix": "harness.experiments.compliance_matrix",
+    "sbmpc-forms": "benchmarks.docs_sbmpc",
     "colregs-realism": "harness.experiments.colregs_realism",
     "realism-matrix": "harness.experiments.realism_matrix",
+    "campaign-stages": "benchmarks.docs_stages",
+    "storage-cost": "benchmarks.docs_storage",
+    "oracle-validity": "harness.experiments.oracle_validity_table",
+    "performance-targets": "benchmarks.docs_targets",
+    "benchmarks": "benchmarks.docs_page",
     "rule-base-tables": "harness.experiments.rule_base_tables",
+}
+# `make docs-quick` (--quick): the arguments that give a generator its smaller size, which its
+# stamp then names. A generator not listed runs at its own size in both.
+QUICK = {
+    "sbmpc-forms": ("--quick",),
+    "campaign-stages": ("--count", "200"),
+    "oracle-validity": ("--count", "300"),
+    "performance-targets": ("--quick",),
+    "benchmarks": ("--quick",),
+    "rule-base-tables": ("--count", "300"),
+}
+
+# Blocks written from stored measurements (a long measurement stores its results, then the module
+# writes the block from them): their start marker names the module, their stamp the command that
+# wrote them; `make docs` cannot rerun them from nothing, so it does not list them.
+STORED = {
+    "witness-rates-ci": "harness.experiments.witness_rates",
+    "witness-rates-nightly": "harness.experiments.witness_rates",
+}
+# Pages a report command writes whole, from stored output: page -> the module whose stamp line
+# (harness.stamps) the page carries.
+REPORTS = {
+    "docs/search.md": "harness.search.docs",
+    "docs/rule_base_learning.md": "harness.experiments.learn_rule_base",
+    "docs/rule_base_streamlining.md": "harness.experiments.streamline_rule_base",
 }
 
 
@@ -45,6 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--only", action="append", choices=sorted(GENERATORS), metavar="NAME",
                         help=f"run only this generator (repeatable): {', '.join(GENERATORS)}")
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--quick", action="store_true",
+                        help="the smaller sizes of QUICK (each stamp names its size), for a run of minutes")
     parser.add_argument("--list", action="store_true", help="list the generators and their pages, run nothing")
     args = parser.parse_args(argv)
     names = args.only or list(GENERATORS)
@@ -54,7 +91,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{name}: python -m {GENERATORS[name]} --write {target_of(module)}")
             continue
         print(f"docs: {name} -> {target_of(module)}", file=sys.stderr)
-        code = module.main(["--workers", str(args.workers), "--write", target_of(module)])
+        size = list(QUICK.get(name, ())) if args.quick else []
+        start = cpu_s()
+        code = module.main([*size, "--workers", str(args.workers), "--write", target_of(module)])
+        print(f"docs: {name} took {cpu_s() - start:,.1f} CPU s (exit {code})", file=sys.stderr)
         if code != 0:
             return code
     return 0
