@@ -67,6 +67,9 @@ STAGES: tuple[Stage, ...] = (
     # counts in the simulation rows above) and recorded.
     Stage("the campaign's most severe runs (re-simulated, recorded)", "harness.campaign.runner", "record_most_severe"),
     Stage("summaries", "harness.campaign.runner", "summary_from_row"),
+    # After the campaign: `--witness failures` searches a witness for each failed run (mvff
+    # campaign's default); its simulations count in the simulation rows above too.
+    Stage("witness labels of the failed runs (harness.witness)", "harness.witness.label", "label_failures"),
 )
 
 
