@@ -77,20 +77,30 @@ STAGES: tuple[Stage, ...] = (
 class Counters:
     seconds: dict[str, float] = field(default_factory=dict)
     calls: dict[str, int] = field(default_factory=dict)
+    # Seconds of a top-level stage spent inside another top-level stage (the witness search
+    # simulates and judges): counted in both rows, so "other" must not subtract them twice.
+    nested: dict[str, float] = field(default_factory=dict)
+    open_top: int = 0
 
     def add(self, label: str, seconds: float) -> None:
         self.seconds[label] = self.seconds.get(label, 0.0) + seconds
         self.calls[label] = self.calls.get(label, 0) + 1
 
 
-def _counted(fn: Callable, label: str, counters: Counters) -> Callable:
+def _counted(fn: Callable, label: str, counters: Counters, top: bool = False) -> Callable:
     @functools.wraps(fn)
     def counted(*args, **kwargs):
+        inside = top and counters.open_top > 0
+        counters.open_top += top
         start = time.process_time()
         try:
             return fn(*args, **kwargs)
         finally:
-            counters.add(label, time.process_time() - start)
+            seconds = time.process_time() - start
+            counters.open_top -= top
+            counters.add(label, seconds)
+            if inside:
+                counters.nested[label] = counters.nested.get(label, 0.0) + seconds
 
     return counted
 
@@ -104,7 +114,7 @@ def instrument(stages: Sequence[Stage], counters: Counters) -> Callable[[], None
         for part in path:
             owner = getattr(owner, part)
         original = getattr(owner, name)
-        setattr(owner, name, _counted(original, stage.label, counters))
+        setattr(owner, name, _counted(original, stage.label, counters, top=stage.depth == 0))
         undo.append((owner, name, original))
 
     def restore() -> None:
@@ -150,7 +160,8 @@ def stage_table(total_s: float, counters: Counters, stages: Sequence[Stage] = ST
         s = counters.seconds[stage.label]
         indent = "· " * stage.depth
         lines.append(f"| {indent}{stage.label} | {s:.2f} | {counters.calls[stage.label]:,} | {s / total_s:.1%} |")
-    top = sum(counters.seconds.get(s.label, 0.0) for s in stages if s.depth == 0)
+    top = sum(counters.seconds.get(s.label, 0.0) - counters.nested.get(s.label, 0.0)
+              for s in stages if s.depth == 0)
     lines.append(f"| other (planning, imports made during the run, report) | {total_s - top:.2f} | | "
                  f"{(total_s - top) / total_s:.1%} |")
     lines.append(f"| **campaign command** | **{total_s:.2f}** | | 100% |")

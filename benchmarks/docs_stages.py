@@ -32,6 +32,10 @@ def build(count: int, workers: int) -> str:
     lines = [START, "",
              f"`mvff campaign --count {count:,} --navigator mvff --workers 1 --out TMP` (exit {code}), CPU time "
              "(time.process_time) per stage, inclusive:", "", *stage_table(total, counters)]
+    if counters.nested:
+        lines += ["", "Stages called inside another stage count in both rows (here "
+                  + ", ".join(f"{label} {seconds:.2f} s" for label, seconds in counters.nested.items())
+                  + ", inside the witness search or the re-simulated most severe runs); \"other\" counts them once."]
     if first_unit is not None:
         lines += ["", *counterfactual_table(*first_unit)]
     return "\n".join(lines + ["", END])

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from harness.campaign.generation_profile import ReactiveRealism, Realism
 from harness.experiments.readme_block import run_cli
-from harness.experiments.realism_matrix import measure, variants
+from harness.experiments.realism_matrix import measure_cases, tables, variants
 from mvff.scenario import NavigatorKind
 
 START = "<!-- colregs-realism:start (python -m harness.experiments.colregs_realism --write docs/colregs.md) -->"
@@ -32,25 +32,16 @@ def colregs_variants() -> dict[str, Realism | None]:
 
 
 def build(count: int, workers: int) -> str:
-    rows, target_rows = [], []
-    for label, realism in colregs_variants().items():
-        row, target_row = measure(NAVIGATOR, label, realism, count, workers)
-        rows.append(row)
-        if target_row is not None:
-            target_rows.append(target_row)
+    rows, target_rows = measure_cases([(NAVIGATOR, label, realism) for label, realism in colregs_variants().items()],
+                                      count, workers)
     lines = [START, "",
              f"The ci campaign's {count} encounters (seed 0, every kind) per realism factor "
              f"(`python -m harness.experiments.colregs_realism --count {count} --workers {workers}`; factors from "
              f"`harness/data/generation_realism.toml`, default oracle profile). Own ship's runs; under `reactive` "
              f"every moving target navigates with colregs, under `reactive, {OTHER} targets` with {OTHER}:", "",
-             "| navigator | realism | runs | passing every oracle | collisions | min dist < 0.5 nm | "
-             "most failed oracles (runs failing them) | campaign, wall time |",
-             "|---|---|---:|---:|---:|---:|---|---|", *rows, "",
-             "The navigating targets' own runs in the reactive campaigns (the scenario seen from each target, "
-             "judged by the same oracles):", "",
-             "| own ship | realism | target runs | passing every oracle | collisions | min dist < 0.5 nm | "
-             "most failed oracles (runs failing them) |",
-             "|---|---|---:|---:|---:|---:|---|", *target_rows, "", END]
+             *tables(rows, target_rows, "The navigating targets' own runs in the reactive campaigns (the scenario "
+                     "seen from each target, judged by the same oracles):", "own ship"),
+             END]
     return "\n".join(lines)
 
 

@@ -103,28 +103,40 @@ def measure(nav: str, label: str, realism: Realism | None, count: int, workers: 
     return row, target_row
 
 
-def build(count: int, workers: int) -> str:
+def measure_cases(cases, count: int, workers: int) -> tuple[list[str], list[str]]:
+    """Own ship's rows and the navigating targets' rows of (navigator, label, realism) cases."""
     rows, target_rows = [], []
-    for nav in NAVIGATORS:
-        for label, realism in variants().items():
-            row, target_row = measure(nav.value, label, realism, count, workers)
-            rows.append(row)
-            if target_row is not None:
-                target_rows.append(target_row)
+    for nav, label, realism in cases:
+        row, target_row = measure(nav, label, realism, count, workers)
+        rows.append(row)
+        if target_row is not None:
+            target_rows.append(target_row)
+    return rows, target_rows
+
+
+def tables(rows: list[str], target_rows: list[str], target_intro: str, target_column: str) -> list[str]:
+    """The own-ship table, then `target_intro` and the targets' table (first column `target_column`)."""
+    return ["| navigator | realism | runs | passing every oracle | collisions | min dist < 0.5 nm | "
+            "most failed oracles (runs failing them) | campaign, wall time |",
+            "|---|---|---:|---:|---:|---:|---|---|", *rows, "", target_intro, "",
+            f"| {target_column} | realism | target runs | passing every oracle | collisions | min dist < 0.5 nm | "
+            "most failed oracles (runs failing them) |",
+            "|---|---|---:|---:|---:|---:|---|", *target_rows, ""]
+
+
+def build(count: int, workers: int) -> str:
+    rows, target_rows = measure_cases([(nav.value, label, realism) for nav in NAVIGATORS
+                                       for label, realism in variants().items()], count, workers)
     lines = [START, "",
              f"The ci campaign's {count} encounters (seed 0, every kind) per navigator and realism factor "
              f"(`python -m harness.experiments.realism_matrix --count {count} --workers {workers}`; factors "
              f"from `harness/data/generation_realism.toml`, default oracle profile). Own ship's runs; under "
              f"`reactive` every moving target navigates with own ship's navigator:", "",
-             "| navigator | realism | runs | passing every oracle | collisions | min dist < 0.5 nm | "
-             "most failed oracles (runs failing them) | campaign, wall time |",
-             "|---|---|---:|---:|---:|---:|---|---|", *rows, "",
-             "The navigating targets' own runs in the same campaigns (each the scenario seen from that "
-             "target, judged by the same oracles; a collision of own ship with a target counts in both tables, one "
-             "between two targets only here):", "",
-             "| navigator (own ship and targets) | realism | target runs | passing every oracle | collisions | "
-             "min dist < 0.5 nm | most failed oracles (runs failing them) |",
-             "|---|---|---:|---:|---:|---:|---|", *target_rows, "", END]
+             *tables(rows, target_rows,
+                     "The navigating targets' own runs in the same campaigns (each the scenario seen from that "
+                     "target, judged by the same oracles; a collision of own ship with a target counts in both "
+                     "tables, one between two targets only here):", "navigator (own ship and targets)"),
+             END]
     return "\n".join(lines)
 
 

@@ -6,7 +6,8 @@ import time
 
 import pytest
 
-from benchmarks.campaign_stages import STAGES, Counters, Stage, instrument, main, run_campaign_counted, stage_table
+from benchmarks.campaign_stages import (STAGES, Counters, Stage, _counted, instrument, main, run_campaign_counted,
+                                       stage_table)
 
 pytestmark = pytest.mark.slow  # slow tier: a campaign broken down into its stages
 
@@ -52,3 +53,19 @@ def test_a_small_campaign_is_broken_down_into_its_stages(capsys):
 def test_more_than_one_worker_is_refused():
     assert main(["--count", "3", "--workers", "2"]) == 2
     assert main(["--count", "3"]) == 2
+
+
+def test_a_top_level_stage_inside_another_counts_once_in_other():
+    counters = Counters()
+
+    def inner():
+        sum(range(200_000))
+
+    wrapped_inner = _counted(inner, "inner", counters, top=True)
+    outer = _counted(lambda: (wrapped_inner(), sum(range(200_000))), "outer", counters, top=True)
+    outer()
+    stages = [Stage("outer", "m", "f"), Stage("inner", "m", "g")]
+    assert counters.nested == {"inner": counters.seconds["inner"]} and counters.open_top == 0
+    total = counters.seconds["outer"] + 0.5
+    other = next(row for row in stage_table(total, counters, stages) if row.startswith("| other"))
+    assert other.split("|")[2].strip() == f"{total - counters.seconds['outer']:.2f}"

@@ -100,3 +100,20 @@ def test_by_kind_names_the_kinds_where_the_navigator_passes_too_few():
     table = oracle_validity(runs, ("mvff", "sbmpc"))
     assert by_kind(runs, "sbmpc", table)[2:] == ["| stand-on-course | 5/8 (62.5%) | crossing-stand-on 1/4 |"]
     assert by_kind(runs, "mvff", table)[2:] == []        # passes every run: no row
+
+
+def test_the_realism_blocks_share_one_table_layout(monkeypatch):
+    from harness.experiments import colregs_realism, realism_matrix
+
+    def fake(nav, label, realism, count, workers):
+        return f"| {nav} | {label} |", (f"| {nav} | {label} (targets) |" if label.startswith("reactive") else None)
+
+    monkeypatch.setattr(realism_matrix, "measure", fake)
+    for module, own_rows, first_column in ((realism_matrix, 10, "navigator (own ship and targets)"),
+                                           (colregs_realism, 6, "own ship")):
+        text = module.build(70, 1)
+        assert text.startswith(module.START + "\n") and text.endswith("\n" + module.END)
+        own, target = [t for t in text.split("\n\n") if t.startswith("| ")]
+        assert len(own.splitlines()) == 2 + own_rows and own.splitlines()[0].endswith("| campaign, wall time |")
+        assert target.splitlines()[0].startswith(f"| {first_column} | realism | target runs |")
+        assert all(line.endswith("(targets) |") for line in target.splitlines()[2:])
