@@ -32,15 +32,18 @@ def _commit() -> str:
     try:
         head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                               text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
+        # Markdown is left out: `make docs` rewrites the pages one generator after another, and
+        # a page written earlier in the run does not change the code a later one measures.
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--",
+                                ".", ":(exclude)*.md"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
-    return head + (" (with uncommitted changes)" if dirty else "")
+    return head + (" (with uncommitted changes to the code)" if dirty else "")
 
 
 def stamp(command: str) -> str:
-    """The stamp line: command, commit, UTC date and machine (architecture, CPUs, OS, Python; no host name)."""
+    """The stamp line: command, commit (marked when code differs from it), UTC date and machine
+    (architecture, CPUs, OS, Python; no host name)."""
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = (f"{platform.machine()}, {os.cpu_count()} CPUs, {platform.system()} {platform.release()}, "
                f"Python {platform.python_version()}")
