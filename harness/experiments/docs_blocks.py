@@ -13,6 +13,9 @@ the pages a report command writes whole; the test covers their stamps too.
 
 `--quick` (`make docs-quick`) passes each generator of `QUICK` its smaller size, which its stamp
 then names; each generator's CPU seconds are printed on stderr as it ends. `--only` picks some.
+Cost: the Makefile's comment on `docs` gives the measured CPU seconds; at full size the
+10,000-encounter campaigns (oracle validity, performance targets, benchmark table, rule-base
+tables) are nearly all of it.
 """
 
 from __future__ import annotations
