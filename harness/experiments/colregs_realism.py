@@ -12,8 +12,7 @@ Campaigns are out-of-sample results: reported, never used to tune the navigator.
 from __future__ import annotations
 
 from harness.campaign.generation_profile import ReactiveRealism, Realism
-from harness.experiments.readme_block import run_cli
-from harness.experiments.realism_matrix import measure_cases, tables, variants
+from harness.experiments.realism_matrix import measure_cases, run_matrix_cli, tables, variants
 from mvff.scenario import NavigatorKind
 
 START = "<!-- colregs-realism:start (python -m harness.experiments.colregs_realism --write docs/colregs.md) -->"
@@ -34,20 +33,19 @@ def colregs_variants() -> dict[str, Realism | None]:
 def build(count: int, workers: int) -> str:
     rows, target_rows = measure_cases([(NAVIGATOR, label, realism) for label, realism in colregs_variants().items()],
                                       count, workers)
-    lines = [START, "",
+    return "\n".join([
+             START, "",
              f"The ci campaign's {count} encounters (seed 0, every kind) per realism factor "
              f"(`python -m harness.experiments.colregs_realism --count {count} --workers {workers}`; factors from "
              f"`harness/data/generation_realism.toml`, default oracle profile). Own ship's runs; under `reactive` "
              f"every moving target navigates with colregs, under `reactive, {OTHER} targets` with {OTHER}:", "",
              *tables(rows, target_rows, "The navigating targets' own runs in the reactive campaigns (the scenario "
                      "seen from each target, judged by the same oracles):", "own ship"),
-             END]
-    return "\n".join(lines)
+             END])
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_cli(argv, description=__doc__.splitlines()[0], build=build, start=START, end=END,
-                   default_count=70, count_help="encounters per campaign (default 70, the ci campaign)")
+    return run_matrix_cli(argv, __doc__, build, START, END)
 
 
 if __name__ == "__main__":

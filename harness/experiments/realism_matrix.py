@@ -127,7 +127,8 @@ def tables(rows: list[str], target_rows: list[str], target_intro: str, target_co
 def build(count: int, workers: int) -> str:
     rows, target_rows = measure_cases([(nav.value, label, realism) for nav in NAVIGATORS
                                        for label, realism in variants().items()], count, workers)
-    lines = [START, "",
+    return "\n".join([
+             START, "",
              f"The ci campaign's {count} encounters (seed 0, every kind) per navigator and realism factor "
              f"(`python -m harness.experiments.realism_matrix --count {count} --workers {workers}`; factors "
              f"from `harness/data/generation_realism.toml`, default oracle profile). Own ship's runs; under "
@@ -136,13 +137,17 @@ def build(count: int, workers: int) -> str:
                      "The navigating targets' own runs in the same campaigns (each the scenario seen from that "
                      "target, judged by the same oracles; a collision of own ship with a target counts in both "
                      "tables, one between two targets only here):", "navigator (own ship and targets)"),
-             END]
-    return "\n".join(lines)
+             END])
+
+
+def run_matrix_cli(argv, doc: str, build, start: str, end: str) -> int:
+    """The command line of a realism block (this one, harness.experiments.colregs_realism)."""
+    return run_cli(argv, description=doc.splitlines()[0], build=build, start=start, end=end,
+                   default_count=70, count_help="encounters per campaign (default 70, the ci campaign)")
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_cli(argv, description=__doc__.splitlines()[0], build=build, start=START, end=END,
-                   default_count=70, count_help="encounters per campaign (default 70, the ci campaign)")
+    return run_matrix_cli(argv, __doc__, build, START, END)
 
 
 if __name__ == "__main__":
