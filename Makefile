@@ -39,11 +39,11 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 # The measured blocks of docs/ (harness.experiments.docs_blocks lists them and prints each one's CPU
-# s; DOCS="--only NAME" picks some). Full size: about 25 min of CPU, most of it the 10,000-encounter
-# campaigns (oracle validity 433 CPU s and the performance targets 160 CPU s, measured; the benchmark
-# table and the rule-base tables about 400 and 280, estimated: the whole was not run at once).
-# docs-quick runs each at the smaller size its stamp names: 253 CPU s in all (8 min of wall at
-# nice 10 on a shared 2-core machine), the benchmark table's 67 CPU s the largest.
+# s; DOCS="--only NAME" picks some). Full size: 1,210 CPU s, each generator measured at full size in
+# its own run at nice 10 (oracle validity 433, benchmark table 335, performance targets 160,
+# rule-base tables 134, the six others 149); about half an hour of wall on a shared 2-core machine.
+# docs-quick runs each at the smaller size its stamp names: 253 CPU s in all, measured as one run
+# (8 min of wall), the benchmark table's 67 CPU s the largest.
 docs: $(STAMP)
 	nice -n 10 $(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
 
