@@ -34,8 +34,6 @@ REFERENCE_TABLES = {
     ("reliability.md", "| # | What went wrong | Fix | Test |"):
         "a record of the defects issue 25 found and the tests that now pin them; the sizes and "
         "seconds quote the failures' own messages and the deadline's default",
-    ("lean_nightly.md", "| | before (main) | now (defaults) |"):
-        "the options a night runs with before and after issue 28, not measurements",
 }
 # Measured tables of pages another engineer's branch is rewriting; they go when it lands its
 # generators. The test fails when an entry is no longer needed, so the list only shrinks.
@@ -49,6 +47,8 @@ NOT_YET_GENERATED = {
         "issue 28's page (another engineer)",
     ("lean_nightly.md", "| writer | CPU ms per recording | wall ms per recording | KiB per recording | "
                         "today / this (CPU) |"): "issue 28's page (another engineer)",
+    ("lean_nightly.md", "| | before (main) | now (defaults) |"):
+        "issue 28's page (another engineer): the options before and after, with their measured sizes",
     ("lean_nightly.md", "| writer options | KiB per recording | CPU ms per recording (log + container) |"):
         "issue 28's page (another engineer)",
     ("recordings.md", "| writer | CPU ms per recording | wall ms per recording | KiB per recording | "
