@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow venv bench docs browser clean
+.PHONY: run test test-slow venv bench docs docs-quick browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -38,11 +38,17 @@ test-slow: $(STAMP) browser
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
-# The measured blocks of docs/ (harness.experiments.docs_blocks lists them; DOCS="--only NAME" picks
-# some). Each runs campaigns; the whole was not timed: most of it is the rule-base tables'
-# 10,000-encounter campaign per rule base.
+# The measured blocks of docs/ (harness.experiments.docs_blocks lists them and prints each one's CPU
+# s; DOCS="--only NAME" picks some). Full size: 1,210 CPU s, each generator measured at full size in
+# its own run at nice 10 (oracle validity 433, benchmark table 335, performance targets 160,
+# rule-base tables 134, the six others 149); about half an hour of wall on a shared 2-core machine.
+# docs-quick runs each at the smaller size its stamp names: 253 CPU s in all, measured as one run
+# (8 min of wall), the benchmark table's 67 CPU s the largest.
 docs: $(STAMP)
-	$(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
+	nice -n 10 $(BIN)/python -m harness.experiments.docs_blocks $(DOCS)
+
+docs-quick: $(STAMP)
+	nice -n 10 $(BIN)/python -m harness.experiments.docs_blocks --quick $(DOCS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info
