@@ -30,7 +30,6 @@ commit, date and machine); `make docs` runs it (harness.experiments.docs_blocks)
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import tempfile
 import time
@@ -207,7 +206,6 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
         "kib": {w: size[w] / k / 1024 for w in WRITERS},
         "topics": {w: {t: [v / n for v in row] for t, row in by.items()} for w, by in topics.items()},
         "stages_ms": {name: v / n * 1e3 for name, v in stages.items()},
-        "load": os.getloadavg()[0],
     }
 
 
@@ -215,8 +213,7 @@ def render(m: dict[str, Any]) -> list[str]:
     """Markdown lines of a measurement."""
     cpu, base = m["cpu_ms"], m["cpu_ms"]["today"]
     lines = [f"{m['runs']} generated mvff runs (seed {m['seed']}, {m['steps_per_run']:.0f} active steps per run on "
-             f"average), each recorded {m['rounds']} time(s) by each writer, alternating; 1-minute load average "
-             f"{m['load']:.1f} at the end.",
+             f"average), each recorded {m['rounds']} time(s) by each writer, alternating.",
              f"Same content (`recording_state`, every message time): {m['same_content']} of {m['runs']} runs; "
              f"{m['long_runs']} run(s) longer than {m['max_points']} steps checked equal at their end.",
              "",

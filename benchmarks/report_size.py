@@ -1,7 +1,7 @@
 """What a report page weighs, by part, and the encodings of its big parts side by side (bytes
 and CPU seconds of this process), on one stored night or campaign.
 
-    python -m benchmarks.report_size DIR [--out OUT]
+    python -m benchmarks.report_size DIR [--out OUT] [--write docs/report.md]
 
 DIR: a night of `mvff nightly` or a directory written by `--out`. Builds the report into OUT
 (default a temporary directory; DIR's own report is not touched) and prints markdown tables:
@@ -14,6 +14,11 @@ failed runs' cards with their bodies in the page and as a payload; card lines th
 """
 
 from __future__ import annotations
+
+START = "<!-- report-size:start (python -m benchmarks.report_size --write docs/report.md) -->"
+END = "<!-- report-size:end -->"
+# A stored night to measure (harness.experiments.docs_blocks: `make docs` skips this and says so).
+NEEDS = "DIR (a stored night of `mvff nightly --profile nightly`)"
 
 import argparse
 import base64
@@ -29,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.experiments.readme_block import stamp
+from harness.experiments.readme_block import stamp, write_block
 from harness.report import build_report
 from harness.report import explore
 from harness.report.failure_maps import failure_map_section
@@ -109,10 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dir", type=Path)
     parser.add_argument("--out", type=Path, help="where to build the report (default: a temporary directory)")
+    parser.add_argument("--write", type=Path, metavar="FILE", help="replace the marked block in FILE")
     args = parser.parse_args(argv)
     stored = load_stored_runs(args.dir)
-    lines = [f"Report size of {stored.n_runs:,} runs: commit and date in the stamp.", "",
-             stamp(f"python -m benchmarks.report_size <{args.dir.name}>"), ""]
+    command = f"python -m benchmarks.report_size <{args.dir.name}>" + (f" --write {args.write}" if args.write else "")
+    lines = [START, "", stamp(command), "", f"Report size of {stored.n_runs:,} runs.", ""]
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "report"
         path, build_cpu = _timed(lambda: build_report(args.dir, out))
@@ -186,8 +192,12 @@ def main(argv: list[str] | None = None) -> int:
             thin_b += len(" ".join(f"{a:.1f},{b:.1f}" for a, b in zip(px[idx][ok], py[idx][ok])))
             rdp_b += len(svg_points(px, py, TOLERANCE_PX, 1))
     lines += ["", f"Track lines of the {len(tracks)} cards with stored steps: every 0.5 min at 0.1 px (before) "
-              f"{thin_b / KB:,.1f} kB; every step simplified to {TOLERANCE_PX} px, 0.1 px (now) {rdp_b / KB:,.1f} kB."]
-    print("\n".join(lines))
+              f"{thin_b / KB:,.1f} kB; every step simplified to {TOLERANCE_PX} px, 0.1 px (now) {rdp_b / KB:,.1f} kB.",
+              "", END]
+    if args.write is None:
+        print("\n".join(lines))
+    else:
+        write_block(args.write, "\n".join(lines), START, END)
     return 0
 
 

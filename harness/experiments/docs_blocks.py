@@ -46,6 +46,11 @@ GENERATORS = {
     "rule-base-tables": "harness.experiments.rule_base_tables",
     # Measures stored nights given as arguments (NEEDS): skipped by `make docs`, which says so.
     "night-storage": "harness.experiments.night_storage",
+    # Measures a stored night's report page (NEEDS): skipped by `make docs`, which says so.
+    "report-size": "benchmarks.report_size",
+    # Runs the 10,000-encounter campaigns and the four nights (about 13 min on 2 idle cores) and
+    # writes the night-storage block too, from the nights it ran.
+    "nightly-time": "benchmarks.nightly_time",
 }
 # `make docs-quick` (--quick): the arguments that give a generator its smaller size, which its
 # stamp then names. A generator not listed runs at its own size in both.
@@ -58,6 +63,7 @@ QUICK = {
     "rule-base-tables": ("--count", "300"),
     "recording-cost": ("--count", "10", "--rounds", "1"),
     "recording-budget": ("--count", "1000", "--sample", "5"),
+    "nightly-time": ("--quick",),
 }
 
 # Blocks written from stored measurements (a long measurement stores its results, then the module

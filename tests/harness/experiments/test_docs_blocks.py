@@ -35,26 +35,6 @@ REFERENCE_TABLES = {
         "a record of the defects issue 25 found and the tests that now pin them; the sizes and "
         "seconds quote the failures' own messages and the deadline's default",
 }
-# Measured tables of pages another engineer's branch is rewriting; they go when it lands its
-# generators. The test fails when an entry is no longer needed, so the list only shrinks.
-NOT_YET_GENERATED = {
-    ("lean_nightly.md", "| night (code) | navigator | runs | runs table MB | steps MB | target_steps MB | "
-                        "recordings, generated | recordings, suites | witness MB | report MB | other MB | "
-                        "**total MB** |"): "issue 28's page (another engineer)",
-    ("lean_nightly.md", "| navigator | CPU s (user + sys) | wall (loaded) | peak RSS |"):
-        "issue 28's page (another engineer)",
-    ("lean_nightly.md", "| command | CPU s (user + sys) | wall (loaded) | peak RSS | runs, failed, collisions |"):
-        "issue 28's page (another engineer)",
-    ("lean_nightly.md", "| writer | CPU ms per recording | wall ms per recording | KiB per recording | "
-                        "today / this (CPU) |"): "issue 28's page (another engineer)",
-    ("lean_nightly.md", "| | before (main) | now (defaults) |"):
-        "issue 28's page (another engineer): the options before and after, with their measured sizes",
-    ("lean_nightly.md", "| writer options | KiB per recording | CPU ms per recording (log + container) |"):
-        "issue 28's page (another engineer)",
-    ("recordings.md", "| writer | CPU ms per recording | wall ms per recording | KiB per recording | "
-                      "today / this (CPU) |"): "the recordings page (another engineer)",
-    ("recordings.md", "| | value |"): "the recordings page (another engineer)",
-}
 
 
 def blocks(pages=None) -> list[tuple[Path, str, str, str]]:
@@ -158,7 +138,7 @@ def test_each_report_page_carries_the_stamp_of_its_command(page, module):
 
 
 def test_no_measured_table_lives_outside_a_generated_block():
-    allowed = set(REFERENCE_TABLES) | set(NOT_YET_GENERATED)
+    allowed = set(REFERENCE_TABLES)
     found = measured_tables(PAGES)
     loose = [f"{page}:{line}: {header[:80]} ({why})" for page, header, line, why in found
              if (page, header) not in allowed]
