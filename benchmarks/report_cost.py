@@ -5,12 +5,18 @@ paper-style matplotlib figure of the same run."""
 
 from __future__ import annotations
 
-import datetime
+import argparse
 import resource
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from harness.experiments.readme_block import stamp, write_block
+
+START = "<!-- report-cost:start (python -m benchmarks.report_cost --write docs/report.md) -->"
+END = "<!-- report-cost:end -->"
+# A stored campaign to measure (harness.experiments.docs_blocks: `make docs` skips this and says so).
+NEEDS = "DIR (a campaign stored with --out, e.g. `mvff campaign --profile ci --out DIR`)"
 
 
 def _cpu() -> float:
@@ -19,9 +25,12 @@ def _cpu() -> float:
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 1 or not Path(argv[0], "dataset").is_dir():
-        print("usage: python -m benchmarks.report_cost DIR (a directory written by --out)", file=sys.stderr)
-        return 2
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("dir", type=Path, help="a directory written by --out")
+    parser.add_argument("--write", type=Path, metavar="FILE", help="replace the marked block in FILE")
+    args = parser.parse_args(argv)
+    if not (args.dir / "dataset").is_dir():
+        parser.error(f"{args.dir}: expected a directory written by --out (with dataset/), found none")  # exit 2
     import pandas as pd
 
     from harness.report import build_report, explore, figures
@@ -29,8 +38,7 @@ def main(argv: list[str]) -> int:
     from harness.storage import load_stored_runs
     from harness.storage.restore import restore_trajectories
 
-    run_dir = Path(argv[0])
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    run_dir = args.dir
     with tempfile.TemporaryDirectory() as tmp:
         build_report(run_dir, Path(tmp) / "warm")         # imports and first calls out of the figures
         t = _cpu()
@@ -52,14 +60,18 @@ def main(argv: list[str]) -> int:
     for k in range(n):
         figures.trajectory_svg(batch.trajectory, k, f"b{k}", title="bench")
     mpl = (_cpu() - t) / n
-    print(f"report cost of {run_dir.name}: {len(runs)} runs, {len(failed)} failed; commit {commit}, "
-          f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC")
-    print("| item | CPU s |\n|---|---:|")
-    print(f"| whole report (mvff report) | {full:.2f} |")
-    print(f"| re-simulating {len(drawn)} witness track(s) | {witness:.2f} |")
-    print(f"| one card track, lean SVG (mean of {n}) | {lean:.4f} |")
-    print(f"| one trajectory figure, matplotlib (mean of {n}) | {mpl:.4f} |")
-    print(f"ratio matplotlib / lean SVG per figure: {mpl / lean:.0f}x")
+    command = f"python -m benchmarks.report_cost <{run_dir.name}>" + (f" --write {args.write}" if args.write else "")
+    lines = [START, "", stamp(command), "", f"{len(runs)} runs, {len(failed)} failed.", "",
+             "| item | CPU s |", "|---|---:|",
+             f"| whole report (mvff report) | {full:.2f} |",
+             f"| re-simulating {len(drawn)} witness track(s) | {witness:.2f} |",
+             f"| one card track, lean SVG (mean of {n}) | {lean:.4f} |",
+             f"| one trajectory figure, matplotlib (mean of {n}) | {mpl:.4f} |", "",
+             f"Ratio matplotlib / lean SVG per figure: {mpl / lean:.0f}x.", "", END]
+    if args.write is None:
+        print("\n".join(lines))
+    else:
+        write_block(args.write, "\n".join(lines), START, END)
     return 0
 
 

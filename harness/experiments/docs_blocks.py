@@ -48,6 +48,7 @@ GENERATORS = {
     "night-storage": "harness.experiments.night_storage",
     # Measures a stored night's report page (NEEDS): skipped by `make docs`, which says so.
     "report-size": "benchmarks.report_size",
+    "report-cost": "benchmarks.report_cost",
     # Runs the 10,000-encounter campaigns and the four nights (about 13 min on 2 idle cores) and
     # writes the night-storage block too, from the nights it ran.
     "nightly-time": "benchmarks.nightly_time",
