@@ -13,8 +13,9 @@ It runs, in one process tree and in this order:
   built-in navigators (target: under 10 min in all, peak RSS under 2 GB), each night compared
   with the committed reports/baseline.json as a user's first night would be;
 
-and writes two blocks: the timing table (`START`/`END`), and the nights' storage by part
-(harness.experiments.night_storage's block, from the nights just stored).
+and writes three blocks: the timing table (`START`/`END`), the nights' storage by part
+(harness.experiments.night_storage's block, from the nights just stored), and the mvff night's
+report page by part (benchmarks.report_size's block of docs/report.md, beside FILE).
 
 Wall time is `time.perf_counter` around each command; CPU seconds and peak RSS come from the
 kernel's accounting of the command's whole process tree (`os.wait4`: user + system of it and its
@@ -37,6 +38,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from benchmarks import report_size
 from harness.experiments import night_storage
 from harness.experiments.readme_block import stamp, write_block
 
@@ -133,12 +135,13 @@ def main(argv: list[str] | None = None) -> int:
         timing = "\n".join([START, "", stamp(command), "", render(campaigns, nights, count, args.quick), "", END])
         storage = "\n".join([night_storage.START, "", stamp(command), "", night_storage.render(night_dirs), "",
                              night_storage.END])
-    if args.write is None:
-        print(timing + "\n\n" + storage)
-        return 0
-    write_block(args.write, timing, START, END)
-    write_block(args.write, storage, night_storage.START, night_storage.END)
-    return 0
+        if args.write is None:
+            print(timing + "\n\n" + storage)
+            return 0
+        write_block(args.write, timing, START, END)
+        write_block(args.write, storage, night_storage.START, night_storage.END)
+        # the mvff night's report page, by part (docs/report.md's block), while the night exists
+        return report_size.main([str(night_dirs[0]), "--write", str(args.write.parent / "report.md")])
 
 
 if __name__ == "__main__":

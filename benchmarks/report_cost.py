@@ -15,8 +15,7 @@ from harness.experiments.readme_block import stamp, write_block
 
 START = "<!-- report-cost:start (python -m benchmarks.report_cost --write docs/report.md) -->"
 END = "<!-- report-cost:end -->"
-# A stored campaign to measure (harness.experiments.docs_blocks: `make docs` skips this and says so).
-NEEDS = "DIR (a campaign stored with --out, e.g. `mvff campaign --profile ci --out DIR`)"
+CAMPAIGN = ("campaign", "--profile", "ci")    # what it measures when no DIR is given
 
 
 def _cpu() -> float:
@@ -26,9 +25,21 @@ def _cpu() -> float:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("dir", type=Path, help="a directory written by --out")
+    parser.add_argument("dir", type=Path, nargs="?",
+                        help="a directory written by --out (default: `mvff campaign --profile ci`, stored in a "
+                             "temporary directory)")
+    parser.add_argument("--workers", type=int, default=2, help="for the campaign it runs without DIR")
     parser.add_argument("--write", type=Path, metavar="FILE", help="replace the marked block in FILE")
     args = parser.parse_args(argv)
+    if args.dir is None:
+        with tempfile.TemporaryDirectory(prefix="mvff-report-cost-") as tmp:
+            run = Path(tmp) / "ci-campaign"
+            from harness.cli import main as mvff
+            code = mvff([*CAMPAIGN, "--workers", str(args.workers), "--out", str(run)])
+            if code not in (0, 1):                           # 1: the campaign's checks failed, as they do
+                print(f"mvff {' '.join(CAMPAIGN)} exited {code}", file=sys.stderr)
+                return code
+            return main([str(run), *(["--write", str(args.write)] if args.write else [])])
     if not (args.dir / "dataset").is_dir():
         parser.error(f"{args.dir}: expected a directory written by --out (with dataset/), found none")  # exit 2
     import pandas as pd

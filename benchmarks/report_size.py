@@ -18,7 +18,7 @@ from __future__ import annotations
 START = "<!-- report-size:start (python -m benchmarks.report_size --write docs/report.md) -->"
 END = "<!-- report-size:end -->"
 # A stored night to measure (harness.experiments.docs_blocks: `make docs` skips this and says so).
-NEEDS = "DIR (a stored night of `mvff nightly --profile nightly`)"
+NEEDS = "DIR (a stored night of `mvff nightly --profile nightly`; the nightly-time generator writes this block from its mvff night)"
 
 import argparse
 import base64

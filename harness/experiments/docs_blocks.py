@@ -50,7 +50,7 @@ GENERATORS = {
     "report-size": "benchmarks.report_size",
     "report-cost": "benchmarks.report_cost",
     # Runs the 10,000-encounter campaigns and the four nights (about 13 min on 2 idle cores) and
-    # writes the night-storage block too, from the nights it ran.
+    # writes the night-storage and report-size blocks too, from the nights it ran.
     "nightly-time": "benchmarks.nightly_time",
 }
 # `make docs-quick` (--quick): the arguments that give a generator its smaller size, which its

@@ -29,7 +29,7 @@ __all__ = ["END", "NEEDS", "START", "main", "night_sizes", "render"]
 
 START = "<!-- night-storage:start (python -m harness.experiments.night_storage --write docs/lean_nightly.md) -->"
 END = "<!-- night-storage:end -->"
-NEEDS = "NIGHT_DIR ... (stored nights of `mvff nightly --profile nightly`)"
+NEEDS = "NIGHT_DIR ... (stored nights of `mvff nightly --profile nightly`; the nightly-time generator writes this block from the nights it runs)"
 MB = 1e6
 PARTS = ("runs", "steps", "target_steps")
 
