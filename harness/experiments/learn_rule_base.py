@@ -47,6 +47,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import hashlib
 import json
 import resource
 import subprocess
@@ -69,6 +70,7 @@ from harness.pipeline import HarnessContext, judge, primary_encounter, simulate_
 from harness.campaign.generate import encounter_kind
 from mvff.errors import InputError
 from mvff.fuzzy import family, load_rule_base
+from mvff.fuzzy.consequents import N_OFFSETS, OFFSET_BOUND_DEG, offset_consequents
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import NavigatorKind
 from mvff.sim import SimContext, simulate
@@ -90,10 +92,11 @@ HEADLINE_ORACLES = ("min-passing-distance", "give-way-starboard-first", "action-
 MIN_DIST_NM = 0.5
 
 
-def identified_vector() -> np.ndarray:
-    """The packaged `identified` base as a family vector: its trapezoids read back into the
-    family's free numbers (checked: decoding the vector gives the packaged trapezoids)."""
-    rb = load_rule_base(START_BASE)
+def identified_vector(name: str = START_BASE) -> np.ndarray:
+    """A packaged base with Table 1's consequents (by default `identified`) as a family vector:
+    its trapezoids read back into the family's free numbers (checked: decoding the vector gives
+    the packaged trapezoids)."""
+    rb = load_rule_base(name)
     d, v, th, ph = (p.array for p in rb.collision.inputs)
     tk = rb.track_d.array
 
@@ -121,9 +124,9 @@ def identified_vector() -> np.ndarray:
     member = family.decode(vec)
     for a, b in zip(member.collision.inputs + (member.track_d,), rb.collision.inputs + (rb.track_d,)):
         if not np.allclose(a.array, b.array, atol=1e-4):
-            raise ValueError(f"the family does not reproduce {START_BASE}'s {a.name}: {a.array} vs {b.array}")
+            raise ValueError(f"the family does not reproduce {name}'s {a.name}: {a.array} vs {b.array}")
     if not np.array_equal(member.collision.consequents, rb.collision.consequents):
-        raise ValueError(f"the family does not reproduce {START_BASE}'s consequents")
+        raise ValueError(f"the family does not reproduce {name}'s consequents")
     return vec
 
 
@@ -138,6 +141,26 @@ def full_vector(x0: np.ndarray, z: np.ndarray) -> np.ndarray:
     x = np.array(x0, dtype=float)
     x[list(LEARNED)] = z
     return x
+
+
+def member_of(x: np.ndarray, offsets, name: str = "candidate"):
+    """The rule base of a family vector x and (None, or the 24 grouped offsets of
+    mvff.fuzzy.consequents) learned consequents. Raises ValueError for unordered terms."""
+    member = family.decode(np.asarray(x, dtype=float), name=name)
+    if offsets is None:
+        return member
+    cons = offset_consequents(member.collision.consequents, offsets)
+    digest = hashlib.sha256(member.hash.encode() + np.asarray(offsets, dtype=float).tobytes()).hexdigest()[:16]
+    return dataclasses.replace(member, collision=dataclasses.replace(member.collision, consequents=cons),
+                               consequents_source="learned", hash=digest)
+
+
+def split_candidate(params: str, x0: np.ndarray, z: np.ndarray):
+    """(family vector, offsets or None) of a CMA-ES candidate under --params."""
+    z = np.asarray(z, dtype=float)
+    n = len(LEARNED) if params in ("memberships", "both") else 0
+    x = full_vector(x0, z[:n]) if n else np.array(x0, dtype=float)
+    return x, (z[n:] if params in ("consequents", "both") else None)
 
 
 def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
@@ -218,9 +241,16 @@ def learn(args, progress) -> list[dict]:
     import cma
 
     training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
-    x0 = identified_vector()
-    lo, hi = learned_bounds(x0)
-    z0 = x0[list(LEARNED)]
+    x0 = identified_vector(args.start)
+    lo, hi, z0 = np.empty(0), np.empty(0), np.empty(0)
+    if args.params in ("memberships", "both"):
+        lo, hi = learned_bounds(x0)
+        z0 = x0[list(LEARNED)]
+    if args.params in ("consequents", "both"):
+        # Offsets start at 0 (the start's own Table 1 cells), bounded by two Table 1 steps.
+        lo = np.concatenate([lo, np.full(N_OFFSETS, -OFFSET_BOUND_DEG)])
+        hi = np.concatenate([hi, np.full(N_OFFSETS, OFFSET_BOUND_DEG)])
+        z0 = np.concatenate([z0, np.zeros(N_OFFSETS)])
     opts = cma.CMAOptions()
     # cma reads seed 0 as "seed from the clock": --seed k is cma's seed k + 1, so every --seed is reproducible.
     opts.set({"bounds": [lo.tolist(), hi.tolist()], "CMA_stds": (args.sigma * (hi - lo)).tolist(),
@@ -232,11 +262,11 @@ def learn(args, progress) -> list[dict]:
     candidates = [z0]
     generation = 0
     while True:
-        xs = [full_vector(x0, z) for z in candidates]
+        xs = [split_candidate(args.params, x0, z) for z in candidates]
         members, ok = [], []
-        for i, x in enumerate(xs):
+        for i, (x, offsets) in enumerate(xs):
             try:
-                members.append(family.decode(x, name="candidate"))
+                members.append(member_of(x, offsets))
                 ok.append(i)
             except ValueError:
                 pass
@@ -245,14 +275,16 @@ def learn(args, progress) -> list[dict]:
             rates, hard = evaluate(members, training, args.per_batch)
             for k, i in enumerate(ok):
                 f[i] = objective_value(rates[k], hard[k])
-                log.append({"generation": generation, "x": xs[i].tolist(), "f": float(f[i]), "hard": float(hard[k]),
-                            "rates": rates[k]})
+                log.append({"generation": generation, "x": xs[i][0].tolist(),
+                            "offsets": None if xs[i][1] is None else xs[i][1].tolist(),
+                            "f": float(f[i]), "hard": float(hard[k]), "rates": rates[k]})
         best = min(log, key=lambda r: r["f"]) if log else None
         progress(f"generation {generation}: {len(xs)} candidates, best f so far {best['f'] if best else None:.3f}, "
                  f"{time.perf_counter() - t0:.0f} s wall, {cpu_s() - c0:.0f} s CPU")
         if generation > 0:
             es.tell(candidates, f.tolist())
-        meta = {"seed": args.seed, "train_seeds": list(args.train_seeds), "train_count": args.train_count,
+        meta = {"seed": args.seed, "params": args.params, "start": args.start, "train_seeds": list(args.train_seeds),
+                "train_count": args.train_count,
                 "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
                 "evaluations": len(log), "runs_simulated": len(log) * (len(training.scenarios) + len(training.cases)),
                 "wall_s": time.perf_counter() - t0, "cpu_s": cpu_s() - c0, "quick": args.quick}
@@ -292,9 +324,12 @@ def paper_check(base) -> tuple[int, list[str]]:
     return ok, lines
 
 
-def out_of_sample(base, count: int | None) -> tuple[dict, float]:
-    """Rates on the ci campaign (count None) or the first `count` encounters of seed 0, and the CPU s."""
-    config = CampaignConfig(profile="ci", count=count, navigators=(NavigatorKind.MVFF,), workers=1)
+def out_of_sample(base, count: int | None, store: Path | None = None, seed: int = 0) -> tuple[dict, float]:
+    """Rates on the ci campaign (count None) or the first `count` encounters of `seed` (0: out of
+    sample), and the CPU s. With `store`, runs are stored there (run ids carry the rule base's
+    content hash) and a rerun resumes from them instead of simulating again."""
+    config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
+                            out=store)
     c0 = cpu_s()
     result = run_campaign(config, functools.partial(_context, base))
     return run_rates(list(result.summaries)), cpu_s() - c0
@@ -430,6 +465,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smoke run: 7 encounters, 2 cases, 1 generation of 3")
     parser.add_argument("--seed", type=int, default=0, help="the optimiser's seed")
+    parser.add_argument("--params", choices=("memberships", "consequents", "both"), default="memberships",
+                        help="what is learned: the 32 memberships, the 24 grouped consequent offsets, or both")
+    parser.add_argument("--start", default=START_BASE, help="packaged base (Table 1 consequents) to start from")
     parser.add_argument("--train-seeds", type=int, nargs="+", default=list(TRAIN_SEEDS))
     parser.add_argument("--train-count", type=int, default=140, help="encounters per training seed")
     parser.add_argument("--popsize", type=int, default=14)

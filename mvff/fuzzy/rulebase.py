@@ -35,6 +35,7 @@ CA_INPUTS = ("d_obs", "v_rel", "theta", "phi")
 RULE_BASES_DIR = "rule_bases"
 # The rule base a navigator uses when its spec names none. See docs/rule_base_identification.md.
 DEFAULT_RULE_BASE = "identified"
+CONSEQUENT_SOURCES = ("table1", "learned")
 RULE_BASE_NAME_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
 TRACK_ALPHA_TERMS = {"Near": "B", "Middle": "M", "Far": "S"}  # rules (6): alpha
 TRACK_BETA_TERMS = {"Near": "S", "Middle": "M", "Far": "B"}   # rules (6): beta
@@ -64,6 +65,18 @@ class RuleBase:
     v_rel_reading: VRelReading = VRelReading.RELATIVE_SPEED
     table1_theta_order: TermOrder = TermOrder.TEXT
     table1_phi_order: TermOrder = TermOrder.TEXT
+    # Where the 210 consequents come from: "table1" (Table 1 under the [table1] reading, checked
+    # by the tests) or "learned" (mvff.fuzzy.consequents: Table 1 shifted by learned offsets).
+    consequents_source: str = "table1"
+    # Streamlined bases: ((input, ((term, ..), ..)), ..) groups of terms whose cells share one
+    # output (mvff.fuzzy.consequents), validated on loading; () = every cell its own rule.
+    merges: tuple = ()
+
+    @property
+    def rule_count(self) -> int:
+        """Distinct collision-avoidance rules (210 unless cells are merged)."""
+        from mvff.fuzzy.consequents import rule_count
+        return rule_count({p.name: p.terms for p in self.collision.inputs}, dict(self.merges))
 
     @property
     def key(self) -> str:
@@ -255,6 +268,10 @@ def load_rule_base(source: str | Path | None = None) -> RuleBase:
     except ValueError:
         raise InputError(source, "table1.theta_order / phi_order", [o.value for o in TermOrder],
                          (t1.get("theta_order"), t1.get("phi_order"))) from None
+    consequents_source = data.get("consequents", "table1")
+    if consequents_source not in CONSEQUENT_SOURCES:
+        raise InputError(source, "consequents", f"one of {list(CONSEQUENT_SOURCES)}", consequents_source)
+    merges = _merges(data.get("streamline", {}), terms, rules, source)
     digest = hashlib.sha256()
     for file_name in ("memberships.toml", "ca_rules.csv"):
         digest.update(_data_text(file_name, directory)[0].encode())
@@ -271,7 +288,34 @@ def load_rule_base(source: str | Path | None = None) -> RuleBase:
         v_rel_reading=v_rel_reading,
         table1_theta_order=orders[0],
         table1_phi_order=orders[1],
+        consequents_source=consequents_source,
+        merges=merges,
     )
+
+
+def _merges(section: dict, terms: dict[str, tuple[str, ...]], rules: np.ndarray, source: str) -> tuple:
+    """The [streamline] groups, checked: they cover each named input's terms in order and the
+    rules file gives every merged group one output."""
+    from mvff.fuzzy.consequents import merged_cells_share_outputs
+
+    unknown = set(section) - set(CA_INPUTS)
+    if unknown:
+        raise InputError(source, f"streamline.{sorted(unknown)[0]}", f"one of {list(CA_INPUTS)}", "an unknown key")
+    merges = {}
+    for name in CA_INPUTS:
+        if name not in section:
+            continue
+        groups = section[name]
+        if (not isinstance(groups, list) or not all(isinstance(g, list) and g for g in groups)
+                or [t for g in groups for t in g] != list(terms[name])):
+            raise InputError(source, f"streamline.{name}", f"groups covering the terms {list(terms[name])} in order",
+                             groups)
+        merges[name] = tuple(tuple(g) for g in groups)
+    bad = merged_cells_share_outputs(rules, terms, merges) if merges else []
+    if bad:
+        raise InputError(source.replace("memberships.toml", "ca_rules.csv"), "psi_ca_deg",
+                         "one output per merged group of [streamline]", f"{len(bad)} groups differ, e.g. {bad[0]}")
+    return tuple(merges.items())
 
 
 def format_ca_rules(consequents: np.ndarray, terms: dict[str, tuple[str, ...]], header: str) -> str:

@@ -10,6 +10,7 @@ from mvff.errors import InputError
 from mvff.fuzzy.partition import Partition
 from mvff.fuzzy.rulebase import (CA_INPUTS, consequents_from_table, load_rule_base, read_table1, rule_base_names,
                                  table1_corrected, table1_to_rules)
+from mvff.fuzzy.consequents import merged_cells_share_outputs
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.fuzzy.sugeno import SugenoController, TNorm
 
@@ -67,7 +68,17 @@ def test_every_rule_base_file_validates(rb):
     terms = {p.name: p.terms for p in rb.collision.inputs}
     mapped = consequents_from_table(table1_corrected(read_table1()), rb.table1_rows, rb.table1_columns,
                                     rb.table1_theta_order, rb.table1_phi_order, terms)
-    assert np.array_equal(mapped, rb.collision.consequents)
+    if rb.consequents_source == "table1":
+        assert np.array_equal(mapped, rb.collision.consequents)
+    else:
+        # Learned consequents (mvff.fuzzy.consequents): starboard turns within Table 1's range,
+        # not Table 1 itself, and every merged group of a streamlined base shares one output.
+        assert rb.consequents_source == "learned"
+        assert (rb.collision.consequents >= 0).all() and (rb.collision.consequents <= 90).all()
+        assert not np.array_equal(mapped, rb.collision.consequents)
+    assert merged_cells_share_outputs(rb.collision.consequents, terms, dict(rb.merges)) == []
+    assert rb.rule_count == (210 if not rb.merges else
+                             int(np.prod([len(dict(rb.merges).get(n, terms[n])) for n in CA_INPUTS])))
 
 
 def test_unknown_rule_base_name_is_an_input_error():
