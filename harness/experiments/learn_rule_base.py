@@ -79,6 +79,8 @@ __all__ = ["LEARNED", "OBJECTIVE_WEIGHTS", "TRAIN_SEEDS", "identified_vector", "
            "out_of_sample", "paper_check", "run_rates", "stamp"]
 
 ROOT = Path(__file__).resolve().parents[2]
+TRAFFICGEN = ROOT / "tests" / "data" / "trafficgen"
+VALIDATE_SEED = 30_002
 START_BASE = "identified"
 TRAIN_SEEDS = (30_001,)
 OUT_OF_SAMPLE_SEEDS = (NIGHTLY_SEED, CampaignConfig().seed)
@@ -344,10 +346,66 @@ def stamp() -> str:
     return f"commit {commit}, {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
 
 
-def _rates_row(name: str, r: dict, cpu: float) -> str:
-    return (f"| `{name}` | {r['runs']} | {r['collision'] * 100:.1f} % | {r['min-passing-distance'] * 100:.1f} % | "
+def _rates_row(name: str, rules: int, r: dict, cpu: float) -> str:
+    return (f"| `{name}` | {rules} | {r['runs']} | {r['collision'] * 100:.1f} % | {r['min-passing-distance'] * 100:.1f} % | "
             f"{r['give-way-starboard-first'] * 100:.1f} % | {r['action-readily-apparent'] * 100:.1f} % | "
             f"{r['all'] * 100:.1f} % | {cpu:.0f} |")
+
+
+def trafficgen_rates(base) -> tuple[dict, float]:
+    """Rates on the trafficgen / maritime-schema fixtures (tests/data/trafficgen), and the CPU s."""
+    from harness.commands.common import load_inputs
+    from harness.pipeline import evaluate_scenarios
+
+    files = sorted(str(p) for p in TRAFFICGEN.glob("*.json"))
+    if not files:
+        raise InputError(str(TRAFFICGEN), "*.json", "the trafficgen fixtures", "no file")
+    scenarios = load_inputs(files, "mvff")
+    c0 = cpu_s()
+    summaries = []
+    for idx, result in evaluate_scenarios(scenarios, _context(base)):
+        primary = primary_encounter(result.encounters)
+        summaries += [summary_from_row(row, index=idx[k], kind=primary[k], encounter=primary[k], navigator="mvff",
+                                       scenario_id=scenarios[idx[k]].id) for k, row in enumerate(result.run_rows())]
+    return run_rates(summaries), cpu_s() - c0
+
+
+def choose(log: list[dict], args) -> tuple[dict | None, list[dict]]:
+    """The feasible candidate to package. With --validate-count: the start and the --validate-top
+    best feasible candidates by training objective, re-measured on the first --validate-count
+    encounters of the TRAINING-side seed --validate-seed, chosen by that objective (the paper's
+    cases already hold for every feasible one); else the best training objective."""
+    feasible = sorted((r for r in log if r["hard"] == 0), key=lambda r: r["f"])
+    if not feasible or not args.validate_count:
+        return (feasible[0] if feasible else None), []
+    clash = {args.validate_seed} & set(OUT_OF_SAMPLE_SEEDS)
+    if clash:
+        raise InputError("learn_rule_base", "--validate-seed", "a seed other than the ci/nightly seeds",
+                         sorted(clash))
+    pool = [log[0]] + [r for r in feasible[:args.validate_top] if r is not log[0]]
+    for r in pool:
+        member = member_of(np.array(r["x"]), r.get("offsets"), name="validation")
+        r["validation"], _ = out_of_sample(member, args.validate_count, args.store, args.validate_seed)
+        r["validation_f"] = objective_value(r["validation"], 0.0)
+    return min(pool, key=lambda r: r["validation_f"]), pool
+
+
+def _oracle_table(names: list[str], measured: dict) -> list[str]:
+    oracles = [k for k in measured[names[0]] if k not in ("runs", "collision", "all")]
+    return ["", "Every oracle's pass rate (a run passes an oracle when every target's verdict passes; "
+            "not-applicable counts as passed):", "",
+            "| oracle | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---|" * len(names),
+            *[f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
+              for k in oracles], ""]
+
+
+HEADLINE = ("collision", "min-passing-distance", "give-way-starboard-first", "action-readily-apparent", "all")
+
+
+def better_everywhere(new: dict, old: dict) -> bool:
+    """The default-change rule: no headline figure worse, and fewer collisions."""
+    no_worse = all((new[k] <= old[k]) if k == "collision" else (new[k] >= old[k]) for k in HEADLINE)
+    return no_worse and new["collision"] < old["collision"]
 
 
 def report(args, argv) -> int:
@@ -356,80 +414,94 @@ def report(args, argv) -> int:
     if not log:
         raise InputError(str(args.from_log), "<lines>", "evaluated candidates", "none")
     start = log[0]
-    feasible = [r for r in log if r["hard"] == 0]
-    chosen = min(feasible, key=lambda r: r["f"]) if feasible else None
+    chosen, pool = choose(log, args)
+    params, start_name = meta.get("params", "memberships"), meta.get("start", START_BASE)
+    what = {"memberships": "the 32 collision-avoidance memberships (Table 1 kept)",
+            "consequents": f"the {N_OFFSETS} grouped consequent offsets of mvff/fuzzy/consequents.py "
+                           f"(memberships of `{start_name}` kept)",
+            "both": f"the 32 memberships and the {N_OFFSETS} grouped consequent offsets"}[params]
+    shown = " ".join(Path(a).name if "/" in a else a for a in argv)
     lines = ["# Learning the rule base from generated encounters (issue 30)", "",
-             f"Generated by `python -m harness.experiments.learn_rule_base "
-             f"{' '.join(Path(a).name if '/' in a else a for a in argv)}`; {stamp()}.", "",
+             f"Generated by `python -m harness.experiments.learn_rule_base {shown}`; {stamp()}.", "",
              "Reproduce the learning from its seed:", "", "```",
-             f"python -m harness.experiments.learn_rule_base --seed {meta['seed']} --train-seeds "
-             f"{' '.join(map(str, meta['train_seeds']))} --train-count {meta['train_count']} --popsize "
-             f"{meta['popsize']} --sigma {meta['sigma']} --maxiter {meta['generations'] - 1} --log learn.jsonl",
+             f"python -m harness.experiments.learn_rule_base --seed {meta['seed']} --params {params} --start "
+             f"{start_name} --train-seeds {' '.join(map(str, meta['train_seeds']))} --train-count "
+             f"{meta['train_count']} --popsize {meta['popsize']} --sigma {meta['sigma']} --maxiter "
+             f"{meta['generations'] - 1} --log learn.jsonl",
              "```", "",
-             "(`--max-seconds` stops a run early; the run reported here ended after the generations stated below.) "
-             "Method, objective weights, hard constraints and the optimiser's justification: the docstring of "
-             "`harness/experiments/learn_rule_base.py`.", "",
+             f"What is learned: {what}, starting from `{start_name}`. The earlier `learned` base (memberships "
+             "only, from `identified`) is documented by its own rules file header and measured below beside it. "
+             "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
+             "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`.", "",
              "## Training budget and cost", "",
              f"- training set: {meta['train_count']} encounters of campaign seed(s) {meta['train_seeds']} "
              f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
              f"paper's {len(ident.CASES)} cases as hard constraints;",
              f"- CMA-ES, seed {meta['seed']}, {meta['popsize']} candidates per generation, {meta['generations']} "
-             f"generations including generation 0 (the `identified` start alone); {meta['evaluations']} candidate "
+             f"generations including generation 0 (the start alone); {meta['evaluations']} candidate "
              f"evaluations, {meta['runs_simulated']} simulated runs (plus the counterfactuals once);",
              f"- cost: {meta['cpu_s']:.0f} CPU s ({meta['wall_s']:.0f} s wall, 1 process under nice on a shared "
              "2-core machine).", "",
-             f"Training-set figures (in sample): start f = {start['f']:.2f} ({_fmt(start['rates'])}); "
-             + (f"chosen f = {chosen['f']:.2f} ({_fmt(chosen['rates'])}), generation {chosen['generation']}."
-                if chosen else "no feasible candidate."), ""]
+             f"Training-set figures (in sample): start f = {start['f']:.2f} ({_fmt(start['rates'])}); best "
+             f"f = {min(r['f'] for r in log if r['hard'] == 0):.2f}.", ""]
+    if pool:
+        lines += [f"Choice on a held-out TRAINING-side seed ({args.validate_seed}, its first {args.validate_count} "
+                  f"encounters; never seed 0): the start and the {len(pool) - 1} best feasible candidates by "
+                  "training objective, re-measured there; the lowest objective is packaged.", "",
+                  "| candidate | generation | training f | validation f | validation figures |", "|---|---|---|---|---|"]
+        lines += [f"| {'**chosen**' if r is chosen else ('start' if r is start else '')} | {r['generation']} | "
+                  f"{r['f']:.2f} | {r['validation_f']:.2f} | {_fmt(r['validation'])} |" for r in pool]
+        lines.append("")
     status = 0
-    names = [START_BASE, "ruspini"]
+    names = list(args.bases)
     paper = {name: paper_check(name) for name in names}
     if chosen is not None and args.write:
-        member = family.decode(np.array(chosen["x"]), name=args.write)
+        member = member_of(np.array(chosen["x"]), chosen.get("offsets"), name=args.write)
         target = ROOT / "mvff" / "data" / "rule_bases" / args.write
-        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']})\n"
-                  f"The identified member's memberships learned on generated encounters (seeds "
-                  f"{meta['train_seeds']}); Table 1 unchanged. See docs/rule_base_learning.md.")
-        ok = paper[START_BASE][0]
+        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']}, --params {params})\n"
+                  f"Learned from `{start_name}` on generated encounters (seeds {meta['train_seeds']}): {what}.\n"
+                  "See docs/rule_base_learning.md.")
         family.write_rule_base(member, target, header)
         paper[args.write] = paper_check(args.write)
-        ok_new = paper[args.write][0]
+        ok, ok_new = paper[START_BASE][0] if START_BASE in paper else paper_check(START_BASE)[0], paper[args.write][0]
         if ok_new < ok:
             import shutil
             shutil.rmtree(target)
             lines += [f"The chosen member holds {ok_new} of the paper's 12 cases against `identified`'s {ok}: "
                       "not packaged.", ""]
             status = 1
-        else:
-            names.insert(1, args.write)
+        elif args.write not in names:
+            names.append(args.write)
+    names += [n for n in args.also if n not in names]
+    paper.update({n: paper_check(n) for n in names if n not in paper})
     lines += ["## The paper's 12 cases (as tests/harness/test_paper.py checks them)", ""]
     for name in names:
         ok, rows = paper[name]
         entered = sum(row.split(" | ")[4] == "yes" for row in rows)
-        lines += [f"**`{name}`** ({load_rule_base(name).key}): {ok}/12 hold (no collision, >= 0.5 nm, "
+        rb = load_rule_base(name)
+        lines += [f"**`{name}`** ({rb.key}, {rb.rule_count} rules): {ok}/12 hold (no collision, >= 0.5 nm, "
                   f"starboard first when moving, goal); the obstacle enters the 4 nm circle in {entered}/12 "
                   "(paper-b-b never does under any packaged base: the strict xfail of test_paper.py).", "",
                   "| case | min dist (nm) | first turn | goal | enters 4 nm circle | checks |", "|---|---|---|---|---|---|",
                   *rows, ""]
-    head = ["| rule base | runs | collisions | min-passing-distance | give-way-starboard-first | "
-            "action-readily-apparent | every oracle | CPU s |", "|---|---|---|---|---|---|---|---|"]
-    for title, count in (("ci campaign (70 encounters, seed 0)", None),
-                         (f"nightly campaign, seed 0, its first {args.oos_count} encounters", args.oos_count)):
-        if count == 0:
-            continue
+    head = ["| rule base | rules | runs | collisions | min-passing-distance | give-way-starboard-first | "
+            "action-readily-apparent | every oracle | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
+    results = {}
+    sets = [("ci campaign (70 encounters, seed 0)", "ci", lambda n: out_of_sample(n, None, args.store))]
+    if args.oos_count:
+        sets.append((f"nightly campaign, seed 0, its first {args.oos_count} encounters", "nightly",
+                     lambda n: out_of_sample(n, args.oos_count, args.store)))
+    sets.append(("the trafficgen fixtures (tests/data/trafficgen, 8 situations)", "trafficgen", trafficgen_rates))
+    for title, key, measure in sets:
         lines += [f"## Out of sample: {title}", "", *head]
         measured = {}
         for name in names:
-            r, cpu = out_of_sample(name, count)
+            r, cpu = measure(name)
             measured[name] = r
-            lines.append(_rates_row(name, r, cpu))
-        oracles = [k for k in measured[names[0]] if k not in ("runs", "collision", "all")]
-        lines += ["", "Every oracle's pass rate (a run passes an oracle when every target's verdict passes; "
-                  "not-applicable counts as passed):", "",
-                  "| oracle | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---|" * len(names)]
-        lines += [f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
-                  for k in oracles]
-        lines.append("")
+            lines.append(_rates_row(name, load_rule_base(name).rule_count, r, cpu))
+        results[key] = measured
+        lines += _oracle_table(names, measured)
+    lines += _decision(names, results, paper, args.oos_count)
     nightly = ("" if args.oos_count >= 10_000 else
                f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
     lines += [line.replace("{nightly}", nightly) for line in _LIMITS]
@@ -438,6 +510,32 @@ def report(args, argv) -> int:
     else:
         print("\n".join(lines))
     return status
+
+
+def _decision(names, results, paper, oos_count) -> list[str]:
+    """The default-change rule applied to the measured figures, and the issue's targets."""
+    if "nightly" not in results or START_BASE not in names:
+        return []
+    out = ["## The default and the targets", "",
+           "Headline figures: collisions, min-passing-distance, give-way-starboard-first, action-readily-apparent "
+           "and every oracle, on the nightly prefix and on the ci campaign, and the paper's 12 cases. The default "
+           f"changes only for a base no worse than `{START_BASE}` on each of them (both campaigns), with fewer "
+           "collisions, and 12/12.", ""]
+    for name in names:
+        if name == START_BASE or name == "ruspini":
+            continue
+        n, i = results["nightly"][name], results["nightly"][START_BASE]
+        wins = (better_everywhere(n, i) and better_everywhere(results["ci"][name], results["ci"][START_BASE])
+                and paper[name][0] == 12)
+        worse = [k for k in HEADLINE if (n[k] > i[k] if k == "collision" else n[k] < i[k])]
+        out.append(f"- `{name}`: {'better on every headline figure' if wins else 'not better everywhere'}"
+                   + (f" (nightly worse on: {', '.join(worse)})" if worse else "") + "; targets on the nightly: "
+                   f"collisions {n['collision'] * 100:.1f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
+                   f"min-passing-distance {n['min-passing-distance'] * 100:.1f} % (target >= 90 %: "
+                   f"{'met' if n['min-passing-distance'] >= 0.9 else 'not met'}), every oracle {n['all'] * 100:.1f} % "
+                   f"against `{START_BASE}`'s {i['all'] * 100:.1f} % ({'met' if n['all'] >= i['all'] else 'not met'}), "
+                   f"paper cases {paper[name][0]}/12.")
+    return out + [""]
 
 
 def _fmt(r: dict) -> str:
@@ -479,6 +577,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--from-log", type=Path, help="choose from a previous --log instead of optimising")
     parser.add_argument("--write", metavar="NAME", help="package the chosen member as rule base NAME")
     parser.add_argument("--report", type=Path, help="write the markdown report here")
+    parser.add_argument("--bases", nargs="+", default=[START_BASE, "learned", "ruspini"],
+                        help="packaged bases measured beside the written one")
+    parser.add_argument("--also", nargs="*", default=[], help="packaged bases measured after the written one")
+    parser.add_argument("--validate-seed", type=int, default=VALIDATE_SEED, help="training-side choice seed")
+    parser.add_argument("--validate-count", type=int, default=0, help="its encounters (0: choose by training f)")
+    parser.add_argument("--validate-top", type=int, default=5)
+    parser.add_argument("--store", type=Path, help="store campaign runs here; a rerun resumes from them")
     parser.add_argument("--oos-count", type=int, default=1000,
                         help="encounters of the nightly seed-0 campaign measured out of sample (0: none)")
     args = parser.parse_args(argv)
