@@ -1,17 +1,22 @@
-"""Learn the membership functions of the MVFF rule base from generated encounters (issue 30).
+"""Learn the MVFF rule base from generated encounters (issue 30): memberships, consequents, or both.
 
-Run: `python -m harness.experiments.learn_rule_base --seed 0 --log learn.jsonl` (optimise), then
-`python -m harness.experiments.learn_rule_base --from-log learn.jsonl --write learned
---report docs/rule_base_learning.md` (choose, gate on the paper's 12 cases, package, measure out
-of sample). `--quick` is a seconds-long smoke run of the machinery (it proves nothing).
+Run: `python -m harness.experiments.learn_rule_base --params consequents --start learned --seed 0
+--log learn.jsonl` (optimise), then `python -m harness.experiments.learn_rule_base --from-log
+learn.jsonl --write learned-consequents --validate-count 1000 --report docs/rule_base_learning.md`
+(choose on a held-out training-side seed, gate on the paper's 12 cases, package, measure out of
+sample). `--quick` is a seconds-long smoke run of the machinery (it proves nothing).
 
-What is learned. The 32 continuous collision-avoidance parameters of the family
-(mvff/fuzzy/family.py: the trapezoids of d_obs, v_rel, theta, phi), starting from the packaged
-`identified` member. Held fixed: Table 1's consequents (the 210 cells, so every packaged rules
-file stays Table 1 under its documented reading), the discrete reading of Table 1, the phi
-convention, the t-norm, the v_rel reading, and the track-keeping partition (so the no-avoidance
-counterfactual of every encounter, steered by track keeping, is the same for every candidate and
-is simulated once).
+What is learned (--params):
+- `memberships`: the 32 continuous collision-avoidance parameters of the family
+  (mvff/fuzzy/family.py: the trapezoids of d_obs, v_rel, theta, phi), Table 1 kept (this made
+  the packaged `learned` base, from `identified`);
+- `consequents`: Table 1's cells, through the 24 grouped offsets of mvff/fuzzy/consequents.py
+  (one per (d_obs, theta) and per (d_obs, phi) pair; its docstring says why not 210 free cells),
+  the memberships of --start kept (this made `learned-consequents`, from `learned`);
+- `both`: the two together (56 numbers).
+Held fixed: the discrete reading of Table 1, the phi convention, the t-norm, the v_rel reading,
+and the track-keeping partition (so the no-avoidance counterfactual of every encounter, steered
+by track keeping, is the same for every candidate and is simulated once).
 
 Objective (minimised, per candidate, over the training runs; rates in [0, 1]):
   1000 x collision rate + 100 x (1 - min-passing-distance pass rate)
@@ -27,9 +32,9 @@ violation adds 10,000 x its size, so an infeasible candidate never beats a feasi
 Optimiser: CMA-ES (the `cma` package, N. Hansen's reference implementation). The objective is a
 simulation (non-smooth, noisy in its parameters through thresholded oracles, no gradients);
 CMA-ES is derivative-free, invariant to the parameters' scales once given per-coordinate
-standard deviations, bounded (box handling), and learns the correlations of the 32 parameters
-from small populations (4 + 3 ln n = 14 candidates), so a short run can improve on a good start
-(the identified member is the mean of the first generation). Differential evolution, used for
+standard deviations, bounded (box handling), and learns the correlations of its parameters
+from small populations (4 + 3 ln n: 14 for the 32 memberships, 13 for the 24 offsets), so a
+short run can improve on a good start (the start is the mean of the first generation). Differential evolution, used for
 the identification, needs populations of several times the dimension to do the same.
 
 Evaluation: each generation is simulated as batches of the vectorised simulator (candidates x
@@ -545,17 +550,20 @@ def _fmt(r: dict) -> str:
 
 
 _LIMITS = ["## What the method cannot do", "",
-           "MVFF has no notion of roles: it avoids whatever enters its circle. The oracles it cannot pass by "
-           "construction are the stand-on ones that ask it to hold its course (stand-on-course, Rule 17(a)(i)): "
-           "when a give-way vessel comes inside the circle before the stand-on window closes, MVFF turns, "
-           "whatever its memberships (stand-on-speed passes only because MVFF never changes speed). They stay "
-           "in the per-oracle table above and in `every oracle`.", "",
+           "MVFF has no notion of roles: it avoids whatever enters its circle (4 nm), whoever has the right of way, "
+           "and only once it is inside. The oracles it cannot pass by construction are the stand-on ones that ask "
+           "it to hold its course (stand-on-course, Rule 17(a)(i)): when a give-way vessel comes inside the circle "
+           "before the stand-on window closes, MVFF turns, whatever its memberships or consequents; a learned base "
+           "that turns earlier and harder for give-way encounters turns for stand-on ones too, so stand-on-course "
+           "falls as min-passing-distance rises. stand-on-speed passes only because MVFF never changes speed. Every "
+           "oracle stays in the per-oracle tables above and in `every oracle`.", "",
+           "Nor can a rule base act before an obstacle enters the circle, nor weigh two obstacles (the guidance "
+           "takes the largest turn any one of them asks for), nor turn to port (Table 1's range, kept by the "
+           "learned consequents: 0 to 90 degrees).", "",
            "## What was not reached", "",
-           "- Only memberships are learned; Table 1's consequents are kept (every packaged rules file is checked "
-           "against Table 1 by tests/mvff/test_fuzzy.py).",
-           "- {nightly}The trafficgen fixtures are not measured.",
-           "- Streamlined bases: docs/rule_base_streamlining.md (built in memory, not packaged).",
-           "- The default rule base is unchanged.", ""]
+           "- {nightly}The default rule base changes only by the rule of the section above.",
+           "- Learning budget: one CMA-ES run per parametrisation, on one training seed; the 210 cells are learned "
+           "through 24 grouped offsets, not one by one.", ""]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,7 +7,8 @@ import pytest
 
 from harness.experiments import learn_rule_base as learn
 from mvff.errors import InputError
-from mvff.fuzzy import family, load_rule_base
+from mvff.fuzzy import family, load_rule_base, rule_base_names
+from mvff.fuzzy.consequents import N_OFFSETS
 
 
 def test_the_start_vector_decodes_to_the_identified_base():
@@ -60,9 +61,13 @@ def test_quick_learning_runs_logs_and_measures_the_start(tmp_path, capsys):
     assert out["best_f"] <= out["start_f"]
 
 
-def test_the_packaged_learned_base_keeps_the_papers_12_cases():
-    # The packaging gate, kept as a test: the learned memberships must not cost a paper case.
-    held, rows = learn.paper_check("learned")
+LEARNED_BASES = [n for n in rule_base_names() if n not in ("identified", "ruspini")]
+
+
+@pytest.mark.parametrize("name", LEARNED_BASES)
+def test_each_packaged_learned_base_keeps_the_papers_12_cases(name):
+    # The packaging gate, kept as a test: learning or streamlining must not cost a paper case.
+    held, rows = learn.paper_check(name)
     assert held == 12, "\n".join(rows)
     entered = [r.split(" | ")[0].strip("| ") for r in rows if r.split(" | ")[4] == "yes"]
     assert len(entered) >= 11   # identified's 11: paper-b-b never enters (test_paper.py's strict xfail)
@@ -72,3 +77,34 @@ def test_the_learned_base_keeps_table_1():
     learned, identified = load_rule_base("learned"), load_rule_base("identified")
     assert np.array_equal(learned.collision.consequents, identified.collision.consequents)
     assert np.allclose(learned.track_d.array, identified.track_d.array)
+
+
+def test_a_consequent_candidate_shifts_table_1_and_zero_offsets_are_the_start():
+    x = learn.identified_vector("learned")
+    start = learn.member_of(x, None)
+    same = learn.member_of(x, np.zeros(N_OFFSETS))
+    assert np.array_equal(start.collision.consequents, same.collision.consequents)
+    assert same.consequents_source == "learned" and same.hash != start.hash
+    z = np.zeros(N_OFFSETS)
+    z[14] = 20.0                   # d_obs Near, phi LB
+    moved = learn.member_of(x, z)
+    diff = moved.collision.consequents - start.collision.consequents
+    assert (diff[0, :, :, 0] >= 0).all() and diff[0, :, :, 0].any() and not diff[1].any()
+    assert learn.split_candidate("both", x, np.r_[x[list(learn.LEARNED)], z])[1] is not None
+    assert learn.split_candidate("memberships", x, x[list(learn.LEARNED)])[1] is None
+
+
+def test_quick_consequent_learning_logs_offsets(tmp_path, capsys):
+    log = tmp_path / "learn.jsonl"
+    assert learn.main(["--quick", "--params", "consequents", "--start", "learned", "--log", str(log)]) == 0
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert rows[0]["offsets"] == [0.0] * N_OFFSETS and all(len(r["offsets"]) == N_OFFSETS for r in rows)
+    assert json.loads(log.with_suffix(".meta.json").read_text())["params"] == "consequents"
+
+
+def test_the_default_change_rule_needs_every_headline_figure():
+    old = {"collision": 0.05, "min-passing-distance": 0.6, "give-way-starboard-first": 1.0,
+           "action-readily-apparent": 0.6, "all": 0.25}
+    assert learn.better_everywhere(dict(old, collision=0.01, all=0.3), old)
+    assert not learn.better_everywhere(dict(old, collision=0.01, all=0.2), old)
+    assert not learn.better_everywhere(old, old)

@@ -44,3 +44,20 @@ def test_a_merged_rule_is_the_mean_of_the_rules_it_replaces():
 def test_pareto_front_keeps_only_undominated_points():
     points = [(210, 0.30), (126, 0.25), (84, 0.30), (36, 0.10), (60, 0.29)]
     assert sorted(pareto_front(points)) == [2, 3, 4]
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_a_variant_on_the_papers_term_sets_counts_its_rules_and_stacks_with_the_full_base(name):
+    from harness.experiments.streamline_rule_base import merged_variant
+    from mvff.fuzzy.consequents import merged_cells_share_outputs
+    from mvff.fuzzy.stack import RuleBaseStack
+
+    rb = merged_variant(BASE, VARIANTS[name], name)
+    terms = {p.name: p.terms for p in rb.collision.inputs}
+    assert rb.rule_count == int(name.split("-")[1]) and rb.collision.consequents.size == 210
+    assert merged_cells_share_outputs(rb.collision.consequents, terms, dict(rb.merges)) == []
+    stack = RuleBaseStack.of([BASE, rb])          # shared term sets: one batch may mix them
+    x = (np.array([1.0, 1.0]), np.array([0.3, 0.3]), np.array([10.0, 10.0]), np.array([-100.0, -100.0]))
+    both = stack.psi_ca_deg(*x, np.array([0, 1]))
+    assert both[0] == pytest.approx(BASE.collision.evaluate(*[v[:1] for v in x])[0])
+    assert both[1] == pytest.approx(rb.collision.evaluate(*[v[:1] for v in x])[0])
