@@ -162,12 +162,13 @@ def member_of(x: np.ndarray, offsets, name: str = "candidate"):
                                consequents_source="learned", hash=digest)
 
 
-def split_candidate(params: str, x0: np.ndarray, z: np.ndarray):
-    """(family vector, offsets or None) of a CMA-ES candidate under --params."""
+def split_candidate(params: str, x0: np.ndarray, z: np.ndarray, fixed_offsets=None):
+    """(family vector, offsets or None) of a CMA-ES candidate under --params; fixed_offsets: the
+    start's offsets, kept when only memberships are learned."""
     z = np.asarray(z, dtype=float)
     n = len(LEARNED) if params in ("memberships", "both") else 0
     x = full_vector(x0, z[:n]) if n else np.array(x0, dtype=float)
-    return x, (z[n:] if params in ("consequents", "both") else None)
+    return x, (z[n:] if params in ("consequents", "both") else fixed_offsets)
 
 
 def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
@@ -249,6 +250,13 @@ def learn(args, progress) -> list[dict]:
 
     training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
     x0 = identified_vector(args.start)
+    off0 = np.zeros(N_OFFSETS)
+    if args.init_log:
+        prior = min((r for r in _read_log(args.init_log)[0] if r["hard"] == 0), key=lambda r: r["f"])
+        x0 = np.array(prior["x"], dtype=float)
+        if prior.get("offsets") is not None:
+            off0 = np.array(prior["offsets"], dtype=float)
+    fixed = off0 if args.init_log and off0.any() else None
     lo, hi, z0 = np.empty(0), np.empty(0), np.empty(0)
     if args.params in ("memberships", "both"):
         lo, hi = learned_bounds(x0)
@@ -257,7 +265,7 @@ def learn(args, progress) -> list[dict]:
         # Offsets start at 0 (the start's own Table 1 cells), bounded by two Table 1 steps.
         lo = np.concatenate([lo, np.full(N_OFFSETS, -OFFSET_BOUND_DEG)])
         hi = np.concatenate([hi, np.full(N_OFFSETS, OFFSET_BOUND_DEG)])
-        z0 = np.concatenate([z0, np.zeros(N_OFFSETS)])
+        z0 = np.concatenate([z0, off0])
     opts = cma.CMAOptions()
     # cma reads seed 0 as "seed from the clock": --seed k is cma's seed k + 1, so every --seed is reproducible.
     opts.set({"bounds": [lo.tolist(), hi.tolist()], "CMA_stds": (args.sigma * (hi - lo)).tolist(),
@@ -269,7 +277,7 @@ def learn(args, progress) -> list[dict]:
     candidates = [z0]
     generation = 0
     while True:
-        xs = [split_candidate(args.params, x0, z) for z in candidates]
+        xs = [split_candidate(args.params, x0, z, fixed) for z in candidates]
         members, ok = [], []
         for i, (x, offsets) in enumerate(xs):
             try:
@@ -290,7 +298,8 @@ def learn(args, progress) -> list[dict]:
                  f"{time.perf_counter() - t0:.0f} s wall, {cpu_s() - c0:.0f} s CPU")
         if generation > 0:
             es.tell(candidates, f.tolist())
-        meta = {"seed": args.seed, "params": args.params, "start": args.start, "train_seeds": list(args.train_seeds),
+        meta = {"seed": args.seed, "params": args.params, "start": args.start,
+                "init_log": str(args.init_log) if args.init_log else None, "train_seeds": list(args.train_seeds),
                 "train_count": args.train_count,
                 "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
                 "evaluations": len(log), "runs_simulated": len(log) * (len(training.scenarios) + len(training.cases)),
@@ -357,6 +366,29 @@ def _rates_row(name: str, rules: int, r: dict, cpu: float) -> str:
             f"{r['all'] * 100:.1f} % | {cpu:.0f} |")
 
 
+def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list[str]:
+    """Diagnosis on a TRAINING-side seed: collisions, min-passing-distance and stand-on-course per
+    generated kind, per base (which encounters a rule base changes, and which it does not)."""
+    per = {}
+    for name in names:
+        config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
+                                out=store)
+        per[name] = run_campaign(config, functools.partial(_context, name)).summaries
+    kinds = list(dict.fromkeys(s.kind for s in per[names[0]]))
+    lines = [f"Diagnosis on the training-side seed {seed} (first {count} encounters; not out of sample): "
+             "collisions / min-passing-distance passing / stand-on-course passing, per generated kind.", "",
+             "| kind | runs | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|---|" + "---|" * len(names)]
+    for kind in kinds:
+        cells = []
+        for name in names:
+            runs = [s for s in per[name] if s.kind == kind]
+            r = run_rates(runs)
+            cells.append(f"{sum(s.collision for s in runs)} / {r['min-passing-distance'] * 100:.0f} % / "
+                         f"{r.get('stand-on-course', 1.0) * 100:.0f} %")
+        lines.append(f"| {kind} | {sum(s.kind == kind for s in per[names[0]])} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def trafficgen_rates(base) -> tuple[dict, float]:
     """Rates on the trafficgen / maritime-schema fixtures (tests/data/trafficgen), and the CPU s."""
     from harness.commands.common import load_inputs
@@ -387,7 +419,9 @@ def choose(log: list[dict], args) -> tuple[dict | None, list[dict]]:
     if clash:
         raise InputError("learn_rule_base", "--validate-seed", "a seed other than the ci/nightly seeds",
                          sorted(clash))
-    pool = [log[0]] + [r for r in feasible[:args.validate_top] if r is not log[0]]
+    stages = sorted({r.get("stage", 1) for r in log})
+    pool = [log[0]] + [r for k in stages for r in [q for q in feasible if q.get("stage", 1) == k][:args.validate_top]
+                       if r is not log[0]]
     for r in pool:
         member = member_of(np.array(r["x"]), r.get("offsets"), name="validation")
         r["validation"], _ = out_of_sample(member, args.validate_count, args.store, args.validate_seed)
@@ -413,49 +447,75 @@ def better_everywhere(new: dict, old: dict) -> bool:
     return no_worse and new["collision"] < old["collision"]
 
 
-def report(args, argv) -> int:
-    log = [json.loads(line) for line in args.from_log.read_text().splitlines() if line.strip()]
-    meta = json.loads(args.from_log.with_suffix(".meta.json").read_text())
+def _read_log(path: Path) -> tuple[list[dict], dict]:
+    log = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     if not log:
-        raise InputError(str(args.from_log), "<lines>", "evaluated candidates", "none")
+        raise InputError(str(path), "<lines>", "evaluated candidates", "none")
+    return log, json.loads(path.with_suffix(".meta.json").read_text())
+
+
+def _what(meta: dict) -> str:
+    start = meta.get("start", START_BASE) + (f" (best of {Path(meta['init_log']).name})" if meta.get("init_log") else "")
+    return {"memberships": f"the 32 collision-avoidance memberships of `{start}` (its consequents kept)",
+            "consequents": f"the {N_OFFSETS} grouped consequent offsets of mvff/fuzzy/consequents.py "
+                           f"(memberships of `{start}` kept)",
+            "both": f"the 32 memberships and the {N_OFFSETS} grouped consequent offsets, from `{start}`"
+            }[meta.get("params", "memberships")]
+
+
+def report(args, argv) -> int:
+    stages = [_read_log(p) for p in args.from_log]
+    for k, (log, _) in enumerate(stages):
+        for r in log:
+            r["stage"] = k + 1
+    log = [r for stage, _ in stages for r in stage]
+    metas = [m for _, m in stages]
     start = log[0]
     chosen, pool = choose(log, args)
-    params, start_name = meta.get("params", "memberships"), meta.get("start", START_BASE)
-    what = {"memberships": "the 32 collision-avoidance memberships (Table 1 kept)",
-            "consequents": f"the {N_OFFSETS} grouped consequent offsets of mvff/fuzzy/consequents.py "
-                           f"(memberships of `{start_name}` kept)",
-            "both": f"the 32 memberships and the {N_OFFSETS} grouped consequent offsets"}[params]
+    meta = metas[chosen["stage"] - 1] if chosen else metas[0]
+    params, what = meta.get("params", "memberships"), _what(meta)
     shown = " ".join(Path(a).name if "/" in a else a for a in argv)
     lines = ["# Learning the rule base from generated encounters (issue 30)", "",
              f"Generated by `python -m harness.experiments.learn_rule_base {shown}`; {stamp()}.", "",
-             "Reproduce the learning from its seed:", "", "```",
-             f"python -m harness.experiments.learn_rule_base --seed {meta['seed']} --params {params} --start "
-             f"{start_name} --train-seeds {' '.join(map(str, meta['train_seeds']))} --train-count "
-             f"{meta['train_count']} --popsize {meta['popsize']} --sigma {meta['sigma']} --maxiter "
-             f"{meta['generations'] - 1} --log learn.jsonl",
-             "```", "",
-             f"What is learned: {what}, starting from `{start_name}`. The earlier `learned` base (memberships "
-             "only, from `identified`) is documented by its own rules file header and measured below beside it. "
-             "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
-             "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`.", "",
-             "## Training budget and cost", "",
-             f"- training set: {meta['train_count']} encounters of campaign seed(s) {meta['train_seeds']} "
-             f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
-             f"paper's {len(ident.CASES)} cases as hard constraints;",
-             f"- CMA-ES, seed {meta['seed']}, {meta['popsize']} candidates per generation, {meta['generations']} "
-             f"generations including generation 0 (the start alone); {meta['evaluations']} candidate "
-             f"evaluations, {meta['runs_simulated']} simulated runs (plus the counterfactuals once);",
-             f"- cost: {meta['cpu_s']:.0f} CPU s ({meta['wall_s']:.0f} s wall, 1 process under nice on a shared "
-             "2-core machine).", "",
-             f"Training-set figures (in sample): start f = {start['f']:.2f} ({_fmt(start['rates'])}); best "
-             f"f = {min(r['f'] for r in log if r['hard'] == 0):.2f}.", ""]
+             "Reproduce the learning from its seed (one CMA-ES run per stage; a later stage starts from the best "
+             "feasible candidate of the earlier one's log):", "", "```"]
+    for k, m in enumerate(metas):
+        lines.append(f"python -m harness.experiments.learn_rule_base --seed {m['seed']} --params "
+                     f"{m.get('params', 'memberships')} --start {m.get('start', START_BASE)}"
+                     + (f" --init-log learn-{k}.jsonl" if m.get("init_log") else "")
+                     + f" --train-seeds {' '.join(map(str, m['train_seeds']))} --train-count {m['train_count']} "
+                     f"--popsize {m['popsize']} --sigma {m['sigma']} --maxiter {m['generations'] - 1} "
+                     f"--log learn-{k + 1}.jsonl")
+    lines += ["```", "",
+              "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
+              "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`. The earlier `learned` "
+              "base (memberships only, from `identified`, Table 1 kept) is measured below beside the new one.", "",
+              "## Training budget and cost", ""]
+    for k, (stage, m) in enumerate(stages):
+        feasible = [r for r in stage if r["hard"] == 0]
+        lines += [f"Stage {k + 1}: {_what(m)}.", "",
+                  f"- training set: {m['train_count']} encounters of campaign seed(s) {m['train_seeds']} "
+                  f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
+                  f"paper's {len(ident.CASES)} cases as hard constraints;",
+                  f"- CMA-ES, seed {m['seed']}, {m['popsize']} candidates per generation, {m['generations']} "
+                  f"generations including generation 0 (the start alone); {m['evaluations']} candidate "
+                  f"evaluations, {m['runs_simulated']} simulated runs (plus the counterfactuals once);",
+                  f"- cost: {m['cpu_s']:.0f} CPU s ({m['wall_s']:.0f} s wall, 1 process under nice on a shared "
+                  "2-core machine);",
+                  f"- training figures (in sample): start f = {stage[0]['f']:.2f} ({_fmt(stage[0]['rates'])}); best "
+                  f"feasible f = {min(r['f'] for r in feasible):.2f}"
+                  + (f" ({_fmt(min(feasible, key=lambda r: r['f'])['rates'])})." if feasible else "."), ""]
+    lines += [f"Total: {sum(m['cpu_s'] for m in metas):.0f} CPU s, {sum(m['evaluations'] for m in metas)} candidate "
+              "evaluations.", ""]
     if pool:
         lines += [f"Choice on a held-out TRAINING-side seed ({args.validate_seed}, its first {args.validate_count} "
-                  f"encounters; never seed 0): the start and the {len(pool) - 1} best feasible candidates by "
-                  "training objective, re-measured there; the lowest objective is packaged.", "",
-                  "| candidate | generation | training f | validation f | validation figures |", "|---|---|---|---|---|"]
-        lines += [f"| {'**chosen**' if r is chosen else ('start' if r is start else '')} | {r['generation']} | "
-                  f"{r['f']:.2f} | {r['validation_f']:.2f} | {_fmt(r['validation'])} |" for r in pool]
+                  f"encounters; never seed 0): the start and the {args.validate_top} best feasible candidates by "
+                  "training objective of each stage, re-measured there; the lowest objective is packaged.", "",
+                  "| candidate | stage | generation | training f | validation f | validation figures |",
+                  "|---|---|---|---|---|---|"]
+        lines += [f"| {'**chosen**' if r is chosen else ('start' if r is start else '')} | {r['stage']} | "
+                  f"{r['generation']} | {r['f']:.2f} | {r['validation_f']:.2f} | {_fmt(r['validation'])} |"
+                  for r in pool]
         lines.append("")
     status = 0
     names = list(args.bases)
@@ -463,8 +523,8 @@ def report(args, argv) -> int:
     if chosen is not None and args.write:
         member = member_of(np.array(chosen["x"]), chosen.get("offsets"), name=args.write)
         target = ROOT / "mvff" / "data" / "rule_bases" / args.write
-        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']}, --params {params})\n"
-                  f"Learned from `{start_name}` on generated encounters (seeds {meta['train_seeds']}): {what}.\n"
+        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']}, --params {params}, stage "
+                  f"{chosen['stage']})\nLearned on generated encounters (seeds {meta['train_seeds']}): {what}.\n"
                   "See docs/rule_base_learning.md.")
         family.write_rule_base(member, target, header)
         paper[args.write] = paper_check(args.write)
@@ -506,6 +566,9 @@ def report(args, argv) -> int:
             lines.append(_rates_row(name, load_rule_base(name).rule_count, r, cpu))
         results[key] = measured
         lines += _oracle_table(names, measured)
+    if args.validate_count:
+        lines += ["## Where the collisions are (training-side diagnosis)", "",
+                  *by_kind(names, args.validate_seed, args.validate_count, args.store)]
     lines += _decision(names, results, paper, args.oos_count)
     nightly = ("" if args.oos_count >= 10_000 else
                f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
@@ -582,7 +645,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-seconds", type=float, default=0.0, help="stop after this wall time (0: none)")
     parser.add_argument("--per-batch", type=int, default=4, help="candidates per simulator batch")
     parser.add_argument("--log", type=Path, help="every evaluated candidate as JSON lines (+ .meta.json)")
-    parser.add_argument("--from-log", type=Path, help="choose from a previous --log instead of optimising")
+    parser.add_argument("--from-log", type=Path, nargs="+",
+                        help="choose from previous --log files (stages) instead of optimising")
+    parser.add_argument("--init-log", type=Path,
+                        help="start from the best feasible candidate of this --log (a second stage)")
     parser.add_argument("--write", metavar="NAME", help="package the chosen member as rule base NAME")
     parser.add_argument("--report", type=Path, help="write the markdown report here")
     parser.add_argument("--bases", nargs="+", default=[START_BASE, "learned", "ruspini"],
