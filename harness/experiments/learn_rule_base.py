@@ -19,10 +19,14 @@ and the track-keeping partition (so the no-avoidance counterfactual of every enc
 by track keeping, is the same for every candidate and is simulated once).
 
 Objective (minimised, per candidate, over the training runs; rates in [0, 1]):
-  1000 x collision rate + 100 x (1 - min-passing-distance pass rate)
+  1000 x collision rate + 1000 x (1 - goal-reached pass rate) + 100 x (1 - min-passing-distance pass rate)
   + 10 x (1 - give-way-starboard-first pass rate) + 10 x (1 - action-readily-apparent pass rate)
   + 1 x (1 - rate of runs passing every oracle)
-so collisions dominate, then the passing distance, then starboard-first and readily-apparent
+so collisions and voyages that never arrive dominate (the goal term was added after the first
+consequent run on the training seed reached a training optimum that passed every distance oracle
+by turning away for good: 19 % of its training runs never reached the goal; logs are re-scored
+with the current weights when read, so every stage is compared under one objective), then the
+passing distance, then starboard-first and readily-apparent
 action, as the issue orders them. Hard constraints: the paper's 12 cases under the checks of
 harness.experiments.identify_rule_base (no collision and >= 0.5 nm, obstacle met, starboard
 first, passes to the right, regains the track, goal): a candidate may violate only what
@@ -92,8 +96,8 @@ OUT_OF_SAMPLE_SEEDS = (NIGHTLY_SEED, CampaignConfig().seed)
 # Indices into family.PARAMS that are learned: the collision-avoidance memberships.
 LEARNED = tuple(i for i, p in enumerate(family.PARAMS)
                 if not p.integer and p.name.split("_")[0] in ("d", "v", "th", "ph"))
-OBJECTIVE_WEIGHTS = {"collision": 1000.0, "min-passing-distance": 100.0, "give-way-starboard-first": 10.0,
-                     "action-readily-apparent": 10.0, "all": 1.0}
+OBJECTIVE_WEIGHTS = {"collision": 1000.0, "goal-reached": 1000.0, "min-passing-distance": 100.0,
+                     "give-way-starboard-first": 10.0, "action-readily-apparent": 10.0, "all": 1.0}
 HARD_WEIGHT = 10_000.0
 HEADLINE_ORACLES = ("min-passing-distance", "give-way-starboard-first", "action-readily-apparent")
 MIN_DIST_NM = 0.5
@@ -184,7 +188,8 @@ def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
 
 def objective_value(rates: dict[str, float], hard: float) -> float:
     w = OBJECTIVE_WEIGHTS
-    return (w["collision"] * rates["collision"] + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
+    return (w["collision"] * rates["collision"] + w["goal-reached"] * (1 - rates.get("goal-reached", 1.0))
+            + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
             + w["give-way-starboard-first"] * (1 - rates["give-way-starboard-first"])
             + w["action-readily-apparent"] * (1 - rates["action-readily-apparent"])
             + w["all"] * (1 - rates["all"]) + HARD_WEIGHT * hard)
@@ -389,6 +394,26 @@ def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list
     return lines + [""]
 
 
+def hardest_turn_probe(count: int, store: Path | None) -> list[str]:
+    """What no consequent in Table 1's range can add: `learned` with every cell at 90 degrees (the
+    hardest starboard turn Table 1 allows, whenever any obstacle is approaching inside the circle,
+    whatever the memberships), on the nightly prefix. A probe of the structure, not a candidate."""
+    base = load_rule_base("learned")
+    cons = np.full_like(base.collision.consequents, 90.0)
+    probe = dataclasses.replace(base, collision=dataclasses.replace(base.collision, consequents=cons),
+                                name="probe-hard-starboard", consequents_source="learned",
+                                hash=hashlib.sha256(b"every cell 90 degrees").hexdigest()[:16])
+    r, _ = out_of_sample(probe, count, store)
+    return ["## A probe: the hardest starboard turn everywhere", "",
+            f"Every cell at 90 degrees (MVFF's largest Table 1 turn as soon as an approaching obstacle is inside "
+            f"the circle), on the first {count} encounters of the nightly seed 0 (a probe of what the rule base "
+            f"can change, not a candidate: never packaged, never chosen): {_fmt(r)}; stand-on-course "
+            f"{r.get('stand-on-course', float('nan')) * 100:.1f} %. Collisions that remain under it are "
+            "beyond any starboard-only rule base on these inputs in the sense that turning harder, earlier "
+            "(at the circle) does not avoid them; turning less may avoid a few of them, and more so the "
+            "late (multi-target, overtaking-from-behind) ones.", ""]
+
+
 def trafficgen_rates(base) -> tuple[dict, float]:
     """Rates on the trafficgen / maritime-schema fixtures (tests/data/trafficgen), and the CPU s."""
     from harness.commands.common import load_inputs
@@ -448,9 +473,12 @@ def better_everywhere(new: dict, old: dict) -> bool:
 
 
 def _read_log(path: Path) -> tuple[list[dict], dict]:
+    """A --log and its meta; every candidate's f re-scored under the current OBJECTIVE_WEIGHTS."""
     log = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     if not log:
         raise InputError(str(path), "<lines>", "evaluated candidates", "none")
+    for r in log:
+        r["f_logged"], r["f"] = r["f"], objective_value(r["rates"], r["hard"])
     return log, json.loads(path.with_suffix(".meta.json").read_text())
 
 
@@ -569,6 +597,8 @@ def report(args, argv) -> int:
     if args.validate_count:
         lines += ["## Where the collisions are (training-side diagnosis)", "",
                   *by_kind(names, args.validate_seed, args.validate_count, args.store)]
+    if args.probe and args.oos_count:
+        lines += hardest_turn_probe(args.oos_count, args.store)
     lines += _decision(names, results, paper, args.oos_count)
     nightly = ("" if args.oos_count >= 10_000 else
                f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
@@ -658,6 +688,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--validate-count", type=int, default=0, help="its encounters (0: choose by training f)")
     parser.add_argument("--validate-top", type=int, default=5)
     parser.add_argument("--store", type=Path, help="store campaign runs here; a rerun resumes from them")
+    parser.add_argument("--probe", action="store_true", help="also measure the every-cell-90-degrees probe")
     parser.add_argument("--oos-count", type=int, default=1000,
                         help="encounters of the nightly seed-0 campaign measured out of sample (0: none)")
     args = parser.parse_args(argv)
