@@ -74,6 +74,7 @@ from harness.campaign.generate import generate_encounters, generate_scenarios
 from harness.campaign.summary import RunSummary, summary_from_row
 from harness.experiments import identify_rule_base as ident
 from harness.nightly.config import DEFAULT_SEED as NIGHTLY_SEED
+from harness.storage.store import McapSelection
 from harness.paper import load_paper_cases, simulate_cases_with_counterfactuals, summarise
 from harness.pipeline import HarnessContext, judge, primary_encounter, simulate_with_counterfactual
 from harness.campaign.generate import encounter_kind
@@ -349,8 +350,10 @@ def out_of_sample(base, count: int | None, store: Path | None = None, seed: int 
     """Rates on the ci campaign (count None) or the first `count` encounters of `seed` (0: out of
     sample), and the CPU s. With `store`, runs are stored there (run ids carry the rule base's
     content hash) and a rerun resumes from them instead of simulating again."""
+    # No recordings: they re-simulate a run from its stored rule base name, which an in-memory
+    # candidate does not have (and the runs table is all these figures need).
     config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
-                            out=store)
+                            out=store, mcap=McapSelection.NONE)
     c0 = cpu_s()
     result = run_campaign(config, functools.partial(_context, base))
     return run_rates(list(result.summaries)), cpu_s() - c0
@@ -377,7 +380,7 @@ def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list
     per = {}
     for name in names:
         config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
-                                out=store)
+                                out=store, mcap=McapSelection.NONE)
         per[name] = run_campaign(config, functools.partial(_context, name)).summaries
     kinds = list(dict.fromkeys(s.kind for s in per[names[0]]))
     lines = [f"Diagnosis on the training-side seed {seed} (first {count} encounters; not out of sample): "

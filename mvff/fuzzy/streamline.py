@@ -7,8 +7,10 @@ the mean of theirs (the least-squares single value for those cells when the merg
 equally likely). Merges are fixed in advance (`VARIANTS`), from the structure of Table 1
 (the side-and-back terms of phi and theta, and the slow and medium v_rel), not fitted.
 
-A streamlined base has other term sets than the paper's, so it does not stack with the paper's
-bases (mvff.fuzzy.stack needs shared term sets) and is not packaged; it is built in memory.
+This compact form has other term sets than the paper's, so it does not stack with the paper's
+bases (mvff.fuzzy.stack needs shared term sets); it is built in memory, to measure what an
+N-rule engine costs. The packaged `streamlined-N` bases keep the paper's term sets instead, the
+cells of a merged group sharing one output (mvff.fuzzy.consequents.merge_cells).
 """
 
 from __future__ import annotations
