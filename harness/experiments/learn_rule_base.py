@@ -631,7 +631,7 @@ def _decision(names, results, paper, oos_count) -> list[str]:
         worse = [k for k in HEADLINE if (n[k] > i[k] if k == "collision" else n[k] < i[k])]
         out.append(f"- `{name}`: {'better on every headline figure' if wins else 'not better everywhere'}"
                    + (f" (nightly worse on: {', '.join(worse)})" if worse else "") + "; targets on the nightly: "
-                   f"collisions {n['collision'] * 100:.1f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
+                   f"collisions {n['collision'] * 100:.2f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
                    f"min-passing-distance {n['min-passing-distance'] * 100:.1f} % (target >= 90 %: "
                    f"{'met' if n['min-passing-distance'] >= 0.9 else 'not met'}), every oracle {n['all'] * 100:.1f} % "
                    f"against `{START_BASE}`'s {i['all'] * 100:.1f} % ({'met' if n['all'] >= i['all'] else 'not met'}), "
@@ -642,7 +642,8 @@ def _decision(names, results, paper, oos_count) -> list[str]:
 def _fmt(r: dict) -> str:
     return (f"collisions {r['collision'] * 100:.1f} %, min-passing-distance {r['min-passing-distance'] * 100:.1f} %, "
             f"starboard-first {r['give-way-starboard-first'] * 100:.1f} %, readily-apparent "
-            f"{r['action-readily-apparent'] * 100:.1f} %, every oracle {r['all'] * 100:.1f} %")
+            f"{r['action-readily-apparent'] * 100:.1f} %, goal-reached {r.get('goal-reached', 1.0) * 100:.1f} %, "
+            f"every oracle {r['all'] * 100:.1f} %")
 
 
 _LIMITS = ["## What the method cannot do", "",
@@ -653,11 +654,20 @@ _LIMITS = ["## What the method cannot do", "",
            "that turns earlier and harder for give-way encounters turns for stand-on ones too, so stand-on-course "
            "falls as min-passing-distance rises. stand-on-speed passes only because MVFF never changes speed. Every "
            "oracle stays in the per-oracle tables above and in `every oracle`.", "",
+           "Where the collisions left are: the training-side diagnosis above (not seed 0) puts most of those "
+           "of the learned bases in crossing-stand-on encounters, where the other vessel comes from port and "
+           "the rules leave MVFF only starboard turns; the probe shows how far turning harder everywhere goes, "
+           "and what it costs (goal-reached, readily-apparent).", "",
            "Nor can a rule base act before an obstacle enters the circle, nor weigh two obstacles (the guidance "
            "takes the largest turn any one of them asks for), nor turn to port (Table 1's range, kept by the "
            "learned consequents: 0 to 90 degrees).", "",
            "## What was not reached", "",
-           "- {nightly}The default rule base changes only by the rule of the section above.",
+           "- {nightly}The targets of the issue that the section above marks `not met`.",
+           "- The default stays `identified` in this branch even where the rule above is met: a learned base "
+           "that turns harder also fails more stand-on-course and reaches its goal in fewer runs (goal-reached, "
+           "in the per-oracle tables), and switching re-baselines the regression fixtures "
+           "(scenarios/regressions/*.expected.json) and every page measured under the default; the switch is "
+           "one line (DEFAULT_RULE_BASE in mvff/fuzzy/rulebase.py), left to a separate change.",
            "- Learning budget: one CMA-ES run per parametrisation, on one training seed; the 210 cells are learned "
            "through 24 grouped offsets, not one by one.", ""]
 
