@@ -186,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, n, p, c, o, s_, sc in zip(names, rules, paper, ci, oos, speed, speed_compact):
         lines.append(f"| `{name}` | {n} | {p}/12 | {c['collision'] * 100:.1f} % | {c['all'] * 100:.1f} % | "
-                     f"{o['collision'] * 100:.1f} % | {o['min-passing-distance'] * 100:.1f} % | "
+                     f"{o['collision'] * 100:.2f} % | {o['min-passing-distance'] * 100:.1f} % | "
                      f"{o['give-way-starboard-first'] * 100:.1f} % | {o['action-readily-apparent'] * 100:.1f} % | "
                      f"{o['all'] * 100:.1f} % | {s_:.3f} | {sc:.3f} | {sc / speed_compact[0]:.2f} |")
     oracles = [k for k in oos[0] if k not in ("runs", "collision", "all")]
