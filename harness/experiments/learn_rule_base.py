@@ -187,8 +187,8 @@ def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
     return out
 
 
-def objective_value(rates: dict[str, float], hard: float) -> float:
-    w = OBJECTIVE_WEIGHTS
+def objective_value(rates: dict[str, float], hard: float, weights: dict[str, float] | None = None) -> float:
+    w = OBJECTIVE_WEIGHTS if weights is None else weights
     return (w["collision"] * rates["collision"] + w["goal-reached"] * (1 - rates.get("goal-reached", 1.0))
             + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
             + w["give-way-starboard-first"] * (1 - rates["give-way-starboard-first"])
@@ -255,6 +255,7 @@ def learn(args, progress) -> list[dict]:
     import cma
 
     training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
+    weights = dict(OBJECTIVE_WEIGHTS, **{"goal-reached": args.goal_weight})
     x0 = identified_vector(args.start)
     off0 = np.zeros(N_OFFSETS)
     if args.init_log:
@@ -295,7 +296,7 @@ def learn(args, progress) -> list[dict]:
         if members:
             rates, hard = evaluate(members, training, args.per_batch)
             for k, i in enumerate(ok):
-                f[i] = objective_value(rates[k], hard[k])
+                f[i] = objective_value(rates[k], hard[k], weights)
                 log.append({"generation": generation, "x": xs[i][0].tolist(),
                             "offsets": None if xs[i][1] is None else xs[i][1].tolist(),
                             "f": float(f[i]), "hard": float(hard[k]), "rates": rates[k]})
@@ -305,7 +306,7 @@ def learn(args, progress) -> list[dict]:
         if generation > 0:
             es.tell(candidates, f.tolist())
         meta = {"seed": args.seed, "params": args.params, "start": args.start,
-                "init_log": str(args.init_log) if args.init_log else None, "train_seeds": list(args.train_seeds),
+                "init_log": str(args.init_log) if args.init_log else None, "goal_weight": args.goal_weight, "train_seeds": list(args.train_seeds),
                 "train_count": args.train_count,
                 "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
                 "evaluations": len(log), "runs_simulated": len(log) * (len(training.scenarios) + len(training.cases)),
@@ -514,6 +515,8 @@ def report(args, argv) -> int:
         lines.append(f"python -m harness.experiments.learn_rule_base --seed {m['seed']} --params "
                      f"{m.get('params', 'memberships')} --start {m.get('start', START_BASE)}"
                      + (f" --init-log learn-{k}.jsonl" if m.get("init_log") else "")
+                     # A log without goal_weight predates the goal term: it ran with none.
+                     + f" --goal-weight {m.get('goal_weight', 0):g}"
                      + f" --train-seeds {' '.join(map(str, m['train_seeds']))} --train-count {m['train_count']} "
                      f"--popsize {m['popsize']} --sigma {m['sigma']} --maxiter {m['generations'] - 1} "
                      f"--log learn-{k + 1}.jsonl")
@@ -679,6 +682,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="the optimiser's seed")
     parser.add_argument("--params", choices=("memberships", "consequents", "both"), default="memberships",
                         help="what is learned: the 32 memberships, the 24 grouped consequent offsets, or both")
+    parser.add_argument("--goal-weight", type=float, default=OBJECTIVE_WEIGHTS["goal-reached"],
+                        help="weight of (1 - goal-reached rate) while optimising (0 reproduces runs made before it)")
     parser.add_argument("--start", default=START_BASE, help="packaged base (Table 1 consequents) to start from")
     parser.add_argument("--train-seeds", type=int, nargs="+", default=list(TRAIN_SEEDS))
     parser.add_argument("--train-count", type=int, default=140, help="encounters per training seed")

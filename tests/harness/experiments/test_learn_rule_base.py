@@ -108,3 +108,11 @@ def test_the_default_change_rule_needs_every_headline_figure():
     assert learn.better_everywhere(dict(old, collision=0.01, all=0.3), old)
     assert not learn.better_everywhere(dict(old, collision=0.01, all=0.2), old)
     assert not learn.better_everywhere(old, old)
+
+
+def test_a_voyage_that_never_arrives_costs_like_a_collision_unless_its_weight_is_zero():
+    base = {"collision": 0.0, "min-passing-distance": 1.0, "give-way-starboard-first": 1.0,
+            "action-readily-apparent": 1.0, "all": 1.0, "goal-reached": 1.0}
+    stuck = dict(base, **{"goal-reached": 0.99})
+    assert learn.objective_value(stuck, 0) == pytest.approx(learn.objective_value(dict(base, collision=0.01), 0))
+    assert learn.objective_value(stuck, 0, dict(learn.OBJECTIVE_WEIGHTS, **{"goal-reached": 0.0})) == 0
