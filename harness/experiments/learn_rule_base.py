@@ -584,7 +584,8 @@ def report(args, argv) -> int:
                   "| case | min dist (nm) | first turn | goal | enters 4 nm circle | checks |", "|---|---|---|---|---|---|",
                   *rows, ""]
     head = ["| rule base | rules | runs | collisions | min-passing-distance | give-way-starboard-first | "
-            "action-readily-apparent | every oracle | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
+            "action-readily-apparent | every oracle | CPU s (this run; runs resumed from --store cost only their "
+            "reading) |", "|---|---|---|---|---|---|---|---|---|"]
     results = {}
     sets = [("ci campaign (70 encounters, seed 0)", "ci", lambda n: out_of_sample(n, None, args.store))]
     if args.oos_count:
