@@ -1,23 +1,32 @@
-"""Learn the membership functions of the MVFF rule base from generated encounters (issue 30).
+"""Learn the MVFF rule base from generated encounters (issue 30): memberships, consequents, or both.
 
-Run: `python -m harness.experiments.learn_rule_base --seed 0 --log learn.jsonl` (optimise), then
-`python -m harness.experiments.learn_rule_base --from-log learn.jsonl --write learned
---report docs/rule_base_learning.md` (choose, gate on the paper's 12 cases, package, measure out
-of sample). `--quick` is a seconds-long smoke run of the machinery (it proves nothing).
+Run: `python -m harness.experiments.learn_rule_base --params consequents --start learned --seed 0
+--log learn.jsonl` (optimise), then `python -m harness.experiments.learn_rule_base --from-log
+learn.jsonl --write learned-consequents --validate-count 1000 --report docs/rule_base_learning.md`
+(choose on a held-out training-side seed, gate on the paper's 12 cases, package, measure out of
+sample). `--quick` is a seconds-long smoke run of the machinery (it proves nothing).
 
-What is learned. The 32 continuous collision-avoidance parameters of the family
-(mvff/fuzzy/family.py: the trapezoids of d_obs, v_rel, theta, phi), starting from the packaged
-`identified` member. Held fixed: Table 1's consequents (the 210 cells, so every packaged rules
-file stays Table 1 under its documented reading), the discrete reading of Table 1, the phi
-convention, the t-norm, the v_rel reading, and the track-keeping partition (so the no-avoidance
-counterfactual of every encounter, steered by track keeping, is the same for every candidate and
-is simulated once).
+What is learned (--params):
+- `memberships`: the 32 continuous collision-avoidance parameters of the family
+  (mvff/fuzzy/family.py: the trapezoids of d_obs, v_rel, theta, phi), Table 1 kept (this made
+  the packaged `learned` base, from `identified`);
+- `consequents`: Table 1's cells, through the 24 grouped offsets of mvff/fuzzy/consequents.py
+  (one per (d_obs, theta) and per (d_obs, phi) pair; its docstring says why not 210 free cells),
+  the memberships of --start kept (this made `learned-consequents`, from `learned`);
+- `both`: the two together (56 numbers).
+Held fixed: the discrete reading of Table 1, the phi convention, the t-norm, the v_rel reading,
+and the track-keeping partition (so the no-avoidance counterfactual of every encounter, steered
+by track keeping, is the same for every candidate and is simulated once).
 
 Objective (minimised, per candidate, over the training runs; rates in [0, 1]):
-  1000 x collision rate + 100 x (1 - min-passing-distance pass rate)
+  1000 x collision rate + 1000 x (1 - goal-reached pass rate) + 100 x (1 - min-passing-distance pass rate)
   + 10 x (1 - give-way-starboard-first pass rate) + 10 x (1 - action-readily-apparent pass rate)
   + 1 x (1 - rate of runs passing every oracle)
-so collisions dominate, then the passing distance, then starboard-first and readily-apparent
+so collisions and voyages that never arrive dominate (the goal term was added after the first
+consequent run on the training seed reached a training optimum that passed every distance oracle
+by turning away for good: 19 % of its training runs never reached the goal; logs are re-scored
+with the current weights when read, so every stage is compared under one objective), then the
+passing distance, then starboard-first and readily-apparent
 action, as the issue orders them. Hard constraints: the paper's 12 cases under the checks of
 harness.experiments.identify_rule_base (no collision and >= 0.5 nm, obstacle met, starboard
 first, passes to the right, regains the track, goal): a candidate may violate only what
@@ -27,9 +36,9 @@ violation adds 10,000 x its size, so an infeasible candidate never beats a feasi
 Optimiser: CMA-ES (the `cma` package, N. Hansen's reference implementation). The objective is a
 simulation (non-smooth, noisy in its parameters through thresholded oracles, no gradients);
 CMA-ES is derivative-free, invariant to the parameters' scales once given per-coordinate
-standard deviations, bounded (box handling), and learns the correlations of the 32 parameters
-from small populations (4 + 3 ln n = 14 candidates), so a short run can improve on a good start
-(the identified member is the mean of the first generation). Differential evolution, used for
+standard deviations, bounded (box handling), and learns the correlations of its parameters
+from small populations (4 + 3 ln n: 14 for the 32 memberships, 13 for the 24 offsets), so a
+short run can improve on a good start (the start is the mean of the first generation). Differential evolution, used for
 the identification, needs populations of several times the dimension to do the same.
 
 Evaluation: each generation is simulated as batches of the vectorised simulator (candidates x
@@ -47,6 +56,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import hashlib
 import json
 import resource
 import subprocess
@@ -65,11 +75,13 @@ from harness.campaign.summary import RunSummary, summary_from_row
 from harness.experiments import identify_rule_base as ident
 from harness.stamps import stamp as common_stamp
 from harness.nightly.config import DEFAULT_SEED as NIGHTLY_SEED
+from harness.storage.store import McapSelection
 from harness.paper import load_paper_cases, simulate_cases_with_counterfactuals, summarise
 from harness.pipeline import HarnessContext, judge, primary_encounter, simulate_with_counterfactual
 from harness.campaign.generate import encounter_kind
 from mvff.errors import InputError
 from mvff.fuzzy import family, load_rule_base
+from mvff.fuzzy.consequents import N_OFFSETS, OFFSET_BOUND_DEG, offset_consequents
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import NavigatorKind
 from mvff.sim import SimContext, simulate
@@ -78,23 +90,26 @@ __all__ = ["LEARNED", "OBJECTIVE_WEIGHTS", "TRAIN_SEEDS", "identified_vector", "
            "out_of_sample", "paper_check", "run_rates", "stamp"]
 
 ROOT = Path(__file__).resolve().parents[2]
+TRAFFICGEN = ROOT / "tests" / "data" / "trafficgen"
+VALIDATE_SEED = 30_002
 START_BASE = "identified"
 TRAIN_SEEDS = (30_001,)
 OUT_OF_SAMPLE_SEEDS = (NIGHTLY_SEED, CampaignConfig().seed)
 # Indices into family.PARAMS that are learned: the collision-avoidance memberships.
 LEARNED = tuple(i for i, p in enumerate(family.PARAMS)
                 if not p.integer and p.name.split("_")[0] in ("d", "v", "th", "ph"))
-OBJECTIVE_WEIGHTS = {"collision": 1000.0, "min-passing-distance": 100.0, "give-way-starboard-first": 10.0,
-                     "action-readily-apparent": 10.0, "all": 1.0}
+OBJECTIVE_WEIGHTS = {"collision": 1000.0, "goal-reached": 1000.0, "min-passing-distance": 100.0,
+                     "give-way-starboard-first": 10.0, "action-readily-apparent": 10.0, "all": 1.0}
 HARD_WEIGHT = 10_000.0
 HEADLINE_ORACLES = ("min-passing-distance", "give-way-starboard-first", "action-readily-apparent")
 MIN_DIST_NM = 0.5
 
 
-def identified_vector() -> np.ndarray:
-    """The packaged `identified` base as a family vector: its trapezoids read back into the
-    family's free numbers (checked: decoding the vector gives the packaged trapezoids)."""
-    rb = load_rule_base(START_BASE)
+def identified_vector(name: str = START_BASE) -> np.ndarray:
+    """A packaged base with Table 1's consequents (by default `identified`) as a family vector:
+    its trapezoids read back into the family's free numbers (checked: decoding the vector gives
+    the packaged trapezoids)."""
+    rb = load_rule_base(name)
     d, v, th, ph = (p.array for p in rb.collision.inputs)
     tk = rb.track_d.array
 
@@ -122,9 +137,9 @@ def identified_vector() -> np.ndarray:
     member = family.decode(vec)
     for a, b in zip(member.collision.inputs + (member.track_d,), rb.collision.inputs + (rb.track_d,)):
         if not np.allclose(a.array, b.array, atol=1e-4):
-            raise ValueError(f"the family does not reproduce {START_BASE}'s {a.name}: {a.array} vs {b.array}")
+            raise ValueError(f"the family does not reproduce {name}'s {a.name}: {a.array} vs {b.array}")
     if not np.array_equal(member.collision.consequents, rb.collision.consequents):
-        raise ValueError(f"the family does not reproduce {START_BASE}'s consequents")
+        raise ValueError(f"the family does not reproduce {name}'s consequents")
     return vec
 
 
@@ -141,6 +156,27 @@ def full_vector(x0: np.ndarray, z: np.ndarray) -> np.ndarray:
     return x
 
 
+def member_of(x: np.ndarray, offsets, name: str = "candidate"):
+    """The rule base of a family vector x and (None, or the 24 grouped offsets of
+    mvff.fuzzy.consequents) learned consequents. Raises ValueError for unordered terms."""
+    member = family.decode(np.asarray(x, dtype=float), name=name)
+    if offsets is None:
+        return member
+    cons = offset_consequents(member.collision.consequents, offsets)
+    digest = hashlib.sha256(member.hash.encode() + np.asarray(offsets, dtype=float).tobytes()).hexdigest()[:16]
+    return dataclasses.replace(member, collision=dataclasses.replace(member.collision, consequents=cons),
+                               consequents_source="learned", hash=digest)
+
+
+def split_candidate(params: str, x0: np.ndarray, z: np.ndarray, fixed_offsets=None):
+    """(family vector, offsets or None) of a CMA-ES candidate under --params; fixed_offsets: the
+    start's offsets, kept when only memberships are learned."""
+    z = np.asarray(z, dtype=float)
+    n = len(LEARNED) if params in ("memberships", "both") else 0
+    x = full_vector(x0, z[:n]) if n else np.array(x0, dtype=float)
+    return x, (z[n:] if params in ("consequents", "both") else fixed_offsets)
+
+
 def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
     """Rates over runs: collisions, each headline oracle's pass rate, every oracle passing."""
     n = max(len(summaries), 1)
@@ -152,9 +188,10 @@ def run_rates(summaries: list[RunSummary]) -> dict[str, float]:
     return out
 
 
-def objective_value(rates: dict[str, float], hard: float) -> float:
-    w = OBJECTIVE_WEIGHTS
-    return (w["collision"] * rates["collision"] + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
+def objective_value(rates: dict[str, float], hard: float, weights: dict[str, float] | None = None) -> float:
+    w = OBJECTIVE_WEIGHTS if weights is None else weights
+    return (w["collision"] * rates["collision"] + w["goal-reached"] * (1 - rates.get("goal-reached", 1.0))
+            + w["min-passing-distance"] * (1 - rates["min-passing-distance"])
             + w["give-way-starboard-first"] * (1 - rates["give-way-starboard-first"])
             + w["action-readily-apparent"] * (1 - rates["action-readily-apparent"])
             + w["all"] * (1 - rates["all"]) + HARD_WEIGHT * hard)
@@ -219,9 +256,24 @@ def learn(args, progress) -> list[dict]:
     import cma
 
     training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
-    x0 = identified_vector()
-    lo, hi = learned_bounds(x0)
-    z0 = x0[list(LEARNED)]
+    weights = dict(OBJECTIVE_WEIGHTS, **{"goal-reached": args.goal_weight})
+    x0 = identified_vector(args.start)
+    off0 = np.zeros(N_OFFSETS)
+    if args.init_log:
+        prior = min((r for r in _read_log(args.init_log)[0] if r["hard"] == 0), key=lambda r: r["f"])
+        x0 = np.array(prior["x"], dtype=float)
+        if prior.get("offsets") is not None:
+            off0 = np.array(prior["offsets"], dtype=float)
+    fixed = off0 if args.init_log and off0.any() else None
+    lo, hi, z0 = np.empty(0), np.empty(0), np.empty(0)
+    if args.params in ("memberships", "both"):
+        lo, hi = learned_bounds(x0)
+        z0 = x0[list(LEARNED)]
+    if args.params in ("consequents", "both"):
+        # Offsets start at 0 (the start's own Table 1 cells), bounded by two Table 1 steps.
+        lo = np.concatenate([lo, np.full(N_OFFSETS, -OFFSET_BOUND_DEG)])
+        hi = np.concatenate([hi, np.full(N_OFFSETS, OFFSET_BOUND_DEG)])
+        z0 = np.concatenate([z0, off0])
     opts = cma.CMAOptions()
     # cma reads seed 0 as "seed from the clock": --seed k is cma's seed k + 1, so every --seed is reproducible.
     opts.set({"bounds": [lo.tolist(), hi.tolist()], "CMA_stds": (args.sigma * (hi - lo)).tolist(),
@@ -233,11 +285,11 @@ def learn(args, progress) -> list[dict]:
     candidates = [z0]
     generation = 0
     while True:
-        xs = [full_vector(x0, z) for z in candidates]
+        xs = [split_candidate(args.params, x0, z, fixed) for z in candidates]
         members, ok = [], []
-        for i, x in enumerate(xs):
+        for i, (x, offsets) in enumerate(xs):
             try:
-                members.append(family.decode(x, name="candidate"))
+                members.append(member_of(x, offsets))
                 ok.append(i)
             except ValueError:
                 pass
@@ -245,15 +297,18 @@ def learn(args, progress) -> list[dict]:
         if members:
             rates, hard = evaluate(members, training, args.per_batch)
             for k, i in enumerate(ok):
-                f[i] = objective_value(rates[k], hard[k])
-                log.append({"generation": generation, "x": xs[i].tolist(), "f": float(f[i]), "hard": float(hard[k]),
-                            "rates": rates[k]})
+                f[i] = objective_value(rates[k], hard[k], weights)
+                log.append({"generation": generation, "x": xs[i][0].tolist(),
+                            "offsets": None if xs[i][1] is None else xs[i][1].tolist(),
+                            "f": float(f[i]), "hard": float(hard[k]), "rates": rates[k]})
         best = min(log, key=lambda r: r["f"]) if log else None
         progress(f"generation {generation}: {len(xs)} candidates, best f so far {best['f'] if best else None:.3f}, "
                  f"{time.perf_counter() - t0:.0f} s wall, {cpu_s() - c0:.0f} s CPU")
         if generation > 0:
             es.tell(candidates, f.tolist())
-        meta = {"seed": args.seed, "train_seeds": list(args.train_seeds), "train_count": args.train_count,
+        meta = {"seed": args.seed, "params": args.params, "start": args.start,
+                "init_log": str(args.init_log) if args.init_log else None, "goal_weight": args.goal_weight, "train_seeds": list(args.train_seeds),
+                "train_count": args.train_count,
                 "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
                 "evaluations": len(log), "runs_simulated": len(log) * (len(training.scenarios) + len(training.cases)),
                 "wall_s": time.perf_counter() - t0, "cpu_s": cpu_s() - c0, "quick": args.quick}
@@ -293,9 +348,14 @@ def paper_check(base) -> tuple[int, list[str]]:
     return ok, lines
 
 
-def out_of_sample(base, count: int | None) -> tuple[dict, float]:
-    """Rates on the ci campaign (count None) or the first `count` encounters of seed 0, and the CPU s."""
-    config = CampaignConfig(profile="ci", count=count, navigators=(NavigatorKind.MVFF,), workers=1)
+def out_of_sample(base, count: int | None, store: Path | None = None, seed: int = 0) -> tuple[dict, float]:
+    """Rates on the ci campaign (count None) or the first `count` encounters of `seed` (0: out of
+    sample), and the CPU s. With `store`, runs are stored there (run ids carry the rule base's
+    content hash) and a rerun resumes from them instead of simulating again."""
+    # No recordings: they re-simulate a run from its stored rule base name, which an in-memory
+    # candidate does not have (and the runs table is all these figures need).
+    config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
+                            out=store, mcap=McapSelection.NONE)
     c0 = cpu_s()
     result = run_campaign(config, functools.partial(_context, base))
     return run_rates(list(result.summaries)), cpu_s() - c0
@@ -310,92 +370,244 @@ def stamp() -> str:
     return f"commit {commit}, {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}"
 
 
-def _rates_row(name: str, r: dict, cpu: float) -> str:
-    return (f"| `{name}` | {r['runs']} | {r['collision'] * 100:.1f} % | {r['min-passing-distance'] * 100:.1f} % | "
+def _rates_row(name: str, rules: int, r: dict, cpu: float) -> str:
+    return (f"| `{name}` | {rules} | {r['runs']} | {r['collision'] * 100:.1f} % | {r['min-passing-distance'] * 100:.1f} % | "
             f"{r['give-way-starboard-first'] * 100:.1f} % | {r['action-readily-apparent'] * 100:.1f} % | "
             f"{r['all'] * 100:.1f} % | {cpu:.0f} |")
 
 
-def report(args, argv) -> int:
-    log = [json.loads(line) for line in args.from_log.read_text().splitlines() if line.strip()]
-    meta = json.loads(args.from_log.with_suffix(".meta.json").read_text())
+def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list[str]:
+    """Diagnosis on a TRAINING-side seed: collisions, min-passing-distance and stand-on-course per
+    generated kind, per base (which encounters a rule base changes, and which it does not)."""
+    per = {}
+    for name in names:
+        config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
+                                out=store, mcap=McapSelection.NONE)
+        per[name] = run_campaign(config, functools.partial(_context, name)).summaries
+    kinds = list(dict.fromkeys(s.kind for s in per[names[0]]))
+    lines = [f"Diagnosis on the training-side seed {seed} (first {count} encounters; not out of sample): "
+             "collisions / min-passing-distance passing / stand-on-course passing, per generated kind.", "",
+             "| kind | runs | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|---|" + "---|" * len(names)]
+    for kind in kinds:
+        cells = []
+        for name in names:
+            runs = [s for s in per[name] if s.kind == kind]
+            r = run_rates(runs)
+            cells.append(f"{sum(s.collision for s in runs)} / {r['min-passing-distance'] * 100:.0f} % / "
+                         f"{r.get('stand-on-course', 1.0) * 100:.0f} %")
+        lines.append(f"| {kind} | {sum(s.kind == kind for s in per[names[0]])} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def hardest_turn_probe(count: int, store: Path | None) -> list[str]:
+    """What no consequent in Table 1's range can add: `learned` with every cell at 90 degrees (the
+    hardest starboard turn Table 1 allows, whenever any obstacle is approaching inside the circle,
+    whatever the memberships), on the nightly prefix. A probe of the structure, not a candidate."""
+    base = load_rule_base("learned")
+    cons = np.full_like(base.collision.consequents, 90.0)
+    probe = dataclasses.replace(base, collision=dataclasses.replace(base.collision, consequents=cons),
+                                name="probe-hard-starboard", consequents_source="learned",
+                                hash=hashlib.sha256(b"every cell 90 degrees").hexdigest()[:16])
+    r, _ = out_of_sample(probe, count, store)
+    return ["## A probe: the hardest starboard turn everywhere", "",
+            f"Every cell at 90 degrees (MVFF's largest Table 1 turn as soon as an approaching obstacle is inside "
+            f"the circle), on the first {count} encounters of the nightly seed 0 (a probe of what the rule base "
+            f"can change, not a candidate: never packaged, never chosen): {_fmt(r)}; stand-on-course "
+            f"{r.get('stand-on-course', float('nan')) * 100:.1f} %. Collisions that remain under it are "
+            "beyond any starboard-only rule base on these inputs in the sense that turning harder, earlier "
+            "(at the circle) does not avoid them; turning less may avoid a few of them, and more so the "
+            "late (multi-target, overtaking-from-behind) ones.", ""]
+
+
+def trafficgen_rates(base) -> tuple[dict, float]:
+    """Rates on the trafficgen / maritime-schema fixtures (tests/data/trafficgen), and the CPU s."""
+    from harness.commands.common import load_inputs
+    from harness.pipeline import evaluate_scenarios
+
+    files = sorted(str(p) for p in TRAFFICGEN.glob("*.json"))
+    if not files:
+        raise InputError(str(TRAFFICGEN), "*.json", "the trafficgen fixtures", "no file")
+    scenarios = load_inputs(files, "mvff")
+    c0 = cpu_s()
+    summaries = []
+    for idx, result in evaluate_scenarios(scenarios, _context(base)):
+        primary = primary_encounter(result.encounters)
+        summaries += [summary_from_row(row, index=idx[k], kind=primary[k], encounter=primary[k], navigator="mvff",
+                                       scenario_id=scenarios[idx[k]].id) for k, row in enumerate(result.run_rows())]
+    return run_rates(summaries), cpu_s() - c0
+
+
+def choose(log: list[dict], args) -> tuple[dict | None, list[dict]]:
+    """The feasible candidate to package. With --validate-count: the start and the --validate-top
+    best feasible candidates by training objective, re-measured on the first --validate-count
+    encounters of the TRAINING-side seed --validate-seed, chosen by that objective (the paper's
+    cases already hold for every feasible one); else the best training objective."""
+    feasible = sorted((r for r in log if r["hard"] == 0), key=lambda r: r["f"])
+    if not feasible or not args.validate_count:
+        return (feasible[0] if feasible else None), []
+    clash = {args.validate_seed} & set(OUT_OF_SAMPLE_SEEDS)
+    if clash:
+        raise InputError("learn_rule_base", "--validate-seed", "a seed other than the ci/nightly seeds",
+                         sorted(clash))
+    stages = sorted({r.get("stage", 1) for r in log})
+    pool = [log[0]] + [r for k in stages for r in [q for q in feasible if q.get("stage", 1) == k][:args.validate_top]
+                       if r is not log[0]]
+    for r in pool:
+        member = member_of(np.array(r["x"]), r.get("offsets"), name="validation")
+        r["validation"], _ = out_of_sample(member, args.validate_count, args.store, args.validate_seed)
+        r["validation_f"] = objective_value(r["validation"], 0.0)
+    return min(pool, key=lambda r: r["validation_f"]), pool
+
+
+def _oracle_table(names: list[str], measured: dict) -> list[str]:
+    oracles = [k for k in measured[names[0]] if k not in ("runs", "collision", "all")]
+    return ["", "Every oracle's pass rate (a run passes an oracle when every target's verdict passes; "
+            "not-applicable counts as passed):", "",
+            "| oracle | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---|" * len(names),
+            *[f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
+              for k in oracles], ""]
+
+
+HEADLINE = ("collision", "min-passing-distance", "give-way-starboard-first", "action-readily-apparent", "all")
+
+
+def better_everywhere(new: dict, old: dict) -> bool:
+    """The default-change rule: no headline figure worse, and fewer collisions."""
+    no_worse = all((new[k] <= old[k]) if k == "collision" else (new[k] >= old[k]) for k in HEADLINE)
+    return no_worse and new["collision"] < old["collision"]
+
+
+def _read_log(path: Path) -> tuple[list[dict], dict]:
+    """A --log and its meta; every candidate's f re-scored under the current OBJECTIVE_WEIGHTS."""
+    log = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     if not log:
-        raise InputError(str(args.from_log), "<lines>", "evaluated candidates", "none")
+        raise InputError(str(path), "<lines>", "evaluated candidates", "none")
+    for r in log:
+        r["f_logged"], r["f"] = r["f"], objective_value(r["rates"], r["hard"])
+    return log, json.loads(path.with_suffix(".meta.json").read_text())
+
+
+def _what(meta: dict) -> str:
+    start = meta.get("start", START_BASE) + (f" (best of {Path(meta['init_log']).name})" if meta.get("init_log") else "")
+    return {"memberships": f"the 32 collision-avoidance memberships of `{start}` (its consequents kept)",
+            "consequents": f"the {N_OFFSETS} grouped consequent offsets of mvff/fuzzy/consequents.py "
+                           f"(memberships of `{start}` kept)",
+            "both": f"the 32 memberships and the {N_OFFSETS} grouped consequent offsets, from `{start}`"
+            }[meta.get("params", "memberships")]
+
+
+def report(args, argv) -> int:
+    stages = [_read_log(p) for p in args.from_log]
+    for k, (log, _) in enumerate(stages):
+        for r in log:
+            r["stage"] = k + 1
+    log = [r for stage, _ in stages for r in stage]
+    metas = [m for _, m in stages]
     start = log[0]
-    feasible = [r for r in log if r["hard"] == 0]
-    chosen = min(feasible, key=lambda r: r["f"]) if feasible else None
+    chosen, pool = choose(log, args)
+    meta = metas[chosen["stage"] - 1] if chosen else metas[0]
+    params, what = meta.get("params", "memberships"), _what(meta)
+    shown = " ".join(Path(a).name if "/" in a else a for a in argv)
     lines = ["# Learning the rule base from generated encounters (issue 30)", "",
-             common_stamp("python -m harness.experiments.learn_rule_base "
-                          + " ".join(Path(a).name if "/" in a else a for a in argv)), "",
-             "Reproduce the learning from its seed:", "", "```",
-             f"python -m harness.experiments.learn_rule_base --seed {meta['seed']} --train-seeds "
-             f"{' '.join(map(str, meta['train_seeds']))} --train-count {meta['train_count']} --popsize "
-             f"{meta['popsize']} --sigma {meta['sigma']} --maxiter {meta['generations'] - 1} --log learn.jsonl",
-             "```", "",
-             "(`--max-seconds` stops a run early; the run reported here ended after the generations stated below.) "
-             "Method, objective weights, hard constraints and the optimiser's justification: the docstring of "
-             "`harness/experiments/learn_rule_base.py`.", "",
-             "## Training budget and cost", "",
-             f"- training set: {meta['train_count']} encounters of campaign seed(s) {meta['train_seeds']} "
-             f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
-             f"paper's {len(ident.CASES)} cases as hard constraints;",
-             f"- CMA-ES, seed {meta['seed']}, {meta['popsize']} candidates per generation, {meta['generations']} "
-             f"generations including generation 0 (the `identified` start alone); {meta['evaluations']} candidate "
-             f"evaluations, {meta['runs_simulated']} simulated runs (plus the counterfactuals once);",
-             f"- cost: {meta['cpu_s']:.0f} CPU s ({meta['wall_s']:.0f} s wall, 1 process under nice on a shared "
-             "2-core machine).", "",
-             f"Training-set figures (in sample): start f = {start['f']:.2f} ({_fmt(start['rates'])}); "
-             + (f"chosen f = {chosen['f']:.2f} ({_fmt(chosen['rates'])}), generation {chosen['generation']}."
-                if chosen else "no feasible candidate."), ""]
+             common_stamp(f"python -m harness.experiments.learn_rule_base {shown}"), "",
+             "Reproduce the learning from its seed (one CMA-ES run per stage; a later stage starts from the best "
+             "feasible candidate of the earlier one's log):", "", "```"]
+    for k, m in enumerate(metas):
+        lines.append(f"python -m harness.experiments.learn_rule_base --seed {m['seed']} --params "
+                     f"{m.get('params', 'memberships')} --start {m.get('start', START_BASE)}"
+                     + (f" --init-log learn-{k}.jsonl" if m.get("init_log") else "")
+                     # A log without goal_weight predates the goal term: it ran with none.
+                     + f" --goal-weight {m.get('goal_weight', 0):g}"
+                     + f" --train-seeds {' '.join(map(str, m['train_seeds']))} --train-count {m['train_count']} "
+                     f"--popsize {m['popsize']} --sigma {m['sigma']} --maxiter {m['generations'] - 1} "
+                     f"--log learn-{k + 1}.jsonl")
+    lines += ["```", "",
+              "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
+              "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`. The earlier `learned` "
+              "base (memberships only, from `identified`, Table 1 kept) is measured below beside the new one.", "",
+              "## Training budget and cost", ""]
+    for k, (stage, m) in enumerate(stages):
+        feasible = [r for r in stage if r["hard"] == 0]
+        lines += [f"Stage {k + 1}: {_what(m)}.", "",
+                  f"- training set: {m['train_count']} encounters of campaign seed(s) {m['train_seeds']} "
+                  f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
+                  f"paper's {len(ident.CASES)} cases as hard constraints;",
+                  f"- CMA-ES, seed {m['seed']}, {m['popsize']} candidates per generation, {m['generations']} "
+                  f"generations including generation 0 (the start alone); {m['evaluations']} candidate "
+                  f"evaluations, {m['runs_simulated']} simulated runs (plus the counterfactuals once);",
+                  f"- cost: {m['cpu_s']:.0f} CPU s ({m['wall_s']:.0f} s wall, 1 process under nice on a shared "
+                  "2-core machine);",
+                  f"- training figures (in sample): start f = {stage[0]['f']:.2f} ({_fmt(stage[0]['rates'])}); best "
+                  f"feasible f = {min(r['f'] for r in feasible):.2f}"
+                  + (f" ({_fmt(min(feasible, key=lambda r: r['f'])['rates'])})." if feasible else "."), ""]
+    lines += [f"Total: {sum(m['cpu_s'] for m in metas):.0f} CPU s, {sum(m['evaluations'] for m in metas)} candidate "
+              "evaluations.", ""]
+    if pool:
+        lines += [f"Choice on a held-out TRAINING-side seed ({args.validate_seed}, its first {args.validate_count} "
+                  f"encounters; never seed 0): the start and the {args.validate_top} best feasible candidates by "
+                  "training objective of each stage, re-measured there; the lowest objective is packaged.", "",
+                  "| candidate | stage | generation | training f | validation f | validation figures |",
+                  "|---|---|---|---|---|---|"]
+        lines += [f"| {'**chosen**' if r is chosen else ('start' if r is start else '')} | {r['stage']} | "
+                  f"{r['generation']} | {r['f']:.2f} | {r['validation_f']:.2f} | {_fmt(r['validation'])} |"
+                  for r in pool]
+        lines.append("")
     status = 0
-    names = [START_BASE, "ruspini"]
+    names = list(args.bases)
     paper = {name: paper_check(name) for name in names}
     if chosen is not None and args.write:
-        member = family.decode(np.array(chosen["x"]), name=args.write)
+        member = member_of(np.array(chosen["x"]), chosen.get("offsets"), name=args.write)
         target = ROOT / "mvff" / "data" / "rule_bases" / args.write
-        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']})\n"
-                  f"The identified member's memberships learned on generated encounters (seeds "
-                  f"{meta['train_seeds']}); Table 1 unchanged. See docs/rule_base_learning.md.")
-        ok = paper[START_BASE][0]
+        header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']}, --params {params}, stage "
+                  f"{chosen['stage']})\nLearned on generated encounters (seeds {meta['train_seeds']}): {what}.\n"
+                  "See docs/rule_base_learning.md.")
         family.write_rule_base(member, target, header)
         paper[args.write] = paper_check(args.write)
-        ok_new = paper[args.write][0]
+        ok, ok_new = paper[START_BASE][0] if START_BASE in paper else paper_check(START_BASE)[0], paper[args.write][0]
         if ok_new < ok:
             import shutil
             shutil.rmtree(target)
             lines += [f"The chosen member holds {ok_new} of the paper's 12 cases against `identified`'s {ok}: "
                       "not packaged.", ""]
             status = 1
-        else:
-            names.insert(1, args.write)
+        elif args.write not in names:
+            names.append(args.write)
+    names += [n for n in args.also if n not in names]
+    paper.update({n: paper_check(n) for n in names if n not in paper})
     lines += ["## The paper's 12 cases (as tests/harness/test_paper.py checks them)", ""]
     for name in names:
         ok, rows = paper[name]
         entered = sum(row.split(" | ")[4] == "yes" for row in rows)
-        lines += [f"**`{name}`** ({load_rule_base(name).key}): {ok}/12 hold (no collision, >= 0.5 nm, "
+        rb = load_rule_base(name)
+        lines += [f"**`{name}`** ({rb.key}, {rb.rule_count} rules): {ok}/12 hold (no collision, >= 0.5 nm, "
                   f"starboard first when moving, goal); the obstacle enters the 4 nm circle in {entered}/12 "
                   "(paper-b-b never does under any packaged base: the strict xfail of test_paper.py).", "",
                   "| case | min dist (nm) | first turn | goal | enters 4 nm circle | checks |", "|---|---|---|---|---|---|",
                   *rows, ""]
-    head = ["| rule base | runs | collisions | min-passing-distance | give-way-starboard-first | "
-            "action-readily-apparent | every oracle | CPU s |", "|---|---|---|---|---|---|---|---|"]
-    for title, count in (("ci campaign (70 encounters, seed 0)", None),
-                         (f"nightly campaign, seed 0, its first {args.oos_count} encounters", args.oos_count)):
-        if count == 0:
-            continue
+    head = ["| rule base | rules | runs | collisions | min-passing-distance | give-way-starboard-first | "
+            "action-readily-apparent | every oracle | CPU s (this run; runs resumed from --store cost only their "
+            "reading) |", "|---|---|---|---|---|---|---|---|---|"]
+    results = {}
+    sets = [("ci campaign (70 encounters, seed 0)", "ci", lambda n: out_of_sample(n, None, args.store))]
+    if args.oos_count:
+        sets.append((f"nightly campaign, seed 0, its first {args.oos_count} encounters", "nightly",
+                     lambda n: out_of_sample(n, args.oos_count, args.store)))
+    sets.append(("the trafficgen fixtures (tests/data/trafficgen, 8 situations)", "trafficgen", trafficgen_rates))
+    for title, key, measure in sets:
         lines += [f"## Out of sample: {title}", "", *head]
         measured = {}
         for name in names:
-            r, cpu = out_of_sample(name, count)
+            r, cpu = measure(name)
             measured[name] = r
-            lines.append(_rates_row(name, r, cpu))
-        oracles = [k for k in measured[names[0]] if k not in ("runs", "collision", "all")]
-        lines += ["", "Every oracle's pass rate (a run passes an oracle when every target's verdict passes; "
-                  "not-applicable counts as passed):", "",
-                  "| oracle | " + " | ".join(f"`{n}`" for n in names) + " |", "|---|" + "---|" * len(names)]
-        lines += [f"| {k} | " + " | ".join(f"{measured[n].get(k, float('nan')) * 100:.1f} %" for n in names) + " |"
-                  for k in oracles]
-        lines.append("")
+            lines.append(_rates_row(name, load_rule_base(name).rule_count, r, cpu))
+        results[key] = measured
+        lines += _oracle_table(names, measured)
+    if args.validate_count:
+        lines += ["## Where the collisions are (training-side diagnosis)", "",
+                  *by_kind(names, args.validate_seed, args.validate_count, args.store)]
+    if args.probe and args.oos_count:
+        lines += hardest_turn_probe(args.oos_count, args.store)
+    lines += _decision(names, results, paper, args.oos_count)
     nightly = ("" if args.oos_count >= 10_000 else
                f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
     lines += [line.replace("{nightly}", nightly) for line in _LIMITS]
@@ -406,24 +618,63 @@ def report(args, argv) -> int:
     return status
 
 
+def _decision(names, results, paper, oos_count) -> list[str]:
+    """The default-change rule applied to the measured figures, and the issue's targets."""
+    if "nightly" not in results or START_BASE not in names:
+        return []
+    out = ["## The default and the targets", "",
+           "Headline figures: collisions, min-passing-distance, give-way-starboard-first, action-readily-apparent "
+           "and every oracle, on the nightly prefix and on the ci campaign, and the paper's 12 cases. The default "
+           f"changes only for a base no worse than `{START_BASE}` on each of them (both campaigns), with fewer "
+           "collisions, and 12/12.", ""]
+    for name in names:
+        if name == START_BASE or name == "ruspini":
+            continue
+        n, i = results["nightly"][name], results["nightly"][START_BASE]
+        wins = (better_everywhere(n, i) and better_everywhere(results["ci"][name], results["ci"][START_BASE])
+                and paper[name][0] == 12)
+        worse = [k for k in HEADLINE if (n[k] > i[k] if k == "collision" else n[k] < i[k])]
+        out.append(f"- `{name}`: {'better on every headline figure' if wins else 'not better everywhere'}"
+                   + (f" (nightly worse on: {', '.join(worse)})" if worse else "") + "; targets on the nightly: "
+                   f"collisions {n['collision'] * 100:.2f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
+                   f"min-passing-distance {n['min-passing-distance'] * 100:.1f} % (target >= 90 %: "
+                   f"{'met' if n['min-passing-distance'] >= 0.9 else 'not met'}), every oracle {n['all'] * 100:.1f} % "
+                   f"against `{START_BASE}`'s {i['all'] * 100:.1f} % ({'met' if n['all'] >= i['all'] else 'not met'}), "
+                   f"paper cases {paper[name][0]}/12.")
+    return out + [""]
+
+
 def _fmt(r: dict) -> str:
     return (f"collisions {r['collision'] * 100:.1f} %, min-passing-distance {r['min-passing-distance'] * 100:.1f} %, "
             f"starboard-first {r['give-way-starboard-first'] * 100:.1f} %, readily-apparent "
-            f"{r['action-readily-apparent'] * 100:.1f} %, every oracle {r['all'] * 100:.1f} %")
+            f"{r['action-readily-apparent'] * 100:.1f} %, goal-reached {r.get('goal-reached', 1.0) * 100:.1f} %, "
+            f"every oracle {r['all'] * 100:.1f} %")
 
 
 _LIMITS = ["## What the method cannot do", "",
-           "MVFF has no notion of roles: it avoids whatever enters its circle. The oracles it cannot pass by "
-           "construction are the stand-on ones that ask it to hold its course (stand-on-course, Rule 17(a)(i)): "
-           "when a give-way vessel comes inside the circle before the stand-on window closes, MVFF turns, "
-           "whatever its memberships (stand-on-speed passes only because MVFF never changes speed). They stay "
-           "in the per-oracle table above and in `every oracle`.", "",
+           "MVFF has no notion of roles: it avoids whatever enters its circle (4 nm), whoever has the right of way, "
+           "and only once it is inside. The oracles it cannot pass by construction are the stand-on ones that ask "
+           "it to hold its course (stand-on-course, Rule 17(a)(i)): when a give-way vessel comes inside the circle "
+           "before the stand-on window closes, MVFF turns, whatever its memberships or consequents; a learned base "
+           "that turns earlier and harder for give-way encounters turns for stand-on ones too, so stand-on-course "
+           "falls as min-passing-distance rises. stand-on-speed passes only because MVFF never changes speed. Every "
+           "oracle stays in the per-oracle tables above and in `every oracle`.", "",
+           "Where the collisions left are: the training-side diagnosis above (not seed 0) puts most of those "
+           "of the learned bases in crossing-stand-on encounters, where the other vessel comes from port and "
+           "the rules leave MVFF only starboard turns; the probe shows how far turning harder everywhere goes, "
+           "and what it costs (goal-reached, readily-apparent).", "",
+           "Nor can a rule base act before an obstacle enters the circle, nor weigh two obstacles (the guidance "
+           "takes the largest turn any one of them asks for), nor turn to port (Table 1's range, kept by the "
+           "learned consequents: 0 to 90 degrees).", "",
            "## What was not reached", "",
-           "- Only memberships are learned; Table 1's consequents are kept (every packaged rules file is checked "
-           "against Table 1 by tests/mvff/test_fuzzy.py).",
-           "- {nightly}The trafficgen fixtures are not measured.",
-           "- Streamlined bases: docs/rule_base_streamlining.md (built in memory, not packaged).",
-           "- The default rule base is unchanged.", ""]
+           "- {nightly}The targets of the issue that the section above marks `not met`.",
+           "- The default stays `identified` in this branch even where the rule above is met: a learned base "
+           "that turns harder also fails more stand-on-course and reaches its goal in fewer runs (goal-reached, "
+           "in the per-oracle tables), and switching re-baselines the regression fixtures "
+           "(scenarios/regressions/*.expected.json) and every page measured under the default; the switch is "
+           "one line (DEFAULT_RULE_BASE in mvff/fuzzy/rulebase.py), left to a separate change.",
+           "- Learning budget: one CMA-ES run per parametrisation, on one training seed; the 210 cells are learned "
+           "through 24 grouped offsets, not one by one.", ""]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -431,6 +682,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smoke run: 7 encounters, 2 cases, 1 generation of 3")
     parser.add_argument("--seed", type=int, default=0, help="the optimiser's seed")
+    parser.add_argument("--params", choices=("memberships", "consequents", "both"), default="memberships",
+                        help="what is learned: the 32 memberships, the 24 grouped consequent offsets, or both")
+    parser.add_argument("--goal-weight", type=float, default=OBJECTIVE_WEIGHTS["goal-reached"],
+                        help="weight of (1 - goal-reached rate) while optimising (0 reproduces runs made before it)")
+    parser.add_argument("--start", default=START_BASE, help="packaged base (Table 1 consequents) to start from")
     parser.add_argument("--train-seeds", type=int, nargs="+", default=list(TRAIN_SEEDS))
     parser.add_argument("--train-count", type=int, default=140, help="encounters per training seed")
     parser.add_argument("--popsize", type=int, default=14)
@@ -439,9 +695,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-seconds", type=float, default=0.0, help="stop after this wall time (0: none)")
     parser.add_argument("--per-batch", type=int, default=4, help="candidates per simulator batch")
     parser.add_argument("--log", type=Path, help="every evaluated candidate as JSON lines (+ .meta.json)")
-    parser.add_argument("--from-log", type=Path, help="choose from a previous --log instead of optimising")
+    parser.add_argument("--from-log", type=Path, nargs="+",
+                        help="choose from previous --log files (stages) instead of optimising")
+    parser.add_argument("--init-log", type=Path,
+                        help="start from the best feasible candidate of this --log (a second stage)")
     parser.add_argument("--write", metavar="NAME", help="package the chosen member as rule base NAME")
     parser.add_argument("--report", type=Path, help="write the markdown report here")
+    parser.add_argument("--bases", nargs="+", default=[START_BASE, "learned", "ruspini"],
+                        help="packaged bases measured beside the written one")
+    parser.add_argument("--also", nargs="*", default=[], help="packaged bases measured after the written one")
+    parser.add_argument("--validate-seed", type=int, default=VALIDATE_SEED, help="training-side choice seed")
+    parser.add_argument("--validate-count", type=int, default=0, help="its encounters (0: choose by training f)")
+    parser.add_argument("--validate-top", type=int, default=5)
+    parser.add_argument("--store", type=Path, help="store campaign runs here; a rerun resumes from them")
+    parser.add_argument("--probe", action="store_true", help="also measure the every-cell-90-degrees probe")
     parser.add_argument("--oos-count", type=int, default=1000,
                         help="encounters of the nightly seed-0 campaign measured out of sample (0: none)")
     args = parser.parse_args(argv)
