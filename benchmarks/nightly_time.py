@@ -40,12 +40,14 @@ from pathlib import Path
 
 from benchmarks import report_size
 from harness.experiments import night_storage
-from harness.experiments.readme_block import stamp, write_block
+from harness.experiments.readme_block import print_or_write, stamp
 
-__all__ = ["END", "START", "Timed", "main", "render", "timed"]
+__all__ = ["ALSO_WRITES", "END", "START", "Timed", "main", "render", "timed"]
 
 START = "<!-- nightly-time:start (python -m benchmarks.nightly_time --write docs/lean_nightly.md) -->"
 END = "<!-- nightly-time:end -->"
+# the other generators' blocks it writes from the nights it ran (harness.experiments.docs_blocks)
+ALSO_WRITES = ("night-storage", "report-size")
 NAVIGATORS = ("mvff", "track-keeping", "vff", "sbmpc")
 CAMPAIGN_TARGET_S = {"mvff": 60.0, "sbmpc": 120.0}
 NIGHTS_TARGET_S = 600.0
@@ -138,8 +140,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.write is None:
             print(timing + "\n\n" + storage)
             return 0
-        write_block(args.write, timing, START, END)
-        write_block(args.write, storage, night_storage.START, night_storage.END)
+        code = print_or_write(timing, args.write, START, END) or \
+            print_or_write(storage, args.write, night_storage.START, night_storage.END)
+        if code:
+            return code
         # the mvff night's report page, by part (docs/report.md's block), while the night exists
         return report_size.main([str(night_dirs[0]), "--write", str(args.write.parent / "report.md")])
 

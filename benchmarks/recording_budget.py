@@ -130,18 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.write is None:
         print("\n".join(render(m, args.rest_mb)))
         return 0
-    from harness.experiments.readme_block import write_block
-    from mvff.errors import InputError
+    from harness.experiments.readme_block import print_or_write
 
     nav_args = "".join(f" --navigator {n}" for n in args.navigator or ())
     command = (f"python -m benchmarks.recording_budget --count {args.count} --sample {args.sample} "
                f"--workers {args.workers}{nav_args} --rest-mb {args.rest_mb} --write {args.write}")
-    try:
-        write_block(args.write, block(m, command, args.rest_mb), START, END)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return print_or_write(block(m, command, args.rest_mb), args.write, START, END)
 
 
 if __name__ == "__main__":

@@ -274,17 +274,11 @@ def main(argv: list[str] | None = None) -> int:
         for line in render(m):
             print(line)
         return 0
-    from harness.experiments.readme_block import write_block
-    from mvff.errors import InputError
+    from harness.experiments.readme_block import print_or_write
 
     command = f"python -m benchmarks.recording_cost --count {args.count} --rounds {args.rounds} --seed {args.seed} " \
               f"--write {args.write}"
-    try:
-        write_block(args.write, block(m, command), START, END)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return print_or_write(block(m, command), args.write, START, END)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from harness.experiments.readme_block import stamp, write_block
+from harness.experiments.readme_block import print_or_write, stamp
 
 START = "<!-- report-cost:start (python -m benchmarks.report_cost --write docs/report.md) -->"
 END = "<!-- report-cost:end -->"
@@ -79,11 +79,7 @@ def main(argv: list[str]) -> int:
              f"| one card track, lean SVG (mean of {n}) | {lean:.4f} |",
              f"| one trajectory figure, matplotlib (mean of {n}) | {mpl:.4f} |", "",
              f"Ratio matplotlib / lean SVG per figure: {mpl / lean:.0f}x.", "", END]
-    if args.write is None:
-        print("\n".join(lines))
-    else:
-        write_block(args.write, "\n".join(lines), START, END)
-    return 0
+    return print_or_write("\n".join(lines), args.write, START, END)
 
 
 if __name__ == "__main__":

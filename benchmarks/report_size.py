@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.experiments.readme_block import stamp, write_block
+from harness.experiments.readme_block import print_or_write, stamp
 from harness.report import build_report
 from harness.report import explore
 from harness.report.failure_maps import failure_map_section
@@ -194,11 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["", f"Track lines of the {len(tracks)} cards with stored steps: every 0.5 min at 0.1 px (before) "
               f"{thin_b / KB:,.1f} kB; every step simplified to {TOLERANCE_PX} px, 0.1 px (now) {rdp_b / KB:,.1f} kB.",
               "", END]
-    if args.write is None:
-        print("\n".join(lines))
-    else:
-        write_block(args.write, "\n".join(lines), START, END)
-    return 0
+    return print_or_write("\n".join(lines), args.write, START, END)
 
 
 if __name__ == "__main__":

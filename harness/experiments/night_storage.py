@@ -22,8 +22,7 @@ import json
 import sys
 from pathlib import Path
 
-from harness.experiments.readme_block import stamp, write_block
-from mvff.errors import InputError
+from harness.experiments.readme_block import stamp, print_or_write
 
 __all__ = ["END", "NEEDS", "START", "main", "night_sizes", "render"]
 
@@ -102,15 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     command = "python -m harness.experiments.night_storage " + " ".join(
         f"<{night_sizes(n)['navigator']} night>" for n in args.nights) + (f" --write {args.write}" if args.write else "")
     block = "\n".join([START, "", stamp(command), "", render(args.nights), "", END])
-    if args.write is None:
-        print(block)
-        return 0
-    try:
-        write_block(args.write, block, START, END)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return print_or_write(block, args.write, START, END)
 
 
 if __name__ == "__main__":

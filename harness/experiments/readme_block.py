@@ -19,8 +19,8 @@ from harness.atomic_files import write_text_atomic
 from harness.stamps import STAMP_PATTERN, cpu_s, stamp
 from mvff.errors import InputError
 
-__all__ = ["STAMP_PATTERN", "captured", "cpu_s", "marker_command", "replace_block", "run_cli", "run_quick_cli", "stamp",
-           "write_block"]
+__all__ = ["STAMP_PATTERN", "captured", "cpu_s", "marker_command", "print_or_write", "replace_block", "run_cli",
+           "run_quick_cli", "stamp", "write_block"]
 
 
 def marker_command(start: str) -> str:
@@ -58,6 +58,20 @@ def write_block(path: Path, block: str, start: str, end: str) -> None:
     text = replace_block(path.read_text(encoding="utf-8"), block, start, end, str(path))
     write_text_atomic(path, text)
     print(f"updated {path}", file=sys.stderr)
+
+
+def print_or_write(block: str, write: Path | None, start: str, end: str) -> int:
+    """A generator's ending: the stamped `block` printed, or put in place of FILE's marked block
+    (exit 2, naming the file, when FILE lacks the markers)."""
+    if write is None:
+        print(block)
+        return 0
+    try:
+        write_block(write, block, start, end)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def run_cli(argv: Sequence[str] | None, *, description: str, build: Callable[[int, int], str], start: str,

@@ -118,7 +118,10 @@ def test_each_block_names_an_existing_generator_of_its_own_page_and_is_stamped(p
         assert module.START == start and callable(module.main)
         assert marker_command(start) == f"python -m {GENERATORS[name]} --write {target_of(module)}"
         assert (ROOT / target_of(module)) == page, "the generator writes another page"
-        assert stamp["command"].startswith(f"python -m {GENERATORS[name]} ")
+        # the block's own generator, or one that declares it writes this block too (ALSO_WRITES)
+        writers = [GENERATORS[name]] + [GENERATORS[g] for g in GENERATORS
+                                        if name in getattr(generator(g), "ALSO_WRITES", ())]
+        assert any(stamp["command"].startswith(f"python -m {w} ") for w in writers), (stamp["command"], writers)
     else:
         module = __import__(STORED[name], fromlist=["main"])
         assert callable(module.main)
