@@ -105,13 +105,4 @@ def _emit(built: str, command: str, write: Path | None, start: str, end: str) ->
     """The block `built` (its first line the start marker) with the stamp under that line: printed,
     or written into `write`."""
     first, _, rest = built.partition("\n")
-    block = f"{first}\n\n{stamp(command)}\n{rest}"
-    if write is None:
-        print(block)
-        return 0
-    try:
-        write_block(write, block, start, end)
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return print_or_write(f"{first}\n\n{stamp(command)}\n{rest}", write, start, end)
