@@ -18,12 +18,9 @@ from mcap.reader import make_reader
 
 import foxglove.messages as fm
 
-from harness.campaign import CampaignConfig
-from harness.campaign.runner import unit_scenarios
-from harness.pipeline import HarnessContext, evaluate_batch
 from harness.storage import McapOptions, pbwire as pb, topics, write_run_mcap
-from mvff.scenario_io import scenario_to_toml
 
+from recording_runs import generated_batch, write_recording
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 
 
@@ -47,26 +44,15 @@ def _content(path):
 
 @pytest.fixture(scope="module")
 def batch():
-    # 7 generated encounters: one of each kind, a static obstacle and several targets among them.
-    config = CampaignConfig(count=7, seed=5, navigators=("mvff",))
-    scenarios = unit_scenarios(config, config.units()[0])
-    return evaluate_batch(scenarios, HarnessContext.default())
-
-
-def _write(path, res, i, reference, options=McapOptions()):
-    traj = res.trajectory
-    return write_run_mcap(path, traj, i, tcpa_min=res.cpa.tcpa_min[i], dcpa_nm=res.cpa.dcpa_nm[i],
-                          oracle_events=[r.to_dict() for r in res.oracle_results[i] if r.applicable and not r.passed],
-                          scenario_toml=scenario_to_toml(traj.scenarios[i]), metadata={"run_id": res.run_ids[i]},
-                          target_encounters=list(res.encounters[i]), reference=reference, options=options)
+    return generated_batch()
 
 
 def test_generated_runs_give_the_reference_messages_byte_for_byte(batch, tmp_path):
     traj = batch.trajectory
     kinds = set()
     for i in range(traj.n_scenarios):
-        fast, ref = _content(_write(tmp_path / f"f{i}.mcap", batch, i, False)), \
-            _content(_write(tmp_path / f"r{i}.mcap", batch, i, True))
+        fast, ref = _content(write_recording(tmp_path / f"f{i}.mcap", batch, i, False)), \
+            _content(write_recording(tmp_path / f"r{i}.mcap", batch, i, True))
         assert fast[0] == ref[0], f"run {i}: messages differ"
         assert fast[1:3] == ref[1:3]
         assert (fast[3], ref[3]) == (["3"], ["2"])

@@ -5,37 +5,25 @@ from __future__ import annotations
 
 import pytest
 
-from harness.campaign import CampaignConfig
-from harness.campaign.runner import unit_scenarios
-from harness.pipeline import HarnessContext, evaluate_batch
 from harness.storage import McapOptions, write_run_mcap
 from harness.storage.mcap_writer import track_stride
 from harness.storage.recording_state import first_difference, states
 from mvff.errors import InputError
-from mvff.scenario_io import scenario_to_toml
 
+from recording_runs import generated_batch, write_recording
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 
 
 @pytest.fixture(scope="module")
 def batch():
-    config = CampaignConfig(count=7, seed=5, navigators=("mvff",))
-    return evaluate_batch(unit_scenarios(config, config.units()[0]), HarnessContext.default())
-
-
-def _write(path, res, i, reference, options=McapOptions()):
-    traj = res.trajectory
-    return write_run_mcap(path, traj, i, tcpa_min=res.cpa.tcpa_min[i], dcpa_nm=res.cpa.dcpa_nm[i],
-                          oracle_events=[r.to_dict() for r in res.oracle_results[i] if r.applicable and not r.passed],
-                          scenario_toml=scenario_to_toml(traj.scenarios[i]), metadata={"run_id": res.run_ids[i]},
-                          target_encounters=list(res.encounters[i]), reference=reference, options=options)
+    return generated_batch()
 
 
 def test_generated_runs_show_the_same_content_at_every_message_time(batch, tmp_path):
     traj = batch.trajectory
     for i in range(traj.n_scenarios):
         assert int(traj.active()[i].sum()) <= McapOptions().track_points_max   # one stride: exact equality
-        new, ref = _write(tmp_path / f"n{i}.mcap", batch, i, False), _write(tmp_path / f"r{i}.mcap", batch, i, True)
+        new, ref = write_recording(tmp_path / f"n{i}.mcap", batch, i, False), write_recording(tmp_path / f"r{i}.mcap", batch, i, True)
         assert first_difference(new, ref) is None, i
         assert new.stat().st_size < ref.stat().st_size
         final = states(new)[-1][1]
@@ -45,10 +33,10 @@ def test_generated_runs_show_the_same_content_at_every_message_time(batch, tmp_p
 def test_a_changed_point_is_a_difference(batch, tmp_path):
     """The comparison can fail: a track point moved by 1 mm differs from the reference."""
     traj = batch.trajectory
-    ref = _write(tmp_path / "r.mcap", batch, 0, True)
+    ref = write_recording(tmp_path / "r.mcap", batch, 0, True)
     traj.target_east_nm[0, 0, 5] += 1e-3 / 1852.0
     try:
-        moved = _write(tmp_path / "m.mcap", batch, 0, False)
+        moved = write_recording(tmp_path / "m.mcap", batch, 0, False)
     finally:
         traj.target_east_nm[0, 0, 5] -= 1e-3 / 1852.0
     assert first_difference(moved, ref) is not None
