@@ -502,43 +502,96 @@ def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]
 
 def _json_numbers(values: np.ndarray) -> list[str]:
     """json.dumps of each `_finite(value)`: repr of a finite float, null otherwise."""
-    return [repr(v) if math.isfinite(v) else "null" for v in np.asarray(values, dtype=float).tolist()]
+    v = np.asarray(values, dtype=float).reshape(-1)
+    if np.isfinite(v).all():
+        return list(map(repr, v.tolist()))
+    return [repr(x) if math.isfinite(x) else "null" for x in v.tolist()]
+
+
+class _Lines:
+    """n texts that share their constant parts: pieces are appended in order, either a constant
+    (the same in every text) or a column (one string per text), and `encoded` joins all n texts
+    in one pass (one join, one encode, one split) instead of formatting each text alone."""
+
+    def __init__(self, n: int):
+        self.n, self.items = n, []        # items: str (constant) or list[str] (column)
+
+    def const(self, text: str) -> None:
+        if self.items and isinstance(self.items[-1], str):
+            self.items[-1] += text
+        else:
+            self.items.append(text)
+
+    def column(self, values: list[str]) -> None:
+        if not isinstance(self.items[-1] if self.items else None, str):
+            self.items.append("")
+        self.items.append(values)
+
+    def encoded(self) -> list[bytes]:
+        # NUL ends each text: json.dumps escapes control characters, so no value holds one.
+        self.const("\x00")
+        width, n = len(self.items), self.n
+        parts: list[str] = [""] * (width * n)
+        for i, item in enumerate(self.items):
+            parts[i::width] = [item] * n if isinstance(item, str) else item
+        return "".join(parts).encode("utf-8").split(b"\x00")[:-1]
 
 
 def _metrics_json(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]) -> list[bytes]:
     """`json.dumps` of the reference's per-step metrics dict (METRICS_JSON_SCHEMA), every step."""
     steps, n = run.steps, run.steps.size
-    num = lambda a: _json_numbers(a)                                      # noqa: E731
-    cols = [[repr(v) for v in run.t_min.astype(float).tolist()], num(run.heading),
-            num(traj.own_surge_kn[k, steps]), num(run.speed_over_ground_kn), num(run.course_over_ground_deg),
-            num(traj.rudder_deg[k, steps]), num(traj.psi_tk_deg[k, steps]), num(traj.psi_ca_deg[k, steps]),
-            num(traj.psi_d_deg[k, steps]), num(traj.cross_track_nm[k, steps]),
-            ["null"] * n if traj.speed_cmd_kn is None else num(traj.speed_cmd_kn[k, steps])]
-    diag = [num(series[k, steps]) for series in traj.diagnostics.values()]
-    names = [json.dumps(name) for name in traj.diagnostics]
-    cols.append(["{" + ", ".join(f"{name}: {v}" for name, v in zip(names, vals) if v != "null") + "}"
-                 for vals in zip(*diag)] if diag else ["{}"] * n)
-    cols.append([json.dumps(mode) for mode in modes])
-    cols.append([str(int(c)) for c in run.modes.tolist()])
+    num = _json_numbers
+    out = _Lines(n)
+
+    def field(key: str, values: list[str], first: bool = False) -> None:
+        out.const(("{" if first else ", ") + f'"{key}": ')
+        out.column(values)
+
+    field("t_min", list(map(repr, run.t_min.astype(float).tolist())), first=True)
+    for key, values in (("heading_deg", run.heading), ("surge_kn", traj.own_surge_kn[k, steps]),
+                        ("speed_over_ground_kn", run.speed_over_ground_kn),
+                        ("course_over_ground_deg", run.course_over_ground_deg), ("rudder_deg", traj.rudder_deg[k, steps]),
+                        ("psi_tk_deg", traj.psi_tk_deg[k, steps]), ("psi_ca_deg", traj.psi_ca_deg[k, steps]),
+                        ("psi_d_deg", traj.psi_d_deg[k, steps]), ("cross_track_nm", traj.cross_track_nm[k, steps])):
+        field(key, num(values))
+    field("speed_cmd_kn", ["null"] * n if traj.speed_cmd_kn is None else num(traj.speed_cmd_kn[k, steps]))
+    # The navigator's diagnostics, leaving out a name at a step where it is not reported (NaN):
+    # one constant layout while every reported name is reported at every step, texts per step otherwise.
+    diag = {json.dumps(name): series[k, steps] for name, series in traj.diagnostics.items()}
+    reported = {name: np.isfinite(values) for name, values in diag.items()}
+    if all(r.all() or not r.any() for r in reported.values()):
+        out.const(', "diagnostics": {')
+        for i, name in enumerate(name for name, r in reported.items() if r.any()):
+            out.const(("" if i == 0 else ", ") + f"{name}: ")
+            out.column(num(diag[name]))
+        out.const("}")
+    else:
+        cols = [num(values) for values in diag.values()]
+        field("diagnostics", ["{" + ", ".join(f"{name}: {v}" for name, v in zip(diag, vals) if v != "null") + "}"
+                              for vals in zip(*cols)])
+    field("mode", [json.dumps(mode) for mode in modes])
+    field("mode_code", list(map(str, run.modes.tolist())))
     if run.ids:
         dist, dcpa, tcpa = ([num(a[i]) for i in range(len(run.ids))] for a in (run.tdist, run.dcpa, run.tcpa))
-        heads = [f'{{"id": {json.dumps(tid)}, "encounter": {json.dumps(run.enc[i])}, "distance_nm": '
-                 for i, tid in enumerate(run.ids)]
-        per_target = [[f'{heads[i]}{dist[i][j]}, "dcpa_nm": {dcpa[i][j]}, "tcpa_min": {tcpa[i][j]}}}'
-                       for j in range(n)] for i in range(len(run.ids))]
         nearest = np.argmin(run.tdist, axis=0).tolist()
         ids = [json.dumps(tid) for tid in run.ids]
-        cols += [[ids[i] for i in nearest], [dist[i][j] for j, i in enumerate(nearest)],
-                 [dcpa[i][j] for j, i in enumerate(nearest)], [tcpa[i][j] for j, i in enumerate(nearest)],
-                 ["[" + ", ".join(t) + "]" for t in zip(*per_target)]]
+        field("nearest_target_id", [ids[i] for i in nearest])
+        for key, values in (("nearest_distance_nm", dist), ("nearest_dcpa_nm", dcpa), ("nearest_tcpa_min", tcpa)):
+            field(key, [values[i][j] for j, i in enumerate(nearest)])
+        out.const(', "targets": [')
+        for i, tid in enumerate(run.ids):
+            out.const(("" if i == 0 else ", ") + f'{{"id": {ids[i]}, "encounter": {json.dumps(run.enc[i])}, "distance_nm": ')
+            out.column(dist[i])
+            out.const(', "dcpa_nm": ')
+            out.column(dcpa[i])
+            out.const(', "tcpa_min": ')
+            out.column(tcpa[i])
+            out.const("}")
+        out.const("]}")
     else:
-        cols += [["null"] * n] * 4 + [["[]"] * n]
-    keys = ("t_min", "heading_deg", "surge_kn", "speed_over_ground_kn", "course_over_ground_deg", "rudder_deg",
-            "psi_tk_deg", "psi_ca_deg", "psi_d_deg", "cross_track_nm", "speed_cmd_kn", "diagnostics", "mode",
-            "mode_code", "nearest_target_id", "nearest_distance_nm", "nearest_dcpa_nm", "nearest_tcpa_min",
-            "targets")
-    template = "{{" + ", ".join(f'"{key}": {{}}' for key in keys) + "}}"
-    return [template.format(*vals).encode("utf-8") for vals in zip(*cols)]
+        out.const(', "nearest_target_id": null, "nearest_distance_nm": null, "nearest_dcpa_nm": null, '
+                  '"nearest_tcpa_min": null, "targets": []}')
+    return out.encoded()
 
 
 def _ld(field: int, payload: bytes) -> bytes:

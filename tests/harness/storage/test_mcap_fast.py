@@ -77,6 +77,33 @@ def test_synthetic_runs_and_thinned_tracks_match(tmp_path, max_points):
         assert fast[:3] == ref[:3]
 
 
+@pytest.mark.parametrize("layout", ["every-step", "some-steps"])
+def test_metrics_with_diagnostics_and_speed_commands_match(tmp_path, layout):
+    """The metrics texts are joined in one pass with a constant layout while every reported
+    diagnostic is reported at every step, per step otherwise; both must be json.dumps' bytes."""
+    import dataclasses
+
+    traj = fake_trajectory(3, n_steps=25)
+    rng = np.random.default_rng(5)
+    shape = traj.own_north_nm.shape
+    partly = rng.normal(size=shape)
+    if layout == "some-steps":
+        partly[:, ::3] = np.nan                   # reported at some steps only
+    traj = dataclasses.replace(traj, speed_cmd_kn=np.where(rng.random(shape) < 0.3, np.nan, 12.5),
+                               diagnostics={"always": rng.normal(size=shape) * 1e5, "partly": partly,
+                                            "never": np.full(shape, np.nan)})
+    _, per_target = fake_encounters(traj)
+    cpa = fake_cpa(traj)
+    for i in range(traj.n_scenarios):
+        paths = [write_run_mcap(tmp_path / f"{layout}-{i}-{ref}.mcap", traj, i, tcpa_min=cpa["tcpa_min"][i],
+                                dcpa_nm=cpa["dcpa_nm"][i], target_encounters=list(per_target[i]), reference=ref)
+                 for ref in (False, True)]
+        fast, ref = _content(paths[0]), _content(paths[1])
+        assert fast[0] == ref[0]
+        metrics = [m for m in fast[0] if m[0] == topics.TOPIC_METRICS]
+        assert metrics and all(b'"always": ' in m[-1] and b'"never"' not in m[-1] for m in metrics)
+
+
 def test_wire_encoding_equals_the_sdk_encoder():
     rng = np.random.default_rng(3)
     x = rng.normal(size=200) * 10.0 ** rng.integers(-3, 9, size=200)
