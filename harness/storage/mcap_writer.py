@@ -488,15 +488,19 @@ def _pb_ships(s: _Scene, ts: pb.Rows, run: _RunSteps, own_labels: list[str],
     labels = [own_labels, *target_labels]
     text = pb.concat(pb.message(1, _pb_pose(x, y + o.ship_length_m, 90.0, 40.0)), _pb_const(m.TextPrimitive(
         billboard=True, font_size=14.0, scale_invariant=True, color=s.color((1, 1, 1, 1))), x.size),
-        pb.string(6, [labels[k][j] for j in range(n) for k in range(n_ships)]))
+        pb.string(6, [label for step in zip(*labels) for label in step]))
     parts.append(pb.message(13, text))
     return pb.group(pb.message(2, pb.concat(*parts)), np.full(n, n_ships)).tolist()
 
 
 def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]]]:
+    """Per step, own ship's label (its mode) and each target's (id, encounter, range): the
+    constant part of a target's label once, its ranges formatted in one pass."""
     own = [f"own ship · {mode}" for mode in modes]
-    targets = [[" · ".join(x for x in (tid, run.enc[i], f"{d:.2f} nm") if x) for d in run.tdist[i].tolist()]
-               for i, tid in enumerate(run.ids)]
+    n, targets = len(modes), []
+    for i, tid in enumerate(run.ids):
+        head = "".join(f"{x} · " for x in (tid, run.enc[i]) if x)
+        targets.append(((head.replace("%", "%%") + "%.2f nm\x00") * n % tuple(run.tdist[i].tolist())).split("\x00")[:-1])
     return own, targets
 
 

@@ -14,6 +14,7 @@ fields in declaration order, proto3 scalars left out when they are zero (0.0 and
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -35,8 +36,10 @@ class Rows:
     def n(self) -> int:
         return self.offsets.size - 1
 
-    @property
+    @functools.cached_property
     def lengths(self) -> np.ndarray:
+        # Cached (a frozen dataclass's cached_property writes the instance dict directly): a
+        # row set's lengths are read once per field that wraps or joins it.
         return np.diff(self.offsets)
 
     def tolist(self) -> list[bytes]:
