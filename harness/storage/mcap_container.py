@@ -26,10 +26,9 @@ import numpy as np
 
 __all__ = ["Container", "ZSTD_LEVEL"]
 
-# zstd level 2: on the chunks of 56 recordings (16 of an SB-MPC night, 40 of an MVFF campaign,
-# 64 MB raw), level 2 gave 8.57 MB in 1.96 ms a chunk, level 3 (the library default) 8.61 MB in
-# 2.52 ms, level 1 8.63 MB in 1.68 ms; level 5 was 6 % smaller at 8.2 ms a chunk.
-ZSTD_LEVEL = 2
+# zstd level 3, the library default and what the SDK's writer used: on the recordings of
+# benchmarks.recording_cost, level 1 saved 0.6 ms of 2.1 for 1 % more bytes.
+ZSTD_LEVEL = 3
 _MESSAGE_OPCODE = 0x05
 _HEADER = np.dtype([("op", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
                     ("log_time", "<u8"), ("publish_time", "<u8")])
