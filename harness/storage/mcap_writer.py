@@ -1,14 +1,10 @@
-"""One run as an MCAP recording for Foxglove (or Lichtblick): Foxglove's well-known types.
+"""One run as an MCAP recording for Foxglove (or Lichtblick), written with the foxglove-sdk.
 
-Why Foxglove's well-known types (foxglove-sdk): protobuf messages with their schemas, so the 3D,
-Map and Log panels recognise them with no hand-kept JSON Schemas; they were about three times
-faster and smaller than JSON through the plain `mcap` writer (REFERENCE.md section 6). The one
-JSON channel (metrics for the Plot panel) has a named JSON Schema. The messages are encoded
-here for all steps at once (`pbwire`), with the SDK's encoder as the check; the file around them
-is `mcap_container` (one chunk built in one pass, small-mcap's writer), because the SDK's `log`
-cost about 3 us per message, more than the rest of the container. The reference writer
-(`mcap_reference`) still logs message objects through the SDK. Files read back with `mcap`'s
-reader (see `mcap_reader.read_run_mcap`).
+Why foxglove-sdk: it writes Foxglove's well-known types as protobuf with their schemas, so the
+3D, Map and Log panels recognise them with no hand-kept JSON Schemas, and it was about three
+times faster and smaller than JSON through the plain `mcap` writer (REFERENCE.md section 6).
+The one JSON channel (metrics for the Plot panel) goes through the same writer with a named
+JSON Schema. Files read back with `mcap`'s reader (see `mcap_reader.read_run_mcap`).
 
 Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
 x = east, y = north, z = up, in metres from the scenario origin, so a top-down view reads like a
@@ -60,7 +56,6 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import pbwire as pb
-from harness.storage.mcap_container import Container
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
     METRICS_SCHEMA_NAME,
@@ -92,9 +87,6 @@ NS_PER_MIN = 60_000_000_000
 # writing thread (compression_threads=0) cost 7 against 10 CPU ms per file, without the SDK's
 # thread pool per recording. 16 MiB bounds the chunk a reader holds for the longest runs.
 CHUNK_BYTES = 16 << 20
-# The library that writes the file around format 3's messages (harness.storage.mcap_container);
-# the reference writer's is the SDK.
-CONTAINER_LIBRARY = "small-mcap"
 
 
 @dataclass(frozen=True)
@@ -159,8 +151,6 @@ METRICS_JSON_SCHEMA: dict[str, Any] = {
         },
     },
 }
-# The SDK's encoding of a dict schema (json.dumps), so both writers carry the same schema bytes.
-METRICS_SCHEMA_BYTES = json.dumps(METRICS_JSON_SCHEMA).encode("utf-8")
 
 
 def _fg():
@@ -671,23 +661,20 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
     return out
 
 
-def _log_encoded(out: Container, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
+def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
                  events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k, encoded for all steps at once, in the reference's order, onto
-    the container's channels (the SDK's schemas, the reference's channel order)."""
+    """Every message of run k, encoded for all steps at once, in the reference's order."""
     m = s.m
-
-    def raw(topic, kind):
-        schema = kind.get_schema()
-        return out.channel(topic, "protobuf", schema.name, schema.encoding, schema.data)
-
-    tf_log, static_log = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
-    ships_log, tracks_log = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
-    recent_log = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
-    path_log, path_recent_log = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
-    fix_log, log_log = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
-    metrics_log = out.channel(TOPIC_METRICS, "json", METRICS_SCHEMA_NAME, "jsonschema", METRICS_SCHEMA_BYTES)
-    event_log = _EventLog(events, s, lambda message, t: log_log(message.encode(), t), run, o.start_time_ns)
+    raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
+        topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
+    tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
+    ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
+    recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
+    path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
+    fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
+    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
+    event_log = _EventLog(events, s, lambda message, t: log_ch.log(message.encode(), log_time=t), run,
+                          o.start_time_ns)
     n = run.steps.size
     labels = {g.value: g.label for g in GuidanceMode}
     modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
@@ -704,26 +691,32 @@ def _log_encoded(out: Container, s: _Scene, traj: Trajectory, k: int, run: _RunS
     updates = sorted(run.update_at)
     tracks = _pb_tracks(s, run, updates, o)
     update_of = {j: u for u, j in enumerate(updates)}
-    static_log(static_scene.encode(), int(run.ns[0]))
+    static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
     t_min = (run.t_min - 1e-9).tolist()
+    # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
+    # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
+    # time, no sink filter.
+    tf_log, ships_log, fix_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log
+    metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
+    recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
     pending = event_log.next < len(events)
     for j, t_ns in enumerate(run.ns.tolist()):
         if pending:
             event_log.flush(t_min[j])
             pending = event_log.next < len(events)
-        tf_log(tf[j], t_ns)
-        ships_log(ships[j], t_ns)
-        fix_log(fix[j], t_ns)
-        metrics_log(metrics[j], t_ns)
+        tf_log(tf[j], t_ns, None)
+        ships_log(ships[j], t_ns, None)
+        fix_log(fix[j], t_ns, None)
+        metrics_log(metrics[j], t_ns, None)
         u = update_of.get(j)
         if u is not None:
             upto, recent, path_upto, path_recent = tracks[u]
             if upto is not None:
-                tracks_log(upto, t_ns)
-            recent_log(recent, t_ns)
+                tracks_log(upto, t_ns, None)
+            recent_log(recent, t_ns, None)
             if path_upto is not None:
-                path_log(path_upto, t_ns)
-            path_recent_log(path_recent, t_ns)
+                path_log(path_upto, t_ns, None)
+            path_recent_log(path_recent, t_ns, None)
     event_log.flush(None)
 
 
@@ -732,10 +725,13 @@ def _pb_quat(heading_deg: np.ndarray) -> pb.Rows:
     return pb.concat(pb.double(3, np.sin(half_yaw)), pb.double(4, np.cos(half_yaw)))
 
 
+def _schema(foxglove, message_type):
+    schema = message_type.get_schema()
+    return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
+
 def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any],
-                   mcap_format: int = MCAP_FORMAT_VERSION, container: str = "foxglove-sdk") -> None:
-    """The scenario attachments and the metadata records (run, versions); `container`: the
-    library that wrote the file around the messages."""
+                   mcap_format: int = MCAP_FORMAT_VERSION) -> None:
+    """The scenario attachments and the metadata records (run, versions)."""
     writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
                   data=toml_text.encode("utf-8"))
     writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
@@ -747,7 +743,6 @@ def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]
         **{key: str(v) for key, v in versions().items()},
         "mcap_format": str(mcap_format),
         "foxglove_sdk": _dist_version("foxglove-sdk"),
-        "mcap_container": f"{container} {_dist_version(container)}",
         "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
         "time": "log_time = start_time_ns + t_min * 60 s",
     })
@@ -760,22 +755,19 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
     sc = traj.scenarios[k]
     run = _run_steps(traj, k, cpa, slots, encounters, o)
     s = _Scene(msg, o)
-    t0 = int(run.ns[0])
-    static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
-    if not reference:
-        out = Container()
-        _log_encoded(out, s, traj, k, run, events, o, static_scene)
-        _write_records(out, sc, t0, toml_text, run_meta, MCAP_FORMAT_VERSION, CONTAINER_LIBRARY)
-        with open(tmp, "xb") as fh:
-            out.write(fh, library=f"{CONTAINER_LIBRARY} {_dist_version(CONTAINER_LIBRARY)}")
-        return
-    from harness.storage.mcap_reference import log_run
-
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
-        log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
-        _write_records(writer, sc, t0, toml_text, run_meta, REFERENCE_FORMAT_VERSION)
+        t0 = int(run.ns[0])
+        static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
+        if reference:
+            from harness.storage.mcap_reference import log_run
+
+            log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
+        else:
+            _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
+        _write_records(writer, sc, t0, toml_text, run_meta,
+                       REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
     finally:
         writer.close()
 

@@ -35,7 +35,7 @@ def _content(path):
         reader = make_reader(fh)
         messages = [(c.topic, c.message_encoding, s.name if s else None, s.data if s else None, m.log_time, m.data)
                     for s, c, m in reader.iter_messages(log_time_order=False) if c.topic not in TRACK_TOPICS]
-        meta = [(r.name, {k: v for k, v in r.metadata.items() if k not in ("mcap_format", "mcap_container")})
+        meta = [(r.name, {k: v for k, v in r.metadata.items() if k != "mcap_format"})
                 for r in reader.iter_metadata()]
         fmt = [r.metadata.get("mcap_format") for r in reader.iter_metadata() if r.name == "mvff.versions"]
         attachments = [(a.name, a.media_type, a.data) for a in reader.iter_attachments()]
