@@ -446,10 +446,15 @@ def _json_safe(value: Any) -> Any:
 
 def oracles_json(results: Sequence[Any]) -> str:
     """The runs table's `oracles_json` of a run's oracle results (dicts, dataclasses or models).
-    Not the result's "run": that is the run's row in its simulated batch, which depends on the
-    batch size; a stored row is one run already (its run_id)."""
-    return json.dumps([_json_safe({k: v for k, v in oracle_as_dict(o).items() if k != "run"}) for o in results],
-                      sort_keys=True, allow_nan=False)
+    Not the result's "run" (the run's row in its simulated batch, which depends on the batch
+    size) nor its "scenario_id" (13 copies of the row's own column per run, 0.44 MB of a
+    10,000-run night's runs table): a stored row is one run already."""
+    return json.dumps([_json_safe({k: v for k, v in oracle_as_dict(o).items() if k not in ROW_KEYS})
+                       for o in results], sort_keys=True, allow_nan=False)
+
+
+# The keys of an oracle result that its stored row holds once for all of them.
+ROW_KEYS = frozenset({"run", "scenario_id"})
 
 
 def _scalar(value: Any) -> Any:

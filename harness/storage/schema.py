@@ -10,7 +10,11 @@ where float32 has a spacing of 7.6e-6 nm (1.4 cm) up to 128 nm and 6.1e-5 nm (11
 1024 nm; the smallest distance threshold in use (a 30 m collision radius, REFERENCE.md section 3)
 is 0.016 nm, three orders of magnitude above that error, so float64 would double the largest
 columns for nothing. Times (<= 1440 min) have a spacing of at most 1.2e-4 min (7 ms); `step` is
-an exact integer index for joins. Per-run scalars are few and stay float64.
+an exact integer index for joins. The caller's per-run metrics stay float64 (regression records
+compare them at 1e-9). The oracle verdict columns (`oracle_<name>_margin`, `_t_min`) are float32:
+they are the query copies of what `oracles_json` holds at full precision, 28 columns of a 14-oracle
+profile (0.35 MB of a 10,000-run night's runs table as float64); a margin up to 1,000 units keeps
+6.1e-5 of them, and a time up to 1,440 min 1.2e-4 min.
 """
 
 from __future__ import annotations
@@ -31,7 +35,9 @@ from mvff.errors import InputError
 # 3: runs record the navigator's spec, version and params hash; steps the commanded speed and
 #    the navigator's diagnostics.
 # 4: runs record their trajectory digest and whether their steps are kept (--steps).
-STORAGE_FORMAT_VERSION = 4
+# 5: the oracle verdict columns are float32; oracles_json's results leave out the scenario id
+#    (the row's own, as the batch row "run" already was).
+STORAGE_FORMAT_VERSION = 5
 PARTITION_KEYS = ("campaign", "encounter")
 # Partition values and part names become path components: keep them portable and unambiguous.
 PATH_TOKEN_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
@@ -187,8 +193,8 @@ class RunColumns:
     """The campaign's run-level columns beyond the fixed core: scalar metrics and oracles.
 
     metrics: (column name, type) pairs; names carry units (`min_distance_nm`).
-    oracles: oracle names; each becomes `oracle_<token>_passed` (bool), `_margin` (float64)
-    and `_t_min` (float64) columns, plus one `oracles_json` column with the full list.
+    oracles: oracle names; each becomes `oracle_<token>_passed` (bool), `_margin` (float32)
+    and `_t_min` (float32) columns, plus one `oracles_json` column with the full list.
 
     A run may carry several results of one oracle (one per target): the columns then hold the
     run's verdict, passed = all applicable results passed, margin = the smallest margin and
@@ -237,8 +243,8 @@ class RunColumns:
         for name in self.oracles:
             tok = oracle_token(name)
             cols.append(Column(f"oracle_{tok}_passed", pa.bool_(), note=f"oracle '{name}'"))
-            cols.append(Column(f"oracle_{tok}_margin", pa.float64(), note=f"oracle '{name}', in the oracle's units"))
-            cols.append(Column(f"oracle_{tok}_t_min", pa.float64(), "min", f"oracle '{name}'"))
+            cols.append(Column(f"oracle_{tok}_margin", F32, note=f"oracle '{name}', in the oracle's units"))
+            cols.append(Column(f"oracle_{tok}_t_min", F32, "min", f"oracle '{name}'"))
         return tuple(cols)
 
 
