@@ -35,6 +35,8 @@ GENERATORS = {
     "compliance-matrix": "harness.experiments.compliance_matrix",
     "sbmpc-forms": "benchmarks.docs_sbmpc",
     "recording-cost": "benchmarks.recording_cost",
+    # Checks out the commit issue 23 measured in a temporary git worktree (needs the history).
+    "recording-then-now": "benchmarks.recording_then_now",
     "recording-budget": "benchmarks.recording_budget",
     "colregs-realism": "harness.experiments.colregs_realism",
     "realism-matrix": "harness.experiments.realism_matrix",
@@ -63,6 +65,7 @@ QUICK = {
     "benchmarks": ("--quick",),
     "rule-base-tables": ("--count", "300"),
     "recording-cost": ("--count", "10", "--rounds", "1"),
+    "recording-then-now": ("--count", "60", "--rounds", "1"),
     "recording-budget": ("--count", "1000", "--sample", "5"),
     "nightly-time": ("--quick",),
 }
