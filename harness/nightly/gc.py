@@ -31,7 +31,8 @@ import pyarrow.compute as pc
 
 from harness.atomic_files import write_json_atomic
 from harness.nightly.manifest import list_nights
-from harness.storage.parts import COMPACT_ZSTD_LEVEL, list_parts, read_part, write_part
+from harness.storage.parts import (COMPACT_RUNS_PAGE_BYTES, COMPACT_RUNS_ZSTD_LEVEL, COMPACT_ZSTD_LEVEL, list_parts,
+                                   read_part, write_part)
 from harness.storage.runs import dataset_dir
 from harness.storage.schema import Table
 from mvff.errors import InputError
@@ -102,7 +103,7 @@ def _collect_night(night: Path) -> NightCollected:
     n_runs = 0
     for table in Table:
         for partition in sorted({p.parent for p in list_parts(root / table.value)}):
-            rows = _compact(night, partition, None if table is Table.RUNS else kept)
+            rows = _compact(night, table, partition, None if table is Table.RUNS else kept)
             if table is Table.RUNS:
                 n_runs += rows
     removed = 0
@@ -139,12 +140,12 @@ def compact_night(night: Path) -> NightCompacted:
     bytes_before = _size(before)
     for table in (Table.STEPS, Table.TARGET_STEPS, Table.RUNS):
         for partition in sorted({p.parent for p in list_parts(root / table.value)}):
-            _compact(night, partition, None)
+            _compact(night, table, partition, None)
     after = [p for t in Table for p in list_parts(root / t.value)]
     return NightCompacted(len(before), len(after), bytes_before, _size(after))
 
 
-def _compact(night: Path, partition: Path, keep: set[str] | None) -> int:
+def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | None) -> int:
     """Replace a partition's part files by one (rows of `keep` runs only, unless None). Returns
     the rows written."""
     sources = [p for p in list_parts(partition) if p.parent == partition]
@@ -167,7 +168,10 @@ def _compact(night: Path, partition: Path, keep: set[str] | None) -> int:
     if table.num_rows:
         if target.exists():
             target.unlink()       # a compaction of these same sources, never committed (no journal end)
-        write_part(target, table, zstd_level=COMPACT_ZSTD_LEVEL)
+        if table_kind is Table.RUNS:
+            write_part(target, table, zstd_level=COMPACT_RUNS_ZSTD_LEVEL, data_page_bytes=COMPACT_RUNS_PAGE_BYTES)
+        else:
+            write_part(target, table, zstd_level=COMPACT_ZSTD_LEVEL)
     for p in sources:
         if p != target:
             p.unlink()

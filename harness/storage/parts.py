@@ -24,6 +24,12 @@ ZSTD_LEVEL = 3
 # A compaction writes each file once, for keeps. On a 10,000-encounter night's tables (13.8 MB
 # at level 9 in 1.6 CPU s): level 15 13.3 MB in 5.4 s, level 19 12.7 MB in 26.6 s.
 COMPACT_ZSTD_LEVEL = 15
+# The runs table is mostly JSON text (oracles_json, targets_json, scenario_json), which level 19
+# and one page per column chunk compress further; the steps tables' floats gain nothing. On an
+# SB-MPC night's runs table (10,057 runs): level 15 6.44 MB in 2.9 CPU s, level 15 with 32 MiB
+# pages 6.38 MB, level 19 with them 5.90 MB in 25.7 s, once a night (brotli 11: 5.74 MB in 74 s).
+COMPACT_RUNS_ZSTD_LEVEL = 19
+COMPACT_RUNS_PAGE_BYTES = 32 << 20
 
 
 def is_visible(name: str) -> bool:
@@ -41,9 +47,11 @@ def list_parts(table_dir: Path) -> list[Path]:
     return found
 
 
-def write_part(path: Path, table: pa.Table, *, zstd_level: int = ZSTD_LEVEL) -> None:
+def write_part(path: Path, table: pa.Table, *, zstd_level: int = ZSTD_LEVEL,
+               data_page_bytes: int | None = None) -> None:
     """Write one part: zstd, dictionary encoding only on categorical columns, BYTE_STREAM_SPLIT
-    on floats, page checksums so corruption is detected on read."""
+    on floats, page checksums so corruption is detected on read; data_page_bytes: the page size
+    (None: pyarrow's 1 MiB)."""
     schema = table.schema
 
     def write(fh) -> None:
@@ -56,6 +64,7 @@ def write_part(path: Path, table: pa.Table, *, zstd_level: int = ZSTD_LEVEL) -> 
             column_encoding={name: "BYTE_STREAM_SPLIT" for name in float_columns(schema)},
             write_page_checksum=True,
             write_statistics=True,
+            **({} if data_page_bytes is None else {"data_page_size": data_page_bytes}),
         )
 
     if path.exists():
