@@ -774,10 +774,11 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
 
 def writer_options():
     """The SDK's MCAP writer options of every recording (see CHUNK_BYTES)."""
-    # zstd level 1: the same 40 recordings' messages logged with each level, alternating three
-    # times: 3.1-3.3 CPU ms a recording at level 1, 3.6-4.0 at the default (3), 157.7 against
-    # 157.6 KiB.
-    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=1)
+    # zstd level 2: the same 40 recordings' messages logged with each level, alternating three
+    # times: 3.4-3.5 CPU ms a recording at level 2, 3.1-3.3 at level 1, 3.6-4.0 at the default
+    # (3), all within 0.2 % of 157.6 KiB. Level 1 is not taken: on 2 of the 7 runs of
+    # tests/harness/storage/recording_runs.py it makes format 3 larger than format 2.
+    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=2)
 
 
 def _sdk_os_error(text: str, first: str | None) -> OSError:
