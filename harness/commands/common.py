@@ -37,6 +37,16 @@ def plugin_policy(args):
     return PluginPolicy(frozenset(args.allow_plugin), args.trust_files)
 
 
+def add_stored_run_options(parser) -> None:
+    """DIR and the stored runs it names (`--run-id`, `--where`, `--campaign`): harness.storage.record.stored_runs."""
+    parser.add_argument("dir", type=Path, help="an --out directory (of mvff run, campaign or nightly)")
+    parser.add_argument("--run-id", action="append", default=[], metavar="ID",
+                        help="a stored run id; repeat for several")
+    parser.add_argument("--where", metavar="SQL",
+                        help="a SQL condition on the runs view, e.g. \"collision and navigator = 'mvff'\"")
+    parser.add_argument("--campaign", metavar="NAME", help="only runs of this campaign (when a run id is in several)")
+
+
 def add_rule_base_option(parser) -> None:
     """`--rule-base NAME`: the fuzzy rule base of every scenario that names none in its navigator."""
     from mvff.fuzzy import DEFAULT_RULE_BASE, rule_base_names

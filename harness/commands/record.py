@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
+
+from harness.commands.common import add_stored_run_options
 
 
 def register(sub) -> None:
@@ -13,11 +14,7 @@ def register(sub) -> None:
                     "simulated again from its stored scenario, rule base and oracle profile; the recording is "
                     "written only if the new trajectory has the run's stored trajectory digest (exit 2 naming the "
                     "run otherwise: the code has changed since the run was stored). Recordings on disk are kept.")
-    p.add_argument("dir", type=Path, help="an --out directory (of mvff run, campaign or nightly)")
-    p.add_argument("--run-id", action="append", default=[], metavar="ID", help="a stored run id; repeat for several")
-    p.add_argument("--where", metavar="SQL",
-                   help="a SQL condition on the runs view, e.g. \"collision and navigator = 'mvff'\"")
-    p.add_argument("--campaign", metavar="NAME", help="only runs of this campaign (when a run id is in several)")
+    add_stored_run_options(p)
     p.set_defaults(handler=main)
 
 

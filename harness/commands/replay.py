@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from harness.commands.common import add_stored_run_options
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -15,11 +17,7 @@ def register(sub) -> None:
                     "oracle results are compared with the stored ones, exactly: exit 1 when any differs, each "
                     "difference printed. --out stores the replayed runs in another directory with every step "
                     "kept (the steps of runs whose steps were not kept).")
-    p.add_argument("dir", type=Path, help="an --out directory (of mvff run, campaign or nightly)")
-    p.add_argument("--run-id", action="append", default=[], metavar="ID", help="a stored run id; repeat for several")
-    p.add_argument("--where", metavar="SQL",
-                   help="a SQL condition on the runs view, e.g. \"collision and navigator = 'mvff'\"")
-    p.add_argument("--campaign", metavar="NAME", help="only runs of this campaign (when a run id is in several)")
+    add_stored_run_options(p)
     p.add_argument("--out", type=Path, metavar="DIR2",
                    help="store the replayed runs here, with their steps (not DIR itself)")
     p.set_defaults(handler=main)

@@ -1,6 +1,6 @@
-"""Real simulated runs for the recording tests (test_mcap_fast, test_recording_state), and one run
-written by either writer. The module name is unique on purpose: test directories here have no
-__init__.py."""
+"""Real simulated runs for the recording tests (test_mcap_fast, test_recording_state), one run
+written by either writer, and the code change that moves every stored run's digest (test_record,
+test_replay). The module name is unique on purpose: test directories here have no __init__.py."""
 
 from __future__ import annotations
 
@@ -25,3 +25,17 @@ def write_recording(path, res, i, reference, options=McapOptions()):
                           oracle_events=[r.to_dict() for r in res.oracle_results[i] if r.applicable and not r.passed],
                           scenario_toml=scenario_to_toml(traj.scenarios[i]), metadata={"run_id": res.run_ids[i]},
                           target_encounters=list(res.encounters[i]), reference=reference, options=options)
+
+
+def change_the_code(monkeypatch) -> None:
+    """MVFF's collision-avoidance offset one part in 10^9 larger: every run that avoids something
+    (each of the tests' stored campaigns) gets another trajectory digest. Undone by monkeypatch."""
+    import mvff.navigators.builtins as builtins
+
+    original = builtins.collision_avoidance_offset
+
+    def changed(*args, **kwargs):
+        psi_ca, avoiding = original(*args, **kwargs)
+        return psi_ca * (1.0 + 1e-9), avoiding
+
+    monkeypatch.setattr(builtins, "collision_avoidance_offset", changed)

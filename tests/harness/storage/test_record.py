@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-import mvff.navigators.builtins as builtins
 from harness.campaign import CampaignConfig, run_campaign
 from harness.cli import main
 from harness.storage import query
 from harness.storage.runs import mcap_file
+
+from recording_runs import change_the_code
 
 CAMPAIGN = "ci-s3-n7"
 
@@ -50,14 +51,7 @@ def test_a_resimulated_recording_is_byte_identical_to_the_campaigns(stored, caps
 
 def test_a_changed_code_path_changes_the_digest_and_record_refuses(stored, monkeypatch, capsys):
     out, runs = stored
-    # MVFF's collision-avoidance offset one part in 10^9 larger: every run of the 7 avoids something.
-    original = builtins.collision_avoidance_offset
-
-    def changed(*args, **kwargs):
-        psi_ca, avoiding = original(*args, **kwargs)
-        return psi_ca * (1.0 + 1e-9), avoiding
-
-    monkeypatch.setattr(builtins, "collision_avoidance_offset", changed)
+    change_the_code(monkeypatch)      # every run of the 7 avoids something
     rid = runs["run_id"].iloc[-1]
     path = mcap_file(out, CAMPAIGN, rid)
     path.unlink()
@@ -65,7 +59,7 @@ def test_a_changed_code_path_changes_the_digest_and_record_refuses(stored, monke
     err = capsys.readouterr().err
     assert f"run {rid}" in err and "trajectory_digest" in err and runs["trajectory_digest"].iloc[-1] in err
     assert not path.exists()
-    monkeypatch.setattr(builtins, "collision_avoidance_offset", original)
+    monkeypatch.undo()
     assert main(["record", str(out), "--run-id", rid]) == 0 and path.is_file()
 
 

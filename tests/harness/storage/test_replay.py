@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-import mvff.navigators.builtins as builtins
 from harness.campaign import CampaignConfig, run_campaign
 from harness.cli import main
 from harness.storage import query
 from harness.storage.replay import oracle_differences
+
+from recording_runs import change_the_code
 
 
 @pytest.fixture(scope="module")
@@ -38,13 +39,7 @@ def test_stored_runs_replay_identically_and_their_steps_can_be_stored_elsewhere(
 
 def test_a_changed_code_path_is_refused(stored, monkeypatch, capsys):
     out, runs = stored
-    original = builtins.collision_avoidance_offset
-
-    def changed(*args, **kwargs):
-        psi_ca, avoiding = original(*args, **kwargs)
-        return psi_ca * (1.0 + 1e-9), avoiding
-
-    monkeypatch.setattr(builtins, "collision_avoidance_offset", changed)
+    change_the_code(monkeypatch)
     rid = runs["run_id"].iloc[-1]
     assert main(["replay", str(out), "--run-id", rid]) == 2
     err = capsys.readouterr().err
