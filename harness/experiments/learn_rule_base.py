@@ -56,6 +56,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import gzip
 import hashlib
 import json
 import resource
@@ -81,7 +82,7 @@ from harness.pipeline import HarnessContext, judge, primary_encounter, simulate_
 from harness.campaign.generate import encounter_kind
 from mvff.errors import InputError
 from mvff.fuzzy import family, load_rule_base
-from mvff.fuzzy.consequents import N_OFFSETS, OFFSET_BOUND_DEG, offset_consequents
+from mvff.fuzzy.consequents import N_OFFSETS, N_OFFSETS_VREL, OFFSET_BOUND_DEG, offset_consequents
 from mvff.fuzzy.stack import RuleBaseStack
 from mvff.scenario import NavigatorKind
 from mvff.sim import SimContext, simulate
@@ -106,9 +107,9 @@ MIN_DIST_NM = 0.5
 
 
 def identified_vector(name: str = START_BASE) -> np.ndarray:
-    """A packaged base with Table 1's consequents (by default `identified`) as a family vector:
-    its trapezoids read back into the family's free numbers (checked: decoding the vector gives
-    the packaged trapezoids)."""
+    """A packaged base (by default `identified`) as a family vector: its trapezoids read back into
+    the family's free numbers (checked: decoding the vector gives the packaged trapezoids, and,
+    for a base with Table 1's consequents, its cells; a learned base's cells are `start_cells`)."""
     rb = load_rule_base(name)
     d, v, th, ph = (p.array for p in rb.collision.inputs)
     tk = rb.track_d.array
@@ -138,9 +139,20 @@ def identified_vector(name: str = START_BASE) -> np.ndarray:
     for a, b in zip(member.collision.inputs + (member.track_d,), rb.collision.inputs + (rb.track_d,)):
         if not np.allclose(a.array, b.array, atol=1e-4):
             raise ValueError(f"the family does not reproduce {name}'s {a.name}: {a.array} vs {b.array}")
-    if not np.array_equal(member.collision.consequents, rb.collision.consequents):
+    if rb.consequents_source == "table1" and not np.array_equal(member.collision.consequents,
+                                                                rb.collision.consequents):
         raise ValueError(f"the family does not reproduce {name}'s consequents")
     return vec
+
+
+def start_cells(name: str | None) -> np.ndarray | None:
+    """The cells learned offsets shift: None (Table 1 under the member's reading) for a start with
+    Table 1's consequents, else the packaged start's own cells (a stage started from a learned
+    base, e.g. stage 3 from `learned-consequents`: its offsets 0 are that base exactly)."""
+    if name is None:
+        return None
+    rb = load_rule_base(name)
+    return None if rb.consequents_source == "table1" else np.array(rb.collision.consequents)
 
 
 def learned_bounds(x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -156,14 +168,23 @@ def full_vector(x0: np.ndarray, z: np.ndarray) -> np.ndarray:
     return x
 
 
-def member_of(x: np.ndarray, offsets, name: str = "candidate"):
-    """The rule base of a family vector x and (None, or the 24 grouped offsets of
-    mvff.fuzzy.consequents) learned consequents. Raises ValueError for unordered terms."""
+def member_of(x: np.ndarray, offsets, name: str = "candidate", cells: np.ndarray | None = None):
+    """The rule base of a family vector x and (None, or the 24 or 60 grouped offsets of
+    mvff.fuzzy.consequents) learned consequents, shifting `cells` (None: Table 1 under x's
+    reading; see start_cells). Raises ValueError for unordered terms."""
     member = family.decode(np.asarray(x, dtype=float), name=name)
+    if cells is not None:
+        cells = np.asarray(cells, dtype=float)
+        member = dataclasses.replace(member, collision=dataclasses.replace(member.collision, consequents=cells),
+                                     consequents_source="learned")
     if offsets is None:
+        if cells is not None:
+            digest = hashlib.sha256(member.hash.encode() + cells.tobytes()).hexdigest()[:16]
+            member = dataclasses.replace(member, hash=digest)
         return member
     cons = offset_consequents(member.collision.consequents, offsets)
-    digest = hashlib.sha256(member.hash.encode() + np.asarray(offsets, dtype=float).tobytes()).hexdigest()[:16]
+    digest = hashlib.sha256(member.hash.encode() + np.asarray(offsets, dtype=float).tobytes()
+                            + (b"" if cells is None else cells.tobytes())).hexdigest()[:16]
     return dataclasses.replace(member, collision=dataclasses.replace(member.collision, consequents=cons),
                                consequents_source="learned", hash=digest)
 
@@ -258,12 +279,15 @@ def learn(args, progress) -> list[dict]:
     training = training_set(args.train_count, tuple(args.train_seeds), args.quick)
     weights = dict(OBJECTIVE_WEIGHTS, **{"goal-reached": args.goal_weight})
     x0 = identified_vector(args.start)
-    off0 = np.zeros(N_OFFSETS)
+    cells = start_cells(args.start)
+    n_off = N_OFFSETS_VREL if args.offset_groups == "d+v_rel" else N_OFFSETS
+    off0 = np.zeros(n_off)
     if args.init_log:
         prior = min((r for r in _read_log(args.init_log)[0] if r["hard"] == 0), key=lambda r: r["f"])
         x0 = np.array(prior["x"], dtype=float)
         if prior.get("offsets") is not None:
-            off0 = np.array(prior["offsets"], dtype=float)
+            off0 = np.zeros(n_off)
+            off0[:len(prior["offsets"])] = prior["offsets"]   # 24 from an earlier stage: the v_rel ones 0
     fixed = off0 if args.init_log and off0.any() else None
     lo, hi, z0 = np.empty(0), np.empty(0), np.empty(0)
     if args.params in ("memberships", "both"):
@@ -271,8 +295,8 @@ def learn(args, progress) -> list[dict]:
         z0 = x0[list(LEARNED)]
     if args.params in ("consequents", "both"):
         # Offsets start at 0 (the start's own Table 1 cells), bounded by two Table 1 steps.
-        lo = np.concatenate([lo, np.full(N_OFFSETS, -OFFSET_BOUND_DEG)])
-        hi = np.concatenate([hi, np.full(N_OFFSETS, OFFSET_BOUND_DEG)])
+        lo = np.concatenate([lo, np.full(n_off, -OFFSET_BOUND_DEG)])
+        hi = np.concatenate([hi, np.full(n_off, OFFSET_BOUND_DEG)])
         z0 = np.concatenate([z0, off0])
     opts = cma.CMAOptions()
     # cma reads seed 0 as "seed from the clock": --seed k is cma's seed k + 1, so every --seed is reproducible.
@@ -289,7 +313,7 @@ def learn(args, progress) -> list[dict]:
         members, ok = [], []
         for i, (x, offsets) in enumerate(xs):
             try:
-                members.append(member_of(x, offsets))
+                members.append(member_of(x, offsets, cells=cells))
                 ok.append(i)
             except ValueError:
                 pass
@@ -306,7 +330,8 @@ def learn(args, progress) -> list[dict]:
                  f"{time.perf_counter() - t0:.0f} s wall, {cpu_s() - c0:.0f} s CPU")
         if generation > 0:
             es.tell(candidates, f.tolist())
-        meta = {"seed": args.seed, "params": args.params, "start": args.start,
+        meta = {"seed": args.seed, "params": args.params, "start": args.start, "offset_groups": args.offset_groups,
+                "cells_from": args.start if cells is not None else None,
                 "init_log": str(args.init_log) if args.init_log else None, "goal_weight": args.goal_weight, "train_seeds": list(args.train_seeds),
                 "train_count": args.train_count,
                 "popsize": args.popsize, "sigma": args.sigma, "generations": generation + 1,
@@ -314,7 +339,7 @@ def learn(args, progress) -> list[dict]:
                 "wall_s": time.perf_counter() - t0, "cpu_s": cpu_s() - c0, "quick": args.quick}
         if args.log:
             write_text_atomic(args.log, "".join(json.dumps(r) + "\n" for r in log))
-            write_text_atomic(args.log.with_suffix(".meta.json"), json.dumps(meta, indent=1))
+            write_text_atomic(meta_path(args.log), json.dumps(meta, indent=1))
         generation += 1
         if generation > args.maxiter or es.stop() and generation > 1 or (
                 args.max_seconds and time.perf_counter() - t0 > args.max_seconds):
@@ -399,6 +424,49 @@ def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list
     return lines + [""]
 
 
+# Bands of the initial relative speed |v_target - v_own| of an encounter's first target, kn.
+V_REL_BANDS_KN = (0.0, 15.0, 25.0, 35.0, float("inf"))
+
+
+def initial_relative_speed_kn(encounter) -> float:
+    """|v_target - v_own| at the start, kn, of the encounter's first target (own speed for a static one)."""
+    t = encounter.targets[0]
+    own = np.array([np.cos(np.radians(encounter.own_heading_deg)), np.sin(np.radians(encounter.own_heading_deg))])
+    if t.static or t.course_deg is None:
+        return float(encounter.own_speed_kn)
+    tgt = np.array([np.cos(np.radians(t.course_deg)), np.sin(np.radians(t.course_deg))]) * t.speed_kn
+    return float(np.hypot(*(tgt - own * encounter.own_speed_kn)))
+
+
+def by_relative_speed(names: list[str], seed: int, count: int, store: Path | None) -> list[str]:
+    """Diagnosis on a TRAINING-side seed: min-passing-distance failures per generated kind and band
+    of the initial relative speed (why the stage-3 offsets add v_rel groups)."""
+    encounters = generate_encounters(count, seed)
+    speed = [initial_relative_speed_kn(e) for e in encounters]
+    per = {}
+    for name in names:
+        config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
+                                out=store, mcap=McapSelection.NONE)
+        per[name] = run_campaign(config, functools.partial(_context, name)).summaries
+    bands = list(zip(V_REL_BANDS_KN[:-1], V_REL_BANDS_KN[1:]))
+    label = [f"{lo:.0f}-{hi:.0f} kn" if hi < float("inf") else f">= {lo:.0f} kn" for lo, hi in bands]
+    lines = [f"min-passing-distance failures per kind and initial relative speed (first target's |v_target - "
+             f"v_own|), seed {seed}, first {count} encounters (training side): failing runs / runs.", "",
+             "| kind | base | " + " | ".join(label) + " |", "|---|---|" + "---|" * len(bands)]
+    kinds = list(dict.fromkeys(s.kind for s in per[names[0]]))
+    for kind in kinds:
+        if kind == "static":
+            continue
+        for name in names:
+            cells = []
+            for lo, hi in bands:
+                runs = [s for s in per[name] if s.kind == kind and lo <= speed[s.index] < hi]
+                bad = sum(not all(v.passed for v in s.oracles if v.name == "min-passing-distance") for s in runs)
+                cells.append(f"{bad} / {len(runs)}" if runs else "")
+            lines.append(f"| {kind} | `{name}` | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def hardest_turn_probe(count: int, store: Path | None) -> list[str]:
     """What no consequent in Table 1's range can add: `learned` with every cell at 90 degrees (the
     hardest starboard turn Table 1 allows, whenever any obstacle is approaching inside the circle,
@@ -453,7 +521,7 @@ def choose(log: list[dict], args) -> tuple[dict | None, list[dict]]:
     pool = [log[0]] + [r for k in stages for r in [q for q in feasible if q.get("stage", 1) == k][:args.validate_top]
                        if r is not log[0]]
     for r in pool:
-        member = member_of(np.array(r["x"]), r.get("offsets"), name="validation")
+        member = member_of(np.array(r["x"]), r.get("offsets"), name="validation", cells=start_cells(r.get("cells_from")))
         r["validation"], _ = out_of_sample(member, args.validate_count, args.store, args.validate_seed)
         r["validation_f"] = objective_value(r["validation"], 0.0)
     return min(pool, key=lambda r: r["validation_f"]), pool
@@ -479,56 +547,104 @@ def better_everywhere(new: dict, old: dict) -> bool:
 
 def _read_log(path: Path) -> tuple[list[dict], dict]:
     """A --log and its meta; every candidate's f re-scored under the current OBJECTIVE_WEIGHTS."""
-    log = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
+    log = [json.loads(line) for line in text.splitlines() if line.strip()]
     if not log:
         raise InputError(str(path), "<lines>", "evaluated candidates", "none")
+    meta = json.loads(meta_path(path).read_text())
     for r in log:
         r["f_logged"], r["f"] = r["f"], objective_value(r["rates"], r["hard"])
-    return log, json.loads(path.with_suffix(".meta.json").read_text())
+        r["cells_from"] = meta.get("cells_from")
+    return log, meta
+
+
+def meta_path(log: Path) -> Path:
+    """learn-3.jsonl (or learn-3.jsonl.gz) -> learn-3.meta.json."""
+    log = Path(log)
+    return (log.with_suffix("") if log.suffix == ".gz" else log).with_suffix(".meta.json")
 
 
 def _what(meta: dict) -> str:
     start = meta.get("start", START_BASE) + (f" (best of {Path(meta['init_log']).name})" if meta.get("init_log") else "")
+    n = N_OFFSETS_VREL if meta.get("offset_groups", "d") == "d+v_rel" else N_OFFSETS
+    groups = (f"{n} grouped consequent offsets of mvff/fuzzy/consequents.py"
+              + (" (the 24 (d_obs, theta) and (d_obs, phi) groups and the 36 (v_rel, theta) and (v_rel, phi) ones)"
+                 if n == N_OFFSETS_VREL else "")
+              + (f", shifting the cells of `{meta['cells_from']}`" if meta.get("cells_from") else ""))
     return {"memberships": f"the 32 collision-avoidance memberships of `{start}` (its consequents kept)",
-            "consequents": f"the {N_OFFSETS} grouped consequent offsets of mvff/fuzzy/consequents.py "
-                           f"(memberships of `{start}` kept)",
-            "both": f"the 32 memberships and the {N_OFFSETS} grouped consequent offsets, from `{start}`"
+            "consequents": f"the {groups} (memberships of `{start}` kept)",
+            "both": f"the 32 memberships and the {groups}, from `{start}`"
             }[meta.get("params", "memberships")]
+
+
+# Stages 1 and 2 (they packaged `learned-consequents`): their logs were not kept, so their commands and
+# figures are those of the report generated from them (docs/rule_base_learning.md at commit 533decb).
+EARLIER_STAGES = (
+    ("python -m harness.experiments.learn_rule_base --seed 0 --params consequents --start learned --goal-weight 0 "
+     "--train-seeds 30001 --train-count 280 --popsize 12 --sigma 0.12 --maxiter 40 --log learn-1.jsonl",
+     "the 24 grouped consequent offsets (memberships of `learned` kept); 280 encounters of seed 30001 plus the "
+     "paper's 12 cases; CMA-ES seed 0, 12 candidates per generation, 41 generations, 481 candidate evaluations, "
+     "140452 simulated runs; 760 CPU s (1483 s wall); in sample: start f = 87.46 (collisions 4.3 %, "
+     "min-passing-distance 60.7 %), best feasible f = 22.15 (collisions 0.7 %, min-passing-distance 87.5 %)."),
+    ("python -m harness.experiments.learn_rule_base --seed 1 --params both --start learned --init-log learn-1.jsonl "
+     "--goal-weight 1000 --train-seeds 30001 30003 --train-count 160 --popsize 14 --sigma 0.05 --maxiter 22 "
+     "--log learn-2.jsonl",
+     "the 32 memberships and the 24 grouped consequent offsets, from the best of stage 1; 160 encounters of each "
+     "of seeds 30001 and 30003 plus the paper's 12 cases; CMA-ES seed 1, 14 candidates per generation, 23 "
+     "generations, 309 candidate evaluations, 102588 simulated runs; 594 CPU s (1086 s wall); in sample: start "
+     "f = 26.59 (collisions 0.3 %, min-passing-distance 88.4 %), best feasible f = 15.52 (collisions 0.3 %, "
+     "min-passing-distance 90.3 %). Its candidate generation 17, chosen on seed 30002 (1000 encounters), is "
+     "`learned-consequents`."),
+)
+EARLIER_COST = (1353.0, 790)   # 760 + 594 CPU s unrounded: 1353
 
 
 def report(args, argv) -> int:
     stages = [_read_log(p) for p in args.from_log]
+    first = args.first_stage
+    if first not in (1, len(EARLIER_STAGES) + 1):
+        raise InputError("learn_rule_base", "--first-stage", f"1, or {len(EARLIER_STAGES) + 1} (after the "
+                         f"{len(EARLIER_STAGES)} stages whose logs were not kept)", first)
     for k, (log, _) in enumerate(stages):
         for r in log:
-            r["stage"] = k + 1
+            r["stage"] = first + k
     log = [r for stage, _ in stages for r in stage]
     metas = [m for _, m in stages]
     start = log[0]
     chosen, pool = choose(log, args)
-    meta = metas[chosen["stage"] - 1] if chosen else metas[0]
+    meta = metas[chosen["stage"] - first] if chosen else metas[0]
     params, what = meta.get("params", "memberships"), _what(meta)
     shown = " ".join(Path(a).name if "/" in a else a for a in argv)
     lines = ["# Learning the rule base from generated encounters (issue 30)", "",
              common_stamp(f"python -m harness.experiments.learn_rule_base {shown}"), "",
              "Reproduce the learning from its seed (one CMA-ES run per stage; a later stage starts from the best "
-             "feasible candidate of the earlier one's log):", "", "```"]
+             "feasible candidate of the earlier one's log, or from the base an earlier stage packaged):", "", "```"]
+    if first > 1:
+        lines += [cmd for cmd, _ in EARLIER_STAGES]
     for k, m in enumerate(metas):
         lines.append(f"python -m harness.experiments.learn_rule_base --seed {m['seed']} --params "
                      f"{m.get('params', 'memberships')} --start {m.get('start', START_BASE)}"
-                     + (f" --init-log learn-{k}.jsonl" if m.get("init_log") else "")
+                     + (f" --offset-groups {m['offset_groups']}" if m.get("offset_groups", "d") != "d" else "")
+                     + (f" --init-log learn-{first + k - 1}.jsonl" if m.get("init_log") else "")
                      # A log without goal_weight predates the goal term: it ran with none.
                      + f" --goal-weight {m.get('goal_weight', 0):g}"
                      + f" --train-seeds {' '.join(map(str, m['train_seeds']))} --train-count {m['train_count']} "
                      f"--popsize {m['popsize']} --sigma {m['sigma']} --maxiter {m['generations'] - 1} "
-                     f"--log learn-{k + 1}.jsonl")
+                     f"--log learn-{first + k}.jsonl")
     lines += ["```", "",
               "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
               "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`. The earlier `learned` "
               "base (memberships only, from `identified`, Table 1 kept) is measured below beside the new one.", "",
               "## Training budget and cost", ""]
+    if first > 1:
+        lines += [f"Stages 1 to {first - 1} packaged `learned-consequents`; their logs were not kept (they were "
+                  "written outside the repository), so their figures below are those of the report generated from "
+                  "them at commit 533decb, not re-read here, and their candidates are not in the choice below.", ""]
+        for k, (_, text) in enumerate(EARLIER_STAGES):
+            lines += [f"Stage {k + 1}: {text}", ""]
     for k, (stage, m) in enumerate(stages):
         feasible = [r for r in stage if r["hard"] == 0]
-        lines += [f"Stage {k + 1}: {_what(m)}.", "",
+        lines += [f"Stage {first + k}: {_what(m)}.", "",
                   f"- training set: {m['train_count']} encounters of campaign seed(s) {m['train_seeds']} "
                   f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
                   f"paper's {len(ident.CASES)} cases as hard constraints;",
@@ -540,8 +656,10 @@ def report(args, argv) -> int:
                   f"- training figures (in sample): start f = {stage[0]['f']:.2f} ({_fmt(stage[0]['rates'])}); best "
                   f"feasible f = {min(r['f'] for r in feasible):.2f}"
                   + (f" ({_fmt(min(feasible, key=lambda r: r['f'])['rates'])})." if feasible else "."), ""]
-    lines += [f"Total: {sum(m['cpu_s'] for m in metas):.0f} CPU s, {sum(m['evaluations'] for m in metas)} candidate "
-              "evaluations.", ""]
+    earlier_cpu, earlier_evals = (EARLIER_COST if first > 1 else (0.0, 0))
+    lines += [f"Total: {earlier_cpu + sum(m['cpu_s'] for m in metas):.0f} CPU s, "
+              f"{earlier_evals + sum(m['evaluations'] for m in metas)} candidate evaluations"
+              + (f" (stages 1 to {first - 1}: {earlier_cpu:.0f} CPU s, {earlier_evals})" if first > 1 else "") + ".", ""]
     if pool:
         lines += [f"Choice on a held-out TRAINING-side seed ({args.validate_seed}, its first {args.validate_count} "
                   f"encounters; never seed 0): the start and the {args.validate_top} best feasible candidates by "
@@ -556,7 +674,8 @@ def report(args, argv) -> int:
     names = list(args.bases)
     paper = {name: paper_check(name) for name in names}
     if chosen is not None and args.write:
-        member = member_of(np.array(chosen["x"]), chosen.get("offsets"), name=args.write)
+        member = member_of(np.array(chosen["x"]), chosen.get("offsets"), name=args.write,
+                           cells=start_cells(chosen.get("cells_from")))
         target = ROOT / "mvff" / "data" / "rule_bases" / args.write
         header = (f"python -m harness.experiments.learn_rule_base (seed {meta['seed']}, --params {params}, stage "
                   f"{chosen['stage']})\nLearned on generated encounters (seeds {meta['train_seeds']}): {what}.\n"
@@ -605,6 +724,8 @@ def report(args, argv) -> int:
     if args.validate_count:
         lines += ["## Where the collisions are (training-side diagnosis)", "",
                   *by_kind(names, args.validate_seed, args.validate_count, args.store)]
+        if args.speed_bands:
+            lines += by_relative_speed(args.speed_bands, args.validate_seed, args.validate_count, args.store)
     if args.probe and args.oos_count:
         lines += hardest_turn_probe(args.oos_count, args.store)
     lines += _decision(names, results, paper, args.oos_count)
@@ -692,6 +813,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--popsize", type=int, default=14)
     parser.add_argument("--sigma", type=float, default=0.08, help="initial step, as a fraction of each bound range")
     parser.add_argument("--maxiter", type=int, default=30)
+    parser.add_argument("--offset-groups", choices=("d", "d+v_rel"), default="d",
+                        help="consequent offsets: the 24 (d_obs, theta) and (d_obs, phi) groups, or those and the "
+                             "36 (v_rel, theta) and (v_rel, phi) groups (60; mvff/fuzzy/consequents.py)")
     parser.add_argument("--max-seconds", type=float, default=0.0, help="stop after this wall time (0: none)")
     parser.add_argument("--per-batch", type=int, default=4, help="candidates per simulator batch")
     parser.add_argument("--log", type=Path, help="every evaluated candidate as JSON lines (+ .meta.json)")
@@ -699,6 +823,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="choose from previous --log files (stages) instead of optimising")
     parser.add_argument("--init-log", type=Path,
                         help="start from the best feasible candidate of this --log (a second stage)")
+    parser.add_argument("--first-stage", type=int, default=1,
+                        help=f"number of the first --from-log stage: 1, or {len(EARLIER_STAGES) + 1} to follow the "
+                             "earlier stages whose logs were not kept (their commands and figures are quoted)")
     parser.add_argument("--write", metavar="NAME", help="package the chosen member as rule base NAME")
     parser.add_argument("--report", type=Path, help="write the markdown report here")
     parser.add_argument("--bases", nargs="+", default=[START_BASE, "learned", "ruspini"],
@@ -708,6 +835,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--validate-count", type=int, default=0, help="its encounters (0: choose by training f)")
     parser.add_argument("--validate-top", type=int, default=5)
     parser.add_argument("--store", type=Path, help="store campaign runs here; a rerun resumes from them")
+    parser.add_argument("--speed-bands", nargs="*", default=[],
+                        help="bases broken down by kind and initial relative speed on the validation seed")
     parser.add_argument("--probe", action="store_true", help="also measure the every-cell-90-degrees probe")
     parser.add_argument("--oos-count", type=int, default=1000,
                         help="encounters of the nightly seed-0 campaign measured out of sample (0: none)")

@@ -116,3 +116,61 @@ def test_a_voyage_that_never_arrives_costs_like_a_collision_unless_its_weight_is
     stuck = dict(base, **{"goal-reached": 0.99})
     assert learn.objective_value(stuck, 0) == pytest.approx(learn.objective_value(dict(base, collision=0.01), 0))
     assert learn.objective_value(stuck, 0, dict(learn.OBJECTIVE_WEIGHTS, **{"goal-reached": 0.0})) == 0
+
+
+def test_the_v_rel_groups_move_one_relative_speed_and_zero_is_the_start():
+    from mvff.fuzzy.consequents import N_OFFSETS_VREL, offset_consequents
+    table = load_rule_base("learned-consequents").collision.consequents
+    assert N_OFFSETS_VREL == 60
+    assert np.array_equal(offset_consequents(table, np.zeros(N_OFFSETS_VREL)), table)
+    z = np.zeros(N_OFFSETS_VREL)
+    z[24 + 7 * 0 + 2] = 10.0       # (v_rel S, theta LF)
+    diff = offset_consequents(table, z) - table
+    assert not diff[:, 1:].any() and not diff[:, :, [0, 1, 3, 4, 5, 6]].any()
+    assert (diff[:, 0, 2] >= 0).all() and diff[:, 0, 2].any()
+    z = np.zeros(N_OFFSETS_VREL)
+    z[45 + 5 * 2 + 4] = -10.0      # (v_rel B, phi RB)
+    diff = offset_consequents(table, z) - table
+    assert not diff[:, :2].any() and (diff[:, 2, :, 4] <= 0).all() and diff[:, 2, :, 4].any()
+    with pytest.raises(ValueError, match="24 or 60"):
+        offset_consequents(table, np.zeros(30))
+
+
+def test_a_stage_started_from_a_learned_base_shifts_its_cells():
+    # Stage 3 starts from `learned-consequents`: its memberships read back, its cells the ones shifted.
+    from mvff.fuzzy.consequents import N_OFFSETS_VREL
+    packaged = load_rule_base("learned-consequents")
+    x, cells = learn.identified_vector("learned-consequents"), learn.start_cells("learned-consequents")
+    assert learn.start_cells("learned") is None       # Table 1's consequents: the family's own cells
+    same = learn.member_of(x, np.zeros(N_OFFSETS_VREL), cells=cells)
+    assert np.array_equal(same.collision.consequents, packaged.collision.consequents)
+    for a, b in zip(same.collision.inputs, packaged.collision.inputs):
+        assert np.allclose(a.array, b.array, atol=1e-4), a.name
+    assert same.consequents_source == "learned"
+
+
+def test_quick_learning_from_a_learned_base_logs_60_offsets_and_reports_from_a_gzipped_log(tmp_path, capsys):
+    import gzip
+    from mvff.fuzzy.consequents import N_OFFSETS_VREL
+    log = tmp_path / "learn-3.jsonl"
+    assert learn.main(["--quick", "--params", "consequents", "--start", "learned-consequents",
+                       "--offset-groups", "d+v_rel", "--log", str(log)]) == 0
+    capsys.readouterr()
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    meta = json.loads((tmp_path / "learn-3.meta.json").read_text())
+    assert all(len(r["offsets"]) == N_OFFSETS_VREL for r in rows)
+    assert meta["cells_from"] == "learned-consequents" and meta["offset_groups"] == "d+v_rel"
+    packed = tmp_path / "learn-3.jsonl.gz"
+    packed.write_bytes(gzip.compress(log.read_bytes()))
+    log.unlink()
+    read, read_meta = learn._read_log(packed)
+    assert len(read) == len(rows) and read_meta == meta and read[0]["cells_from"] == "learned-consequents"
+    report = tmp_path / "report.md"
+    assert learn.main(["--quick", "--from-log", str(packed), "--first-stage", "3", "--oos-count", "0",
+                       "--bases", "identified", "--report", str(report)]) == 0
+    text = report.read_text()
+    assert "Stage 3: the 60 grouped consequent offsets" in text and "shifting the cells of `learned-consequents`" in text
+    assert "--offset-groups d+v_rel" in text and "--log learn-3.jsonl" in text
+    assert text.count("python -m harness.experiments.learn_rule_base --seed") == 3   # stages 1 and 2 quoted
+    with pytest.raises(InputError, match="first-stage"):
+        learn.main(["--from-log", str(packed), "--first-stage", "2", "--oos-count", "0"])
