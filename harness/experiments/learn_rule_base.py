@@ -14,6 +14,9 @@ What is learned (--params):
   (one per (d_obs, theta) and per (d_obs, phi) pair; its docstring says why not 210 free cells),
   the memberships of --start kept (this made `learned-consequents`, from `learned`);
 - `both`: the two together (56 numbers).
+`--offset-groups d+v_rel` adds the 36 (v_rel, theta) and (v_rel, phi) offsets (60 in all; see
+mvff/fuzzy/consequents.py); `--start` may name a base with learned consequents, whose cells the
+offsets then shift (offsets 0 are that base: stage 3 started from `learned-consequents` so).
 Held fixed: the discrete reading of Table 1, the phi convention, the t-norm, the v_rel reading,
 and the track-keeping partition (so the no-avoidance counterfactual of every encounter, steered
 by track keeping, is the same for every candidate and is simulated once).
@@ -577,6 +580,27 @@ def _what(meta: dict) -> str:
             }[meta.get("params", "memberships")]
 
 
+# Why stage 3 adds the v_rel groups: the diagnosis made before it (training seeds only).
+STAGE3_WHY = [
+    "Why stage 3 adds v_rel groups. Before it, `learned-consequents` was run on 2,000 encounters of each of the "
+    "training seeds 30001, 30003 and 30004 (6,000 runs; never seed 0, never the ci campaign): min-passing-distance "
+    "failed in 689 runs (11.5 %) and 64 collided (1.07 %). The failures were not spread evenly: crossing-stand-on "
+    "290 of 858 (34 %, 40 collisions), crossing-give-way 137 (16 %, 12 collisions), multi 133 (16 %, 12 "
+    "collisions), overtaking-give-way 100 (12 %), head-on 29 (3 %), overtaking-stand-on and static none. Within "
+    "the kinds they split by the relative speed: crossing-stand-on failed in 61 % of its runs at 10-15 kn and "
+    "21-27 % above 25 kn (the target converging from the port bow at 45-90 degrees of relative course, passing "
+    "astern of own ship without action: a starboard turn brings own ship toward its course, the relative speed "
+    "falls further and the close quarters last); crossing-give-way failed in 7 % at 10-15 kn and 34 % at 30-40 kn; "
+    "overtaking-give-way only below 10 kn, head-on only above 30 kn. The 24 groups of stages 1 and 2 shift a "
+    "cell by its (d_obs, theta) and (d_obs, phi) only, so a learned turn could follow the relative speed only "
+    "through Table 1's own columns; the (v_rel, theta) and (v_rel, phi) groups give it that freedom. They are "
+    "consequents, which the paper gives as Table 1 and the issue asks to learn; nothing the paper fixes is "
+    "added: the 4 nm circle (the paper's r), acting only inside it and only while the obstacle approaches "
+    "(Section 4's rule 3), the largest turn of several obstacles, starboard-only turns (Table 1's 0 to 90 "
+    "degrees) and the absence of roles (the stand-on vessel turns like the give-way one) all stay. The same "
+    "breakdown, for the bases before and after stage 3, on the validation seed:", ""]
+
+
 # Stages 1 and 2 (they packaged `learned-consequents`): their logs were not kept, so their commands and
 # figures are those of the report generated from them (docs/rule_base_learning.md at commit 533decb).
 EARLIER_STAGES = (
@@ -645,7 +669,8 @@ def report(args, argv) -> int:
     for k, (stage, m) in enumerate(stages):
         feasible = [r for r in stage if r["hard"] == 0]
         lines += [f"Stage {first + k}: {_what(m)}.", "",
-                  f"- training set: {m['train_count']} encounters of campaign seed(s) {m['train_seeds']} "
+                  f"- training set: {m['train_count']} encounters of each campaign seed of {m['train_seeds']} "
+                  f"({m['train_count'] * len(m['train_seeds'])} in all) "
                   f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
                   f"paper's {len(ident.CASES)} cases as hard constraints;",
                   f"- CMA-ES, seed {m['seed']}, {m['popsize']} candidates per generation, {m['generations']} "
@@ -711,21 +736,34 @@ def report(args, argv) -> int:
     if args.oos_count:
         sets.append((f"nightly campaign, seed 0, its first {args.oos_count} encounters", "nightly",
                      lambda n: out_of_sample(n, args.oos_count, args.store)))
+    if args.fresh_seed is not None and args.oos_count:
+        tuned = {args.validate_seed, *(s for m in metas for s in m["train_seeds"]), *(
+            s for s in (30_001, 30_002, 30_003) if first > 1)}       # stages 1-2 trained and chose on these
+        if args.fresh_seed in tuned | set(OUT_OF_SAMPLE_SEEDS):
+            raise InputError("learn_rule_base", "--fresh-seed", f"a seed nothing was tuned or measured on (not "
+                             f"{sorted(tuned | set(OUT_OF_SAMPLE_SEEDS))})", args.fresh_seed)
+        sets.append((f"a fresh seed, {args.fresh_seed}, its first {args.oos_count} encounters (no stage trained, "
+                     "chose or was diagnosed on it)", "fresh",
+                     lambda n: out_of_sample(n, args.oos_count, args.store, args.fresh_seed)))
     sets.append(("the trafficgen fixtures (tests/data/trafficgen, 8 situations)", "trafficgen", trafficgen_rates))
+    # The fresh seed measures the default, the chosen stage's start and the written base (cost).
+    fresh = [n for n in names if n in (START_BASE, meta.get("cells_from"), args.write)]
     for title, key, measure in sets:
         lines += [f"## Out of sample: {title}", "", *head]
         measured = {}
-        for name in names:
+        shown_names = fresh if key == "fresh" else names
+        for name in shown_names:
             r, cpu = measure(name)
             measured[name] = r
             lines.append(_rates_row(name, load_rule_base(name).rule_count, r, cpu))
         results[key] = measured
-        lines += _oracle_table(names, measured)
+        lines += _oracle_table(shown_names, measured)
     if args.validate_count:
         lines += ["## Where the collisions are (training-side diagnosis)", "",
                   *by_kind(names, args.validate_seed, args.validate_count, args.store)]
         if args.speed_bands:
-            lines += by_relative_speed(args.speed_bands, args.validate_seed, args.validate_count, args.store)
+            lines += [*STAGE3_WHY, *by_relative_speed(args.speed_bands, args.validate_seed, args.validate_count,
+                                                     args.store)]
     if args.probe and args.oos_count:
         lines += hardest_turn_probe(args.oos_count, args.store)
     lines += _decision(names, results, paper, args.oos_count)
@@ -751,18 +789,29 @@ def _decision(names, results, paper, oos_count) -> list[str]:
     for name in names:
         if name == START_BASE or name == "ruspini":
             continue
-        n, i = results["nightly"][name], results["nightly"][START_BASE]
+        out += _targets(name, results, paper)
+    return out + [""]
+
+
+def _targets(name, results, paper) -> list[str]:
+    out = []
+    for key in ("nightly", "fresh"):
+        if key not in results or name not in results[key]:
+            continue
+        n, i = results[key][name], results[key][START_BASE]
         wins = (better_everywhere(n, i) and better_everywhere(results["ci"][name], results["ci"][START_BASE])
                 and paper[name][0] == 12)
         worse = [k for k in HEADLINE if (n[k] > i[k] if k == "collision" else n[k] < i[k])]
-        out.append(f"- `{name}`: {'better on every headline figure' if wins else 'not better everywhere'}"
-                   + (f" (nightly worse on: {', '.join(worse)})" if worse else "") + "; targets on the nightly: "
+        where = "the nightly" if key == "nightly" else "the fresh seed"
+        out.append(f"- `{name}`: {'better' if wins else 'not better'} on every headline figure ({where} and the ci "
+                   "campaign)"
+                   + (f" ({where} worse on: {', '.join(worse)})" if worse else "") + f"; targets on {where}: "
                    f"collisions {n['collision'] * 100:.2f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
                    f"min-passing-distance {n['min-passing-distance'] * 100:.1f} % (target >= 90 %: "
                    f"{'met' if n['min-passing-distance'] >= 0.9 else 'not met'}), every oracle {n['all'] * 100:.1f} % "
                    f"against `{START_BASE}`'s {i['all'] * 100:.1f} % ({'met' if n['all'] >= i['all'] else 'not met'}), "
                    f"paper cases {paper[name][0]}/12.")
-    return out + [""]
+    return out
 
 
 def _fmt(r: dict) -> str:
@@ -823,6 +872,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="choose from previous --log files (stages) instead of optimising")
     parser.add_argument("--init-log", type=Path,
                         help="start from the best feasible candidate of this --log (a second stage)")
+    parser.add_argument("--fresh-seed", type=int,
+                        help="also measure the first --oos-count encounters of this seed (one nothing was tuned on)")
     parser.add_argument("--first-stage", type=int, default=1,
                         help=f"number of the first --from-log stage: 1, or {len(EARLIER_STAGES) + 1} to follow the "
                              "earlier stages whose logs were not kept (their commands and figures are quoted)")
