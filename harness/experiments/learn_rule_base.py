@@ -749,7 +749,14 @@ def report(args, argv) -> int:
     # The fresh seed measures the default, the chosen stage's start and the written base (cost).
     fresh = [n for n in names if n in (START_BASE, meta.get("cells_from"), args.write)]
     for title, key, measure in sets:
-        lines += [f"## Out of sample: {title}", "", *head]
+        lines += [f"## Out of sample: {title}", ""]
+        if key == "nightly" and first > 1:
+            lines += ["This is the learning's second look at the nightly seed 0: the first was the report of "
+                      "stages 1 and 2 (`learned-consequents` missing both targets there), which is why a stage 3 "
+                      "was run; stage 3 trained, chose and was diagnosed on training-side seeds only, and its "
+                      "choice was fixed and packaged before this table was measured. The fresh seed below is "
+                      "the first look at its encounters.", ""]
+        lines += head
         measured = {}
         shown_names = fresh if key == "fresh" else names
         for name in shown_names:
@@ -843,8 +850,9 @@ _LIMITS = ["## What the method cannot do", "",
            "in the per-oracle tables), and switching re-baselines the regression fixtures "
            "(scenarios/regressions/*.expected.json) and every page measured under the default; the switch is "
            "one line (DEFAULT_RULE_BASE in mvff/fuzzy/rulebase.py), left to a separate change.",
-           "- Learning budget: one CMA-ES run per parametrisation, on one training seed; the 210 cells are learned "
-           "through 24 grouped offsets, not one by one.", ""]
+           "- Learning budget: one CMA-ES run per stage, on 280 to 600 training encounters; the 210 cells are "
+           "learned through grouped offsets (24 in stages 1 and 2, 60 in stage 3), not one by one, and stage 3 "
+           "kept the memberships of `learned-consequents`.", ""]
 
 
 def main(argv: list[str] | None = None) -> int:
