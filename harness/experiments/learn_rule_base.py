@@ -655,7 +655,14 @@ def report(args, argv) -> int:
                      + f" --train-seeds {' '.join(map(str, m['train_seeds']))} --train-count {m['train_count']} "
                      f"--popsize {m['popsize']} --sigma {m['sigma']} --maxiter {m['generations'] - 1} "
                      f"--log learn-{first + k}.jsonl")
-    lines += ["```", "",
+    kept = []
+    for k, path in enumerate(args.from_log):
+        try:
+            kept.append(f"stage {first + k}: `{Path(path).resolve().relative_to(ROOT)}`")
+        except ValueError:
+            pass          # a log outside the repository: not named
+    lines += ["```", "", *([f"Logs kept in the repository (every evaluated candidate, its figures and the meta "
+                            f"of its run; `--from-log` reads them): {', '.join(kept)}.", ""] if kept else []),
               "Method, objective weights, hard constraints and the optimiser's justification: the docstrings of "
               "`harness/experiments/learn_rule_base.py` and `mvff/fuzzy/consequents.py`. The earlier `learned` "
               "base (memberships only, from `identified`, Table 1 kept) is measured below beside the new one.", "",
