@@ -174,3 +174,20 @@ def test_quick_learning_from_a_learned_base_logs_60_offsets_and_reports_from_a_g
     assert text.count("python -m harness.experiments.learn_rule_base --seed") == 3   # stages 1 and 2 quoted
     with pytest.raises(InputError, match="first-stage"):
         learn.main(["--from-log", str(packed), "--first-stage", "2", "--oos-count", "0"])
+
+
+def test_learned_3_is_a_candidate_of_the_kept_stage_3_log():
+    # The committed log reproduces the packaged base: one of its candidates decodes to learned-3's cells.
+    from pathlib import Path
+    log, meta = learn._read_log(Path(learn.ROOT) / "docs" / "data" / "learn-3.jsonl.gz")
+    assert meta["cells_from"] == "learned-consequents" and meta["offset_groups"] == "d+v_rel"
+    assert not set(meta["train_seeds"]) & {0, learn.VALIDATE_SEED}
+    packaged = load_rule_base("learned-3")
+    cells = learn.start_cells(meta["cells_from"])
+    hits = [r for r in log if r["hard"] == 0 and np.array_equal(
+        learn.member_of(np.array(r["x"]), r["offsets"], cells=cells).collision.consequents,
+        packaged.collision.consequents)]
+    assert hits, "no logged candidate gives learned-3's cells"
+    member = learn.member_of(np.array(hits[0]["x"]), hits[0]["offsets"], cells=cells)
+    for a, b in zip(member.collision.inputs, packaged.collision.inputs):
+        assert np.allclose(a.array, b.array, atol=1e-4), a.name
