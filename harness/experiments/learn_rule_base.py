@@ -668,7 +668,7 @@ def report(args, argv) -> int:
               "base (memberships only, from `identified`, Table 1 kept) is measured below beside the new one.", "",
               "## Training budget and cost", ""]
     if first > 1:
-        lines += [f"Stages 1 to {first - 1} packaged `learned-consequents`; their logs were not kept (they were "
+        lines += [f"Stages {' and '.join(map(str, range(1, first)))} packaged `learned-consequents`; their logs were not kept (they were "
                   "written outside the repository), so their figures below are those of the report generated from "
                   "them at commit 533decb, not re-read here, and their candidates are not in the choice below.", ""]
         for k, (_, text) in enumerate(EARLIER_STAGES):
@@ -677,8 +677,8 @@ def report(args, argv) -> int:
         feasible = [r for r in stage if r["hard"] == 0]
         lines += [f"Stage {first + k}: {_what(m)}.", "",
                   f"- training set: {m['train_count']} encounters of each campaign seed of {m['train_seeds']} "
-                  f"({m['train_count'] * len(m['train_seeds'])} in all) "
-                  f"(every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
+                  f"({m['train_count'] * len(m['train_seeds'])} in all; "
+                  f"every kind; disjoint from the ci and nightly seed {sorted(set(OUT_OF_SAMPLE_SEEDS))}), plus the "
                   f"paper's {len(ident.CASES)} cases as hard constraints;",
                   f"- CMA-ES, seed {m['seed']}, {m['popsize']} candidates per generation, {m['generations']} "
                   f"generations including generation 0 (the start alone); {m['evaluations']} candidate "
@@ -691,7 +691,7 @@ def report(args, argv) -> int:
     earlier_cpu, earlier_evals = (EARLIER_COST if first > 1 else (0.0, 0))
     lines += [f"Total: {earlier_cpu + sum(m['cpu_s'] for m in metas):.0f} CPU s, "
               f"{earlier_evals + sum(m['evaluations'] for m in metas)} candidate evaluations"
-              + (f" (stages 1 to {first - 1}: {earlier_cpu:.0f} CPU s, {earlier_evals})" if first > 1 else "") + ".", ""]
+              + (f" (stages {' and '.join(map(str, range(1, first)))}: {earlier_cpu:.0f} CPU s, {earlier_evals})" if first > 1 else "") + ".", ""]
     if pool:
         lines += [f"Choice on a held-out TRAINING-side seed ({args.validate_seed}, its first {args.validate_count} "
                   f"encounters; never seed 0): the start and the {args.validate_top} best feasible candidates by "
@@ -780,7 +780,7 @@ def report(args, argv) -> int:
                                                      args.store)]
     if args.probe and args.oos_count:
         lines += hardest_turn_probe(args.oos_count, args.store)
-    lines += _decision(names, results, paper, args.oos_count)
+    lines += _decision(names, results, paper, args.oos_count, args.write)
     nightly = ("" if args.oos_count >= 10_000 else
                f"The nightly 10,000 (seed 0) is measured on its first {args.oos_count} encounters only. ")
     lines += [line.replace("{nightly}", nightly) for line in _LIMITS]
@@ -791,7 +791,7 @@ def report(args, argv) -> int:
     return status
 
 
-def _decision(names, results, paper, oos_count) -> list[str]:
+def _decision(names, results, paper, oos_count, best: str | None = None) -> list[str]:
     """The default-change rule applied to the measured figures, and the issue's targets."""
     if "nightly" not in results or START_BASE not in names:
         return []
@@ -804,6 +804,19 @@ def _decision(names, results, paper, oos_count) -> list[str]:
         if name == START_BASE or name == "ruspini":
             continue
         out += _targets(name, results, paper)
+    if best and best in results["nightly"]:
+        b = results["nightly"][best]
+        for name in names:
+            if name == best or load_rule_base(name).rule_count > 100:
+                continue
+            n = results["nightly"][name]
+            rel = {k: (n[k] - b[k]) / b[k] if b[k] else float("inf") for k in HEADLINE}
+            ok = all(abs(v) <= 0.10 for v in rel.values())
+            out.append(f"- streamlined target: `{name}` ({load_rule_base(name).rule_count} rules) against `{best}` on "
+                       "the nightly, relative differences: " + ", ".join(
+                           f"{'every oracle' if k == 'all' else k} {n[k] * 100:.2f} vs {b[k] * 100:.2f} % "
+                           f"({rel[k] * 100:+.1f} %)" for k in HEADLINE)
+                       + f": {'within' if ok else 'not within'} 10 % on every headline figure.")
     return out + [""]
 
 
@@ -818,8 +831,7 @@ def _targets(name, results, paper) -> list[str]:
         worse = [k for k in HEADLINE if (n[k] > i[k] if k == "collision" else n[k] < i[k])]
         where = "the nightly" if key == "nightly" else "the fresh seed"
         out.append(f"- `{name}`: {'better' if wins else 'not better'} on every headline figure ({where} and the ci "
-                   "campaign)"
-                   + (f" ({where} worse on: {', '.join(worse)})" if worse else "") + f"; targets on {where}: "
+                   "campaign" + (f"; {where} worse on: {', '.join(worse)}" if worse else "") + f"); targets on {where}: "
                    f"collisions {n['collision'] * 100:.2f} % (target < 1 %: {'met' if n['collision'] < 0.01 else 'not met'}), "
                    f"min-passing-distance {n['min-passing-distance'] * 100:.1f} % (target >= 90 %: "
                    f"{'met' if n['min-passing-distance'] >= 0.9 else 'not met'}), every oracle {n['all'] * 100:.1f} % "
