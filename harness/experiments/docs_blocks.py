@@ -46,6 +46,7 @@ GENERATORS = {
     "performance-targets": "benchmarks.docs_targets",
     "benchmarks": "benchmarks.docs_page",
     "rule-base-tables": "harness.experiments.rule_base_tables",
+    "rule-base-summary": "harness.experiments.rule_base_summary",
     # Measures stored nights given as arguments (NEEDS): skipped by `make docs`, which says so.
     "night-storage": "harness.experiments.night_storage",
     # Measures a stored night's report page (NEEDS): skipped by `make docs`, which says so.
@@ -64,6 +65,7 @@ QUICK = {
     "performance-targets": ("--quick",),
     "benchmarks": ("--quick",),
     "rule-base-tables": ("--count", "300"),
+    "rule-base-summary": ("--count", "300"),
     "recording-cost": ("--count", "10", "--rounds", "1"),
     "recording-then-now": ("--count", "60", "--rounds", "1"),
     "recording-budget": ("--count", "1000", "--sample", "5"),
