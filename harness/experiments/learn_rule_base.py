@@ -380,13 +380,19 @@ def out_of_sample(base, count: int | None, store: Path | None = None, seed: int 
     """Rates on the ci campaign (count None) or the first `count` encounters of `seed` (0: out of
     sample), and the CPU s. With `store`, runs are stored there (run ids carry the rule base's
     content hash) and a rerun resumes from them instead of simulating again."""
+    c0 = cpu_s()
+    summaries = campaign_summaries(base, count, seed, store)
+    return run_rates(summaries), cpu_s() - c0
+
+
+def campaign_summaries(base, count: int | None, seed: int, store: Path | None) -> list[RunSummary]:
+    """MVFF under `base` on the ci campaign (count None) or the first `count` encounters of `seed`,
+    one worker, stored in `store` when given (a rerun resumes from it)."""
     # No recordings: they re-simulate a run from its stored rule base name, which an in-memory
     # candidate does not have (and the runs table is all these figures need).
     config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
                             out=store, mcap=McapSelection.NONE)
-    c0 = cpu_s()
-    result = run_campaign(config, functools.partial(_context, base))
-    return run_rates(list(result.summaries)), cpu_s() - c0
+    return list(run_campaign(config, functools.partial(_context, base)).summaries)
 
 
 def stamp() -> str:
@@ -407,11 +413,7 @@ def _rates_row(name: str, rules: int, r: dict, cpu: float) -> str:
 def by_kind(names: list[str], seed: int, count: int, store: Path | None) -> list[str]:
     """Diagnosis on a TRAINING-side seed: collisions, min-passing-distance and stand-on-course per
     generated kind, per base (which encounters a rule base changes, and which it does not)."""
-    per = {}
-    for name in names:
-        config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
-                                out=store, mcap=McapSelection.NONE)
-        per[name] = run_campaign(config, functools.partial(_context, name)).summaries
+    per = {name: campaign_summaries(name, count, seed, store) for name in names}
     kinds = list(dict.fromkeys(s.kind for s in per[names[0]]))
     lines = [f"Diagnosis on the training-side seed {seed} (first {count} encounters; not out of sample): "
              "collisions / min-passing-distance passing / stand-on-course passing, per generated kind.", "",
@@ -446,11 +448,7 @@ def by_relative_speed(names: list[str], seed: int, count: int, store: Path | Non
     of the initial relative speed (why the stage-3 offsets add v_rel groups)."""
     encounters = generate_encounters(count, seed)
     speed = [initial_relative_speed_kn(e) for e in encounters]
-    per = {}
-    for name in names:
-        config = CampaignConfig(profile="ci", count=count, seed=seed, navigators=(NavigatorKind.MVFF,), workers=1,
-                                out=store, mcap=McapSelection.NONE)
-        per[name] = run_campaign(config, functools.partial(_context, name)).summaries
+    per = {name: campaign_summaries(name, count, seed, store) for name in names}
     bands = list(zip(V_REL_BANDS_KN[:-1], V_REL_BANDS_KN[1:]))
     label = [f"{lo:.0f}-{hi:.0f} kn" if hi < float("inf") else f">= {lo:.0f} kn" for lo, hi in bands]
     lines = [f"min-passing-distance failures per kind and initial relative speed (first target's |v_target - "
