@@ -140,7 +140,8 @@ def _witness(args, config, result, ctx_factory) -> None:
     if args.out is not None:
         from harness.witness.store import label_stored, replay_path
 
-        labels, skipped = label_stored(args.out, args.witness, sample, campaign=result.name)
+        labels, skipped = label_stored(args.out, args.witness, sample, campaign=result.name,
+                                       workers=config.n_workers)
         replay = lambda lab: args.out / replay_path(lab.campaign, lab.witness.scenario_id)  # noqa: E731
     else:
         from harness.witness.label import label_failures, sample_failures
@@ -149,7 +150,7 @@ def _witness(args, config, result, ctx_factory) -> None:
         import dataclasses
 
         ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
-        labels = label_failures(runs, ctx, not_applicable=config.not_applicable)
+        labels = label_failures(runs, ctx, not_applicable=config.not_applicable, workers=config.n_workers)
         skipped, replay = 0, None
     for line in summary_lines(labels, replay):
         print(line, file=sys.stderr)

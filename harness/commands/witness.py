@@ -26,6 +26,9 @@ def register(sub) -> None:
     p.add_argument("--sample", type=int, metavar="K",
                    help="with --campaign: label at most K failed runs per navigator (default: all)")
     p.add_argument("--all-runs", action="store_true", help="with --campaign: label passing runs too")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="search the encounters in N worker processes (default: as mvff campaign; "
+                        "the same labels for any N)")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="write each FILE's witness (or closest candidate) as DIR/<scenario id>.toml")
     p.add_argument("--json", action="store_true", help="one JSON object per FILE")
@@ -62,7 +65,7 @@ def _search_files(args) -> int:
     if args.out is not None:
         check_output_dir(args.out)
     ctx = dataclasses.replace(context_factory(args)(), oracles=oracles)
-    results = search_witnesses(scenarios, ctx)
+    results = search_witnesses(scenarios, ctx, workers=_workers(args))
     for name, r in zip(args.files, results):
         where = None
         if args.out is not None:
@@ -86,12 +89,23 @@ def _search_files(args) -> int:
     return 0 if all(r.found for r in results) else 1
 
 
+def _workers(args) -> int:
+    from harness.campaign.runner import default_workers
+    from mvff.errors import InputError
+
+    if args.workers is None:
+        return default_workers()
+    if args.workers < 1:
+        raise InputError("mvff witness", "--workers", "a positive integer", args.workers)
+    return args.workers
+
+
 def _label_campaign(args) -> int:
     from harness.witness.label import WitnessMode, summary_lines
     from harness.witness.store import label_stored, replay_path
 
     mode = WitnessMode.ALL if args.all_runs else WitnessMode.FAILURES
-    labels, skipped = label_stored(args.campaign, mode, args.sample)
+    labels, skipped = label_stored(args.campaign, mode, args.sample, workers=_workers(args))
     for line in summary_lines(labels, lambda lab: args.campaign / replay_path(lab.campaign, lab.witness.scenario_id)):
         print(line)
     print(f"labelled {len(labels)} run(s) under {args.campaign}"

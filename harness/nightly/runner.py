@@ -188,7 +188,10 @@ def _label_witnesses(night_dir: Path, config: NightlyConfig) -> None:
     from harness.witness.label import summary_lines
     from harness.witness.store import label_stored, replay_path
 
-    labels, _ = label_stored(night_dir, config.witness, config.witness_sample)
+    from harness.campaign.runner import default_workers
+
+    workers = config.workers if config.workers is not None else default_workers()
+    labels, _ = label_stored(night_dir, config.witness, config.witness_sample, workers=workers)
     for line in summary_lines(labels, lambda lab: night_dir / replay_path(lab.campaign, lab.witness.scenario_id)):
         print(f"mvff nightly: {line}", file=sys.stderr)
 

@@ -9,6 +9,9 @@ Sampling: by default every failed run is labelled; with `sample` = K, at most K 
 navigator, drawn without replacement by a generator seeded from the campaign name and the
 navigator (`np.random.default_rng`), so the sample is the same on every rerun and machine.
 
+Workers: with `workers` > 1 each stage's candidate runs are shared among worker processes
+(harness.witness.search); the labels are the same for any number of workers.
+
 Labels are stored beside the runs (harness.witness.store) with a scenario file per witness, so
 each label carries the command that replays its witness: `mvff run <file>`.
 """
@@ -89,15 +92,16 @@ def sample_failures(runs: Sequence[FailedRun], sample: int | None) -> list[Faile
 
 
 def label_failures(runs: Sequence[FailedRun], ctx: HarnessContext, *, grid: WitnessGrid = DEFAULT_GRID,
-                   not_applicable: Collection[OracleName] = ()) -> list[WitnessLabel]:
-    """One label per run of `runs` (each encounter searched once), in the given order."""
+                   not_applicable: Collection[OracleName] = (), workers: int = 1) -> list[WitnessLabel]:
+    """One label per run of `runs` (each encounter searched once, by `workers` processes), in
+    the given order."""
     keys = [encounter_key(r.scenario) for r in runs]
     first: dict[str, int] = {}
     for k, key in enumerate(keys):
         first.setdefault(key, k)
     order = list(first)
     results = search_witnesses([runs[first[key]].scenario for key in order], ctx, grid,
-                               not_applicable=not_applicable)
+                               not_applicable=not_applicable, workers=workers)
     by_key = dict(zip(order, results))
     return [WitnessLabel(r.run_id, r.campaign, r.navigator, by_key[key]) for r, key in zip(runs, keys)]
 

@@ -12,6 +12,16 @@ candidate of that encounter is judged against that one run (the pipeline's
 `simulate_with_counterfactual` would simulate it once per candidate). Scenarios with navigating
 targets, whose counterfactual traffic depends on own ship, take the pipeline's own path.
 
+Workers: with `workers` > 1 each stage's jobs (encounter, candidate), in their order, are cut
+into `workers` contiguous slices of near-equal cost (time steps times ships), judged by this process and `workers` - 1
+worker processes (spawn, as the campaign's) that live for the whole search. A slice that cuts an encounter simulates its
+counterfactual in both. Nothing of a job's result depends on the slice: runs of a simulator batch
+are independent of each other (tests/harness/test_pipeline.py) and the ranking happens here, so
+the results are the same for any number of workers (tests/harness/witness/test_witness.py).
+Stages are cut whole rather than encounters dealt to workers: the search costs a few runs for an
+encounter with a witness in stage 1 and the full grid for one without, so halves of the
+encounters are unequal work, and smaller batches cost more per run.
+
 The result per encounter (`WitnessResult`): the witness (the passing candidate with the largest
 min-passing-distance margin, then the earliest in the family's order), or, when no candidate of
 any stage passes, the closest one (fewest failed oracles, then the largest passing-distance
@@ -29,7 +39,7 @@ import numpy as np
 
 from harness.oracles import OracleName, OracleResult, run_passed
 from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge
-from harness.witness.family import DEFAULT_GRID, N_STAGES, Anchor, WitnessGrid, candidates
+from harness.witness.family import DEFAULT_GRID, HOLD, N_STAGES, Anchor, WitnessGrid, candidates
 from mvff.navigators.manoeuvre import Manoeuvre, ManoeuvreParams
 from mvff.scenario import Scenario
 from mvff.sim import simulate
@@ -40,6 +50,12 @@ __all__ = ["AVOIDABLE", "DEFAULT_BATCH_RUNS", "UNAVOIDABLE", "WitnessResult", "a
 
 AVOIDABLE = "avoidable"
 UNAVOIDABLE = "unavoidable"
+# Below these the search stays in this process: a worker's start (spawn, imports, compiled
+# kernels loaded from their cache: about 2 s) costs more than it would save, and a stage this
+# small costs less than handing it out.
+MIN_PARALLEL_ENCOUNTERS = 16
+MIN_PARALLEL_JOBS = 64
+
 # Runs per simulator batch: the campaign's unit size (harness.campaign.runner.DEFAULT_BATCH_SIZE),
 # where the simulator's cost per run has levelled off and a batch's arrays stay near 0.3 GB.
 DEFAULT_BATCH_RUNS = 500
@@ -171,11 +187,94 @@ def _judge_candidates(bases: Sequence[Scenario], jobs: Sequence[tuple[int, Manoe
     return [r if r is not None else ([], []) for r in out]
 
 
+def _judge_slice(bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], ctx: HarnessContext,
+                 not_applicable: tuple[OracleName, ...], batch_runs: int):
+    return _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
+
+
+def _cost(scenario: Scenario) -> float:
+    """A run's relative cost, for cutting a stage into equal work: its time steps, each carrying
+    own ship and every target through the simulation and the oracles."""
+    return scenario.duration_min / scenario.dt_min * (1 + len(scenario.obstacles))
+
+
+def _cuts(costs: Sequence[float], parts: int) -> list[int]:
+    """Boundaries of `parts` contiguous slices of `costs` whose sums are near equal."""
+    total = np.cumsum(costs)
+    # Each slice ends with the job that brings its running sum to its share.
+    inner = (np.searchsorted(total, total[-1] * np.arange(1, parts) / parts) + 1).clip(0, len(costs)).tolist()
+    return [0, *inner, len(costs)]
+
+
+def _warm_up(scenario: Scenario, ctx: HarnessContext) -> None:
+    """A worker's first task, while this process judges stage 0 alone: its imports and its
+    compiled kernels' first load, by judging one hold run (about 1.5 s)."""
+    _judge_candidates([scenario], [(0, HOLD)], ctx, (), 1)
+
+
+class _Judges:
+    """Where a stage's jobs are judged: here alone, or here and in `workers` - 1 spawned
+    processes, this process taking the first slice (module doc)."""
+
+    def __init__(self, workers: int, bases: Sequence[Scenario], ctx: HarnessContext):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"the witness search's workers must be a positive integer, got {workers!r}")
+        self.workers = workers if len(bases) >= MIN_PARALLEL_ENCOUNTERS else 1
+        self._first = (bases[0], ctx) if bases else None
+        self._pool = None
+        self._calls = 0
+
+    def __enter__(self) -> "_Judges":
+        if self.workers > 1:
+            import os
+            from concurrent.futures import ProcessPoolExecutor
+            from multiprocessing import get_context
+
+            from harness.campaign.runner import exit_with_parent
+
+            # Started now, so the workers' start overlaps stage 0, judged here alone.
+            self._pool = ProcessPoolExecutor(max_workers=self.workers - 1, mp_context=get_context("spawn"),
+                                             initializer=exit_with_parent, initargs=(os.getpid(),))
+            for _ in range(self.workers - 1):
+                self._pool.submit(_warm_up, *self._first)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def judge(self, bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], ctx: HarnessContext,
+              not_applicable: Collection[OracleName], batch_runs: int):
+        self._calls += 1
+        if self._pool is None or self._calls == 1 or len(jobs) < MIN_PARALLEL_JOBS:
+            return _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
+        cuts = _cuts([_cost(bases[i]) for i, _ in jobs], self.workers)
+        slices = []
+        for lo, hi in zip(cuts, cuts[1:]):
+            if lo == hi:
+                continue
+            # Each slice carries only its encounters, renumbered.
+            mine = sorted({i for i, _ in jobs[lo:hi]})
+            local = {i: n for n, i in enumerate(mine)}
+            slices.append(([bases[i] for i in mine], [(local[i], p) for i, p in jobs[lo:hi]]))
+        futures = [self._pool.submit(_judge_slice, b, j, ctx, tuple(not_applicable), batch_runs)
+                   for b, j in slices[1:]]
+        first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs)
+        return first + [r for f in futures for r in f.result()]
+
+
 def search_witnesses(scenarios: Sequence[Scenario], ctx: HarnessContext, grid: WitnessGrid = DEFAULT_GRID, *,
                      not_applicable: Collection[OracleName] = (), batch_runs: int = DEFAULT_BATCH_RUNS,
-                     stages: int = N_STAGES) -> list[WitnessResult]:
-    """One `WitnessResult` per scenario (its own navigator is replaced; see the module doc)."""
+                     stages: int = N_STAGES, workers: int = 1) -> list[WitnessResult]:
+    """One `WitnessResult` per scenario (its own navigator is replaced; see the module doc),
+    the same for any number of `workers`."""
     bases = list(scenarios)
+    with _Judges(workers, bases, ctx) as judges:
+        return _search(bases, ctx, grid, not_applicable, batch_runs, stages, judges)
+
+
+def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_applicable: Collection[OracleName],
+            batch_runs: int, stages: int, judges: _Judges) -> list[WitnessResult]:
     n = len(bases)
     best: list[_Best | None] = [None] * n
     tried = [0] * n
@@ -185,7 +284,7 @@ def search_witnesses(scenarios: Sequence[Scenario], ctx: HarnessContext, grid: W
         jobs = [(i, p) for i in pending for p in candidates(stage, anchors[i], grid)]
         if not jobs:
             break
-        results = _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
+        results = judges.judge(bases, jobs, ctx, not_applicable, batch_runs)
         for (i, params), (res, seen) in zip(jobs, results):
             if stage == 0:
                 anchors[i] = seen

@@ -89,3 +89,31 @@ def test_stand_on_candidates_act_between_in_extremis_and_must_act_and_never_to_p
 def test_manoeuvre_params_refuse_fields_their_kind_does_not_use(bad):
     with pytest.raises(ValueError):
         ManoeuvreParams.model_validate(bad, strict=True)
+
+
+def test_labels_are_the_same_whatever_the_number_of_workers(monkeypatch, ctx):
+    """Each stage cut into slices judged in another process gives exactly the serial search:
+    the thresholds are lowered so the two example encounters' stages after the first are cut
+    between this process and a worker."""
+    import harness.witness.search as search
+
+    scenarios = [load_scenario(EXAMPLES / f) for f in ("head-on-avoidable.toml", "head-on-unavoidable.toml")]
+    serial = search_witnesses(scenarios, ctx)
+    monkeypatch.setattr(search, "MIN_PARALLEL_ENCOUNTERS", 2)
+    monkeypatch.setattr(search, "MIN_PARALLEL_JOBS", 2)
+    assert search._cuts([1.0] * 6, 2) == [0, 3, 6] and search._cuts([3.0, 1.0, 1.0, 1.0], 2) == [0, 1, 4]
+    shared_out: list[int] = []
+    judge = search._Judges.judge
+
+    def spy(self, bases, jobs, *args):
+        if self._pool is not None and self._calls >= 1:   # a stage after the first: shared out
+            shared_out.append(len(jobs))
+        return judge(self, bases, jobs, *args)
+
+    monkeypatch.setattr(search._Judges, "judge", spy)
+    shared = search_witnesses(scenarios, ctx, workers=2)
+    assert len(shared_out) == 2 and min(shared_out) >= 2     # stages 1 and 2 both cut in two
+    assert [r.to_dict() for r in shared] == [r.to_dict() for r in serial]
+    assert [r.scenario for r in shared] == [r.scenario for r in serial]
+    with pytest.raises(ValueError, match="workers"):
+        search_witnesses(scenarios, ctx, workers=0)
