@@ -153,6 +153,10 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
                 pe[k] = pek
                 speed_o = -1.0        # computed for the first target within d_close (mu needs it)
                 for m in range(n_targets):
+                    # A target absent at the decision is left out of `out` below: its cost is
+                    # not needed (the padding of a batch whose scenarios have fewer targets).
+                    if not present[b, m]:
+                        continue
                     vin = tgt_vel[b, m, 0]
                     vie = tgt_vel[b, m, 1]
                     ln = (tgt_pos[b, m, 0] + vin * t[j]) - pnk
