@@ -81,9 +81,11 @@ class RealismBenchConfig:
 
 @dataclass(frozen=True)
 class WitnessBenchConfig:
-    """benchmarks.witness: the ci campaign's first `count` encounters (70 = the whole ci profile)."""
+    """benchmarks.witness: the ci campaign's first `count` encounters (70 = the whole ci profile);
+    `rounds` of the labelling by 1 and by 2 workers, in turn."""
 
     count: int = 70
+    rounds: int = 2
 
 
 @dataclass(frozen=True)
@@ -107,5 +109,5 @@ class BenchConfig:
             navigators=NavigatorBenchConfig(batch_sizes=(1, 100), repeat_s=0.02, repeats=2),
             campaign=CampaignConfig(encounters=20, workers=(1, 2), memory_encounters=(10, 20)),
             realism=RealismBenchConfig(scenarios=20, duration_min=2.0, repeats=2),
-            witness=WitnessBenchConfig(count=14),
+            witness=WitnessBenchConfig(count=14, rounds=1),
         )

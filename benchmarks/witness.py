@@ -6,6 +6,8 @@
 - Labelling the ci campaign's failures: the mvff ci campaign in-process (`run_campaign`,
   workers = 1, nothing stored) and then the labelling of its failed runs (`label_failures`, each
   encounter searched once), timed one after the other.
+- The same labelling by 1 and by 2 workers, in turn (`--rounds` times), wall seconds (the
+  workers' CPU is not this process's), and whether the labels are identical.
 
 CPU seconds of this process (time.process_time), which other processes' load affects less than
 wall time; wall seconds beside them. The machine is shared: compare the ratios, not the seconds.
@@ -60,4 +62,16 @@ def run_witness(cfg: WitnessBenchConfig) -> Section:
               "", f"{n_cand / lab_cpu:.0f} candidate runs per CPU second (each with its share of one "
               "counterfactual run per encounter).", ""]
     facts.update({"campaign.cpu_s": camp_cpu, "label.cpu_s": lab_cpu, "label.ratio": lab_cpu / camp_cpu})
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    same = True
+    for _ in range(cfg.rounds):
+        for w in (2, 1):
+            other, _, wall = _timed(lambda: label_failures(runs, ctx, workers=w))
+            walls[w].append(wall)
+            same = same and [lab.witness.to_dict() for lab in other] == [lab.witness.to_dict() for lab in labels]
+    best = {w: min(v) for w, v in walls.items()}
+    lines += [f"The same labelling by 1 and 2 workers, in turn, {cfg.rounds} round(s), best wall s: 1 worker "
+              f"{best[1]:.1f}, 2 workers {best[2]:.1f} ({best[1] / best[2]:.2f}x); labels identical: "
+              f"{'yes' if same else 'NO'}.", ""]
+    facts.update({"label.wall_s.workers1": best[1], "label.wall_s.workers2": best[2], "label.workers_identical": float(same)})
     return Section(name="witness", details=tuple(lines), facts=facts)
