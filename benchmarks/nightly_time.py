@@ -65,10 +65,11 @@ class Timed:
     exit_code: int
 
 
-def timed(label: str, command: list[str]) -> Timed:
-    """Run `command` to its end (its output to stderr, so a long run shows it is alive)."""
+def timed(label: str, command: list[str], *, cwd: Path | None = None, env: dict[str, str] | None = None) -> Timed:
+    """Run `command` to its end (its output to stderr, so a long run shows it is alive), in `cwd`
+    with `env` (None: this process's)."""
     start = time.perf_counter()
-    child = subprocess.Popen(command, stdout=sys.stderr, stderr=sys.stderr)
+    child = subprocess.Popen(command, stdout=sys.stderr, stderr=sys.stderr, cwd=cwd, env=env)
     _, status, usage = os.wait4(child.pid, 0)
     wall = time.perf_counter() - start
     child.returncode = os.waitstatus_to_exitcode(status)

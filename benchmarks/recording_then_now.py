@@ -28,23 +28,19 @@ import os
 import re
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
+
+from benchmarks.trees import ROOT, resolve, then_tree
 
 __all__ = ["END", "START", "THEN", "block", "main", "measure", "render"]
 
 THEN = "032dcf7"
 START = "<!-- recording-then-now:start (python -m benchmarks.recording_then_now --write docs/recordings.md) -->"
 END = "<!-- recording-then-now:end -->"
-ROOT = Path(__file__).resolve().parents[1]
 # The writer's row of campaign_stages' table in either tree ("MCAP recordings", later "MCAP
 # recordings (the units' own)"): CPU s, calls.
 _ROW = re.compile(r"^\|\s*·\s*MCAP recordings[^|]*\|\s*([\d.,]+)\s*\|\s*([\d,]+)\s*\|", re.M)
-
-
-def _git(*args: str) -> str:
-    return subprocess.run(["git", "-C", str(ROOT), *args], check=True, capture_output=True, text=True).stdout.strip()
 
 
 def _stages(tree: Path, out: Path, count: int, seed: int) -> dict[str, Any]:
@@ -62,26 +58,13 @@ def _stages(tree: Path, out: Path, count: int, seed: int) -> dict[str, Any]:
 
 
 def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2) -> dict[str, Any]:
-    try:
-        commit = _git("rev-parse", "--verify", f"{then}^{{commit}}")
-        now = _git("rev-parse", "HEAD")
-    except (OSError, subprocess.CalledProcessError) as exc:
-        print(f"recording_then_now: commit {then!r} is not in this checkout's git history ({exc}); "
-              "a full clone is needed", file=sys.stderr)
-        raise SystemExit(2) from None
+    commit, now = resolve(then, "recording_then_now")
     runs: dict[str, list[dict[str, Any]]] = {"then": [], "now": []}
-    with tempfile.TemporaryDirectory() as tmp_name:
-        tmp = Path(tmp_name)
-        old = tmp / "then"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old), commit], check=True,
-                       capture_output=True)
-        try:
-            for r in range(rounds):
-                order = (("then", old), ("now", ROOT)) if r % 2 == 0 else (("now", ROOT), ("then", old))
-                for name, tree in order:
-                    runs[name].append(_stages(tree, tmp / f"{name}-{r}", count, seed))
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)], capture_output=True)
+    with then_tree(commit) as (old, tmp):
+        for r in range(rounds):
+            order = (("then", old), ("now", ROOT)) if r % 2 == 0 else (("now", ROOT), ("then", old))
+            for name, tree in order:
+                runs[name].append(_stages(tree, tmp / f"{name}-{r}", count, seed))
     shared = runs["then"][0]["scenarios"] & runs["now"][0]["scenarios"]
     return {"then": commit[:12], "now": now[:12], "count": count, "seed": seed, "rounds": rounds, "runs": runs,
             "shared": len(shared), "recorded": {k: len(v[0]["scenarios"]) for k, v in runs.items()}}

@@ -55,6 +55,9 @@ GENERATORS = {
     # Runs the 10,000-encounter campaigns and the four nights (about 13 min on 2 idle cores) and
     # writes the night-storage and report-size blocks too, from the nights it ran.
     "nightly-time": "benchmarks.nightly_time",
+    # Checks out an earlier commit in a temporary git worktree (needs the history) and runs the
+    # two 10,000-encounter campaigns in both trees, in turn (about 8 min on 2 idle cores).
+    "campaign-then-now": "benchmarks.campaign_then_now",
 }
 # `make docs-quick` (--quick): the arguments that give a generator its smaller size, which its
 # stamp then names. A generator not listed runs at its own size in both.
@@ -70,6 +73,7 @@ QUICK = {
     "recording-then-now": ("--count", "60", "--rounds", "1"),
     "recording-budget": ("--count", "1000", "--sample", "5"),
     "nightly-time": ("--quick",),
+    "campaign-then-now": ("--count", "1000"),
 }
 
 # Blocks written from stored measurements (a long measurement stores its results, then the module

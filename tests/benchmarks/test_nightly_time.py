@@ -32,3 +32,13 @@ def test_a_command_is_timed_from_outside_and_an_error_exit_is_refused():
     assert run.exit_code == 1 and run.wall_s >= 0.2 and run.peak_rss_gb > 0
     with pytest.raises(RuntimeError, match="exited 2"):
         timed("bad", [sys.executable, "-c", "import sys; sys.exit(2)"])
+
+
+def test_then_and_now_are_compared_over_all_rounds():
+    from benchmarks.campaign_then_now import render
+
+    runs = {"mvff": {"then": [_t("mvff", 80.0), _t("mvff", 60.0)], "now": [_t("mvff", 50.0), _t("mvff", 20.0)]}}
+    lines = render({"then": "aaa", "now": "bbb", "count": 10000, "rounds": 2, "workers": 2, "runs": runs})
+    assert sum(line.startswith("| mvff | then | aaa |") for line in lines) == 2
+    # 70 s now over 140 s then, wall and CPU alike (_t's CPU is 1.5 x its wall)
+    assert lines[-1] == "All rounds: mvff: now / then wall **0.50x**, CPU 0.50x."
