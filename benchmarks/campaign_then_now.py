@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.nightly_time import Timed, timed
-from benchmarks.trees import ROOT, resolve, then_tree
+from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 
-__all__ = ["END", "START", "THEN", "block", "main", "measure", "render"]
+__all__ = ["END", "START", "THEN", "main", "measure", "render"]
 
 # The code at the end of the stop that measured nightly_time's block before this benchmark.
 THEN = "fa842b0"
@@ -73,12 +73,6 @@ def render(m: dict[str, Any]) -> list[str]:
     return lines + ["", "All rounds: " + "; ".join(totals) + "."]
 
 
-def block(m: dict[str, Any], command: str) -> str:
-    from harness.experiments.readme_block import stamp
-
-    return "\n".join([START, "", stamp(command), "", *render(m), "", END])
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--then", default=THEN, help=f"the earlier commit (default {THEN})")
@@ -91,14 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.count < 1 or args.rounds < 1 or args.workers < 1:
         parser.error("--count, --rounds and --workers must be at least 1")
     m = measure(args.then, args.count, args.rounds, args.workers, tuple(args.navigators))
-    if args.write is None:
-        print("\n".join(render(m)))
-        return 0
-    from harness.experiments.readme_block import print_or_write
-
     command = (f"python -m benchmarks.campaign_then_now --then {args.then} --count {args.count} --rounds {args.rounds} "
                f"--workers {args.workers} --navigators {' '.join(args.navigators)} --write {args.write}")
-    return print_or_write(block(m, command), args.write, START, END)
+    return print_or_write_block(render(m), command, args.write, START, END)
 
 
 if __name__ == "__main__":

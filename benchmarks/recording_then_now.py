@@ -31,9 +31,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from benchmarks.trees import ROOT, resolve, then_tree
+from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 
-__all__ = ["END", "START", "THEN", "block", "main", "measure", "render"]
+__all__ = ["END", "START", "THEN", "main", "measure", "render"]
 
 THEN = "032dcf7"
 START = "<!-- recording-then-now:start (python -m benchmarks.recording_then_now --write docs/recordings.md) -->"
@@ -94,12 +94,6 @@ def render(m: dict[str, Any]) -> list[str]:
     return lines
 
 
-def block(m: dict[str, Any], command: str) -> str:
-    from harness.experiments.readme_block import stamp
-
-    return "\n".join([START, "", stamp(command), "", *render(m), "", END])
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--then", default=THEN, help=f"the earlier commit (default {THEN})")
@@ -113,14 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.count < 1 or args.rounds < 1:
         parser.error("--count and --rounds must be at least 1")
     m = measure(args.then, args.count, args.seed, args.rounds)
-    if args.write is None:
-        print("\n".join(render(m)))
-        return 0
-    from harness.experiments.readme_block import print_or_write
-
     command = (f"python -m benchmarks.recording_then_now --then {args.then} --count {args.count} --seed {args.seed} "
                f"--rounds {args.rounds} --write {args.write}")
-    return print_or_write(block(m, command), args.write, START, END)
+    return print_or_write_block(render(m), command, args.write, START, END)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["ROOT", "git", "resolve", "then_tree"]
+__all__ = ["ROOT", "git", "print_or_write_block", "resolve", "then_tree"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,3 +46,14 @@ def then_tree(commit: str) -> Iterator[tuple[Path, Path]]:
             yield old, tmp
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)], capture_output=True)
+
+
+def print_or_write_block(lines: list[str], command: str, write: Path | None, start: str, end: str) -> int:
+    """A then/now table: printed, or written between the markers of `write` under a stamp of
+    `command` (harness.experiments.readme_block)."""
+    if write is None:
+        print("\n".join(lines))
+        return 0
+    from harness.experiments.readme_block import print_or_write, stamp
+
+    return print_or_write("\n".join([start, "", stamp(command), "", *lines, "", end]), write, start, end)
