@@ -185,10 +185,9 @@ def _compact(night_dir: Path) -> None:
 
 def _label_witnesses(night_dir: Path, config: NightlyConfig) -> None:
     """Witness labels on the night's failed runs (every campaign), stored beside them."""
+    from harness.campaign.runner import default_workers
     from harness.witness.label import summary_lines
     from harness.witness.store import label_stored, replay_path
-
-    from harness.campaign.runner import default_workers
 
     workers = config.workers if config.workers is not None else default_workers()
     labels, _ = label_stored(night_dir, config.witness, config.witness_sample, workers=workers)

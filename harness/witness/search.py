@@ -12,10 +12,11 @@ candidate of that encounter is judged against that one run (the pipeline's
 `simulate_with_counterfactual` would simulate it once per candidate). Scenarios with navigating
 targets, whose counterfactual traffic depends on own ship, take the pipeline's own path.
 
-Workers: with `workers` > 1 each stage's jobs (encounter, candidate), in their order, are cut
-into `workers` contiguous slices of near-equal cost (time steps times ships), judged by this process and `workers` - 1
-worker processes (spawn, as the campaign's) that live for the whole search. A slice that cuts an encounter simulates its
-counterfactual in both. Nothing of a job's result depends on the slice: runs of a simulator batch
+Workers: with `workers` > 1 each stage after the first has its jobs (encounter, candidate), in
+their order, cut into `workers` contiguous slices of near-equal cost (time steps times ships),
+judged by this process and `workers` - 1 worker processes (spawn, as the campaign's) that live
+for the whole search and start while this process judges stage 0. A slice that cuts an
+encounter simulates its counterfactual in both. Nothing of a job's result depends on the slice: runs of a simulator batch
 are independent of each other (tests/harness/test_pipeline.py) and the ranking happens here, so
 the results are the same for any number of workers (tests/harness/witness/test_witness.py).
 Stages are cut whole rather than encounters dealt to workers: the search costs a few runs for an
@@ -187,11 +188,6 @@ def _judge_candidates(bases: Sequence[Scenario], jobs: Sequence[tuple[int, Manoe
     return [r if r is not None else ([], []) for r in out]
 
 
-def _judge_slice(bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], ctx: HarnessContext,
-                 not_applicable: tuple[OracleName, ...], batch_runs: int):
-    return _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
-
-
 def _cost(scenario: Scenario) -> float:
     """A run's relative cost, for cutting a stage into equal work: its time steps, each carrying
     own ship and every target through the simulation and the oracles."""
@@ -257,7 +253,7 @@ class _Judges:
             mine = sorted({i for i, _ in jobs[lo:hi]})
             local = {i: n for n, i in enumerate(mine)}
             slices.append(([bases[i] for i in mine], [(local[i], p) for i, p in jobs[lo:hi]]))
-        futures = [self._pool.submit(_judge_slice, b, j, ctx, tuple(not_applicable), batch_runs)
+        futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
                    for b, j in slices[1:]]
         first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs)
         return first + [r for f in futures for r in f.result()]
