@@ -43,3 +43,8 @@ def test_junit_and_report_show_the_label_spec_and_replay_command(tmp_path):
     assert "unavoidable" in line and "fails action-early" in line
     html = _witness_html(avoidable, tmp_path)
     assert "<b>avoidable</b>" in html and f"mvff run {tmp_path / 'witness/c/s.toml'}" in html
+
+
+def test_witness_command_refuses_a_worker_count_below_one(capsys):
+    assert cli_main(["witness", str(EXAMPLE), "--workers", "0"]) == 2
+    assert "--workers" in capsys.readouterr().err
