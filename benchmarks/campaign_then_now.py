@@ -21,11 +21,10 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
-from benchmarks.nightly_time import Timed, timed
+from benchmarks.nightly_time import Timed, campaign_command, timed
 from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 
 __all__ = ["END", "START", "THEN", "main", "measure", "render"]
@@ -38,10 +37,8 @@ NAVIGATORS = ("mvff", "sbmpc")
 
 
 def _campaign(tree: Path, out: Path, navigator: str, count: int, workers: int) -> Timed:
-    cmd = [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())", "campaign",
-           "--profile", "ci", "--count", str(count), "--seed", "11", "--workers", str(workers),
-           "--navigator", navigator, "--out", str(out)]
-    return timed(navigator, cmd, cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)})
+    return timed(navigator, campaign_command(count, workers, navigator, out), cwd=tree,
+                 env={**os.environ, "PYTHONPATH": str(tree)})
 
 
 def measure(then: str = THEN, count: int = 10000, rounds: int = 1, workers: int = 2,

@@ -42,7 +42,7 @@ from benchmarks import report_size
 from harness.experiments import night_storage
 from harness.experiments.readme_block import print_or_write, stamp
 
-__all__ = ["ALSO_WRITES", "END", "START", "Timed", "main", "render", "timed"]
+__all__ = ["ALSO_WRITES", "END", "START", "Timed", "campaign_command", "main", "render", "timed"]
 
 START = "<!-- nightly-time:start (python -m benchmarks.nightly_time --write docs/lean_nightly.md) -->"
 END = "<!-- nightly-time:end -->"
@@ -82,6 +82,13 @@ def timed(label: str, command: list[str], *, cwd: Path | None = None, env: dict[
 
 def _mvff() -> list[str]:
     return [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())"]
+
+
+def campaign_command(count: int, workers: int, navigator: str, out: Path, *extra: str) -> list[str]:
+    """The issue's campaign: `mvff campaign --profile ci --count N --seed 11 --workers W --navigator
+    NAV [extra] --out DIR`, as this Python runs it."""
+    return [*_mvff(), "campaign", "--profile", "ci", "--count", str(count), "--seed", "11", "--workers", str(workers),
+            "--navigator", navigator, *extra, "--out", str(out)]
 
 
 def _verdict(measured: float, target: float | None) -> str:
@@ -127,9 +134,8 @@ def main(argv: list[str] | None = None) -> int:
             for navigator in CAMPAIGN_TARGET_S:
                 out = root / f"campaign-{navigator}-{len(campaigns)}"
                 extra = [] if witness == "defaults" else witness.split()
-                campaigns.append(timed(f"{navigator} ({witness})", [
-                    *_mvff(), "campaign", "--profile", "ci", "--count", str(count), "--seed", "11",
-                    "--workers", str(args.workers), "--navigator", navigator, *extra, "--out", str(out)]))
+                campaigns.append(timed(f"{navigator} ({witness})",
+                                       campaign_command(count, args.workers, navigator, out, *extra)))
         nights = [timed(navigator, [*_mvff(), "nightly", "--profile", profile, "--navigator", navigator,
                                     "--workers", str(args.workers), "--out", str(root / "nights" / navigator),
                                     "--no-progress"])
