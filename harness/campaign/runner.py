@@ -294,7 +294,7 @@ class CampaignConfig:
         n, size = self.n_encounters, self.batch_size
         if encounters is None:
             encounters = self.encounters()
-        order = sorted(range(n), key=lambda k: (max(t.params.tcpa_min for t in encounters[k].targets), k))
+        order = sorted(range(n), key=lambda k: (longest_tcpa_min(encounters[k]), k))
         chunks = [tuple(sorted(order[s:s + size])) for s in range(0, n, size)]
         return [WorkUnit(index=v * len(chunks) + c, navigator=nav, chunk=c, indices=chunk)
                 for v, nav in enumerate(self.navigators) for c, chunk in enumerate(chunks)]
@@ -391,6 +391,28 @@ def run_unit_guarded(config: CampaignConfig, unit: WorkUnit,
         return UnitResult(unit.index, (), error=f"work unit {unit.part_name} ({len(unit.indices)} run(s)): {exc}")
 
 
+def longest_tcpa_min(encounter) -> float:
+    """The encounter's longest TCPA, which sets its run's duration (`CampaignConfig.units`)."""
+    return max(t.params.tcpa_min for t in encounter.targets)
+
+
+def longest_first(groups: Sequence[tuple[WorkUnit, ...]], encounters: Sequence[Any] | None) -> list[tuple[WorkUnit, ...]]:
+    """The chunk groups in the order a pool should start them: the dearest first, so that the
+    last to finish are cheap and no worker waits long for another at the end (the chunks
+    ascend in duration, and in index order the dearest ran last, alone: 8 of the sbmpc 10,000
+    campaign's 110 s at half the cores). A chunk's cost is its batch's duration (its longest
+    TCPA: a batch runs to its longest run) times its ships; without the encounters, the chunk
+    index (`CampaignConfig.units` orders chunks by duration)."""
+    def cost(group: tuple[WorkUnit, ...]) -> float:
+        indices = group[0].indices
+        if encounters is None:
+            return float(group[0].chunk)
+        ships = sum(1 + len(encounters[k].targets) for k in indices)
+        return max(longest_tcpa_min(encounters[k]) for k in indices) * ships
+
+    return sorted(groups, key=lambda g: (-cost(g), g[0].chunk))
+
+
 def chunk_groups(units: Sequence[WorkUnit]) -> list[tuple[WorkUnit, ...]]:
     """The units by chunk (the same encounters), each chunk's baseline-navigator unit first: its
     runs are the counterfactuals of the others'. Chunks in order of their first unit."""
@@ -467,11 +489,12 @@ def _connect(config: CampaignConfig):
 
 
 def _as_completed(executor, config: CampaignConfig, units: Sequence[WorkUnit],
-                  ctx_factory: Callable[[], HarnessContext]) -> Iterator[UnitResult]:
+                  ctx_factory: Callable[[], HarnessContext],
+                  encounters: Sequence[Any] | None = None) -> Iterator[UnitResult]:
     from concurrent.futures.process import BrokenProcessPool
 
     chunk_of: dict[Future, tuple[WorkUnit, ...]] = {executor.submit(run_chunk, config, g, ctx_factory): g
-                                                    for g in chunk_groups(units)}
+                                                    for g in longest_first(chunk_groups(units), encounters)}
     futures: set[Future] = set(chunk_of)
     try:
         while futures:
@@ -527,7 +550,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
     if config.scheduler is not None:
         client = _connect(config)
         try:
-            yield from _as_completed(client.get_executor(pure=False), config, units, ctx_factory)
+            yield from _as_completed(client.get_executor(pure=False), config, units, ctx_factory, encounters)
         finally:
             client.close()
         return
@@ -541,7 +564,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
     executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                    initializer=exit_with_parent, initargs=(os.getpid(),))
     try:
-        yield from _as_completed(executor, config, units, ctx_factory)
+        yield from _as_completed(executor, config, units, ctx_factory, encounters)
     finally:
         executor.shutdown(wait=True, cancel_futures=True)
 

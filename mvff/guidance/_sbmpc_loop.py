@@ -20,7 +20,12 @@ _ZERO_VECTOR = 1e-12      # mvff.guidance.track_keeping.ZERO_VECTOR
 @numba.njit(cache=True, nogil=True)
 def _wrap_pi(x):
     # mvff.units.wrap_pi; Python's float modulo is numpy's remainder (sign of the divisor).
-    return (x + np.pi) % _TWO_PI - np.pi
+    # Inside [0, 2 pi) the remainder is y itself (fmod is exact), so the fmod call, a tenth of
+    # the kernel's time when made at every sample, is needed only outside it.
+    y = x + np.pi
+    if 0.0 <= y < _TWO_PI:
+        return y - np.pi
+    return y % _TWO_PI - np.pi
 
 
 @numba.njit(cache=True, nogil=True)
@@ -86,6 +91,10 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
     cos_ahead, cos_head_on, cos_crossing, cos_overtaken, abaft = (
         scalars[7], scalars[8], scalars[9], scalars[10], scalars[11])
     n_samples = t.size
+    # A squared range above this is beyond d_safe and d_close whatever hypot rounds to (its
+    # error is an ulp, the margin a millionth), so such a sample costs nothing and skips it.
+    reach = max(d_safe, d_close)
+    reach_sq = reach * reach * (1.0 + 1e-6)
     n_targets = tgt_pos.shape[1]
     mu = np.empty(max(int(packed_a[0]), int(packed_b[0]), 1))
     a_terms, a_stride, a_lo, a_hi = int(packed_a[0]), int(packed_a[1]), packed_a[2], packed_a[3]
@@ -161,10 +170,14 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
                     vie = tgt_vel[b, m, 1]
                     ln = (tgt_pos[b, m, 0] + vin * t[j]) - pnk
                     le = (tgt_pos[b, m, 1] + vie * t[j]) - pek
+                    value = 0.0
+                    if ln * ln + le * le > reach_sq:
+                        if value > per_target[k, m]:
+                            per_target[k, m] = value
+                        continue
                     dist = math.hypot(ln, le)
                     if not dist >= min_range:
                         dist = min_range if dist == dist else dist
-                    value = 0.0
                     if dist <= d_safe:
                         dvn = von - vin
                         dve = voe - vie

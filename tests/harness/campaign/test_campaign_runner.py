@@ -13,7 +13,7 @@ import pytest
 
 from harness.campaign import CampaignConfig, generate_encounters, run_campaign
 from harness.campaign.generate import ALL_KINDS
-from harness.campaign.runner import DATASET_DIR
+from harness.campaign.runner import DATASET_DIR, chunk_groups, longest_first, longest_tcpa_min
 from harness.encounters import GenerationConfig
 from harness.storage import RunDataset, query
 from mvff.errors import InputError
@@ -145,6 +145,20 @@ def test_units_cover_every_encounter_once_per_navigator_in_duration_order():
     longest = [[max(t.params.tcpa_min for t in encounters[k].targets) for k in u.indices] for u in units[:3]]
     assert max(longest[0]) <= min(longest[1]) and max(longest[1]) <= min(longest[2])
     assert config.units() == units
+
+
+def test_a_pool_starts_the_dearest_chunk_first_and_without_encounters_the_longest():
+    config = CampaignConfig(count=11, batch_size=4)
+    encounters = generate_encounters(11, 0)
+    groups = chunk_groups(config.units())
+    # Hand-made costs: the batch's longest TCPA times its ships.
+    cost = [max(longest_tcpa_min(encounters[k]) for k in g[0].indices)
+            * sum(1 + len(encounters[k].targets) for k in g[0].indices) for g in groups]
+    ordered = longest_first(groups, encounters)
+    assert sorted(ordered, key=lambda g: g[0].chunk) == groups
+    assert [cost[g[0].chunk] for g in ordered] == sorted(cost, reverse=True)
+    # The last chunk holds the longest runs (`units`), but it has 3 encounters to the others' 4.
+    assert [g[0].chunk for g in longest_first(groups, None)] == [2, 1, 0]
 
 
 @pytest.mark.parametrize("kwargs,field", [
