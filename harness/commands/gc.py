@@ -15,13 +15,20 @@ def register(sub) -> None:
                     "collected before is skipped (and listed as such).")
     p.add_argument("dir", type=Path, help="the nightly output root (one directory per night)")
     p.add_argument("--keep-nights", type=int, required=True, metavar="N", help="newest nights left whole")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="partitions compacted at once, by threads (default: the CPUs, at most the campaign's "
+                        "default worker count)")
     p.set_defaults(handler=main)
 
 
 def main(args) -> int:
+    from harness.campaign.runner import default_workers
     from harness.nightly.gc import collect
+    from mvff.errors import InputError
 
-    done = collect(args.dir, args.keep_nights)
+    if args.workers is not None and args.workers < 1:
+        raise InputError("mvff gc", "--workers", "an integer >= 1", args.workers)
+    done = collect(args.dir, args.keep_nights, args.workers if args.workers is not None else default_workers())
     for n in done:
         if n.skipped:
             print(f"{n.night_id}: collected by an earlier gc (gc.json): skipped", file=sys.stderr)

@@ -17,6 +17,11 @@ compaction writes its file (atomically) before deleting the parts it replaces, u
 (`gc.journal.json`) naming both: a gc killed in between finishes on its next run by deleting the
 replaced parts, so no row is lost and none is left doubled once it has run. Do not read a night
 while it is being collected.
+
+The partitions of one table are compacted by `workers` threads at once (pyarrow reads, encodes
+and compresses without the GIL; the runs table's level-19 zstd is most of a night's compaction),
+each under its own journal (`gc.journal-<digest of its target>.json`); the tables still go one after another,
+steps before runs.
 """
 
 from __future__ import annotations
@@ -38,7 +43,8 @@ from harness.storage.schema import Table
 from mvff.errors import InputError
 
 GC_NAME = "gc.json"
-JOURNAL_NAME = "gc.journal.json"
+JOURNAL_NAME = "gc.journal.json"        # the one journal of gc before compaction was threaded
+JOURNAL_GLOB = "gc.journal*.json"
 COMPACT_PREFIX = "compacted-"
 
 
@@ -55,11 +61,13 @@ class NightCollected:
     bytes_after: int = 0
 
 
-def collect(root: Path, keep_nights: int) -> list[NightCollected]:
-    """Collect every night but the newest `keep_nights` (see the module)."""
+def collect(root: Path, keep_nights: int, workers: int = 1) -> list[NightCollected]:
+    """Collect every night but the newest `keep_nights` (see the module), compacting with
+    `workers` threads."""
     root = Path(root)
     if isinstance(keep_nights, bool) or not isinstance(keep_nights, int) or keep_nights < 0:
         raise InputError("mvff gc", "--keep-nights", "an integer >= 0", keep_nights)
+    _check_workers(workers)
     if not root.is_dir():
         raise InputError(str(root), "dir", "a nightly output root (one directory per night)", "no such directory")
     nights = list_nights(root)
@@ -67,7 +75,7 @@ def collect(root: Path, keep_nights: int) -> list[NightCollected]:
     if bad:
         raise InputError(bad[0].path, "night.json", "a readable night manifest (gc keeps what it needs)", bad[0].problem)
     old = nights[:max(0, len(nights) - keep_nights)]
-    return [_collect_night(Path(n.path)) for n in old]
+    return [_collect_night(Path(n.path), workers) for n in old]
 
 
 def _kept_run_ids(night: Path) -> set[str]:
@@ -92,7 +100,23 @@ def _size(paths) -> int:
     return sum(p.stat().st_size for p in paths if p.is_file())
 
 
-def _collect_night(night: Path) -> NightCollected:
+def _compact_table(night: Path, table: Table, keep: set[str] | None, workers: int) -> int:
+    """Compact every partition of one table, `workers` at a time. Returns the rows written."""
+    partitions = sorted({p.parent for p in list_parts(dataset_dir(night) / table.value)})
+    if workers <= 1 or len(partitions) <= 1:
+        return sum(_compact(night, table, partition, keep) for partition in partitions)
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=min(workers, len(partitions))) as pool:
+        return sum(pool.map(lambda partition: _compact(night, table, partition, keep), partitions))
+
+
+def _check_workers(workers: int) -> None:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("compaction", "workers", "an integer >= 1", workers)
+
+
+def _collect_night(night: Path, workers: int = 1) -> NightCollected:
     if (night / GC_NAME).is_file():
         return NightCollected(night.name, skipped=True)
     _finish_journal(night)
@@ -102,10 +126,9 @@ def _collect_night(night: Path) -> NightCollected:
     bytes_before = _size(before) + _size((night / "mcap").rglob("*.mcap"))
     n_runs = 0
     for table in Table:
-        for partition in sorted({p.parent for p in list_parts(root / table.value)}):
-            rows = _compact(night, table, partition, None if table is Table.RUNS else kept)
-            if table is Table.RUNS:
-                n_runs += rows
+        rows = _compact_table(night, table, None if table is Table.RUNS else kept, workers)
+        if table is Table.RUNS:
+            n_runs += rows
     removed = 0
     mcap = night / "mcap"
     if mcap.is_dir():
@@ -128,19 +151,20 @@ class NightCompacted:
     bytes_after: int
 
 
-def compact_night(night: Path) -> NightCompacted:
+def compact_night(night: Path, workers: int = 1) -> NightCompacted:
     """Compact a finished night's tables in place, every row kept: one Parquet file per table and
-    partition instead of one per work unit (the nightly calls it once everything is stored).
-    Steps tables first, the runs table last, so that no steps part is ever left without the runs
-    part of its unit (`RunDataset.remove_orphans` would take it for a killed writer's)."""
+    partition instead of one per work unit (the nightly calls it once everything is stored), the
+    partitions of a table `workers` at a time. Steps tables first, the runs table last, so that
+    no steps part is ever left without the runs part of its unit (`RunDataset.remove_orphans`
+    would take it for a killed writer's)."""
+    _check_workers(workers)
     night = Path(night)
     _finish_journal(night)
     root = dataset_dir(night)
     before = [p for t in Table for p in list_parts(root / t.value)]
     bytes_before = _size(before)
     for table in (Table.STEPS, Table.TARGET_STEPS, Table.RUNS):
-        for partition in sorted({p.parent for p in list_parts(root / table.value)}):
-            _compact(night, table, partition, None)
+        _compact_table(night, table, None, workers)
     after = [p for t in Table for p in list_parts(root / t.value)]
     return NightCompacted(len(before), len(after), bytes_before, _size(after))
 
@@ -162,7 +186,11 @@ def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | N
         return table.num_rows          # one part already: nothing to compact
     digest = hashlib.sha256("\n".join(p.name for p in sources).encode()).hexdigest()[:12]
     target = partition / f"{COMPACT_PREFIX}{digest}.parquet"
-    write_json_atomic(night / JOURNAL_NAME, {"target": str(target.relative_to(night)),
+    # One journal per compaction running at once, named by its target's path (the same part
+    # names recur in the partitions that one unit wrote).
+    where = hashlib.sha256(str(target.relative_to(night)).encode()).hexdigest()[:12]
+    journal = night / f"gc.journal-{where}.json"
+    write_json_atomic(journal, {"target": str(target.relative_to(night)),
                                             "sources": [str(p.relative_to(night)) for p in sources],
                                             "empty": table.num_rows == 0})
     if table.num_rows:
@@ -175,18 +203,17 @@ def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | N
     for p in sources:
         if p != target:
             p.unlink()
-    (night / JOURNAL_NAME).unlink()
+    journal.unlink()
     return table.num_rows
 
 
 def _finish_journal(night: Path) -> None:
-    """A compaction killed after writing its file and before deleting its sources: delete them."""
-    journal = night / JOURNAL_NAME
-    if not journal.is_file():
-        return
-    entry = json.loads(journal.read_text(encoding="utf-8"))
-    if entry["empty"] or (night / entry["target"]).is_file():
-        for source in entry["sources"]:
-            if source != entry["target"]:
-                (night / source).unlink(missing_ok=True)
-    journal.unlink()
+    """Compactions killed after writing their file and before deleting their sources: delete
+    them (every journal: one per compaction that was running, or gc's former single one)."""
+    for journal in sorted(night.glob(JOURNAL_GLOB)):
+        entry = json.loads(journal.read_text(encoding="utf-8"))
+        if entry["empty"] or (night / entry["target"]).is_file():
+            for source in entry["sources"]:
+                if source != entry["target"]:
+                    (night / source).unlink(missing_ok=True)
+        journal.unlink()

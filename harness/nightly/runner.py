@@ -173,12 +173,14 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
                            n_scenarios=len(result.summaries), seed=config.seed)]
 
 
-def _compact(night_dir: Path) -> None:
+def _compact(night_dir: Path, config: NightlyConfig) -> None:
     """The night's many part files (one per work unit, table and partition) as one per table and
-    partition (harness.nightly.gc.compact_night), said on stderr."""
+    partition (harness.nightly.gc.compact_night, by as many threads as the night has workers),
+    said on stderr."""
+    from harness.campaign.runner import default_workers
     from harness.nightly.gc import compact_night
 
-    done = compact_night(night_dir)
+    done = compact_night(night_dir, workers=config.workers if config.workers is not None else default_workers())
     print(f"mvff nightly: compacted the night's tables: {done.parts_before} part file(s), "
           f"{done.bytes_before / 1e6:.1f} MB -> {done.parts_after}, {done.bytes_after / 1e6:.1f} MB", file=sys.stderr)
 
@@ -223,7 +225,7 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = _run_suites(night_dir, suites, ctx, config) if suites else []
     records += _run_generated(night_dir, config, ctx_factory)
     _label_witnesses(night_dir, config)
-    _compact(night_dir)
+    _compact(night_dir, config)
 
     # From here on only stored runs are read.
     stored = load_stored_runs(night_dir)

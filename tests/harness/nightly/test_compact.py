@@ -60,3 +60,60 @@ def test_a_campaign_run_again_into_a_compacted_night_finds_its_runs(night):
     assert again.units_run == 0 and again.units_from_store == 3 and again.runs_written == 0
     stored = query(night / DATASET_DIR, "SELECT run_id FROM runs_all")["run_id"]
     assert stored.is_unique and len(stored) == 6
+
+
+def _files(root) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*.parquet"))}
+
+
+def test_compaction_by_two_threads_writes_the_files_one_writes(night, tmp_path_factory):
+    import shutil
+
+    other = tmp_path_factory.mktemp("threads") / "night"
+    shutil.copytree(night, other)
+    compact_night(night, workers=1)
+    compact_night(other, workers=2)
+    one, two = _files(night / DATASET_DIR), _files(other / DATASET_DIR)
+    assert one == two and any(name.rsplit("/", 1)[-1].startswith("compacted-") for name in one)
+
+
+def _raw_rows(root) -> dict[str, int]:
+    import pyarrow.parquet as pq
+
+    return {t: sum(pq.read_metadata(p).num_rows for p in list_parts(root / t)) for t in TABLES}
+
+
+def test_compactions_killed_before_deleting_their_sources_are_finished_by_the_next(night, monkeypatch):
+    import pathlib
+
+    root = night / DATASET_DIR
+    rows_before, frames_before = _raw_rows(root), _rows(root)
+    real_unlink = pathlib.Path.unlink
+
+    def killed(self, *args, **kwargs):
+        if self.suffix == ".parquet" and not self.name.startswith("compacted-"):
+            raise KeyboardInterrupt("killed between writing the compacted file and deleting its sources")
+        return real_unlink(self, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "unlink", killed)
+    with pytest.raises(KeyboardInterrupt):
+        compact_night(night, workers=2)
+    monkeypatch.setattr(pathlib.Path, "unlink", real_unlink)
+    journals = sorted(night.glob("gc.journal*.json"))
+    assert journals                                      # the killed compactions' own
+    assert _raw_rows(root)["steps"] > rows_before["steps"]   # compacted files beside their sources
+
+    compact_night(night, workers=2)
+
+    assert not list(night.glob("gc.journal*.json"))
+    assert _raw_rows(root) == rows_before
+    for table in TABLES:
+        pd.testing.assert_frame_equal(_rows(root)[table], frames_before[table])
+
+
+def test_compaction_workers_must_be_a_positive_integer(night):
+    from mvff.errors import InputError
+
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(InputError, match="workers"):
+            compact_night(night, workers=bad)

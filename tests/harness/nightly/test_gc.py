@@ -87,3 +87,5 @@ def test_bad_gc_arguments(root, argv):
     with pytest.raises(SystemExit):
         run_cli("gc", str(root))       # --keep-nights is required: argparse usage error (exit 2)
     assert run_cli("gc", str(root / "missing"), "--keep-nights", "1").code == 2
+    workers = run_cli("gc", str(root), "--keep-nights", "1", "--workers", "0")
+    assert workers.code == 2 and "--workers" in workers.err
