@@ -134,7 +134,18 @@ def _label(rank: int, name: str | None) -> str:
     return f"failed {name}"
 
 
-def run_severity(results: Iterable[Any], near_miss_dist_nm: float = 0.25) -> Severity:
+# ColregScoreConfig.near_miss_dist_nm's default, which every stored-run reader ranks with.
+DEFAULT_NEAR_MISS_NM = 0.25
+
+
+def row_severity(row: Mapping[str, Any]) -> Severity:
+    """The severity of a stored runs row: its `severity` column, computed once when the runs were
+    loaded (harness.storage.runs.load_stored_runs), else from its `oracle_results`."""
+    sev = row.get("severity")
+    return sev if isinstance(sev, Severity) else run_severity(row["oracle_results"])
+
+
+def run_severity(results: Iterable[Any], near_miss_dist_nm: float = DEFAULT_NEAR_MISS_NM) -> Severity:
     """The severity of one run from its oracle results (objects or dicts); see the module.
 
     near_miss_dist_nm: the near-miss range (ColregScoreConfig.near_miss_dist_nm, 0.25 nm).

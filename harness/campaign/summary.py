@@ -76,7 +76,7 @@ def summary_from_row(row: Mapping[str, Any], *, index: int, kind: str, encounter
     either `oracles` (a list of result dicts) or `oracles_json` (the stored JSON of that list)."""
     oracles = row["oracles"] if "oracles" in row else json.loads(row["oracles_json"])
     verdicts = oracle_verdicts(oracles)
-    severity = run_severity(oracles)
+    severity = row["severity"] if isinstance(row.get("severity"), Severity) else run_severity(oracles)
     collision = row.get("collision")
     return RunSummary(
         index=int(index), navigator=str(navigator), run_id=str(row["run_id"]),

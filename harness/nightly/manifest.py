@@ -12,7 +12,7 @@ from pydantic import ValidationError
 
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns
-from harness.severity import most_severe, run_severity
+from harness.severity import DEFAULT_NEAR_MISS_NM, most_severe, run_severity
 from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
 from mvff.strict import FrozenModel
@@ -40,12 +40,16 @@ class Headline(FrozenModel):
     worst_ratio: float | None = None
 
 
-def headline_of(stored: StoredRuns, campaign: str | None = None, near_miss_dist_nm: float = 0.25) -> Headline:
+def headline_of(stored: StoredRuns, campaign: str | None = None,
+                near_miss_dist_nm: float = DEFAULT_NEAR_MISS_NM) -> Headline:
     runs = stored.runs if campaign is None else stored.runs[stored.runs["campaign"] == campaign]
     n = len(runs)
     passed = int(runs["passed"].sum()) if n else 0
-    found = most_severe((run_id, run_severity(results, near_miss_dist_nm))
-                        for results, run_id in zip(runs["oracle_results"], runs["run_id"]))
+    if near_miss_dist_nm == DEFAULT_NEAR_MISS_NM and "severity" in runs:
+        severities = runs["severity"]           # ranked once, when the runs were loaded
+    else:
+        severities = [run_severity(results, near_miss_dist_nm) for results in runs["oracle_results"]]
+    found = most_severe(zip(runs["run_id"], severities))
     collisions = int(np.sum(runs["collision"].to_numpy(dtype=bool))) if n and "collision" in runs else 0
     if found is None or found[1].oracle is None:
         worst = dict(worst_margin=None, worst_run_id=None, worst_oracle=None)

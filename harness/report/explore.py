@@ -41,7 +41,7 @@ from harness.report.html import Raw, anchor_id, escape, fmt, table
 from harness.report.payload import CARDS_PAYLOAD_ID, payload_element
 from harness.report.runs_table import runs_table_section
 from harness.report.tracks import Track, diagnostics_svg, track_svg
-from harness.severity import run_severity
+from harness.severity import row_severity
 from harness.storage.restore import restore_trajectories
 from harness.storage.runs import finite_or_none, mcap_file, navigator_of
 from harness.verdicts import oracle_verdicts
@@ -83,7 +83,7 @@ def run_views(runs: pd.DataFrame, night: str) -> list[RunView]:
         kind = (f"{row['encounter']} (target's view)" if is_target_view(row["scenario_json"])
                 else matrix_kind(row["scenario_id"], row["encounter"]))
         views.append(RunView(row, navigator_of(row), kind,
-                             "pass" if bool(row["passed"]) else "fail", run_severity(row["oracle_results"]).label,
+                             "pass" if bool(row["passed"]) else "fail", row_severity(row).label,
                              night, tuple(v.name for v in verdicts), tuple(v.name for v in verdicts if not v.passed)))
     return views
 
@@ -91,7 +91,7 @@ def run_views(runs: pd.DataFrame, night: str) -> list[RunView]:
 def carded_views(views: Sequence[RunView], max_cards: int) -> list[RunView]:
     """The failed runs that get a card: the max_cards most severe (harness.severity), in order."""
     failed = [v for v in views if v.verdict == "fail"]
-    failed.sort(key=lambda v: (run_severity(v.row["oracle_results"]).key, v.row["campaign"], v.row["scenario_id"],
+    failed.sort(key=lambda v: (row_severity(v.row).key, v.row["campaign"], v.row["scenario_id"],
                                v.navigator))
     return failed[:max_cards]
 

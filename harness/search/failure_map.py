@@ -177,7 +177,7 @@ def stored_points(runs) -> list[MapPoint]:
     the type by the classifier, the run's severity label; runs of a `search-` campaign count as
     searched."""
     from harness.encounters import classify, decode_codes, relative_bearings
-    from harness.severity import run_severity
+    from harness.severity import row_severity
     from harness.storage.runs import navigator_labels
 
     if not len(runs):
@@ -199,7 +199,7 @@ def stored_points(runs) -> list[MapPoint]:
         codes = classify(own["north_nm"], own["east_nm"], own["heading_deg"], own["speed_kn"],
                          north, east, course, speed, static)
         beta, _ = relative_bearings(own["north_nm"], own["east_nm"], own["heading_deg"], north, east, course)
-        label = run_severity(row["oracle_results"]).label
+        label = row_severity(row).label
         searched = str(row["campaign"]).startswith("search-")
         for typ, b, c, s in zip(decode_codes(codes), np.atleast_1d(beta), course, static):
             out.append(MapPoint(str(nav), "static" if s else str(typ), _signed(float(b)),

@@ -21,6 +21,7 @@ import pandas as pd
 from harness.atomic_files import write_text_atomic
 from harness.metrics import STORED_TARGET_METRICS
 from harness.oracles.config import OracleConfig, default_oracle_config, load_oracle_profile
+from harness.severity import run_severity
 from harness.storage.restore import dataset_connection
 from harness.verdicts import finite_or_none
 from mvff.errors import InputError
@@ -107,7 +108,7 @@ def navigator_labels(runs: pd.DataFrame) -> pd.Series:
 @dataclass(frozen=True)
 class StoredRuns:
     """runs: one row per (campaign, run_id): the runs table plus `oracle_results` (the parsed
-    oracles_json list) and RUN_AGGREGATES; targets: one row per (campaign, run_id, target_id)."""
+    oracles_json list), `severity` (its harness.severity.Severity) and RUN_AGGREGATES; targets: one row per (campaign, run_id, target_id)."""
 
     run_dir: Path
     runs: pd.DataFrame
@@ -183,6 +184,9 @@ def load_stored_runs(run_dir: str | Path) -> StoredRuns:
         runs = con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
         runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
                                   for t, r in zip(runs["oracles_json"], runs["run_id"])]
+    # Once here: the headlines, the report's sections and the failure map each rank every run
+    # (a 10,000-run night computed it 8 times per run, a quarter of its report's time).
+    runs["severity"] = [run_severity(results) for results in runs["oracle_results"]]
     targets = _target_frame(runs)
     for name, (metric, how) in RUN_AGGREGATES.items():
         agg = targets.groupby(["campaign", "run_id"])[metric].agg(how)   # NaN-skipping
