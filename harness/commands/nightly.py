@@ -105,9 +105,10 @@ def main(args) -> int:
         command_line=command_line(args, scenarios), oracles_file=args.oracles, witness=args.witness,
         witness_sample=None if args.witness_sample == 0 else args.witness_sample if args.witness_sample > 0
         else -1)
-    outcome = run_night(config, context_factory(args))
     from harness.report import build_report
 
-    report = build_report(outcome.night_dir, stored=outcome.stored, oracles=config.oracles)
-    print("\n".join(_summary(outcome, report)))
+    # The report is built from the stored runs while the night's tables are being compacted.
+    outcome = run_night(config, context_factory(args),
+                        report=lambda night: build_report(night.night_dir, stored=night.stored, oracles=config.oracles))
+    print("\n".join(_summary(outcome, outcome.report_path)))
     return outcome.exit_code

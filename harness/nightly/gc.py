@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +48,7 @@ GC_NAME = "gc.json"
 JOURNAL_NAME = "gc.journal.json"        # the one journal of gc before compaction was threaded
 JOURNAL_GLOB = "gc.journal*.json"
 COMPACT_PREFIX = "compacted-"
+STAGED_PREFIX = ".staged-"          # hidden: `list_parts` and the dataset views never read it
 
 
 @dataclass(frozen=True)
@@ -100,17 +103,6 @@ def _size(paths) -> int:
     return sum(p.stat().st_size for p in paths if p.is_file())
 
 
-def _compact_table(night: Path, table: Table, keep: set[str] | None, workers: int) -> int:
-    """Compact every partition of one table, `workers` at a time. Returns the rows written."""
-    partitions = sorted({p.parent for p in list_parts(dataset_dir(night) / table.value)})
-    if workers <= 1 or len(partitions) <= 1:
-        return sum(_compact(night, table, partition, keep) for partition in partitions)
-    from concurrent.futures import ThreadPoolExecutor
-
-    with ThreadPoolExecutor(max_workers=min(workers, len(partitions))) as pool:
-        return sum(pool.map(lambda partition: _compact(night, table, partition, keep), partitions))
-
-
 def _check_workers(workers: int) -> None:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("compaction", "workers", "an integer >= 1", workers)
@@ -151,30 +143,23 @@ class NightCompacted:
     bytes_after: int
 
 
-def compact_night(night: Path, workers: int = 1) -> NightCompacted:
-    """Compact a finished night's tables in place, every row kept: one Parquet file per table and
-    partition instead of one per work unit (the nightly calls it once everything is stored), the
-    partitions of a table `workers` at a time. Steps tables first, the runs table last, so that
-    no steps part is ever left without the runs part of its unit (`RunDataset.remove_orphans`
-    would take it for a killed writer's)."""
-    _check_workers(workers)
-    night = Path(night)
-    _finish_journal(night)
-    root = dataset_dir(night)
-    before = [p for t in Table for p in list_parts(root / t.value)]
-    bytes_before = _size(before)
-    for table in (Table.STEPS, Table.TARGET_STEPS, Table.RUNS):
-        _compact_table(night, table, None, workers)
-    after = [p for t in Table for p in list_parts(root / t.value)]
-    return NightCompacted(len(before), len(after), bytes_before, _size(after))
+@dataclass(frozen=True)
+class _Staged:
+    """One partition's compaction, written and not yet committed: `staged` (a hidden file beside
+    the parts, invisible to readers; None when no row is kept) replaces `sources` at commit.
+    Nothing to do (no sources, or one part and every row kept): target None."""
+
+    sources: tuple[Path, ...]
+    target: Path | None
+    staged: Path | None
+    rows: int
 
 
-def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | None) -> int:
-    """Replace a partition's part files by one (rows of `keep` runs only, unless None). Returns
-    the rows written."""
+def _stage(night: Path, table_kind: Table, partition: Path, keep: set[str] | None) -> _Staged:
+    """Write a partition's part files as one hidden file (rows of `keep` runs only, unless None)."""
     sources = [p for p in list_parts(partition) if p.parent == partition]
     if not sources:
-        return 0
+        return _Staged((), None, None, 0)
     tables = [read_part(p) for p in sources]
     table = pa.concat_tables(tables, promote_options="default") if len(tables) > 1 else tables[0]
     if keep is not None:
@@ -183,28 +168,114 @@ def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | N
             ids = ids.cast(pa.string())
         table = table.filter(pc.is_in(ids, value_set=pa.array(sorted(keep), pa.string())))
     if len(sources) == 1 and keep is None:
-        return table.num_rows          # one part already: nothing to compact
+        return _Staged((), None, None, table.num_rows)    # one part already: nothing to compact
     digest = hashlib.sha256("\n".join(p.name for p in sources).encode()).hexdigest()[:12]
     target = partition / f"{COMPACT_PREFIX}{digest}.parquet"
-    # One journal per compaction running at once, named by its target's path (the same part
-    # names recur in the partitions that one unit wrote).
-    where = hashlib.sha256(str(target.relative_to(night)).encode()).hexdigest()[:12]
-    journal = night / f"gc.journal-{where}.json"
-    write_json_atomic(journal, {"target": str(target.relative_to(night)),
-                                            "sources": [str(p.relative_to(night)) for p in sources],
-                                            "empty": table.num_rows == 0})
+    staged = None
     if table.num_rows:
-        if target.exists():
-            target.unlink()       # a compaction of these same sources, never committed (no journal end)
+        staged = partition / f"{STAGED_PREFIX}{target.name}"
+        staged.unlink(missing_ok=True)    # staged by a killed run and never committed
         if table_kind is Table.RUNS:
-            write_part(target, table, zstd_level=COMPACT_RUNS_ZSTD_LEVEL, data_page_bytes=COMPACT_RUNS_PAGE_BYTES)
+            write_part(staged, table, zstd_level=COMPACT_RUNS_ZSTD_LEVEL, data_page_bytes=COMPACT_RUNS_PAGE_BYTES)
         else:
-            write_part(target, table, zstd_level=COMPACT_ZSTD_LEVEL)
-    for p in sources:
-        if p != target:
+            write_part(staged, table, zstd_level=COMPACT_ZSTD_LEVEL)
+    return _Staged(tuple(sources), target, staged, table.num_rows)
+
+
+def _commit(night: Path, staged: _Staged) -> int:
+    """Replace the sources by the staged file under a journal (module doc). Returns the rows."""
+    if staged.target is None:
+        return staged.rows
+    # One journal per compaction, named by its target's path (the same part names recur in the
+    # partitions that one unit wrote).
+    where = hashlib.sha256(str(staged.target.relative_to(night)).encode()).hexdigest()[:12]
+    journal = night / f"gc.journal-{where}.json"
+    write_json_atomic(journal, {"target": str(staged.target.relative_to(night)),
+                                "staged": None if staged.staged is None else str(staged.staged.relative_to(night)),
+                                "sources": [str(p.relative_to(night)) for p in staged.sources],
+                                "empty": staged.staged is None})
+    if staged.staged is not None:
+        os.replace(staged.staged, staged.target)   # over a target never committed, if one is there
+    for p in staged.sources:
+        if p != staged.target:
             p.unlink()
     journal.unlink()
-    return table.num_rows
+    return staged.rows
+
+
+def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | None) -> int:
+    """Replace a partition's part files by one (rows of `keep` runs only, unless None). Returns
+    the rows written."""
+    return _commit(night, _stage(night, table_kind, partition, keep))
+
+
+def _partitions(night: Path, table: Table) -> list[Path]:
+    return sorted({p.parent for p in list_parts(dataset_dir(night) / table.value)})
+
+
+def _compact_table(night: Path, table: Table, keep: set[str] | None, workers: int) -> int:
+    """Compact every partition of one table, `workers` at a time. Returns the rows written."""
+    partitions = _partitions(night, table)
+    if workers <= 1 or len(partitions) <= 1:
+        return sum(_compact(night, table, partition, keep) for partition in partitions)
+    with ThreadPoolExecutor(max_workers=min(workers, len(partitions))) as pool:
+        return sum(pool.map(lambda partition: _compact(night, table, partition, keep), partitions))
+
+
+# Steps tables first, the runs table last, so that no steps part is ever left without the runs
+# part of its unit (`RunDataset.remove_orphans` would take it for a killed writer's).
+COMMIT_ORDER = (Table.STEPS, Table.TARGET_STEPS, Table.RUNS)
+
+
+class StagedCompaction:
+    """`compact_night` in two halves, so that a night's compaction runs beside other work: the
+    constructor starts `workers` threads writing every partition's compacted file under a hidden
+    name (readers see the night as it was, part files and all), and `commit` waits for them and
+    puts each in place of its parts, table after table in `COMMIT_ORDER`. The nightly builds its
+    report meanwhile. `cancel` waits and removes what was staged, committing nothing."""
+
+    def __init__(self, night: Path, workers: int = 1):
+        _check_workers(workers)
+        self.night = Path(night)
+        _finish_journal(self.night)
+        root = dataset_dir(self.night)
+        for stale in sorted(root.rglob(f"{STAGED_PREFIX}*")) if root.is_dir() else ():
+            stale.unlink()            # staged by a killed run, never committed (no journal names it)
+        before = [p for t in Table for p in list_parts(root / t.value)]
+        self._before = (len(before), _size(before))
+        self._pool = ThreadPoolExecutor(max_workers=workers)
+        # The runs table, the dearest (level-19 zstd), first.
+        jobs = [(t, part) for t in reversed(COMMIT_ORDER) for part in _partitions(self.night, t)]
+        self._futures = [(t, self._pool.submit(_stage, self.night, t, part, None)) for t, part in jobs]
+
+    def _wait(self) -> list[tuple[Table, _Staged]]:
+        try:
+            return [(t, f.result()) for t, f in self._futures]
+        finally:
+            self._pool.shutdown(wait=True)
+
+    def commit(self) -> NightCompacted:
+        staged = self._wait()
+        for table in COMMIT_ORDER:
+            for t, s in staged:
+                if t is table:
+                    _commit(self.night, s)
+        root = dataset_dir(self.night)
+        after = [p for t in Table for p in list_parts(root / t.value)]
+        return NightCompacted(self._before[0], len(after), self._before[1], _size(after))
+
+    def cancel(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        for _, f in self._futures:
+            if f.done() and not f.cancelled() and f.exception() is None and f.result().staged is not None:
+                f.result().staged.unlink(missing_ok=True)
+
+
+def compact_night(night: Path, workers: int = 1) -> NightCompacted:
+    """Compact a finished night's tables in place, every row kept: one Parquet file per table and
+    partition instead of one per work unit (the nightly calls it once everything is stored), by
+    `workers` threads (`StagedCompaction`)."""
+    return StagedCompaction(night, workers).commit()
 
 
 def _finish_journal(night: Path) -> None:
@@ -212,6 +283,9 @@ def _finish_journal(night: Path) -> None:
     them (every journal: one per compaction that was running, or gc's former single one)."""
     for journal in sorted(night.glob(JOURNAL_GLOB)):
         entry = json.loads(journal.read_text(encoding="utf-8"))
+        staged = entry.get("staged")
+        if staged and (night / staged).is_file():
+            os.replace(night / staged, night / entry["target"])
         if entry["empty"] or (night / entry["target"]).is_file():
             for source in entry["sources"]:
                 if source != entry["target"]:

@@ -71,6 +71,7 @@ class NightOutcome:
     stored: StoredRuns
     junit: Path
     exit_code: int
+    report_path: Path | None = None     # what run_night's `report` wrote
 
 
 def _utc(t: float) -> str:
@@ -173,14 +174,19 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
                            n_scenarios=len(result.summaries), seed=config.seed)]
 
 
-def _compact(night_dir: Path, config: NightlyConfig) -> None:
+def _start_compaction(night_dir: Path, config: NightlyConfig):
     """The night's many part files (one per work unit, table and partition) as one per table and
-    partition (harness.nightly.gc.compact_night, by as many threads as the night has workers),
-    said on stderr."""
+    partition (harness.nightly.gc), written by as many threads as the night has workers while
+    the night's comparison, junit, manifest and report are built from the parts as they are;
+    `_finish_compaction` puts them in place."""
     from harness.campaign.runner import default_workers
-    from harness.nightly.gc import compact_night
+    from harness.nightly.gc import StagedCompaction
 
-    done = compact_night(night_dir, workers=config.workers if config.workers is not None else default_workers())
+    return StagedCompaction(night_dir, workers=config.workers if config.workers is not None else default_workers())
+
+
+def _finish_compaction(compaction) -> None:
+    done = compaction.commit()
     print(f"mvff nightly: compacted the night's tables: {done.parts_before} part file(s), "
           f"{done.bytes_before / 1e6:.1f} MB -> {done.parts_after}, {done.bytes_after / 1e6:.1f} MB", file=sys.stderr)
 
@@ -210,8 +216,12 @@ def _versions() -> dict[str, str]:
             "platform": platform.platform(terse=True)}
 
 
-def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] = HarnessContext.default
-              ) -> NightOutcome:
+def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
+              *, report: Callable[[NightOutcome], Path] | None = None) -> NightOutcome:
+    """Run a night (suites, generated campaign, witness labels), compare it with the baseline and
+    write its manifest, comparison and junit. report: called with the outcome while the night's
+    tables are compacted (`mvff nightly` builds the HTML report there, a layer above this one);
+    what it returns is the outcome's `report_path`."""
     t0 = time.time()
     baseline = _load_baseline(config)           # bad baselines fail before hours of runs
     suites = _load_suites(config)               # every suite file validated before any run
@@ -225,8 +235,19 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = _run_suites(night_dir, suites, ctx, config) if suites else []
     records += _run_generated(night_dir, config, ctx_factory)
     _label_witnesses(night_dir, config)
-    _compact(night_dir, config)
+    compaction = _start_compaction(night_dir, config)
+    try:
+        outcome = _conclude(night_dir, config, ctx, baseline, records, t0, report)
+    except BaseException:
+        compaction.cancel()
+        raise
+    _finish_compaction(compaction)
+    return outcome
 
+
+def _conclude(night_dir: Path, config: NightlyConfig, ctx: HarnessContext, baseline, records: list,
+              t0: float, report: Callable[[NightOutcome], Path] | None) -> NightOutcome:
+    """The night's comparison, manifest, junit and (when asked) report, from its stored runs."""
     # From here on only stored runs are read.
     stored = load_stored_runs(night_dir)
     groups = {r.campaign: r.group for r in records}
@@ -251,4 +272,5 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
                                                               separators=(",", ":"), allow_nan=False) + "\n")
     junit = write_junit(night_dir / JUNIT_NAME, stored, comparison, groups)
     write_manifest(night_dir, manifest)
-    return NightOutcome(night_dir, manifest, comparison, stored, junit, code)
+    outcome = NightOutcome(night_dir, manifest, comparison, stored, junit, code)
+    return outcome if report is None else dataclasses.replace(outcome, report_path=report(outcome))

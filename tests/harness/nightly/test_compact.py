@@ -4,6 +4,8 @@ campaign run again into the compacted directory finds every run stored."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -91,7 +93,7 @@ def test_compactions_killed_before_deleting_their_sources_are_finished_by_the_ne
     real_unlink = pathlib.Path.unlink
 
     def killed(self, *args, **kwargs):
-        if self.suffix == ".parquet" and not self.name.startswith("compacted-"):
+        if self.suffix == ".parquet" and not self.name.startswith(("compacted-", ".staged-")):
             raise KeyboardInterrupt("killed between writing the compacted file and deleting its sources")
         return real_unlink(self, *args, **kwargs)
 
@@ -117,3 +119,59 @@ def test_compaction_workers_must_be_a_positive_integer(night):
     for bad in (0, -1, 1.5, True):
         with pytest.raises(InputError, match="workers"):
             compact_night(night, workers=bad)
+
+
+def test_a_staged_compaction_leaves_the_night_as_it_was_until_committed(night):
+    from harness.nightly.gc import StagedCompaction
+
+    root = night / DATASET_DIR
+    parts_before, frames_before = {t: list_parts(root / t) for t in TABLES}, _rows(root)
+    staged = StagedCompaction(night, workers=2)
+    for f in staged._futures:
+        f[1].result()                                     # every file staged, none committed
+    assert {t: list_parts(root / t) for t in TABLES} == parts_before
+    assert list(root.rglob(".staged-*.parquet"))
+    for table in TABLES:
+        pd.testing.assert_frame_equal(_rows(root)[table], frames_before[table])
+    done = staged.commit()
+    assert done.parts_after < done.parts_before and not list(root.rglob(".staged-*"))
+    for table in TABLES:
+        pd.testing.assert_frame_equal(_rows(root)[table], frames_before[table])
+
+
+def test_a_cancelled_compaction_commits_nothing_and_leaves_no_staged_file(night):
+    from harness.nightly.gc import StagedCompaction
+
+    root = night / DATASET_DIR
+    parts_before = {t: list_parts(root / t) for t in TABLES}
+    StagedCompaction(night, workers=2).cancel()
+    assert {t: list_parts(root / t) for t in TABLES} == parts_before
+    assert not list(root.rglob(".staged-*")) and not list(night.glob("gc.journal*.json"))
+
+
+def test_a_commit_killed_before_its_rename_is_finished_by_the_next_compaction(night, monkeypatch):
+    import harness.nightly.gc as gc
+
+    root = night / DATASET_DIR
+    rows_before, frames_before = _raw_rows(root), _rows(root)
+
+    real_replace = gc.os.replace
+
+    def killed(src, dst):
+        if Path(src).name.startswith(".staged-"):
+            raise KeyboardInterrupt("killed between the journal and the rename")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(gc.os, "replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        compact_night(night, workers=2)
+    monkeypatch.undo()
+    (journal,) = night.glob("gc.journal*.json")           # the first commit's, its staged file kept
+    assert list(root.rglob(".staged-*.parquet")) and _raw_rows(root) == rows_before
+
+    compact_night(night)
+
+    assert not list(night.glob("gc.journal*.json")) and not list(root.rglob(".staged-*"))
+    assert _raw_rows(root) == rows_before
+    for table in TABLES:
+        pd.testing.assert_frame_equal(_rows(root)[table], frames_before[table])
