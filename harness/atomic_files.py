@@ -146,6 +146,12 @@ def _umask() -> int:
     return mask
 
 
+def replace_durably(src: Path, dst: Path) -> None:
+    """os.replace of a complete file over dst, the directory fsynced after (as a commit here)."""
+    os.replace(src, dst)
+    _fsync_dir(Path(dst).parent)
+
+
 def _commit(tmp: Path, path: Path) -> None:
     # The destination is checked again just before the rename: it may have appeared meanwhile.
     check_destination(path)

@@ -28,15 +28,15 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from harness.atomic_files import write_json_atomic
+from harness.atomic_files import replace_durably, write_json_atomic
 from harness.nightly.manifest import list_nights
 from harness.storage.parts import (COMPACT_RUNS_PAGE_BYTES, COMPACT_RUNS_ZSTD_LEVEL, COMPACT_ZSTD_LEVEL, list_parts,
                                    read_part, write_part)
@@ -195,7 +195,7 @@ def _commit(night: Path, staged: _Staged) -> int:
                                 "sources": [str(p.relative_to(night)) for p in staged.sources],
                                 "empty": staged.staged is None})
     if staged.staged is not None:
-        os.replace(staged.staged, staged.target)   # over a target never committed, if one is there
+        replace_durably(staged.staged, staged.target)   # over a target never committed, if one is there
     for p in staged.sources:
         if p != staged.target:
             p.unlink()
@@ -239,8 +239,6 @@ class StagedCompaction:
         self.night = Path(night)
         _finish_journal(self.night)
         root = dataset_dir(self.night)
-        for stale in sorted(root.rglob(f"{STAGED_PREFIX}*")) if root.is_dir() else ():
-            stale.unlink()            # staged by a killed run, never committed (no journal names it)
         before = [p for t in Table for p in list_parts(root / t.value)]
         self._before = (len(before), _size(before))
         self._pool = ThreadPoolExecutor(max_workers=workers)
@@ -249,10 +247,17 @@ class StagedCompaction:
         self._futures = [(t, self._pool.submit(_stage, self.night, t, part, None)) for t, part in jobs]
 
     def _wait(self) -> list[tuple[Table, _Staged]]:
-        try:
-            return [(t, f.result()) for t, f in self._futures]
-        finally:
-            self._pool.shutdown(wait=True)
+        self._pool.shutdown(wait=True)
+        failed = next((f.exception() for _, f in self._futures if f.exception() is not None), None)
+        if failed is not None:
+            self._discard()
+            raise failed
+        return [(t, f.result()) for t, f in self._futures]
+
+    def _discard(self) -> None:
+        _remove_staged(self.night, [f.result().staged for _, f in self._futures
+                                    if f.done() and not f.cancelled() and f.exception() is None
+                                    and f.result().staged is not None])
 
     def commit(self) -> NightCompacted:
         staged = self._wait()
@@ -266,9 +271,7 @@ class StagedCompaction:
 
     def cancel(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
-        for _, f in self._futures:
-            if f.done() and not f.cancelled() and f.exception() is None and f.result().staged is not None:
-                f.result().staged.unlink(missing_ok=True)
+        self._discard()
 
 
 def compact_night(night: Path, workers: int = 1) -> NightCompacted:
@@ -280,14 +283,25 @@ def compact_night(night: Path, workers: int = 1) -> NightCompacted:
 
 def _finish_journal(night: Path) -> None:
     """Compactions killed after writing their file and before deleting their sources: delete
-    them (every journal: one per compaction that was running, or gc's former single one)."""
+    them (every journal: one per compaction that was running, or gc's former single one); then
+    the staged files no journal named, of compactions killed before their commit."""
     for journal in sorted(night.glob(JOURNAL_GLOB)):
         entry = json.loads(journal.read_text(encoding="utf-8"))
         staged = entry.get("staged")
         if staged and (night / staged).is_file():
-            os.replace(night / staged, night / entry["target"])
+            replace_durably(night / staged, night / entry["target"])
         if entry["empty"] or (night / entry["target"]).is_file():
             for source in entry["sources"]:
                 if source != entry["target"]:
                     (night / source).unlink(missing_ok=True)
         journal.unlink()
+    _remove_staged(night)
+
+
+def _remove_staged(night: Path, staged: Iterable[Path] | None = None) -> None:
+    """Delete staged files never committed: the given ones, or every one under the dataset."""
+    if staged is None:
+        root = dataset_dir(night)
+        staged = sorted(root.rglob(f"{STAGED_PREFIX}*")) if root.is_dir() else []
+    for path in staged:
+        path.unlink(missing_ok=True)

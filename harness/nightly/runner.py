@@ -235,9 +235,15 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
     records = _run_suites(night_dir, suites, ctx, config) if suites else []
     records += _run_generated(night_dir, config, ctx_factory)
     _label_witnesses(night_dir, config)
+    # The night's manifest, comparison, junit and report are written before its compaction is
+    # committed; the staged files only read the stored parts, so an error while concluding
+    # still commits them (then propagates), and only an interrupt leaves the parts as they were.
     compaction = _start_compaction(night_dir, config)
     try:
         outcome = _conclude(night_dir, config, ctx, baseline, records, t0, report)
+    except Exception:
+        _finish_compaction(compaction)
+        raise
     except BaseException:
         compaction.cancel()
         raise

@@ -301,7 +301,8 @@ def _worst_rows(stored: StoredRuns, n: int) -> list[dict[str, Any]]:
     """The n most severe runs (harness.severity: collision, near miss, each oracle kind, then
     the margin normalised by its oracle's threshold); ties by campaign and scenario."""
     runs = stored.runs
-    keys = [row_severity(row).key for row in runs[["severity", "oracle_results"]].to_dict("records")]
+    columns = [c for c in ("severity", "oracle_results") if c in runs]
+    keys = [row_severity(row).key for row in runs[columns].to_dict("records")]
     key = runs.assign(_r=[k[0] for k in keys], _m=[k[1] for k in keys])
     order = key.sort_values(["_r", "_m", "campaign", "scenario_id"]).head(n)
     return order.drop(columns=["_r", "_m"]).to_dict("records")

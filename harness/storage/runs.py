@@ -173,17 +173,25 @@ def _target_frame(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame.from_records(records, columns=columns)
 
 
-def load_stored_runs(run_dir: str | Path) -> StoredRuns:
-    """Read every stored run under run_dir (InputError when there is no dataset)."""
+def stored_runs_table(run_dir: str | Path) -> pd.DataFrame:
+    """The runs table under run_dir as stored, one row per run in `load_stored_runs`'s order,
+    nothing parsed (InputError when there is no dataset)."""
     run_dir = Path(run_dir)
     root = dataset_dir(run_dir)
     if not (root / "runs").is_dir():
         raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
                          "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
     with dataset_connection(root) as con:
-        runs = con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
-        runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
-                                  for t, r in zip(runs["oracles_json"], runs["run_id"])]
+        return con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
+
+
+def load_stored_runs(run_dir: str | Path) -> StoredRuns:
+    """Read every stored run under run_dir (InputError when there is no dataset)."""
+    run_dir = Path(run_dir)
+    root = dataset_dir(run_dir)
+    runs = stored_runs_table(run_dir)
+    runs["oracle_results"] = [_parse_oracles(t, f"{root}: run {r}")
+                              for t, r in zip(runs["oracles_json"], runs["run_id"])]
     # Once here: the headlines, the report's sections and the failure map each rank every run
     # (a 10,000-run night computed it 8 times per run, a quarter of its report's time).
     runs["severity"] = [run_severity(results) for results in runs["oracle_results"]]

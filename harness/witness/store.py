@@ -87,28 +87,45 @@ def write_labels(run_dir: Path, labels: Sequence[WitnessLabel]) -> int:
     return written
 
 
-def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None
+@dataclasses.dataclass(frozen=True)
+class _Eligible:
+    campaign: str
+    navigator: str
+    row: dict
+
+
+def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, sample: int | None = None
                          ) -> list[tuple[FailedRun, str | None, str]]:
     """The stored runs of `run_dir` that `mode` labels (failures, or all), each with its rule base
     name and oracle profile hash, in a stable order; view runs (navigating targets' own runs)
-    are left out: a witness steers own ship."""
+    are left out: a witness steers own ship. sample: at most that many per (campaign,
+    navigator), drawn by `sample_failures` from all of them; only the drawn runs' scenarios are
+    parsed (a 10,000-run night's 7,500 failures took 2 s to parse for a sample of 100)."""
+    from harness.campaign.summary import is_target_view
     from harness.storage.restore import scenario_of_row
-    from harness.storage.runs import load_stored_runs, navigator_of
+    from harness.storage.runs import navigator_of, stored_runs_table
 
-    runs = load_stored_runs(run_dir).runs
-    out = []
-    for row in runs.to_dict("records"):
+    eligible = []
+    for row in stored_runs_table(run_dir).to_dict("records"):
         if campaign is not None and row["campaign"] != campaign:
             continue
-        if mode == WitnessMode.FAILURES and bool(row["passed"]):
+        if mode == WitnessMode.FAILURES and _passed(row["passed"]):
             continue
+        if is_target_view(row["scenario_json"]):
+            continue
+        eligible.append(_Eligible(str(row["campaign"]), navigator_of(row), row))
+    out = []
+    for e in sample_failures(eligible, sample):
+        row = e.row
         scenario = scenario_of_row(row["scenario_json"], f"{run_dir}: run {row['run_id']}")
-        if scenario.view_of is not None:
-            continue
-        out.append((FailedRun(str(row["run_id"]), str(row["campaign"]), navigator_of(row), scenario,
-                              bool(row["passed"])), row.get("rule_base"), str(row["oracles_name"]) + "@" +
-                    str(row["oracles_hash"])))
+        out.append((FailedRun(str(row["run_id"]), e.campaign, e.navigator, scenario, _passed(row["passed"])),
+                    row.get("rule_base"), str(row["oracles_name"]) + "@" + str(row["oracles_hash"])))
     return out
+
+
+def _passed(value) -> bool:
+    # As load_stored_runs reads it: a missing verdict (NULL, NaN) is not a pass.
+    return value is not None and value == value and bool(value)
 
 
 def label_stored(run_dir: Path, mode: str = WitnessMode.FAILURES, sample: int | None = None, *,
@@ -124,10 +141,8 @@ def label_stored(run_dir: Path, mode: str = WitnessMode.FAILURES, sample: int | 
     if mode == WitnessMode.NONE:
         return [], 0
     run_dir = Path(run_dir)
-    todo = stored_runs_to_label(run_dir, mode, campaign)
     # The sample is drawn from every run the mode selects, so a rerun draws the same one.
-    chosen = {id(r) for r in sample_failures([r for r, _, _ in todo], sample)}
-    todo = [t for t in todo if id(t[0]) in chosen]
+    todo = stored_runs_to_label(run_dir, mode, campaign, sample)
     done = {c: labelled_run_ids(run_dir, c) for c in {r.campaign for r, _, _ in todo}}
     fresh = [(r, rb, prof) for r, rb, prof in todo if r.run_id not in done[r.campaign]]
     skipped = len(todo) - len(fresh)

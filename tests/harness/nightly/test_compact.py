@@ -150,19 +150,18 @@ def test_a_cancelled_compaction_commits_nothing_and_leaves_no_staged_file(night)
 
 
 def test_a_commit_killed_before_its_rename_is_finished_by_the_next_compaction(night, monkeypatch):
-    import harness.nightly.gc as gc
+    import os
 
     root = night / DATASET_DIR
     rows_before, frames_before = _raw_rows(root), _rows(root)
-
-    real_replace = gc.os.replace
+    real_replace = os.replace
 
     def killed(src, dst):
         if Path(src).name.startswith(".staged-"):
             raise KeyboardInterrupt("killed between the journal and the rename")
         return real_replace(src, dst)
 
-    monkeypatch.setattr(gc.os, "replace", killed)
+    monkeypatch.setattr(os, "replace", killed)
     with pytest.raises(KeyboardInterrupt):
         compact_night(night, workers=2)
     monkeypatch.undo()
@@ -175,3 +174,17 @@ def test_a_commit_killed_before_its_rename_is_finished_by_the_next_compaction(ni
     assert _raw_rows(root) == rows_before
     for table in TABLES:
         pd.testing.assert_frame_equal(_rows(root)[table], frames_before[table])
+
+
+def test_staged_files_of_a_compaction_killed_before_its_commit_are_removed_by_the_next(night):
+    from harness.nightly.gc import StagedCompaction
+
+    root = night / DATASET_DIR
+    rows_before = _raw_rows(root)
+    staged = StagedCompaction(night, workers=2)
+    for _, future in staged._futures:
+        future.result()
+    staged._pool.shutdown()                                # killed here: never committed nor cancelled
+    assert list(root.rglob(".staged-*.parquet"))
+    compact_night(night)
+    assert not list(root.rglob(".staged-*")) and _raw_rows(root) == rows_before
