@@ -145,6 +145,12 @@ def row_severity(row: Mapping[str, Any]) -> Severity:
     return sev if isinstance(sev, Severity) else run_severity(row["oracle_results"])
 
 
+def frame_severities(runs: Any) -> list[Severity]:
+    """`row_severity` of every row of a stored runs frame (pandas), in its order."""
+    columns = [c for c in ("severity", "oracle_results") if c in runs]
+    return [row_severity(row) for row in runs[columns].to_dict("records")]
+
+
 def run_severity(results: Iterable[Any], near_miss_dist_nm: float = DEFAULT_NEAR_MISS_NM) -> Severity:
     """The severity of one run from its oracle results (objects or dicts); see the module.
 

@@ -13,23 +13,23 @@ The newest N nights under a root are left as they are. Each older night is colle
   collected, and a night holding one is skipped (and said so) by later runs.
 
 Rows keep their part_id, so the deduplicating views read a compacted night as before. A
-compaction writes its file (atomically) before deleting the parts it replaces, under a journal
-(`gc.journal.json`) naming both: a gc killed in between finishes on its next run by deleting the
-replaced parts, so no row is lost and none is left doubled once it has run. Do not read a night
-while it is being collected.
+compaction writes its file (atomically, under a hidden name) before it replaces the parts, under
+a journal per partition (`gc.journal-<digest of its target>.json`) naming both: a gc killed in
+between finishes on its next run by putting the file in place and deleting the replaced parts,
+so no row is lost and none is left doubled once it has run. Do not read a night while it is
+being collected.
 
-The partitions of one table are compacted by `workers` threads at once (pyarrow reads, encodes
-and compresses without the GIL; the runs table's level-19 zstd is most of a night's compaction),
-each under its own journal (`gc.journal-<digest of its target>.json`); the tables still go one after another,
-steps before runs.
+The partitions are compacted by `workers` threads at once (pyarrow reads, encodes and compresses
+without the GIL; the runs table's level-19 zstd is most of a night's compaction), and committed
+table by table, steps before runs (`StagedCompaction`, which both gc and the nightly use).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from concurrent.futures import ThreadPoolExecutor
 from collections.abc import Iterable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -116,11 +116,7 @@ def _collect_night(night: Path, workers: int = 1) -> NightCollected:
     kept = _kept_run_ids(night)
     before = [p for t in Table for p in list_parts(root / t.value)]
     bytes_before = _size(before) + _size((night / "mcap").rglob("*.mcap"))
-    n_runs = 0
-    for table in Table:
-        rows = _compact_table(night, table, None if table is Table.RUNS else kept, workers)
-        if table is Table.RUNS:
-            n_runs += rows
+    n_runs = StagedCompaction(night, workers, keep=kept).commit().runs
     removed = 0
     mcap = night / "mcap"
     if mcap.is_dir():
@@ -141,6 +137,7 @@ class NightCompacted:
     parts_after: int
     bytes_before: int
     bytes_after: int
+    runs: int = 0             # rows of the runs table
 
 
 @dataclass(frozen=True)
@@ -203,23 +200,8 @@ def _commit(night: Path, staged: _Staged) -> int:
     return staged.rows
 
 
-def _compact(night: Path, table_kind: Table, partition: Path, keep: set[str] | None) -> int:
-    """Replace a partition's part files by one (rows of `keep` runs only, unless None). Returns
-    the rows written."""
-    return _commit(night, _stage(night, table_kind, partition, keep))
-
-
 def _partitions(night: Path, table: Table) -> list[Path]:
     return sorted({p.parent for p in list_parts(dataset_dir(night) / table.value)})
-
-
-def _compact_table(night: Path, table: Table, keep: set[str] | None, workers: int) -> int:
-    """Compact every partition of one table, `workers` at a time. Returns the rows written."""
-    partitions = _partitions(night, table)
-    if workers <= 1 or len(partitions) <= 1:
-        return sum(_compact(night, table, partition, keep) for partition in partitions)
-    with ThreadPoolExecutor(max_workers=min(workers, len(partitions))) as pool:
-        return sum(pool.map(lambda partition: _compact(night, table, partition, keep), partitions))
 
 
 # Steps tables first, the runs table last, so that no steps part is ever left without the runs
@@ -232,9 +214,11 @@ class StagedCompaction:
     constructor starts `workers` threads writing every partition's compacted file under a hidden
     name (readers see the night as it was, part files and all), and `commit` waits for them and
     puts each in place of its parts, table after table in `COMMIT_ORDER`. The nightly builds its
-    report meanwhile. `cancel` waits and removes what was staged, committing nothing."""
+    report meanwhile. `cancel` waits and removes what was staged, committing nothing.
+    keep: the runs whose steps and target_steps rows are kept (None: every row); the runs table
+    is always kept whole."""
 
-    def __init__(self, night: Path, workers: int = 1):
+    def __init__(self, night: Path, workers: int = 1, keep: set[str] | None = None):
         _check_workers(workers)
         self.night = Path(night)
         _finish_journal(self.night)
@@ -244,7 +228,8 @@ class StagedCompaction:
         self._pool = ThreadPoolExecutor(max_workers=workers)
         # The runs table, the dearest (level-19 zstd), first.
         jobs = [(t, part) for t in reversed(COMMIT_ORDER) for part in _partitions(self.night, t)]
-        self._futures = [(t, self._pool.submit(_stage, self.night, t, part, None)) for t, part in jobs]
+        self._futures = [(t, self._pool.submit(_stage, self.night, t, part, None if t is Table.RUNS else keep))
+                         for t, part in jobs]
 
     def _wait(self) -> list[tuple[Table, _Staged]]:
         self._pool.shutdown(wait=True)
@@ -261,13 +246,15 @@ class StagedCompaction:
 
     def commit(self) -> NightCompacted:
         staged = self._wait()
+        runs = 0
         for table in COMMIT_ORDER:
             for t, s in staged:
                 if t is table:
-                    _commit(self.night, s)
+                    rows = _commit(self.night, s)
+                    runs += rows if t is Table.RUNS else 0
         root = dataset_dir(self.night)
         after = [p for t in Table for p in list_parts(root / t.value)]
-        return NightCompacted(self._before[0], len(after), self._before[1], _size(after))
+        return NightCompacted(self._before[0], len(after), self._before[1], _size(after), runs)
 
     def cancel(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)

@@ -12,7 +12,7 @@ from pydantic import ValidationError
 
 from harness.atomic_files import write_json_atomic
 from harness.storage.runs import StoredRuns
-from harness.severity import DEFAULT_NEAR_MISS_NM, most_severe, row_severity, run_severity
+from harness.severity import DEFAULT_NEAR_MISS_NM, frame_severities, most_severe, run_severity
 from harness.verdicts import oracle_verdicts
 from mvff.errors import InputError, raise_validation
 from mvff.strict import FrozenModel
@@ -46,8 +46,7 @@ def headline_of(stored: StoredRuns, campaign: str | None = None,
     n = len(runs)
     passed = int(runs["passed"].sum()) if n else 0
     if near_miss_dist_nm == DEFAULT_NEAR_MISS_NM:
-        severities = [row_severity(row) for row in runs[[c for c in ("severity", "oracle_results") if c in runs]]
-                      .to_dict("records")]      # ranked once when the runs were loaded, where they were
+        severities = frame_severities(runs)     # ranked once when the runs were loaded, where they were
     else:
         severities = [run_severity(results, near_miss_dist_nm) for results in runs["oracle_results"]]
     found = most_severe(zip(runs["run_id"], severities))

@@ -47,7 +47,7 @@ from harness.report.failure_maps import failure_map_section
 from harness.report.html import escape, Raw, anchor_id, fmt, page, table
 from harness.report.navigators import Navigators
 from harness.report.trend import oracle_trend_svgs
-from harness.severity import row_severity
+from harness.severity import frame_severities
 from harness.storage.restore import restore_trajectories, scenario_of_row
 from harness.storage.runs import (StoredRuns, finite_or_none, load_stored_runs, navigator_of, navigator_spec_of,
                                   stored_profile, write_profile)
@@ -301,8 +301,7 @@ def _worst_rows(stored: StoredRuns, n: int) -> list[dict[str, Any]]:
     """The n most severe runs (harness.severity: collision, near miss, each oracle kind, then
     the margin normalised by its oracle's threshold); ties by campaign and scenario."""
     runs = stored.runs
-    columns = [c for c in ("severity", "oracle_results") if c in runs]
-    keys = [row_severity(row).key for row in runs[columns].to_dict("records")]
+    keys = [sev.key for sev in frame_severities(runs)]
     key = runs.assign(_r=[k[0] for k in keys], _m=[k[1] for k in keys])
     order = key.sort_values(["_r", "_m", "campaign", "scenario_id"]).head(n)
     return order.drop(columns=["_r", "_m"]).to_dict("records")
