@@ -8,7 +8,7 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
   recording and the SDK's default writer options: the writer before issue 23;
 - `reference`: the same writer with those look-ups cached and the present container options;
 - `format3`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
-  `pbwire`; the tracks and path in two parts, format 3).
+  `pbprog`; the tracks and path in two parts, format 3).
 
 The writers alternate run by run so the machine's load falls on all of them alike. Before any
 timing counts, every `format3` recording is checked to show what its `reference` twin shows at
@@ -30,7 +30,6 @@ commit, date and machine); `make docs` runs it (harness.experiments.docs_blocks)
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 import time
 from collections import defaultdict
@@ -82,7 +81,6 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
     import foxglove.messages as msg
 
     from harness.storage import mcap_writer as mw
-    from harness.storage import pbwire as pb
     from mvff.sim.trajectory import GuidanceMode
 
     o = mw.McapOptions()
@@ -97,13 +95,11 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         s = mw._Scene(msg, o)
         c1 = time.process_time()
         modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-        ts = mw._pb_ts(run.ns)
         own_labels, target_labels = mw._labels(run, modes)
-        mw._pb_ships(s, ts, run, own_labels, target_labels)
+        mw._ship_messages(s, run, own_labels, target_labels)
         c2 = time.process_time()
-        pb.concat(pb.message(1, ts), pb.message(4, pb.concat(pb.double(1, run.own_x), pb.double(2, run.own_y))),
-                  pb.message(5, mw._pb_quat(run.heading))).tolist()
-        pb.concat(pb.double(1, run.lat), pb.double(2, run.lon), pb.message(6, ts)).tolist()
+        mw._tf_messages(msg, run)
+        mw._fix_messages(run)
         c3 = time.process_time()
         mw._metrics_json(traj, i, run, modes)
         c4 = time.process_time()

@@ -56,6 +56,7 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import pbwire as pb
+from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
     METRICS_SCHEMA_NAME,
@@ -411,38 +412,76 @@ class _EventLog:
 
 
 # ----------------------------------------------------------------------------- encoded messages
-# Every per-step message of a run is encoded for all steps at once (harness.storage.pbwire), to
-# the bytes the foxglove-sdk's typed channels write for the same message objects (the reference,
-# harness.storage.mcap_reference); the constant parts of a message are encoded once by the SDK.
+# Every per-step message of a run is encoded for all steps at once, to the bytes the
+# foxglove-sdk's typed channels write for the same message objects (the reference,
+# harness.storage.mcap_reference): each message's fields are listed once as a `pbprog.Program`
+# and one compiled loop writes every row; the constant parts of a message are encoded once by
+# the SDK. Values (positions, quaternions, lengths) are computed by numpy here, as before.
 
 _DEG = math.pi / 180.0      # math.radians' factor: the same doubles as the reference's quaternions
 
 
-def _pb_ts(ns: np.ndarray) -> pb.Rows:
-    return pb.concat(pb.uint(1, ns // 1_000_000_000), pb.uint(2, ns % 1_000_000_000))
+def _half_yaw(heading_deg) -> np.ndarray:
+    return (90.0 - np.asarray(heading_deg, dtype=float)) * _DEG / 2
 
 
-def _pb_pose(x: np.ndarray, y: np.ndarray, heading_deg: np.ndarray | float = 90.0, z: float = 0.0) -> pb.Rows:
-    n = x.size
-    position = pb.concat(pb.double(1, x), pb.double(2, y), pb.double(3, np.full(n, z)))
-    heading = np.broadcast_to(np.asarray(heading_deg, dtype=float), (n,))
-    return pb.concat(pb.message(1, position), pb.message(2, _pb_quat(heading)))
+def _p_ts(p: Program, ns: np.ndarray) -> None:
+    """A Timestamp message's fields (field 1 of its parent is opened by the caller)."""
+    p.uint(1, ns // 1_000_000_000)
+    p.uint(2, ns % 1_000_000_000)
 
 
-def _pb_const(message, n: int) -> pb.Rows:
-    return pb.const(message.encode(), n)
+def _p_quat(p: Program, heading_deg) -> None:
+    half_yaw = _half_yaw(np.broadcast_to(np.asarray(heading_deg, dtype=float), (p.n,)))
+    p.double(3, np.sin(half_yaw))
+    p.double(4, np.cos(half_yaw))
+
+
+def _p_pose(p: Program, x: np.ndarray, y: np.ndarray, heading_deg=90.0, z: float = 0.0) -> None:
+    """A Pose message's fields: position (x, y, z) and the orientation of a compass heading."""
+    with p.message(1):
+        p.double(1, x)
+        p.double(2, y)
+        p.double(3, z)
+    with p.message(2):
+        _p_quat(p, heading_deg)
 
 
 def _pb_field(field: int, message) -> bytes:
     """A constant nested message as the bytes of field `field` (tag, length, body)."""
-    return pb.message(field, pb.const(message.encode(), 1)).data.tobytes()
+    return _ld(field, message.encode())
 
 
-def _pb_ships(s: _Scene, ts: pb.Rows, run: _RunSteps, own_labels: list[str],
-              target_labels: list[list[str]]) -> list[bytes]:
+def _tf_messages(m, run: _RunSteps) -> list[bytes]:
+    """FrameTransform world -> own_ship at every step."""
+    p = Program(run.steps.size)
+    with p.message(1):
+        _p_ts(p, run.ns)
+    p.const(m.FrameTransform(parent_frame_id=WORLD_FRAME, child_frame_id=OWN_SHIP_FRAME).encode())
+    with p.message(4):
+        p.double(1, run.own_x)
+        p.double(2, run.own_y)
+    with p.message(5):
+        _p_quat(p, run.heading)
+    return p.run().tolist()
+
+
+def _fix_messages(run: _RunSteps) -> list[bytes]:
+    """Own ship's LocationFix at every step."""
+    p = Program(run.steps.size)
+    p.double(1, run.lat)
+    p.double(2, run.lon)
+    with p.message(6):
+        _p_ts(p, run.ns)
+    p.const(_ld(7, OWN_SHIP_FRAME.encode()))
+    return p.run().tolist()
+
+
+def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
+                   target_labels: list[list[str]]) -> list[bytes]:
     """The ships scene of every step (`_Scene.ship` per ship: symbol, velocity arrow over
-    ground, label), every ship of every step encoded at once: rows are (step, ship) in step
-    order, so each numpy call works on n_steps x n_ships rows, not n_steps."""
+    ground, label): rows are (step, ship) in step order, one SceneUpdate entity each, and a
+    step's message is its ships' rows joined."""
     m, o, n = s.m, s.o, run.steps.size
     n_ships = 1 + len(run.ids)
 
@@ -458,29 +497,38 @@ def _pb_ships(s: _Scene, ts: pb.Rows, run: _RunSteps, own_labels: list[str],
     static = np.asarray([False] + list(run.is_static), dtype=bool)[ship]
     rgba = [OWN_RGBA] + [STATIC_RGBA if st else TARGET_RGBA for st in run.is_static]
     ids = ["own_ship"] + [f"target/{tid}" for tid in run.ids]
-
-    def per_ship(messages) -> pb.Rows:
-        return pb.take(pb.from_bytes([msg.encode() for msg in messages]), ship)
-
-    pose = _pb_pose(x, y, heading)
     vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
-    arrow = pb.concat(pb.message(1, _pb_pose(x, y, course)), pb.double(2, vector_m), per_ship(m.ArrowPrimitive(
-        shaft_diameter=o.ship_beam_m / 3, head_length=o.ship_length_m / 2, head_diameter=o.ship_beam_m,
-        color=s.color(c)) for c in rgba))
-    cube = pb.concat(pb.message(1, pose), per_ship(m.CubePrimitive(size=s.cube_size, color=s.color(c)) for c in rgba))
-    parts = [pb.message(1, pb.take(ts, np.repeat(np.arange(n), n_ships))),
-             per_ship(m.SceneEntity(frame_id=WORLD_FRAME, id=i) for i in ids),
-             pb.keep(pb.message(7, arrow), ~static & (vector_m > 0)), pb.keep(pb.message(8, cube), ~static)]
-    if static.any():
-        cylinder = pb.concat(pb.message(1, pose), _pb_const(m.CylinderPrimitive(
-            size=s.cylinder_size, bottom_scale=1.0, top_scale=1.0, color=s.color(STATIC_RGBA)), x.size))
-        parts.append(pb.keep(pb.message(10, cylinder), static))
-    labels = [own_labels, *target_labels]
-    text = pb.concat(pb.message(1, _pb_pose(x, y + o.ship_length_m, 90.0, 40.0)), _pb_const(m.TextPrimitive(
-        billboard=True, font_size=14.0, scale_invariant=True, color=s.color((1, 1, 1, 1))), x.size),
-        pb.string(6, [label for step in zip(*labels) for label in step]))
-    parts.append(pb.message(13, text))
-    return pb.group(pb.message(2, pb.concat(*parts)), np.full(n, n_ships)).tolist()
+    labels = [label.encode("utf-8") for step in zip(own_labels, *target_labels) for label in step]
+
+    p = Program(x.size)
+    with p.message(2):
+        with p.message(1):
+            _p_ts(p, np.repeat(run.ns, n_ships))
+        p.const_by([m.SceneEntity(frame_id=WORLD_FRAME, id=i).encode() for i in ids], ship)
+        with p.where(~static & (vector_m > 0)), p.message(7):
+            with p.message(1):
+                _p_pose(p, x, y, course)
+            p.double(2, vector_m)
+            p.const_by([m.ArrowPrimitive(shaft_diameter=o.ship_beam_m / 3, head_length=o.ship_length_m / 2,
+                                         head_diameter=o.ship_beam_m, color=s.color(c)).encode() for c in rgba], ship)
+        with p.where(~static), p.message(8):
+            with p.message(1):
+                _p_pose(p, x, y, heading)
+            p.const_by([m.CubePrimitive(size=s.cube_size, color=s.color(c)).encode() for c in rgba], ship)
+        if static.any():
+            with p.where(static), p.message(10):
+                with p.message(1):
+                    _p_pose(p, x, y, heading)
+                p.const(m.CylinderPrimitive(size=s.cylinder_size, bottom_scale=1.0, top_scale=1.0,
+                                            color=s.color(STATIC_RGBA)).encode())
+        with p.message(13):
+            with p.message(1):
+                _p_pose(p, x, y + o.ship_length_m, 90.0, 40.0)
+            p.const(m.TextPrimitive(billboard=True, font_size=14.0, scale_invariant=True,
+                                    color=s.color((1, 1, 1, 1))).encode())
+            p.string(6, labels)
+    rows = p.run()
+    return pb.group(rows, np.full(n, n_ships)).tolist()
 
 
 def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]]]:
@@ -589,7 +637,7 @@ def _metrics_json(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]) ->
 
 
 def _ld(field: int, payload: bytes) -> bytes:
-    """A length-delimited field (tag, varint length, payload): the tracks are few, large messages."""
+    """A length-delimited field (tag, varint length, payload) of a constant part."""
     n, head = len(payload), bytearray([field << 3 | pb.LENGTH])
     while n >= 0x80:
         head.append(n & 0x7F | 0x80)
@@ -614,51 +662,123 @@ def track_stride(n_steps: int, max_points: int) -> int:
 
 
 class _Polyline:
-    """Encoded items (points, poses: one repeated field each) on the stride grid of a run, and
-    the slices of them the two parts send: items[0..b] up to a boundary step b on the grid, and
-    items[b..j] (grid points, then step j when off the grid) since it."""
+    """Encoded items (points, poses: one repeated field each) of several lines on the stride grid
+    of a run, in one blob, and the byte spans of it the two parts send: items[0..b] up to a
+    boundary step b on the grid, and items[b..j] (grid points, then step j when off the grid)
+    since it. Line l's grid items come first in the blob, then (stride > 1) all its items."""
 
-    def __init__(self, rows: pb.Rows, stride: int):
+    def __init__(self, lines: list[pb.Rows], stride: int):
         self.stride = stride
-        on_grid = rows if stride == 1 else pb.take(rows, np.arange(0, rows.n, stride))
-        self.blob, self.offsets = on_grid.data.tobytes(), on_grid.offsets.tolist()
-        self.items = rows.tolist() if stride > 1 else None
+        parts, self.grid, self.full = [], [], []
+        base = 0
+        for rows in lines:
+            on_grid = rows if stride == 1 else pb.take(rows, np.arange(0, rows.n, stride))
+            parts.append(on_grid.data)
+            self.grid.append(base + on_grid.offsets)
+            base += on_grid.data.size
+            if stride > 1:
+                parts.append(rows.data)
+                self.full.append(base + rows.offsets)
+                base += rows.data.size
+        self.blob = np.concatenate(parts).tobytes() if parts else b""
 
-    def upto(self, b: int) -> bytes:
-        return self.blob[:self.offsets[b // self.stride + 1]]
+    def upto(self, line: int, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Spans of items[0..b] (b on the grid)."""
+        grid = self.grid[line]
+        return np.full(b.size, grid[0]), grid[b // self.stride + 1]
 
-    def since(self, b: int, j: int) -> bytes:
-        s = self.stride
-        part = self.blob[self.offsets[b // s]:self.offsets[j // s + 1]]
-        return part + self.items[j] if j % s else part
+    def since(self, line: int, b: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Spans of the grid items b..j and of item j when it is off the grid (else empty)."""
+        s, grid = self.stride, self.grid[line]
+        start, end = grid[b // s], grid[j // s + 1]
+        if s == 1:
+            return start, end, end, end
+        full, off = self.full[line], j % s != 0
+        return start, end, np.where(off, full[j], end), np.where(off, full[j + 1], end)
+
+
+def _track_boundaries(updates: np.ndarray, stride: int, block: int) -> np.ndarray:
+    """The boundary step of each update: the last grid step at or before the update that began
+    its block (every `block`-th update)."""
+    first = updates[(np.arange(updates.size) // block) * block]
+    return stride * (first // stride)
+
+
+def _recent_from(b: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Where the recent part of an update at step j starts: its boundary step b (a test moves it
+    to show that parts which do not join are refused)."""
+    return b
 
 
 def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> list[tuple[bytes | None, ...]]:
     """Per update step: (tracks up to the boundary or None, recent tracks, path up to the
     boundary or None, recent path). A boundary is the last grid step at or before each B-th update."""
     m = s.m
-    stamps = pb.message(1, _pb_ts(run.ns[updates])).tolist()
+    j = np.asarray(updates, dtype=np.int64)
     line_head = m.LinePrimitive(pose=s.pose(0.0, 0.0), thickness=2.0, scale_invariant=True).encode()
     tracks = [("track/own_ship", run.own_x, run.own_y, OWN_RGBA)]
     tracks += [(f"track/{tid}", run.tx[i], run.ty[i], TARGET_RGBA)
                for i, tid in enumerate(run.ids) if not run.is_static[i]]
     stride = track_stride(run.steps.size, o.track_points_max)
-    encoded = [(m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id).encode(), _pb_field(6, s.color(rgba)),
-                _Polyline(pb.message(5, pb.concat(pb.double(1, x), pb.double(2, y))), stride))
-               for entity_id, x, y, rgba in tracks]
-    poses = _Polyline(pb.message(3, _pb_pose(run.own_x, run.own_y, run.heading)), stride)
-    world = _ld(2, WORLD_FRAME.encode())
-    block = track_blocks(len(updates))
-    out, b = [], 0
-    for u, (stamp, j) in enumerate(zip(stamps, updates)):
-        boundary = u % block == 0
-        if boundary:
-            b = stride * (j // stride)
-        scene = lambda cut: b"".join(_ld(2, stamp + head + _ld(11, line_head + cut(points) + color))  # noqa: E731
-                                     for head, color, points in encoded)
-        out.append((scene(lambda p: p.upto(b)) if boundary else None, scene(lambda p: p.since(b, j)),
-                    stamp + world + poses.upto(b) if boundary else None, stamp + world + poses.since(b, j)))
-    return out
+    block = track_blocks(j.size)
+    b = _track_boundaries(j, stride, block)
+    recent_from = _recent_from(b, j)
+    boundary = np.arange(j.size) % block == 0
+
+    def points(x, y) -> pb.Rows:
+        p = Program(x.size)
+        with p.message(5):
+            p.double(1, x)
+            p.double(2, y)
+        return p.run()
+
+    lines = _Polyline([points(x, y) for _, x, y, _ in tracks], stride)
+    n_lines = len(tracks)
+    heads = [m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id).encode() for entity_id, _, _, _ in tracks]
+    colors = [_pb_field(6, s.color(rgba)) for _, _, _, rgba in tracks]
+
+    def scenes(at: np.ndarray, spans: list[tuple[np.ndarray, ...]]) -> list[bytes]:
+        """One SceneUpdate per update in `at`: an entity per line, its points the spans given
+        (per line, arrays over `at`)."""
+        rows = at.size * n_lines
+        line = np.tile(np.arange(n_lines), at.size)
+        cut = [np.stack([sp[c] for sp in spans], axis=1).reshape(-1) for c in range(len(spans[0]))]
+        p = Program(rows)
+        with p.message(2):
+            with p.message(1):
+                _p_ts(p, np.repeat(run.ns[j[at]], n_lines))
+            p.const_by(heads, line)
+            with p.message(11):
+                p.const(line_head)
+                for c in range(0, len(cut), 2):
+                    p.span(lines.blob, cut[c], cut[c + 1])
+                p.const_by(colors, line)
+        return pb.group(p.run(), np.full(at.size, n_lines)).tolist()
+
+    at_boundary = np.flatnonzero(boundary)
+    every = np.arange(j.size)
+    upto = scenes(at_boundary, [lines.upto(i, b[at_boundary]) for i in range(n_lines)])
+    recent = scenes(every, [lines.since(i, recent_from, j) for i in range(n_lines)])
+
+    p_poses = Program(run.steps.size)
+    with p_poses.message(3):
+        _p_pose(p_poses, run.own_x, run.own_y, run.heading)
+    poses = _Polyline([p_poses.run()], stride)
+
+    def paths(at: np.ndarray, spans: tuple[np.ndarray, ...]) -> list[bytes]:
+        p = Program(at.size)
+        with p.message(1):
+            _p_ts(p, run.ns[j[at]])
+        p.const(_ld(2, WORLD_FRAME.encode()))
+        for c in range(0, len(spans), 2):
+            p.span(poses.blob, spans[c], spans[c + 1])
+        return p.run().tolist()
+
+    path_upto = paths(at_boundary, poses.upto(0, b[at_boundary]))
+    path_recent = paths(every, poses.since(0, recent_from, j))
+    boundary_index = np.cumsum(boundary) - 1
+    return [(upto[boundary_index[u]] if boundary[u] else None, recent[u],
+             path_upto[boundary_index[u]] if boundary[u] else None, path_recent[u]) for u in range(j.size)]
 
 
 def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
@@ -675,18 +795,12 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
     event_log = _EventLog(events, s, lambda message, t: log_ch.log(message.encode(), log_time=t), run,
                           o.start_time_ns)
-    n = run.steps.size
     labels = {g.value: g.label for g in GuidanceMode}
     modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-    ts = _pb_ts(run.ns)
-    tf = pb.concat(pb.message(1, ts), _pb_const(m.FrameTransform(parent_frame_id=WORLD_FRAME,
-                                                                  child_frame_id=OWN_SHIP_FRAME), n),
-                   pb.message(4, pb.concat(pb.double(1, run.own_x), pb.double(2, run.own_y))),
-                   pb.message(5, _pb_quat(run.heading))).tolist()
+    tf = _tf_messages(m, run)
     own_labels, target_labels = _labels(run, modes)
-    ships = _pb_ships(s, ts, run, own_labels, target_labels)
-    fix = pb.concat(pb.double(1, run.lat), pb.double(2, run.lon), pb.message(6, ts),
-                    pb.string(7, OWN_SHIP_FRAME, n)).tolist()
+    ships = _ship_messages(s, run, own_labels, target_labels)
+    fix = _fix_messages(run)
     metrics = _metrics_json(traj, k, run, modes)
     updates = sorted(run.update_at)
     tracks = _pb_tracks(s, run, updates, o)
@@ -718,11 +832,6 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
                 path_log(path_upto, t_ns, None)
             path_recent_log(path_recent, t_ns, None)
     event_log.flush(None)
-
-
-def _pb_quat(heading_deg: np.ndarray) -> pb.Rows:
-    half_yaw = (90.0 - heading_deg) * _DEG / 2
-    return pb.concat(pb.double(3, np.sin(half_yaw)), pb.double(4, np.cos(half_yaw)))
 
 
 def _schema(foxglove, message_type):

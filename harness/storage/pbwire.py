@@ -2,9 +2,12 @@
 
 A recording sends the same few message shapes at every step of a run (a frame transform, a scene
 of ships, a fix, ...). Building each as a tree of Python message objects was most of a
-recording's cost, so `mcap_writer` encodes each field for all steps at once: a `Rows` holds n
-byte strings (one per message, contiguous), and the functions here build fields, nested messages
-and repeated fields row-wise with array operations.
+recording's cost, so each field is encoded for all steps at once: a `Rows` holds n byte strings
+(one per message, contiguous), and the functions here build fields, nested messages and
+repeated fields row-wise with array operations. `mcap_writer` now writes its messages with
+`pbprog` (the same fields listed once and written by one compiled loop: a few hundred numpy
+calls per run were most of this form's cost) and uses `Rows`, `take` and `group` from here; the
+field builders stay as the numpy form `pbprog` is tested against (tests/harness/storage/test_pbprog.py).
 
 The encoding is the one prost (the foxglove-sdk's encoder) writes, so the bytes equal the SDK's
 `encode()` of the same message (tests/harness/storage/test_mcap_fast.py checks every topic):

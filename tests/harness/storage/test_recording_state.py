@@ -3,6 +3,7 @@ track re-sent, `mcap_reference`) show, at every message time (`recording_state` 
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from harness.storage import McapOptions, write_run_mcap
@@ -84,8 +85,7 @@ def test_parts_that_do_not_join_are_refused(tmp_path, monkeypatch):
     traj = fake_trajectory(2, n_steps=41)
     _, per_target = fake_encounters(traj)
     cpa = fake_cpa(traj)
-    original = mcap_writer._Polyline.since
-    monkeypatch.setattr(mcap_writer._Polyline, "since", lambda self, b, j: original(self, min(b + 1, j), j))
+    monkeypatch.setattr(mcap_writer, "_recent_from", lambda b, j: np.minimum(b + 1, j))
     path = write_run_mcap(tmp_path / "bad.mcap", traj, 0, tcpa_min=cpa["tcpa_min"][0], dcpa_nm=cpa["dcpa_nm"][0],
                           target_encounters=list(per_target[0]))
     with pytest.raises(InputError, match="bad.mcap"):

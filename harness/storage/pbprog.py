@@ -1,0 +1,171 @@
+"""Protobuf messages of many rows at once, as a small program run by one compiled loop.
+
+`pbwire` builds each field for all rows with numpy calls; a recording's per-step messages need
+a few hundred of them per run, and their fixed cost per call (not the bytes) was most of a
+recording's encoding time. A `Program` instead lists the message's fields once, in order
+(doubles and varints from columns, constant or per-row byte strings, ranges of a blob, nested
+messages, fields present only where a mask holds), and `_pbprog_loop.run_program` writes every
+row in one compiled pass. The bytes are the same as `pbwire`'s (the prost encoding: declaration
+order, proto3 zeros left out, nested messages always written, empty strings left out):
+tests/harness/storage/test_pbprog.py checks them against `pbwire` and the SDK's `encode()`.
+
+Values are computed by numpy before they are added (the loop only copies bytes), so a double
+written here has numpy's bits.
+
+    p = Program(n)
+    with p.message(1):              # a nested message, field 1
+        p.double(1, x)              # one double per row, left out where 0
+    p.const(b"...")                 # the same bytes in every row
+    rows = p.run()                  # pbwire.Rows: row i's bytes
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from harness.storage.pbwire import FIXED64, LENGTH, VARINT, Rows
+
+__all__ = ["Program"]
+
+OPEN, CLOSE, DOUBLE, UINT, BLOB, RANGE, SKIP_UNLESS = range(7)   # _pbprog_loop's opcodes
+ROW_KEY, NO_KEY = -2, -1
+_VARINT_MAX = 10
+_MAX_DEPTH = 32          # _pbprog_loop's
+
+
+def _tag(field: int, wire: int) -> int:
+    if not 1 <= field < 16:      # one-byte keys are all the recordings need
+        raise ValueError(f"field number {field} outside 1..15")
+    return field << 3 | wire
+
+
+class Program:
+    """The fields of an n-row message set, in order; `run` encodes every row."""
+
+    def __init__(self, n: int):
+        self.n = int(n)
+        self._ops: list[tuple[int, int, int, int]] = []
+        self._f64: list[np.ndarray] = []
+        self._i64: list[np.ndarray] = []
+        self._blobs: list[bytes] = []
+        self._bound = 0          # bytes a row can take at most
+        self._depth = 0
+
+    # --------------------------------------------------------------------- columns and blobs
+
+    def _column_f64(self, values) -> int:
+        v = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype="<f8"), (self.n,)))
+        self._f64.append(v)
+        return len(self._f64) - 1
+
+    def _column_i64(self, values) -> int:
+        v = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype=np.int64), (self.n,)))
+        self._i64.append(v)
+        return len(self._i64) - 1
+
+    def _add_blobs(self, items: Sequence[bytes]) -> int:
+        first = len(self._blobs)
+        self._blobs.extend(items)
+        return first
+
+    def _op(self, op: int, a: int = 0, b: int = 0, c: int = 0, bound: int = 0) -> None:
+        self._ops.append((op, a, b, c))
+        self._bound += bound
+
+    # --------------------------------------------------------------------- fields
+
+    def double(self, field: int, values) -> None:
+        """A double per row (or one for all), left out where it is zero."""
+        self._op(DOUBLE, _tag(field, FIXED64), self._column_f64(values), bound=9)
+
+    def uint(self, field: int, values) -> None:
+        """A varint per row (int64 / enum, non-negative), left out where it is zero."""
+        column = self._column_i64(values)
+        if self._i64[column].size and self._i64[column].min() < 0:
+            raise ValueError("varint out of range")
+        self._op(UINT, _tag(field, VARINT), column, bound=1 + _VARINT_MAX)
+
+    def const(self, data: bytes) -> None:
+        """The same raw bytes in every row (a constant part, e.g. an SDK `encode()`)."""
+        if data:
+            self._op(BLOB, -1, self._add_blobs([data]), NO_KEY, bound=len(data))
+
+    def const_by(self, choices: Sequence[bytes], key: np.ndarray) -> None:
+        """Raw bytes chosen per row: choices[key[row]]."""
+        key = np.asarray(key, dtype=np.int64)
+        if key.size and (key.min() < 0 or key.max() >= len(choices)):
+            raise ValueError("a key outside the choices")
+        self._op(BLOB, -1, self._add_blobs(list(choices)), self._column_i64(key),
+                 bound=max(map(len, choices), default=0))
+
+    def string(self, field: int, items: Sequence[bytes]) -> None:
+        """A length-delimited field with one byte string per row, left out where it is empty."""
+        if len(items) != self.n:
+            raise ValueError(f"{len(items)} strings for {self.n} rows")
+        self._op(BLOB, _tag(field, LENGTH), self._add_blobs(list(items)), ROW_KEY,
+                 bound=1 + _VARINT_MAX + max(map(len, items), default=0))
+
+    def string_by(self, field: int, choices: Sequence[bytes], key: np.ndarray) -> None:
+        """A length-delimited field holding choices[key[row]], left out where that is empty."""
+        key = np.asarray(key, dtype=np.int64)
+        if key.size and (key.min() < 0 or key.max() >= len(choices)):
+            raise ValueError("a key outside the choices")
+        self._op(BLOB, _tag(field, LENGTH), self._add_blobs(list(choices)), self._column_i64(key),
+                 bound=1 + _VARINT_MAX + max(map(len, choices), default=0))
+
+    def span(self, blob: bytes, start: np.ndarray, end: np.ndarray) -> None:
+        """Raw bytes blob[start[row]:end[row]] per row."""
+        start, end = np.asarray(start, dtype=np.int64), np.asarray(end, dtype=np.int64)
+        if start.size and (start.min() < 0 or end.max() > len(blob) or (end < start).any()):
+            raise ValueError("a span outside its blob")
+        widest = int((end - start).max()) if start.size else 0
+        self._op(RANGE, self._add_blobs([blob]), self._column_i64(start), self._column_i64(end), bound=widest)
+
+    @contextlib.contextmanager
+    def message(self, field: int) -> Iterator[None]:
+        """A nested message (length-delimited; written even when empty) holding the fields added within."""
+        if self._depth >= _MAX_DEPTH:
+            raise ValueError(f"messages nested deeper than {_MAX_DEPTH}")
+        self._op(OPEN, _tag(field, LENGTH), bound=1 + _VARINT_MAX)
+        self._depth += 1
+        yield
+        self._depth -= 1
+        self._op(CLOSE)
+
+    @contextlib.contextmanager
+    def where(self, present: np.ndarray) -> Iterator[None]:
+        """The fields added within are written only in the rows where present holds."""
+        column = self._column_i64(np.asarray(present, dtype=bool))
+        at = len(self._ops)
+        self._op(SKIP_UNLESS, column, 0)
+        depth = self._depth
+        yield
+        if self._depth != depth:
+            raise ValueError("a message opened within where() must close within it")
+        self._ops[at] = (SKIP_UNLESS, column, len(self._ops) - at - 1, 0)
+
+    # --------------------------------------------------------------------- encoding
+
+    def run(self) -> Rows:
+        """Every row's bytes."""
+        from harness.storage._pbprog_loop import run_program
+
+        if self._depth:
+            raise ValueError("a message is still open")
+        n = self.n
+        ops = np.asarray(self._ops, dtype=np.int64).reshape(-1, 4)
+        f64 = np.stack(self._f64) if self._f64 else np.zeros((0, n))
+        i64 = np.stack(self._i64) if self._i64 else np.zeros((0, n), dtype=np.int64)
+        lengths = np.fromiter(map(len, self._blobs), np.int64, len(self._blobs))
+        blob_offsets = np.zeros(lengths.size + 1, dtype=np.int64)
+        np.cumsum(lengths, out=blob_offsets[1:])
+        # Read-only in both cases: one compiled signature.
+        blob_data = np.frombuffer(b"".join(self._blobs), dtype=np.uint8)
+        out = np.empty(n * self._bound, dtype=np.uint8)
+        offsets = np.empty(n + 1, dtype=np.int64)
+        used = run_program(ops, f64, f64.view(np.uint8).reshape(f64.shape + (8,)), i64, blob_data, blob_offsets,
+                           n, out, offsets)
+        return Rows(out[:used], offsets)
