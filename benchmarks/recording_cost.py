@@ -7,14 +7,15 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
   path re-sent at every update) with the installed-version look-ups uncached before every
   recording and the SDK's default writer options: the writer before issue 23;
 - `reference`: the same writer with those look-ups cached and the present container options;
-- `format3`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
-  `pbprog`; the tracks and path in two parts, format 3).
+- `present`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
+  `pbprog`; the tracks and path in two parts since format 3, the metrics as protobuf since
+  format 4).
 
 The writers alternate run by run so the machine's load falls on all of them alike. Before any
-timing counts, every `format3` recording is checked to show what its `reference` twin shows at
+timing counts, every `present` recording is checked to show what its `reference` twin shows at
 every message time (`harness.storage.recording_state.first_difference`: per-step topics byte
 for byte, tracks and path point for point); runs longer than `track_points_max` steps, where
-format 3 keeps one stride for the whole run, are checked equal at their end and counted.
+the present format keeps one stride for the whole run, are checked equal at their end and counted.
 
 Also printed: per topic, messages, raw KiB and zstd KiB (the topic's messages of each recording
 compressed alone, level 3) per recording, for both formats; and the CPU of the present writer's
@@ -38,7 +39,7 @@ from typing import Any
 
 __all__ = ["END", "START", "WRITERS", "block", "main", "measure", "render"]
 
-WRITERS = ("today", "reference", "format3")
+WRITERS = ("today", "reference", "present")
 START = "<!-- recording-cost:start (python -m benchmarks.recording_cost --write docs/recordings.md) -->"
 END = "<!-- recording-cost:end -->"
 
@@ -76,6 +77,32 @@ def _relog(path: Path, messages) -> None:
     writer.close()
 
 
+def _rebuild(path: Path, messages) -> None:
+    """The present container alone (`mcap_container`): the same finished messages, grouped by
+    topic as the writer hands them over, assembled and written."""
+    import numpy as np
+
+    from harness.storage import mcap_writer
+    from harness.storage.mcap_container import Container
+
+    c = Container(chunk_bytes=mcap_writer.CHUNK_BYTES, zstd_level=mcap_writer.ZSTD_LEVEL)
+    by_topic: dict[str, list] = {}
+    for i, (topic, schema, t, data) in enumerate(messages):
+        if topic not in by_topic:
+            c.channel(topic, schema_name=schema.name, schema_encoding=schema.encoding, schema_data=schema.data,
+                      message_encoding="protobuf" if schema.encoding == "protobuf" else "json")
+            by_topic[topic] = []
+        by_topic[topic].append((i, t, data))
+    grouped = {topic: ([d for _, _, d in items], np.array([t for _, t, _ in items]), np.array([i for i, _, _ in items]))
+               for topic, items in by_topic.items()}
+    t0 = time.process_time()
+    for topic, (data, times, order) in grouped.items():
+        c.add(topic, data, times, order)
+    with open(path, "wb") as fh:
+        c.write(fh, library="benchmark", attachments=[], metadata=[])
+    return time.process_time() - t0
+
+
 def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
     """CPU seconds, summed over the runs, of the present writer's stages called alone."""
     import foxglove.messages as msg
@@ -101,7 +128,7 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         mw._tf_messages(msg, run)
         mw._fix_messages(run)
         c3 = time.process_time()
-        mw._metrics_json(traj, i, run, modes)
+        mw._metrics_messages(traj, i, run, modes)
         c4 = time.process_time()
         mw._pb_tracks(s, run, sorted(run.update_at), o)
         c5 = time.process_time()
@@ -109,16 +136,18 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         c6 = time.process_time()
         _relog(tmp / "relog.mcap", messages)
         c7 = time.process_time()
+        rebuilt = _rebuild(tmp / "rebuilt.mcap", messages)
         for name, dt in (("run arrays", c1 - c0), ("ships scene (with labels)", c2 - c1),
-                         ("frame transform + fix", c3 - c2), ("metrics JSON", c4 - c3), ("tracks + path", c5 - c4),
-                         ("SDK: log the finished messages, compress, close", c7 - c6)):
+                         ("frame transform + fix", c3 - c2), ("metrics (protobuf)", c4 - c3), ("tracks + path", c5 - c4),
+                         ("SDK: log the finished messages, compress, close", c7 - c6),
+                         ("container: assemble the same messages, compress, write", rebuilt)):
             cpu[name] += dt
     return dict(cpu)
 
 
 def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     """Record `count` generated mvff runs `rounds` times with each writer, alternating; see the
-    module docstring. Raises SystemExit when a format 3 recording shows other content."""
+    module docstring. Raises SystemExit when a present recording shows other content."""
     from harness.campaign import CampaignConfig
     from harness.campaign.runner import unit_scenarios
     from harness.pipeline import HarnessContext, evaluate_batch
@@ -135,7 +164,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     cpu = {w: 0.0 for w in WRITERS}
     wall = {w: 0.0 for w in WRITERS}
     size = {w: 0 for w in WRITERS}
-    topics: dict[str, dict[str, list[float]]] = {w: defaultdict(lambda: [0, 0, 0]) for w in ("reference", "format3")}
+    topics: dict[str, dict[str, list[float]]] = {w: defaultdict(lambda: [0, 0, 0]) for w in ("reference", "present")}
     same, long_runs = 0, 0
 
     def write(path: Path, i: int, writer: str) -> None:
@@ -146,7 +175,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
             schema._versions.cache_clear()
             mcap_writer._dist_version.cache_clear()
             mcap_writer.writer_options = _sdk_default_options
-        if writer != "format3":   # write_recording's own call, with reference=True
+        if writer != "present":   # write_recording's own call, with reference=True
             mcap_writer.write_run_mcap = lambda *a, **k: original(*a, **k, reference=True)
         try:
             write_recording(path, inputs, stored)
@@ -171,15 +200,15 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
                     size[writer] += path.stat().st_size
                 if rnd == 0:
                     if active[i] <= max_points:
-                        diff = first_difference(paths["format3"], paths["reference"])
+                        diff = first_difference(paths["present"], paths["reference"])
                         if diff is not None:
-                            raise SystemExit(f"run {i}: the format 3 recording shows other content: {diff}")
+                            raise SystemExit(f"run {i}: the present recording shows other content: {diff}")
                         same += 1
                     else:
-                        if states(paths["format3"])[-1][1] != states(paths["reference"])[-1][1]:
-                            raise SystemExit(f"run {i}: the format 3 recording ends with other content")
+                        if states(paths["present"])[-1][1] != states(paths["reference"])[-1][1]:
+                            raise SystemExit(f"run {i}: the present recording ends with other content")
                         long_runs += 1
-                    for writer in ("reference", "format3"):
+                    for writer in ("reference", "present"):
                         by_topic: dict[str, list[bytes]] = defaultdict(list)
                         for topic, _, _, data in _messages(paths[writer]):
                             by_topic[topic].append(data)
@@ -189,7 +218,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
                             row[1] += sum(map(len, items))
                             row[2] += len(zstd.compress(b"".join(items)))
                 for writer, path in paths.items():
-                    if rnd == 0 and writer == "format3":
+                    if rnd == 0 and writer == "present":
                         kept.append(path)
                     else:
                         path.unlink()
@@ -218,30 +247,33 @@ def render(m: dict[str, Any]) -> list[str]:
     for w in WRITERS:
         lines.append(f"| {w} | {cpu[w]:.1f} | {m['wall_ms'][w]:.1f} | {m['kib'][w]:.0f} | {base / cpu[w]:.2f}x |")
     lines += ["", "Per topic and recording (zstd: the topic's messages of one recording compressed alone, level 3):", "",
-              "| topic | messages, format 2 | raw KiB, format 2 | zstd KiB, format 2 | messages, format 3 | "
-              "raw KiB, format 3 | zstd KiB, format 3 |",
+              "| topic | messages, format 2 | raw KiB, format 2 | zstd KiB, format 2 | messages, format 4 | "
+              "raw KiB, format 4 | zstd KiB, format 4 |",
               "|---|---:|---:|---:|---:|---:|---:|"]
-    ref, new = m["topics"]["reference"], m["topics"]["format3"]
-    total = {w: [0.0, 0.0, 0.0] for w in ("reference", "format3")}
+    ref, new = m["topics"]["reference"], m["topics"]["present"]
+    total = {w: [0.0, 0.0, 0.0] for w in ("reference", "present")}
     for topic in sorted(set(ref) | set(new), key=lambda t: -(new.get(t, [0, 0, 0])[1] + ref.get(t, [0, 0, 0])[1])):
         a, b = ref.get(topic, [0, 0, 0]), new.get(topic, [0, 0, 0])
-        for w, row in (("reference", a), ("format3", b)):
+        for w, row in (("reference", a), ("present", b)):
             total[w] = [x + y for x, y in zip(total[w], row)]
         cells = [f"{a[0]:.0f}", f"{a[1] / 1024:.1f}", f"{a[2] / 1024:.1f}", f"{b[0]:.0f}", f"{b[1] / 1024:.1f}",
                  f"{b[2] / 1024:.1f}"]
         lines.append(f"| `{topic}` | " + " | ".join(c if c not in ("0", "0.0") else "-" for c in cells) + " |")
-    a, b = total["reference"], total["format3"]
+    a, b = total["reference"], total["present"]
     lines.append(f"| **all** | {a[0]:.0f} | {a[1] / 1024:.1f} | {a[2] / 1024:.1f} | {b[0]:.0f} | {b[1] / 1024:.1f} | "
                  f"{b[2] / 1024:.1f} |")
-    lines += ["", "CPU of the present writer's stages, called alone on the same runs:", "",
-              "| stage | CPU ms per recording |", "|---|---:|"]
+    lines += ["", "CPU of the present writer's stages, called alone on the same runs (the last two write the "
+              "same finished messages: the SDK's log call per message, format 3's container, against the "
+              "present one):", "", "| stage | CPU ms per recording |", "|---|---:|"]
     lines += [f"| {name} | {v:.2f} |" for name, v in m["stages_ms"].items()]
-    lines.append(f"| sum of the stages | {sum(m['stages_ms'].values()):.2f} |")
+    own = {name: v for name, v in m["stages_ms"].items() if not name.startswith("SDK")}
+    lines.append(f"| sum of the present writer's stages (without the SDK's) | {sum(own.values()):.2f} |")
     sdk = next((v for name, v in m["stages_ms"].items() if name.startswith("SDK")), None)
-    if sdk is not None:
-        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording; the SDK logging format 3's "
-                  f"finished messages alone (no encoding) takes {sdk:.2f} ms of it "
-                  f"({sdk / (base / 10) * 100:.0f} %)."]
+    container = next((v for name, v in m["stages_ms"].items() if name.startswith("container")), None)
+    if sdk is not None and container is not None:
+        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording. Writing the finished messages "
+                  f"takes {sdk:.2f} ms through the SDK and {container:.2f} ms through the container "
+                  f"(SDK / container = {sdk / container:.2f}x)."]
     return lines
 
 
@@ -249,11 +281,11 @@ def block(m: dict[str, Any], command: str) -> str:
     """The docs block of a measurement: markers, stamp, verdict, tables."""
     from harness.experiments.readme_block import stamp
 
-    ratio = m["cpu_ms"]["today"] / m["cpu_ms"]["format3"]
+    ratio = m["cpu_ms"]["today"] / m["cpu_ms"]["present"]
     verdict = "met" if ratio >= 10 else "**not met**"
     return "\n".join([START, "", stamp(command), "",
                       f"The target, a tenth of the original writer's CPU per recording for the same content: "
-                      f"{verdict}, today / format 3 = **{ratio:.2f}x**.", "", *render(m), "", END])
+                      f"{verdict}, today / present = **{ratio:.2f}x**.", "", *render(m), "", END])
 
 
 def main(argv: list[str] | None = None) -> int:

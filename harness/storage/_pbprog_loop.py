@@ -1,22 +1,30 @@
-"""The compiled loop of `pbprog`: a protobuf encoding program run once per row (imported on
+"""The compiled loop of `pbprog`: a protobuf encoding program run over many rows (imported on
 first use: it imports numba).
 
 Module-level functions, so numba caches the machine code on disk (`cache=True`). The loop does
 no arithmetic on the values: every double arrives with its 8 little-endian bytes computed by
 numpy (so the bytes are numpy's, not a second libm's), and the loop only copies bytes and
-writes tags and varints. Each row takes two passes over the ops: the first computes the length
-of every nested message, the second writes each length before its body (no byte is moved).
+writes tags and varints.
+
+Op by op, each over all rows: the operation is chosen once per op, not once per op and row (a
+row-by-row interpreter mispredicted that choice at every field: 12.7 ns a field and row on a
+recording's ships scene, against about 2 here). Two passes: the first computes every row's
+size and the length of every nested message, the second writes each length before its body,
+so no byte is moved.
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
 
 # Opcodes (see pbprog.Program, which writes them): a row of `ops` is (opcode, a, b, c).
-OPEN, CLOSE, DOUBLE, UINT, BLOB, RANGE, SKIP_UNLESS = range(7)
-ROW_KEY, NO_KEY = -2, -1       # BLOB's key column: the row itself, or one blob for every row
-_MAX_DEPTH = 32          # pbprog.Program refuses deeper nesting
+# Tags are written as varints (field numbers above 15 take two bytes). OPEN is (tag, message
+# number), CLOSE (message number of its OPEN).
+OPEN, CLOSE, DOUBLE, UINT, RAW, BYTES, BYTES_SET, RANGE, SKIP_UNLESS, FINITE = range(10)
+ROW_KEY, NO_KEY = -2, -1       # a blob op's key column: the row itself, or one blob for every row
 
 
 @numba.njit(cache=True, nogil=True)
@@ -39,7 +47,20 @@ def _varint_size(v):
 
 
 @numba.njit(cache=True, nogil=True)
-def _blob_of(b, c, r, i64):
+def _copy(out, pos, data, lo, hi):
+    """data[lo:hi] to out at pos; a byte loop for the short parts (a slice costs more than their
+    copy), a slice (memcpy) for the long ones (the tracks)."""
+    n = hi - lo
+    if n < 64:
+        for i in range(n):
+            out[pos + i] = data[lo + i]
+    else:
+        out[pos:pos + n] = data[lo:hi]
+    return pos + n
+
+
+@numba.njit(cache=True, nogil=True)
+def _blob(b, c, r, i64):
     if c == ROW_KEY:
         return b + r
     if c == NO_KEY:
@@ -48,94 +69,113 @@ def _blob_of(b, c, r, i64):
 
 
 @numba.njit(cache=True, nogil=True)
-def _lengths(ops, f64, i64, blob_offsets, r, lengths, stack):
-    """Row r's nested message lengths, in the order the messages open (a first pass over the
-    ops that writes nothing, so the second writes each length before its body)."""
-    n_ops = ops.shape[0]
-    pos, depth, seq, k = 0, 0, 0, 0
-    while k < n_ops:
+def _sizes(ops, f64, i64, blob_offsets, n_rows, n_messages, sizes):
+    """Every row's size (into sizes) and every nested message's length, (messages, rows)."""
+    starts = np.zeros((n_messages, n_rows), dtype=np.int64)
+    lengths = np.zeros((n_messages, n_rows), dtype=np.int64)
+    skip_until = np.zeros(n_rows, dtype=np.int64)     # a row skips the ops before this index
+    sizes[:] = 0
+    for k in range(ops.shape[0]):
         op, a, b, c = ops[k, 0], ops[k, 1], ops[k, 2], ops[k, 3]
-        k += 1
         if op == OPEN:
-            pos += 1
-            stack[depth] = seq
-            stack[depth + 1] = pos
-            depth += 2
-            seq += 1
+            tag = _varint_size(a)
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    sizes[r] += tag
+                    starts[b, r] = sizes[r]
         elif op == CLOSE:
-            depth -= 2
-            length = pos - stack[depth + 1]
-            lengths[stack[depth]] = length
-            pos += _varint_size(length)
-        elif op == DOUBLE:
-            if f64[b, r] != 0.0:
-                pos += 9
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    length = sizes[r] - starts[a, r]
+                    lengths[a, r] = length
+                    sizes[r] += _varint_size(length)
+        elif op == DOUBLE or op == FINITE:
+            size = _varint_size(a) + 8
+            for r in range(n_rows):
+                v = f64[b, r]
+                if skip_until[r] <= k and ((op == DOUBLE and v != 0.0) or (op == FINITE and math.isfinite(v))):
+                    sizes[r] += size
         elif op == UINT:
-            v = i64[b, r]
-            if v != 0:
-                pos += 1 + _varint_size(v)
-        elif op == BLOB:
-            blob = _blob_of(b, c, r, i64)
-            size = blob_offsets[blob + 1] - blob_offsets[blob]
-            if a >= 0:
-                if size == 0:
-                    continue
-                pos += 1 + _varint_size(size)
-            pos += size
+            tag = _varint_size(a)
+            for r in range(n_rows):
+                v = i64[b, r]
+                if skip_until[r] <= k and v != 0:
+                    sizes[r] += tag + _varint_size(v)
+        elif op == RAW or op == BYTES or op == BYTES_SET:
+            tag = _varint_size(a)
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    blob = _blob(b, c, r, i64)
+                    size = blob_offsets[blob + 1] - blob_offsets[blob]
+                    if op == RAW:
+                        sizes[r] += size
+                    elif size > 0 or op == BYTES_SET:   # an empty proto3 string is left out
+                        sizes[r] += tag + _varint_size(size) + size
         elif op == RANGE:
-            pos += i64[c, r] - i64[b, r]
-        elif op == SKIP_UNLESS:
-            if i64[a, r] == 0:
-                k += b
-    return pos
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    sizes[r] += i64[c, r] - i64[b, r]
+        elif op == SKIP_UNLESS:                # skip the next b ops where i64[a] is 0
+            for r in range(n_rows):
+                if skip_until[r] <= k and i64[a, r] == 0:
+                    skip_until[r] = k + 1 + b
+    return lengths
 
 
 @numba.njit(cache=True, nogil=True)
-def run_program(ops, f64, f64_bytes, i64, blob_data, blob_offsets, n_rows, out, row_offsets):
-    """Run `ops` for each row, writing row r's bytes at out[row_offsets[r]:row_offsets[r + 1]];
+def run_program(ops, f64, f64_bytes, i64, blob_data, blob_offsets, n_rows, n_messages, out, row_offsets):
+    """Run `ops` over the rows, writing row r's bytes at out[row_offsets[r]:row_offsets[r + 1]];
     returns the bytes written. f64 (columns, rows) with f64_bytes its (columns, rows, 8) bytes;
-    i64 (columns, rows); blobs: blob b is blob_data[blob_offsets[b]:blob_offsets[b + 1]]."""
-    n_ops = ops.shape[0]
-    stack = np.empty(2 * _MAX_DEPTH, dtype=np.int64)
-    lengths = np.empty(max(1, n_ops), dtype=np.int64)
-    pos = 0
+    i64 (columns, rows); blobs: blob b is blob_data[blob_offsets[b]:blob_offsets[b + 1]]; `out`
+    must hold the rows (pbprog.Program bounds them)."""
+    sizes = np.empty(n_rows, dtype=np.int64)
+    lengths = _sizes(ops, f64, i64, blob_offsets, n_rows, n_messages, sizes)
+    row_offsets[0] = 0
     for r in range(n_rows):
-        row_offsets[r] = pos
-        _lengths(ops, f64, i64, blob_offsets, r, lengths, stack)
-        seq, k = 0, 0
-        while k < n_ops:
-            op, a, b, c = ops[k, 0], ops[k, 1], ops[k, 2], ops[k, 3]
-            k += 1
-            if op == OPEN:                       # a: tag byte
-                out[pos] = a
-                pos = _varint(out, pos + 1, lengths[seq])
-                seq += 1
-            elif op == DOUBLE:                   # a: tag byte, b: column; left out when 0 (proto3)
-                if f64[b, r] != 0.0:
-                    out[pos] = a
-                    out[pos + 1:pos + 9] = f64_bytes[b, r]
-                    pos += 9
-            elif op == UINT:                     # a: tag byte, b: column; left out when 0
+        row_offsets[r + 1] = row_offsets[r] + sizes[r]
+    pos = row_offsets[:n_rows].copy()
+    skip_until = np.zeros(n_rows, dtype=np.int64)
+    for k in range(ops.shape[0]):
+        op, a, b, c = ops[k, 0], ops[k, 1], ops[k, 2], ops[k, 3]
+        if op == OPEN:                           # a: tag, b: message number
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    p = _varint(out, pos[r], a)
+                    pos[r] = _varint(out, p, lengths[b, r])
+        elif op == DOUBLE or op == FINITE:       # a: tag, b: column
+            # DOUBLE is left out when 0 (proto3), FINITE when not finite (an optional's null)
+            for r in range(n_rows):
+                v = f64[b, r]
+                if skip_until[r] <= k and ((op == DOUBLE and v != 0.0) or (op == FINITE and math.isfinite(v))):
+                    p = _varint(out, pos[r], a)
+                    for i in range(8):
+                        out[p + i] = f64_bytes[b, r, i]
+                    pos[r] = p + 8
+        elif op == UINT:                         # a: tag, b: column; left out when 0
+            for r in range(n_rows):
                 v = i64[b, r]
-                if v != 0:
-                    out[pos] = a
-                    pos = _varint(out, pos + 1, v)
-            elif op == BLOB:                     # a: tag byte or -1 (raw), b: first blob, c: key
-                blob = _blob_of(b, c, r, i64)
-                lo, hi = blob_offsets[blob], blob_offsets[blob + 1]
-                if a >= 0:
-                    if hi == lo:                 # an empty string or bytes field is left out
-                        continue
-                    out[pos] = a
-                    pos = _varint(out, pos + 1, hi - lo)
-                out[pos:pos + hi - lo] = blob_data[lo:hi]
-                pos += hi - lo
-            elif op == RANGE:                    # blob a's bytes [i64[b, r], i64[c, r])
-                lo, hi = blob_offsets[a] + i64[b, r], blob_offsets[a] + i64[c, r]
-                out[pos:pos + hi - lo] = blob_data[lo:hi]
-                pos += hi - lo
-            elif op == SKIP_UNLESS:              # skip the next b ops unless i64[a, r]
-                if i64[a, r] == 0:
-                    k += b
-    row_offsets[n_rows] = pos
-    return pos
+                if skip_until[r] <= k and v != 0:
+                    p = _varint(out, pos[r], a)
+                    pos[r] = _varint(out, p, v)
+        elif op == RAW or op == BYTES or op == BYTES_SET:   # a: tag, b: first blob, c: key
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    blob = _blob(b, c, r, i64)
+                    lo, hi = blob_offsets[blob], blob_offsets[blob + 1]
+                    p = pos[r]
+                    if op != RAW:
+                        if hi == lo and op == BYTES:     # an empty proto3 string is left out
+                            continue
+                        p = _varint(out, p, a)
+                        p = _varint(out, p, hi - lo)
+                    pos[r] = _copy(out, p, blob_data, lo, hi)
+        elif op == RANGE:                        # blob a's bytes [i64[b], i64[c])
+            base = blob_offsets[a]
+            for r in range(n_rows):
+                if skip_until[r] <= k:
+                    pos[r] = _copy(out, pos[r], blob_data, base + i64[b, r], base + i64[c, r])
+        elif op == SKIP_UNLESS:
+            for r in range(n_rows):
+                if skip_until[r] <= k and i64[a, r] == 0:
+                    skip_until[r] = k + 1 + b
+    return row_offsets[n_rows]

@@ -1,7 +1,9 @@
 """Read a run recording back with the real `mcap` reader, CRCs validated, every message decoded.
 
 Protobuf messages (Foxglove's well-known types) decode through `mcap-protobuf-support` from the
-schemas stored in the file; JSON messages through a small decoder here (mcap ships none).
+schemas stored in the file; JSON messages through a small decoder here (mcap ships none). The
+metrics channel decodes to the same dict in either of its forms: JSON (formats 2 and 3) or
+`mvff.RunMetrics` protobuf (format 4, `metrics_pb.metrics_dict`).
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from typing import Any, Callable
 from mcap.decoder import DecoderFactory
 from mcap.reader import make_reader
 
+from harness.storage.metrics_pb import metrics_dict
+from harness.storage.topics import METRICS_SCHEMA_NAME
 from mvff.errors import InputError
 
 
@@ -22,6 +26,32 @@ class _JsonDecoderFactory(DecoderFactory):
         if message_encoding != "json":
             return None
         return lambda data: json.loads(data)
+
+
+class _MetricsDecoderFactory(DecoderFactory):
+    """`mvff.RunMetrics` protobuf as the JSON form's dict."""
+
+    def __init__(self) -> None:
+        from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
+
+        self._protobuf = ProtobufDecoderFactory()
+
+    def decoder_for(self, message_encoding: str, schema) -> Callable[[bytes], Any] | None:
+        if schema is None or schema.name != METRICS_SCHEMA_NAME or message_encoding != "protobuf":
+            return None
+        decode = self._protobuf.decoder_for(message_encoding, schema)
+        return None if decode is None else (lambda data: metrics_dict(decode(data)))
+
+
+def metrics_decoder(message_encoding: str, schema) -> Callable[[bytes], dict[str, Any]]:
+    """The metrics channel's decoder (either form) to the JSON form's dict."""
+    if message_encoding == "json":
+        return json.loads
+    decode = _MetricsDecoderFactory().decoder_for(message_encoding, schema)
+    if decode is None:
+        raise ValueError(f"metrics in {message_encoding!r} with schema {getattr(schema, 'name', None)!r}: "
+                         f"expected JSON or {METRICS_SCHEMA_NAME} protobuf")
+    return decode
 
 
 @dataclass(frozen=True)
@@ -34,6 +64,18 @@ class McapRun:
     metadata: dict[str, dict[str, str]]
     attachments: dict[str, bytes]
     message_count: int
+
+
+def check_data_section(fh) -> None:
+    """Read the file's records in order (chunks left compressed), so the data section's CRC in
+    DataEnd is checked: the seeking reader checks only the chunks' CRCs, and a writer may put
+    schema and channel records outside the chunks (format 4's does; the summary repeats them),
+    where a flipped byte would otherwise go unseen."""
+    from mcap.stream_reader import StreamReader
+
+    fh.seek(0)
+    for _ in StreamReader(fh, validate_crcs=True, emit_chunks=True).records:
+        pass
 
 
 def read_run_mcap(path: str | Path) -> McapRun:
@@ -49,7 +91,8 @@ def read_run_mcap(path: str | Path) -> McapRun:
     try:
         with fh:
             reader = make_reader(fh, validate_crcs=True,
-                                 decoder_factories=[ProtobufDecoderFactory(), _JsonDecoderFactory()])
+                                 decoder_factories=[_MetricsDecoderFactory(), ProtobufDecoderFactory(),
+                                                    _JsonDecoderFactory()])
             summary = reader.get_summary()
             if summary is None:
                 raise ValueError("no summary section (the file was not closed)")
@@ -67,6 +110,7 @@ def read_run_mcap(path: str | Path) -> McapRun:
             expected = summary.statistics.message_count if summary.statistics else count
             if count != expected:
                 raise ValueError(f"read {count} messages, the summary says {expected}")
+            check_data_section(fh)
     except InputError:
         raise
     # Corrupt bytes surface from the container parser, the decompressor, protobuf or JSON as

@@ -1,10 +1,14 @@
-"""One run as an MCAP recording for Foxglove (or Lichtblick), written with the foxglove-sdk.
+"""One run as an MCAP recording for Foxglove (or Lichtblick).
 
-Why foxglove-sdk: it writes Foxglove's well-known types as protobuf with their schemas, so the
-3D, Map and Log panels recognise them with no hand-kept JSON Schemas, and it was about three
-times faster and smaller than JSON through the plain `mcap` writer (REFERENCE.md section 6).
-The one JSON channel (metrics for the Plot panel) goes through the same writer with a named
-JSON Schema. Files read back with `mcap`'s reader (see `mcap_reader.read_run_mcap`).
+Why Foxglove's well-known types: the 3D, Map and Log panels recognise them with no hand-kept
+schemas. The foxglove-sdk provides their protobuf schemas and encodes each message's constant
+parts; every per-step message is encoded for all steps at once to the bytes the SDK's typed
+channels write (`pbprog`, checked against the reference writer `mcap_reference`, which logs SDK
+message objects step by step). The metrics (Plot panel) are `mvff.RunMetrics` protobuf
+(`metrics_pb`). The file is assembled in one pass (`mcap_container`: one zstd chunk, small-mcap's
+raw writer for the records around it) instead of the SDK's log call per message, which was half
+of a recording's CPU once the encoding was done in bulk. Files read back with `mcap`'s reader
+(see `mcap_reader.read_run_mcap`).
 
 Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
 x = east, y = north, z = up, in metres from the scenario origin, so a top-down view reads like a
@@ -55,7 +59,8 @@ from mvff.scenario_io import scenario_to_toml
 from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
-from harness.storage import pbwire as pb
+from harness.storage import metrics_pb, pbwire as pb
+from harness.storage.mcap_container import Container
 from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
@@ -78,7 +83,8 @@ from harness.storage.topics import (
 # course over ground; 1 drew the speed through the water along the heading.
 # 3: the tracks and path in two parts (the boundary part once per block, the recent part at every
 # update), on the stride grid of the whole run; 2 re-sent each whole track at every update.
-MCAP_FORMAT_VERSION = 3
+# 4: the metrics as `mvff.RunMetrics` protobuf (harness.storage.metrics_pb); 3 sent them as JSON.
+MCAP_FORMAT_VERSION = 4
 REFERENCE_FORMAT_VERSION = 2     # what `mcap_reference` writes
 NS_PER_MIN = 60_000_000_000
 # One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
@@ -88,6 +94,8 @@ NS_PER_MIN = 60_000_000_000
 # writing thread (compression_threads=0) cost 7 against 10 CPU ms per file, without the SDK's
 # thread pool per recording. 16 MiB bounds the chunk a reader holds for the longest runs.
 CHUNK_BYTES = 16 << 20
+# zstd level 2 for both writers (see writer_options; the same libzstd, the same chunk sizes).
+ZSTD_LEVEL = 2
 
 
 @dataclass(frozen=True)
@@ -452,7 +460,7 @@ def _pb_field(field: int, message) -> bytes:
     return _ld(field, message.encode())
 
 
-def _tf_messages(m, run: _RunSteps) -> list[bytes]:
+def _tf_messages(m, run: _RunSteps) -> pb.Rows:
     """FrameTransform world -> own_ship at every step."""
     p = Program(run.steps.size)
     with p.message(1):
@@ -463,10 +471,10 @@ def _tf_messages(m, run: _RunSteps) -> list[bytes]:
         p.double(2, run.own_y)
     with p.message(5):
         _p_quat(p, run.heading)
-    return p.run().tolist()
+    return p.run()
 
 
-def _fix_messages(run: _RunSteps) -> list[bytes]:
+def _fix_messages(run: _RunSteps) -> pb.Rows:
     """Own ship's LocationFix at every step."""
     p = Program(run.steps.size)
     p.double(1, run.lat)
@@ -474,11 +482,11 @@ def _fix_messages(run: _RunSteps) -> list[bytes]:
     with p.message(6):
         _p_ts(p, run.ns)
     p.const(_ld(7, OWN_SHIP_FRAME.encode()))
-    return p.run().tolist()
+    return p.run()
 
 
 def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
-                   target_labels: list[list[str]]) -> list[bytes]:
+                   target_labels: list[list[str]]) -> pb.Rows:
     """The ships scene of every step (`_Scene.ship` per ship: symbol, velocity arrow over
     ground, label): rows are (step, ship) in step order, one SceneUpdate entity each, and a
     step's message is its ships' rows joined."""
@@ -498,7 +506,8 @@ def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
     rgba = [OWN_RGBA] + [STATIC_RGBA if st else TARGET_RGBA for st in run.is_static]
     ids = ["own_ship"] + [f"target/{tid}" for tid in run.ids]
     vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
-    labels = [label.encode("utf-8") for step in zip(own_labels, *target_labels) for label in step]
+    # One encode for all labels (NUL ends each: no label holds one), not one per label.
+    labels = "\x00".join(label for step in zip(own_labels, *target_labels) for label in step).encode("utf-8").split(b"\x00")
 
     p = Program(x.size)
     with p.message(2):
@@ -527,8 +536,7 @@ def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
             p.const(m.TextPrimitive(billboard=True, font_size=14.0, scale_invariant=True,
                                     color=s.color((1, 1, 1, 1))).encode())
             p.string(6, labels)
-    rows = p.run()
-    return pb.group(rows, np.full(n, n_ships)).tolist()
+    return pb.group(p.run(), np.full(n, n_ships))
 
 
 def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]]]:
@@ -542,98 +550,47 @@ def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]
     return own, targets
 
 
-def _json_numbers(values: np.ndarray) -> list[str]:
-    """json.dumps of each `_finite(value)`: repr of a finite float, null otherwise."""
-    v = np.asarray(values, dtype=float).reshape(-1)
-    if np.isfinite(v).all():
-        return list(map(repr, v.tolist()))
-    return [repr(x) if math.isfinite(x) else "null" for x in v.tolist()]
-
-
-class _Lines:
-    """n texts that share their constant parts: pieces are appended in order, either a constant
-    (the same in every text) or a column (one string per text), and `encoded` joins all n texts
-    in one pass (one join, one encode, one split) instead of formatting each text alone."""
-
-    def __init__(self, n: int):
-        self.n, self.items = n, []        # items: str (constant) or list[str] (column)
-
-    def const(self, text: str) -> None:
-        if self.items and isinstance(self.items[-1], str):
-            self.items[-1] += text
-        else:
-            self.items.append(text)
-
-    def column(self, values: list[str]) -> None:
-        if not isinstance(self.items[-1] if self.items else None, str):
-            self.items.append("")
-        self.items.append(values)
-
-    def encoded(self) -> list[bytes]:
-        # NUL ends each text: json.dumps escapes control characters, so no value holds one.
-        self.const("\x00")
-        width, n = len(self.items), self.n
-        parts: list[str] = [""] * (width * n)
-        for i, item in enumerate(self.items):
-            parts[i::width] = [item] * n if isinstance(item, str) else item
-        return "".join(parts).encode("utf-8").split(b"\x00")[:-1]
-
-
-def _metrics_json(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]) -> list[bytes]:
-    """`json.dumps` of the reference's per-step metrics dict (METRICS_JSON_SCHEMA), every step."""
+def _metrics_messages(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]) -> pb.Rows:
+    """The reference's per-step metrics dict (METRICS_JSON_SCHEMA) as `mvff.RunMetrics`
+    protobuf (`metrics_pb`: JSON null is an absent field), every step."""
     steps, n = run.steps, run.steps.size
-    num = _json_numbers
-    out = _Lines(n)
-
-    def field(key: str, values: list[str], first: bool = False) -> None:
-        out.const(("{" if first else ", ") + f'"{key}": ')
-        out.column(values)
-
-    field("t_min", list(map(repr, run.t_min.astype(float).tolist())), first=True)
+    num = metrics_pb.NUMBER
+    p = Program(n)
+    p.finite(num["t_min"], run.t_min)
     for key, values in (("heading_deg", run.heading), ("surge_kn", traj.own_surge_kn[k, steps]),
                         ("speed_over_ground_kn", run.speed_over_ground_kn),
                         ("course_over_ground_deg", run.course_over_ground_deg), ("rudder_deg", traj.rudder_deg[k, steps]),
                         ("psi_tk_deg", traj.psi_tk_deg[k, steps]), ("psi_ca_deg", traj.psi_ca_deg[k, steps]),
                         ("psi_d_deg", traj.psi_d_deg[k, steps]), ("cross_track_nm", traj.cross_track_nm[k, steps])):
-        field(key, num(values))
-    field("speed_cmd_kn", ["null"] * n if traj.speed_cmd_kn is None else num(traj.speed_cmd_kn[k, steps]))
-    # The navigator's diagnostics, leaving out a name at a step where it is not reported (NaN):
-    # one constant layout while every reported name is reported at every step, texts per step otherwise.
-    diag = {json.dumps(name): series[k, steps] for name, series in traj.diagnostics.items()}
-    reported = {name: np.isfinite(values) for name, values in diag.items()}
-    if all(r.all() or not r.any() for r in reported.values()):
-        out.const(', "diagnostics": {')
-        for i, name in enumerate(name for name, r in reported.items() if r.any()):
-            out.const(("" if i == 0 else ", ") + f"{name}: ")
-            out.column(num(diag[name]))
-        out.const("}")
-    else:
-        cols = [num(values) for values in diag.values()]
-        field("diagnostics", ["{" + ", ".join(f"{name}: {v}" for name, v in zip(diag, vals) if v != "null") + "}"
-                              for vals in zip(*cols)])
-    field("mode", [json.dumps(mode) for mode in modes])
-    field("mode_code", list(map(str, run.modes.tolist())))
+        p.finite(num[key], values)
+    if traj.speed_cmd_kn is not None:
+        p.finite(num["speed_cmd_kn"], traj.speed_cmd_kn[k, steps])
+    with p.message(num["diagnostics"]):
+        # One field per name the batch reports, left out at a step where it is not reported (NaN).
+        for i, series in enumerate(traj.diagnostics.values()):
+            p.finite(i + 1, series[k, steps])
+    labels = sorted(set(modes))
+    p.string_by(num["mode"], [m.encode("utf-8") for m in labels], np.searchsorted(labels, modes))
+    p.uint(num["mode_code"], run.modes)
     if run.ids:
-        dist, dcpa, tcpa = ([num(a[i]) for i in range(len(run.ids))] for a in (run.tdist, run.dcpa, run.tcpa))
-        nearest = np.argmin(run.tdist, axis=0).tolist()
-        ids = [json.dumps(tid) for tid in run.ids]
-        field("nearest_target_id", [ids[i] for i in nearest])
-        for key, values in (("nearest_distance_nm", dist), ("nearest_dcpa_nm", dcpa), ("nearest_tcpa_min", tcpa)):
-            field(key, [values[i][j] for j, i in enumerate(nearest)])
-        out.const(', "targets": [')
-        for i, tid in enumerate(run.ids):
-            out.const(("" if i == 0 else ", ") + f'{{"id": {ids[i]}, "encounter": {json.dumps(run.enc[i])}, "distance_nm": ')
-            out.column(dist[i])
-            out.const(', "dcpa_nm": ')
-            out.column(dcpa[i])
-            out.const(', "tcpa_min": ')
-            out.column(tcpa[i])
-            out.const("}")
-        out.const("]}")
-    else:
-        out.const(', "nearest_target_id": null, "nearest_distance_nm": null, "nearest_dcpa_nm": null, '
-                  '"nearest_tcpa_min": null, "targets": []}')
-    return out.encoded()
+        ids = [tid.encode("utf-8") for tid in run.ids]
+        nearest = np.argmin(run.tdist, axis=0)
+        p.string_by(num["nearest_target_id"], ids, nearest, keep_empty=True)
+        at = (nearest, np.arange(n))
+        for key, values in (("nearest_distance_nm", run.tdist), ("nearest_dcpa_nm", run.dcpa),
+                            ("nearest_tcpa_min", run.tcpa)):
+            p.finite(num[key], values[at])
+        tnum = metrics_pb.TARGET_NUMBER
+        for i, tid in enumerate(ids):
+            with p.message(num["targets"]):
+                p.string_by(tnum["id"], [tid], np.zeros(n, dtype=np.int64))
+                if run.enc[i] is not None:
+                    p.string_by(tnum["encounter"], [run.enc[i].encode("utf-8")], np.zeros(n, dtype=np.int64),
+                                keep_empty=True)
+                p.finite(tnum["distance_nm"], run.tdist[i])
+                p.finite(tnum["dcpa_nm"], run.dcpa[i])
+                p.finite(tnum["tcpa_min"], run.tcpa[i])
+    return p.run()
 
 
 def _ld(field: int, payload: bytes) -> bytes:
@@ -710,9 +667,22 @@ def _recent_from(b: np.ndarray, j: np.ndarray) -> np.ndarray:
     return b
 
 
-def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> list[tuple[bytes | None, ...]]:
-    """Per update step: (tracks up to the boundary or None, recent tracks, path up to the
-    boundary or None, recent path). A boundary is the last grid step at or before each B-th update."""
+@dataclass(frozen=True)
+class _Tracks:
+    """The tracks and path of a run's update steps (indices into its active steps): the parts up
+    to the boundary at the boundary updates, the recent parts at every update."""
+
+    updates: np.ndarray
+    boundary: np.ndarray        # bool per update
+    upto: pb.Rows               # one SceneUpdate per boundary update
+    recent: pb.Rows             # one SceneUpdate per update
+    path_upto: pb.Rows
+    path_recent: pb.Rows
+
+
+def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> _Tracks:
+    """The tracks and path at the update steps. A boundary is the last grid step at or before
+    each B-th update."""
     m = s.m
     j = np.asarray(updates, dtype=np.int64)
     line_head = m.LinePrimitive(pose=s.pose(0.0, 0.0), thickness=2.0, scale_invariant=True).encode()
@@ -737,7 +707,7 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
     heads = [m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id).encode() for entity_id, _, _, _ in tracks]
     colors = [_pb_field(6, s.color(rgba)) for _, _, _, rgba in tracks]
 
-    def scenes(at: np.ndarray, spans: list[tuple[np.ndarray, ...]]) -> list[bytes]:
+    def scenes(at: np.ndarray, spans: list[tuple[np.ndarray, ...]]) -> pb.Rows:
         """One SceneUpdate per update in `at`: an entity per line, its points the spans given
         (per line, arrays over `at`)."""
         rows = at.size * n_lines
@@ -753,7 +723,7 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
                 for c in range(0, len(cut), 2):
                     p.span(lines.blob, cut[c], cut[c + 1])
                 p.const_by(colors, line)
-        return pb.group(p.run(), np.full(at.size, n_lines)).tolist()
+        return pb.group(p.run(), np.full(at.size, n_lines))
 
     at_boundary = np.flatnonzero(boundary)
     every = np.arange(j.size)
@@ -765,96 +735,104 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
         _p_pose(p_poses, run.own_x, run.own_y, run.heading)
     poses = _Polyline([p_poses.run()], stride)
 
-    def paths(at: np.ndarray, spans: tuple[np.ndarray, ...]) -> list[bytes]:
+    def paths(at: np.ndarray, spans: tuple[np.ndarray, ...]) -> pb.Rows:
         p = Program(at.size)
         with p.message(1):
             _p_ts(p, run.ns[j[at]])
         p.const(_ld(2, WORLD_FRAME.encode()))
         for c in range(0, len(spans), 2):
             p.span(poses.blob, spans[c], spans[c + 1])
-        return p.run().tolist()
+        return p.run()
 
-    path_upto = paths(at_boundary, poses.upto(0, b[at_boundary]))
-    path_recent = paths(every, poses.since(0, recent_from, j))
-    boundary_index = np.cumsum(boundary) - 1
-    return [(upto[boundary_index[u]] if boundary[u] else None, recent[u],
-             path_upto[boundary_index[u]] if boundary[u] else None, path_recent[u]) for u in range(j.size)]
+    return _Tracks(j, boundary, upto, recent, paths(at_boundary, poses.upto(0, b[at_boundary])),
+                   paths(every, poses.since(0, recent_from, j)))
 
 
-def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
+# File order within a step (the reference's): the oracle events due, then these topics.
+_STEP_SLOTS = (TOPIC_ORACLE_LOG, TOPIC_TF, TOPIC_SCENE_SHIPS, TOPIC_FIX, TOPIC_METRICS, TOPIC_SCENE_TRACKS,
+               TOPIC_SCENE_TRACKS_RECENT, TOPIC_PATH, TOPIC_PATH_RECENT)
+_SLOT = {topic: i for i, topic in enumerate(_STEP_SLOTS)}
+
+
+def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, start_time_ns: int):
+    """The oracle events as Log messages: (messages, log times, the step each is logged before).
+    An event timed t_min is logged before the first step at or after it (within 1e-9 min),
+    an untimed one after the last step, at the run's end."""
+    msg, n = s.m, run.steps.size
+    timed = [ev["t_min"] for ev in events if ev["t_min"] is not None]
+    step = np.concatenate([np.searchsorted(run.t_min - 1e-9, timed, side="left"),
+                           np.full(len(events) - len(timed), n)]).astype(np.int64)
+    data, times = [], []
+    for ev in events:
+        t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
+        t_ns = max(int(run.ns[0]), start_time_ns + int(round(t_ev * NS_PER_MIN)))
+        level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
+        data.append(msg.Log(timestamp=s.ts(t_ns), level=level, message=_event_text(ev),
+                            name=f"oracle/{ev['name']}").encode())
+        times.append(t_ns)
+    return data, np.asarray(times, dtype=np.int64), step
+
+
+def _add_encoded(container: Container, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
                  events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k, encoded for all steps at once, in the reference's order."""
+    """Every message of run k, encoded for all steps at once, keyed to the reference's order:
+    the static scene first, then per step the events due and each topic in `_STEP_SLOTS` order."""
     m = s.m
-    raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
-        topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
-    tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
-    ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
-    recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
-    path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
-    fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
-    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=METRICS_JSON_SCHEMA, context=ctx)
-    event_log = _EventLog(events, s, lambda message, t: log_ch.log(message.encode(), log_time=t), run,
-                          o.start_time_ns)
+    for topic, kind in ((TOPIC_TF, m.FrameTransform), (TOPIC_SCENE_STATIC, m.SceneUpdate),
+                        (TOPIC_SCENE_SHIPS, m.SceneUpdate), (TOPIC_SCENE_TRACKS, m.SceneUpdate),
+                        (TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate), (TOPIC_PATH, m.PosesInFrame),
+                        (TOPIC_PATH_RECENT, m.PosesInFrame), (TOPIC_FIX, m.LocationFix), (TOPIC_ORACLE_LOG, m.Log)):
+        schema = kind.get_schema()
+        container.channel(topic, schema_name=schema.name, schema_encoding=schema.encoding, schema_data=schema.data,
+                          message_encoding="protobuf")
+    container.channel(TOPIC_METRICS, schema_name=METRICS_SCHEMA_NAME, schema_encoding="protobuf",
+                      schema_data=metrics_pb.schema_bytes(tuple(traj.diagnostics)), message_encoding="protobuf")
     labels = {g.value: g.label for g in GuidanceMode}
     modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-    tf = _tf_messages(m, run)
+    slots = len(_STEP_SLOTS)
+    steps = np.arange(run.steps.size, dtype=np.int64)
+
+    def add(topic: str, rows, at: np.ndarray) -> None:     # messages of `topic` at steps `at`
+        container.add(topic, rows, run.ns[at], at * slots + _SLOT[topic])
+
+    container.add(TOPIC_SCENE_STATIC, [static_scene.encode()], run.ns[:1], [-1])
+    data, times, before = _event_messages(events, s, run, o.start_time_ns)
+    container.add(TOPIC_ORACLE_LOG, data, times, before * slots + _SLOT[TOPIC_ORACLE_LOG])
+    add(TOPIC_TF, _tf_messages(m, run), steps)
     own_labels, target_labels = _labels(run, modes)
-    ships = _ship_messages(s, run, own_labels, target_labels)
-    fix = _fix_messages(run)
-    metrics = _metrics_json(traj, k, run, modes)
-    updates = sorted(run.update_at)
-    tracks = _pb_tracks(s, run, updates, o)
-    update_of = {j: u for u, j in enumerate(updates)}
-    static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
-    t_min = (run.t_min - 1e-9).tolist()
-    # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
-    # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
-    # time, no sink filter.
-    tf_log, ships_log, fix_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log
-    metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
-    recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
-    pending = event_log.next < len(events)
-    for j, t_ns in enumerate(run.ns.tolist()):
-        if pending:
-            event_log.flush(t_min[j])
-            pending = event_log.next < len(events)
-        tf_log(tf[j], t_ns, None)
-        ships_log(ships[j], t_ns, None)
-        fix_log(fix[j], t_ns, None)
-        metrics_log(metrics[j], t_ns, None)
-        u = update_of.get(j)
-        if u is not None:
-            upto, recent, path_upto, path_recent = tracks[u]
-            if upto is not None:
-                tracks_log(upto, t_ns, None)
-            recent_log(recent, t_ns, None)
-            if path_upto is not None:
-                path_log(path_upto, t_ns, None)
-            path_recent_log(path_recent, t_ns, None)
-    event_log.flush(None)
+    add(TOPIC_SCENE_SHIPS, _ship_messages(s, run, own_labels, target_labels), steps)
+    add(TOPIC_FIX, _fix_messages(run), steps)
+    add(TOPIC_METRICS, _metrics_messages(traj, k, run, modes), steps)
+    tracks = _pb_tracks(s, run, sorted(run.update_at), o)
+    add(TOPIC_SCENE_TRACKS, tracks.upto, tracks.updates[tracks.boundary])
+    add(TOPIC_SCENE_TRACKS_RECENT, tracks.recent, tracks.updates)
+    add(TOPIC_PATH, tracks.path_upto, tracks.updates[tracks.boundary])
+    add(TOPIC_PATH_RECENT, tracks.path_recent, tracks.updates)
 
 
 def _schema(foxglove, message_type):
     schema = message_type.get_schema()
     return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
 
-def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any],
-                   mcap_format: int = MCAP_FORMAT_VERSION) -> None:
-    """The scenario attachments and the metadata records (run, versions)."""
-    writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
-                  data=toml_text.encode("utf-8"))
-    writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
-                  data=sc.canonical_json().encode("utf-8"))
+def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any], mcap_format: int):
+    """The scenario attachments (log time, create time, name, media type, data) and the
+    metadata records (run, versions)."""
+    attachments = [(t0, t0, "scenario.toml", "application/toml", toml_text.encode("utf-8")),
+                   (t0, t0, "scenario.json", "application/json", sc.canonical_json().encode("utf-8"))]
     run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
-    writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
-                                       for key, v in run_meta.items()})
-    writer.write_metadata("mvff.versions", {
-        **{key: str(v) for key, v in versions().items()},
-        "mcap_format": str(mcap_format),
-        "foxglove_sdk": _dist_version("foxglove-sdk"),
-        "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
-        "time": "log_time = start_time_ns + t_min * 60 s",
-    })
+    written_by = ({"foxglove_sdk": _dist_version("foxglove-sdk")} if mcap_format == REFERENCE_FORMAT_VERSION else
+                  {"foxglove_sdk": _dist_version("foxglove-sdk"), "small_mcap": _dist_version("small-mcap")})
+    metadata = [
+        ("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str) for key, v in run_meta.items()}),
+        ("mvff.versions", {
+            **{key: str(v) for key, v in versions().items()},
+            "mcap_format": str(mcap_format),
+            **written_by,
+            "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
+            "time": "log_time = start_time_ns + t_min * 60 s",
+        }),
+    ]
+    return attachments, metadata
 
 
 def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
@@ -864,19 +842,26 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
     sc = traj.scenarios[k]
     run = _run_steps(traj, k, cpa, slots, encounters, o)
     s = _Scene(msg, o)
+    t0 = int(run.ns[0])
+    static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
+    attachments, metadata = _records(sc, t0, toml_text, run_meta,
+                                     REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
+    if not reference:
+        container = Container(chunk_bytes=CHUNK_BYTES, zstd_level=ZSTD_LEVEL)
+        _add_encoded(container, s, traj, k, run, events, o, static_scene)
+        with open(tmp, "xb") as fh:
+            container.write(fh, library=f"mvff {versions()['mvff']}", attachments=attachments, metadata=metadata)
+        return
+    from harness.storage.mcap_reference import log_run
+
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
-        t0 = int(run.ns[0])
-        static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
-        if reference:
-            from harness.storage.mcap_reference import log_run
-
-            log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
-        else:
-            _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
-        _write_records(writer, sc, t0, toml_text, run_meta,
-                       REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
+        log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
+        for log_time, create_time, name, media_type, data in attachments:
+            writer.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
+        for name, values in metadata:
+            writer.write_metadata(name, values)
     finally:
         writer.close()
 
@@ -887,7 +872,7 @@ def writer_options():
     # times: 3.4-3.5 CPU ms a recording at level 2, 3.1-3.3 at level 1, 3.6-4.0 at the default
     # (3), all within 0.2 % of 157.6 KiB. Level 1 is not taken: on 2 of the 7 runs of
     # tests/harness/storage/recording_runs.py it makes format 3 larger than format 2.
-    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=2)
+    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=ZSTD_LEVEL)
 
 
 def _sdk_os_error(text: str, first: str | None) -> OSError:

@@ -30,15 +30,16 @@ from harness.storage.pbwire import FIXED64, LENGTH, VARINT, Rows
 
 __all__ = ["Program"]
 
-OPEN, CLOSE, DOUBLE, UINT, BLOB, RANGE, SKIP_UNLESS = range(7)   # _pbprog_loop's opcodes
+# _pbprog_loop's opcodes
+OPEN, CLOSE, DOUBLE, UINT, RAW, BYTES, BYTES_SET, RANGE, SKIP_UNLESS, FINITE = range(10)
 ROW_KEY, NO_KEY = -2, -1
 _VARINT_MAX = 10
-_MAX_DEPTH = 32          # _pbprog_loop's
+_TAG_MAX = 5             # a key's varint bytes at most
 
 
 def _tag(field: int, wire: int) -> int:
-    if not 1 <= field < 16:      # one-byte keys are all the recordings need
-        raise ValueError(f"field number {field} outside 1..15")
+    if not 1 <= field < 1 << 29:
+        raise ValueError(f"field number {field} outside 1..2**29-1")
     return field << 3 | wire
 
 
@@ -53,18 +54,22 @@ class Program:
         self._blobs: list[bytes] = []
         self._bound = 0          # bytes a row can take at most
         self._depth = 0
+        self._messages = 0       # nested messages opened (each has its length per row)
 
     # --------------------------------------------------------------------- columns and blobs
 
+    def _column(self, columns: list, values, dtype) -> int:
+        v = np.asarray(values, dtype=dtype)
+        if v.shape != (self.n,):       # a scalar for every row (broadcast_to costs ~10 us a call)
+            v = np.broadcast_to(v, (self.n,))
+        columns.append(v)
+        return len(columns) - 1
+
     def _column_f64(self, values) -> int:
-        v = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype="<f8"), (self.n,)))
-        self._f64.append(v)
-        return len(self._f64) - 1
+        return self._column(self._f64, values, np.float64)
 
     def _column_i64(self, values) -> int:
-        v = np.ascontiguousarray(np.broadcast_to(np.asarray(values, dtype=np.int64), (self.n,)))
-        self._i64.append(v)
-        return len(self._i64) - 1
+        return self._column(self._i64, values, np.int64)
 
     def _add_blobs(self, items: Sequence[bytes]) -> int:
         first = len(self._blobs)
@@ -79,42 +84,49 @@ class Program:
 
     def double(self, field: int, values) -> None:
         """A double per row (or one for all), left out where it is zero."""
-        self._op(DOUBLE, _tag(field, FIXED64), self._column_f64(values), bound=9)
+        self._op(DOUBLE, _tag(field, FIXED64), self._column_f64(values), bound=_TAG_MAX + 8)
+
+    def finite(self, field: int, values) -> None:
+        """A proto3 `optional double` per row: written where the value is finite (zero
+        included), left out (null) where it is not."""
+        self._op(FINITE, _tag(field, FIXED64), self._column_f64(values), bound=_TAG_MAX + 8)
 
     def uint(self, field: int, values) -> None:
         """A varint per row (int64 / enum, non-negative), left out where it is zero."""
         column = self._column_i64(values)
         if self._i64[column].size and self._i64[column].min() < 0:
             raise ValueError("varint out of range")
-        self._op(UINT, _tag(field, VARINT), column, bound=1 + _VARINT_MAX)
+        self._op(UINT, _tag(field, VARINT), column, bound=_TAG_MAX + _VARINT_MAX)
 
     def const(self, data: bytes) -> None:
         """The same raw bytes in every row (a constant part, e.g. an SDK `encode()`)."""
         if data:
-            self._op(BLOB, -1, self._add_blobs([data]), NO_KEY, bound=len(data))
+            self._op(RAW, 0, self._add_blobs([data]), NO_KEY, bound=len(data))
 
     def const_by(self, choices: Sequence[bytes], key: np.ndarray) -> None:
         """Raw bytes chosen per row: choices[key[row]]."""
         key = np.asarray(key, dtype=np.int64)
         if key.size and (key.min() < 0 or key.max() >= len(choices)):
             raise ValueError("a key outside the choices")
-        self._op(BLOB, -1, self._add_blobs(list(choices)), self._column_i64(key),
+        self._op(RAW, 0, self._add_blobs(list(choices)), self._column_i64(key),
                  bound=max(map(len, choices), default=0))
 
-    def string(self, field: int, items: Sequence[bytes]) -> None:
-        """A length-delimited field with one byte string per row, left out where it is empty."""
+    def string(self, field: int, items: Sequence[bytes], *, keep_empty: bool = False) -> None:
+        """A length-delimited field with one byte string per row, left out where it is empty
+        (proto3) unless keep_empty (an `optional string` that is set)."""
         if len(items) != self.n:
             raise ValueError(f"{len(items)} strings for {self.n} rows")
-        self._op(BLOB, _tag(field, LENGTH), self._add_blobs(list(items)), ROW_KEY,
-                 bound=1 + _VARINT_MAX + max(map(len, items), default=0))
+        self._op(BYTES_SET if keep_empty else BYTES, _tag(field, LENGTH), self._add_blobs(list(items)), ROW_KEY,
+                 bound=_TAG_MAX + _VARINT_MAX + max(map(len, items), default=0))
 
-    def string_by(self, field: int, choices: Sequence[bytes], key: np.ndarray) -> None:
-        """A length-delimited field holding choices[key[row]], left out where that is empty."""
+    def string_by(self, field: int, choices: Sequence[bytes], key: np.ndarray, *, keep_empty: bool = False) -> None:
+        """A length-delimited field holding choices[key[row]], left out where that is empty
+        unless keep_empty."""
         key = np.asarray(key, dtype=np.int64)
         if key.size and (key.min() < 0 or key.max() >= len(choices)):
             raise ValueError("a key outside the choices")
-        self._op(BLOB, _tag(field, LENGTH), self._add_blobs(list(choices)), self._column_i64(key),
-                 bound=1 + _VARINT_MAX + max(map(len, choices), default=0))
+        self._op(BYTES_SET if keep_empty else BYTES, _tag(field, LENGTH), self._add_blobs(list(choices)),
+                 self._column_i64(key), bound=_TAG_MAX + _VARINT_MAX + max(map(len, choices), default=0))
 
     def span(self, blob: bytes, start: np.ndarray, end: np.ndarray) -> None:
         """Raw bytes blob[start[row]:end[row]] per row."""
@@ -127,13 +139,13 @@ class Program:
     @contextlib.contextmanager
     def message(self, field: int) -> Iterator[None]:
         """A nested message (length-delimited; written even when empty) holding the fields added within."""
-        if self._depth >= _MAX_DEPTH:
-            raise ValueError(f"messages nested deeper than {_MAX_DEPTH}")
-        self._op(OPEN, _tag(field, LENGTH), bound=1 + _VARINT_MAX)
+        number = self._messages
+        self._messages += 1
+        self._op(OPEN, _tag(field, LENGTH), number, bound=_TAG_MAX + _VARINT_MAX)
         self._depth += 1
         yield
         self._depth -= 1
-        self._op(CLOSE)
+        self._op(CLOSE, number)
 
     @contextlib.contextmanager
     def where(self, present: np.ndarray) -> Iterator[None]:
@@ -167,5 +179,5 @@ class Program:
         out = np.empty(n * self._bound, dtype=np.uint8)
         offsets = np.empty(n + 1, dtype=np.int64)
         used = run_program(ops, f64, f64.view(np.uint8).reshape(f64.shape + (8,)), i64, blob_data, blob_offsets,
-                           n, out, offsets)
+                           n, self._messages, out, offsets)
         return Rows(out[:used], offsets)

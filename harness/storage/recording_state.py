@@ -1,11 +1,13 @@
 """What a Foxglove user sees at every instant of a recording, rebuilt from its messages.
 
-"The same content" of two recordings (format 2, `mcap_reference`, and format 3, `mcap_writer`)
-is defined here and nowhere else: at every log time of either file, once every message logged
-at or before it is applied,
+"The same content" of two recordings (format 2, `mcap_reference`, and formats 3 and 4,
+`mcap_writer`) is defined here and nowhere else: at every log time of either file, once every
+message logged at or before it is applied,
 
-- the latest message of each per-step topic (frame transform, ships, fix, metrics, static
-  scene) is the same bytes;
+- the latest message of each per-step topic (frame transform, ships, fix, static scene) is the
+  same bytes, and the latest metrics are the same dict, key order and every double included
+  (JSON in formats 2 and 3, `mvff.RunMetrics` protobuf in format 4, both decoded by
+  `mcap_reader.metrics_decoder`);
 - the oracle log so far (the Log panel shows every message) is the same messages, in order;
 - each past track is the same polyline: entity id, frame, colour, thickness, line type, pose
   and the same points, float for float (the positions are the simulator's float64, written as
@@ -21,12 +23,14 @@ replaces the one of its id on its topic) and after a seek (the latest message pe
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from mcap.reader import make_reader
 
+from harness.storage.mcap_reader import check_data_section, metrics_decoder
 from harness.storage.topics import (
     TOPIC_FIX, TOPIC_METRICS, TOPIC_ORACLE_LOG, TOPIC_PATH, TOPIC_PATH_RECENT, TOPIC_SCENE_SHIPS,
     TOPIC_SCENE_STATIC, TOPIC_SCENE_TRACKS, TOPIC_SCENE_TRACKS_RECENT, TOPIC_TF,
@@ -142,7 +146,12 @@ def states(path: str | Path) -> list[tuple[int, State]]:
                     snapshot(last_t)
                 last_t = t
                 topic = channel.topic
-                if topic in PLAIN_TOPICS:
+                if topic == TOPIC_METRICS:
+                    if channel.id not in decoders:
+                        decoders[channel.id] = metrics_decoder(channel.message_encoding, schema)
+                    # repr of each double: exact, so equal text is equal values
+                    latest[topic] = json.dumps(decoders[channel.id](message.data)).encode()
+                elif topic in PLAIN_TOPICS:
                     latest[topic] = bytes(message.data)
                 elif topic == TOPIC_ORACLE_LOG:
                     log.append(bytes(message.data))
@@ -157,12 +166,13 @@ def states(path: str | Path) -> list[tuple[int, State]]:
                 snapshot(last_t)
             if summary is None:
                 raise ValueError("no summary section (the file was not closed)")
+            check_data_section(fh)
     except OSError as exc:
         raise InputError(str(path), "<file>", "a readable MCAP file", exc.strerror) from None
     # Corrupt bytes and parts that do not join surface as many exception types; each means the
     # recording does not show a well-defined content.
     except Exception as exc:  # noqa: BLE001
-        raise InputError(str(path), "<file>", "a complete recording of format 2 or 3",
+        raise InputError(str(path), "<file>", "a complete recording of format 2, 3 or 4",
                          f"{type(exc).__name__}: {exc}") from None
     return out
 

@@ -16,7 +16,7 @@ TOPIC_SCENE_TRACKS_RECENT = "/mvff/scene/tracks_recent"   # foxglove.SceneUpdate
 TOPIC_PATH = "/mvff/own_ship/path"                 # foxglove.PosesInFrame: own ship's path up to the boundary
 TOPIC_PATH_RECENT = "/mvff/own_ship/path_recent"   # foxglove.PosesInFrame: own ship's path since the boundary
 TOPIC_FIX = "/mvff/own_ship/fix"                   # foxglove.LocationFix: own ship lat/lon
-TOPIC_METRICS = "/mvff/metrics"                    # JSON, schema mvff.RunMetrics: Plot panel values
+TOPIC_METRICS = "/mvff/metrics"                    # mvff.RunMetrics protobuf (JSON before format 4): Plot panel values
 TOPIC_ORACLE_LOG = "/mvff/oracle"                  # foxglove.Log: one message per oracle violation
 
 METRICS_SCHEMA_NAME = "mvff.RunMetrics"

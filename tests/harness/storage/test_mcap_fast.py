@@ -1,13 +1,15 @@
 """The encoded recording writer against the reference writer: the same messages, byte for byte,
-on every topic but the tracks and path.
+on every topic but the metrics, tracks and path; the same metrics dict at every step.
 
 `write_run_mcap` encodes each per-step message for all steps at once (harness.storage.pbwire);
 `reference=True` builds Foxglove message objects step by step on the SDK's typed channels, as
 every recording was written before. Both must give the same channels, schemas, message bytes
 and log times in the same order, the same attachments and metadata (but the format number), on
 real simulated runs (static obstacles, several targets, oracle violations) and on the synthetic
-ones. The tracks and path differ by design (format 3 sends them in two parts, format 2 re-sent
-them whole): their content is compared in test_recording_state.py.
+ones. The metrics differ in form by design (format 4 sends them as `mvff.RunMetrics` protobuf,
+format 2 as JSON): each step's message decodes to the same dict, every double exact. The tracks
+and path differ by design too (format 3 sends them in two parts, format 2 re-sent them whole):
+their content is compared in test_recording_state.py.
 """
 
 from __future__ import annotations
@@ -19,23 +21,35 @@ from mcap.reader import make_reader
 import foxglove.messages as fm
 
 from harness.storage import McapOptions, pbwire as pb, topics, write_run_mcap
+from harness.storage.mcap_reader import metrics_decoder
 
 from recording_runs import generated_batch, write_recording
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 
 
+WRITER_KEYS = {"mcap_format", "small_mcap"}     # what differs by writer in mvff.versions
 TRACK_TOPICS = {topics.TOPIC_SCENE_TRACKS, topics.TOPIC_SCENE_TRACKS_RECENT, topics.TOPIC_PATH,
                 topics.TOPIC_PATH_RECENT}
 
 
 def _content(path):
-    """Messages of every topic but the tracks and path, metadata without the format number,
-    attachments; and the format number."""
+    """Messages of every topic but the tracks and path (the metrics as their decoded dicts),
+    metadata without the writer's keys (format number, container library), attachments; and
+    the format number."""
+    decoders = {}
+
+    def message(s, c, m):
+        if c.topic != topics.TOPIC_METRICS:
+            return (c.topic, c.message_encoding, s.name if s else None, s.data if s else None, m.log_time, m.data)
+        if c.id not in decoders:
+            decoders[c.id] = metrics_decoder(c.message_encoding, s)
+        return (c.topic, s.name, m.log_time, decoders[c.id](m.data))
+
     with open(path, "rb") as fh:
         reader = make_reader(fh)
-        messages = [(c.topic, c.message_encoding, s.name if s else None, s.data if s else None, m.log_time, m.data)
-                    for s, c, m in reader.iter_messages(log_time_order=False) if c.topic not in TRACK_TOPICS]
-        meta = [(r.name, {k: v for k, v in r.metadata.items() if k != "mcap_format"})
+        messages = [message(s, c, m) for s, c, m in reader.iter_messages(log_time_order=False)
+                    if c.topic not in TRACK_TOPICS]
+        meta = [(r.name, {k: v for k, v in r.metadata.items() if k not in WRITER_KEYS})
                 for r in reader.iter_metadata()]
         fmt = [r.metadata.get("mcap_format") for r in reader.iter_metadata() if r.name == "mvff.versions"]
         attachments = [(a.name, a.media_type, a.data) for a in reader.iter_attachments()]
@@ -55,7 +69,7 @@ def test_generated_runs_give_the_reference_messages_byte_for_byte(batch, tmp_pat
             _content(write_recording(tmp_path / f"r{i}.mcap", batch, i, True))
         assert fast[0] == ref[0], f"run {i}: messages differ"
         assert fast[1:3] == ref[1:3]
-        assert (fast[3], ref[3]) == (["3"], ["2"])
+        assert (fast[3], ref[3]) == (["4"], ["2"])
         kinds.add((int(traj.target_present[i].sum()), any(traj.target_static()[i])))
         assert len(fast[0]) > 3 * int(traj.active()[i].sum())
     assert any(n > 1 for n, _ in kinds) and any(static for _, static in kinds), kinds
@@ -79,8 +93,9 @@ def test_synthetic_runs_and_thinned_tracks_match(tmp_path, max_points):
 
 @pytest.mark.parametrize("layout", ["every-step", "some-steps"])
 def test_metrics_with_diagnostics_and_speed_commands_match(tmp_path, layout):
-    """The metrics texts are joined in one pass with a constant layout while every reported
-    diagnostic is reported at every step, per step otherwise; both must be json.dumps' bytes."""
+    """Diagnostics reported at every step, at some steps and never, speed commands with and
+    without values: the protobuf form decodes to the reference's json.dumps dict at every step
+    (an unreported diagnostic left out, a missing speed command null)."""
     import dataclasses
 
     traj = fake_trajectory(3, n_steps=25)
@@ -100,8 +115,36 @@ def test_metrics_with_diagnostics_and_speed_commands_match(tmp_path, layout):
                  for ref in (False, True)]
         fast, ref = _content(paths[0]), _content(paths[1])
         assert fast[0] == ref[0]
-        metrics = [m for m in fast[0] if m[0] == topics.TOPIC_METRICS]
-        assert metrics and all(b'"always": ' in m[-1] and b'"never"' not in m[-1] for m in metrics)
+        metrics = [m[-1] for m in fast[0] if m[0] == topics.TOPIC_METRICS]
+        assert metrics and all("always" in m["diagnostics"] and "never" not in m["diagnostics"] for m in metrics)
+        assert {m["speed_cmd_kn"] for m in metrics} == {None, 12.5}
+        assert ("partly" in metrics[0]["diagnostics"]) is (layout == "every-step")
+
+
+def test_a_changed_metric_is_a_difference(tmp_path, monkeypatch):
+    """One metric one ulp off, at one step: the decoded dicts differ there (the comparison is
+    not blind to the values)."""
+    from harness.storage import mcap_writer
+
+    traj = fake_trajectory(1, n_steps=25)
+    _, per_target = fake_encounters(traj)
+    cpa = fake_cpa(traj)
+    kwargs = dict(tcpa_min=cpa["tcpa_min"][0], dcpa_nm=cpa["dcpa_nm"][0], target_encounters=list(per_target[0]))
+    ref = _content(write_run_mcap(tmp_path / "ref.mcap", traj, 0, reference=True, **kwargs))[0]
+    original = mcap_writer._metrics_messages
+
+    def off_by_an_ulp(traj, k, run, modes):
+        import dataclasses
+
+        heading = run.heading.copy()
+        heading[7] = np.nextafter(heading[7], np.inf)
+        return original(traj, k, dataclasses.replace(run, heading=heading), modes)
+
+    monkeypatch.setattr(mcap_writer, "_metrics_messages", off_by_an_ulp)
+    fast = _content(write_run_mcap(tmp_path / "fast.mcap", traj, 0, **kwargs))[0]
+    differ = [i for i, (a, b) in enumerate(zip(fast, ref)) if a != b]
+    assert len(differ) == 1 and fast[differ[0]][0] == topics.TOPIC_METRICS
+    assert fast[differ[0]][-1]["heading_deg"] == np.nextafter(ref[differ[0]][-1]["heading_deg"], np.inf)
 
 
 def test_wire_encoding_equals_the_sdk_encoder():

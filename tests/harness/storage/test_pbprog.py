@@ -83,6 +83,20 @@ def test_a_program_writes_what_the_sdk_encodes():
         assert row == sdk, f"row {i}"
 
 
+def test_optional_fields_and_long_keys():
+    """`finite` writes zeros and leaves out NaN and inf (an optional double's null), `keep_empty`
+    writes an empty string that is set, and field numbers above 15 take two-byte keys."""
+    p = Program(4)
+    p.finite(1, np.array([0.0, np.nan, -np.inf, 2.5]))
+    p.string(300, [b"", b"a", b"", b"bc"], keep_empty=True)
+    p.uint(16, np.array([0, 1, 300, 0]))
+    rows = p.run().tolist()
+    assert rows[0] == b"\x09" + np.float64(0.0).tobytes() + b"\xe2\x12\x00"
+    assert rows[1] == b"\xe2\x12\x01a" + b"\x80\x01\x01"
+    assert rows[2] == b"\xe2\x12\x00" + b"\x80\x01\xac\x02"
+    assert rows[3] == b"\x09" + np.float64(2.5).tobytes() + b"\xe2\x12\x02bc"
+
+
 def test_bad_programs_are_refused():
     p = Program(3)
     with pytest.raises(ValueError, match="varint out of range"):
@@ -94,7 +108,9 @@ def test_bad_programs_are_refused():
     with pytest.raises(ValueError, match="span outside"):
         p.span(b"abc", np.array([0, 0, 2]), np.array([1, 4, 3]))
     with pytest.raises(ValueError, match="field number"):
-        p.double(16, np.zeros(3))
+        p.double(0, np.zeros(3))
+    with pytest.raises(ValueError, match="field number"):
+        p.double(1 << 29, np.zeros(3))
     q = Program(1)
     with pytest.raises(ValueError, match="still open"):
         with q.message(1):
