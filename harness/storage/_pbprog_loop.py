@@ -69,12 +69,12 @@ def _blob(b, c, r, i64):
 
 
 @numba.njit(cache=True, nogil=True)
-def _sizes(ops, f64, i64, blob_offsets, n_rows, n_messages, sizes):
-    """Every row's size (into sizes) and every nested message's length, (messages, rows)."""
+def program_sizes(ops, f64, i64, blob_offsets, n_rows, n_messages):
+    """The first pass: every row's size and every nested message's length, (messages, rows)."""
+    sizes = np.zeros(n_rows, dtype=np.int64)
     starts = np.zeros((n_messages, n_rows), dtype=np.int64)
     lengths = np.zeros((n_messages, n_rows), dtype=np.int64)
     skip_until = np.zeros(n_rows, dtype=np.int64)     # a row skips the ops before this index
-    sizes[:] = 0
     for k in range(ops.shape[0]):
         op, a, b, c = ops[k, 0], ops[k, 1], ops[k, 2], ops[k, 3]
         if op == OPEN:
@@ -119,20 +119,15 @@ def _sizes(ops, f64, i64, blob_offsets, n_rows, n_messages, sizes):
             for r in range(n_rows):
                 if skip_until[r] <= k and i64[a, r] == 0:
                     skip_until[r] = k + 1 + b
-    return lengths
+    return sizes, lengths
 
 
 @numba.njit(cache=True, nogil=True)
-def run_program(ops, f64, f64_bytes, i64, blob_data, blob_offsets, n_rows, n_messages, out, row_offsets):
-    """Run `ops` over the rows, writing row r's bytes at out[row_offsets[r]:row_offsets[r + 1]];
-    returns the bytes written. f64 (columns, rows) with f64_bytes its (columns, rows, 8) bytes;
-    i64 (columns, rows); blobs: blob b is blob_data[blob_offsets[b]:blob_offsets[b + 1]]; `out`
-    must hold the rows (pbprog.Program bounds them)."""
-    sizes = np.empty(n_rows, dtype=np.int64)
-    lengths = _sizes(ops, f64, i64, blob_offsets, n_rows, n_messages, sizes)
-    row_offsets[0] = 0
-    for r in range(n_rows):
-        row_offsets[r + 1] = row_offsets[r] + sizes[r]
+def program_write(ops, f64, f64_bytes, i64, blob_data, blob_offsets, n_rows, lengths, out, row_offsets):
+    """The second pass: row r's bytes at out[row_offsets[r]:row_offsets[r + 1]] (the offsets
+    and nested lengths of `program_sizes`; `out` exactly their total). f64 (columns, rows) with
+    f64_bytes its (columns, rows, 8) bytes; i64 (columns, rows); blobs: blob b is
+    blob_data[blob_offsets[b]:blob_offsets[b + 1]]."""
     pos = row_offsets[:n_rows].copy()
     skip_until = np.zeros(n_rows, dtype=np.int64)
     for k in range(ops.shape[0]):

@@ -5,9 +5,11 @@ once its messages were encoded in bulk (docs/recordings.md). Here the messages o
 arrive encoded already, as `pbwire.Rows` with their log times; `Container.write` puts them in
 file order, lays out the Message records of a chunk with one `pbprog` program (record headers
 and message bytes, spans of two blobs), compresses it with zstd and writes it, its message
-indexes and the rest of the file (schemas, channels, attachments, metadata, summary with chunk,
-attachment and metadata indexes and statistics, CRCs) through small-mcap's raw writer, so the
-file layout is a maintained library's.
+indexes and the rest of the file (schemas and channels of the topics with messages,
+attachments, metadata, summary with chunk, attachment and metadata indexes and statistics,
+CRCs) through small-mcap's raw writer, so the file layout is a maintained library's. Schema
+and channel records sit in the data section before the chunks (the summary repeats them), not
+inside a chunk as the SDK puts them: `mcap_reader.check_data_section` checks their CRC.
 
 File order: by each message's `order` key, then by the order the topics were added (the writer
 gives the reference's per-step order). A chunk holds at most `chunk_bytes` of records (one
@@ -102,10 +104,10 @@ class Container:
         channel, log_time = channel[file_order], log_time[file_order]
         starts, lengths = starts[file_order], lengths[file_order]
         n = channel.size
-        sequence = np.zeros(n, dtype=np.int64)           # per channel, from 0, in file order
+        sequence = np.zeros(n, dtype=np.int64)           # per channel, from 1 (as the SDK), in file order
         for c in np.unique(channel):
             at = channel == c
-            sequence[at] = np.arange(int(at.sum()))
+            sequence[at] = np.arange(1, int(at.sum()) + 1)
         headers = np.zeros(n, dtype=_HEADER)
         headers["op"] = MESSAGE_OPCODE
         headers["length"] = _MESSAGE_FIELDS_BYTES + lengths
@@ -119,9 +121,15 @@ class Container:
 
         writer = McapWriterRaw(fh)
         writer.start(profile="", library=library)
+        # Only the channels with messages, and their schemas (the SDK writes a channel with its
+        # first message, so a run without oracle events has no Log channel either way).
+        used = set(np.unique(channel).tolist())
+        channels = [ch for ch in self._channels if ch[0] in used]
+        schema_ids = {schema_id for *_, schema_id in channels}
         for (name, encoding, data), schema_id in self._schemas.items():
-            writer.add_schema(schema_id, name, encoding, data)
-        for channel_id, topic, message_encoding, schema_id in self._channels:
+            if schema_id in schema_ids:
+                writer.add_schema(schema_id, name, encoding, data)
+        for channel_id, topic, message_encoding, schema_id in channels:
             writer.add_channel(channel_id, topic, message_encoding, schema_id)
         compressor = zstandard.ZstdCompressor(level=self.zstd_level)
         for lo, hi in _chunks(laid.offsets, self.chunk_bytes):

@@ -1,9 +1,10 @@
 """The reference recording writer: Foxglove message objects built step by step (foxglove-sdk typed channels).
 
 This is how `mcap_writer` wrote every recording until the per-step messages were encoded for
-all steps at once (`harness.storage.pbwire`) and the tracks and path were sent in two parts
-(format 3; this is format 2: each whole track re-sent at every update). It stays as the
-reference the encoded writer is checked against: the same bytes on every other topic
+all steps at once, the tracks and path were sent in two parts (format 3) and the metrics as
+protobuf (format 4); this is format 2: each whole track re-sent at every update, the metrics as
+JSON. It stays as the reference the encoded writer is checked against: the same bytes on every
+topic but the tracks, path and metrics, the same decoded dict on the metrics
 (tests/harness/storage/test_mcap_fast.py) and the same content on all of them
 (`recording_state`, tests/harness/storage/test_recording_state.py), and as the yardstick of
 `benchmarks.recording_cost`. Use it through `write_run_mcap(..., reference=True)`.
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from harness.storage.mcap_writer import (
-    OWN_RGBA, STATIC_RGBA, TARGET_RGBA, METRICS_JSON_SCHEMA, McapOptions, _EventLog, _RunSteps, _Scene,
+    OWN_RGBA, STATIC_RGBA, TARGET_RGBA, METRICS_JSON_SCHEMA, McapOptions, NS_PER_MIN, _RunSteps, _Scene, _event_text,
     _diagnostics_at, _finite, _thinned,
 )
 from harness.storage.topics import (
@@ -24,6 +25,28 @@ from harness.storage.topics import (
     TOPIC_SCENE_TRACKS, TOPIC_TF, WORLD_FRAME,
 )
 from mvff.sim.trajectory import GuidanceMode, Trajectory
+
+
+class _EventLog:
+    """Oracle events (sorted by time, untimed last) logged as the timeline passes them."""
+
+    def __init__(self, events: list[dict[str, Any]], s: _Scene, send, run: _RunSteps, start_time_ns: int):
+        # send(message, log_time_ns): the typed channel's log, or its encoding onto a raw channel.
+        self.events, self.s, self.send, self.run, self.start_ns = events, s, send, run, start_time_ns
+        self.next = 0
+
+    def flush(self, until_min: float | None) -> None:
+        """Log every pending event timed at or before `until_min` (None: all that remain)."""
+        events, msg, run = self.events, self.s.m, self.run
+        while self.next < len(events) and (until_min is None or (
+                events[self.next]["t_min"] is not None and events[self.next]["t_min"] <= until_min)):
+            ev = events[self.next]
+            t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
+            t_ns = max(int(run.ns[0]), self.start_ns + int(round(t_ev * NS_PER_MIN)))
+            level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
+            self.send(msg.Log(timestamp=self.s.ts(t_ns), level=level, message=_event_text(ev),
+                              name=f"oracle/{ev['name']}"), t_ns)
+            self.next += 1
 
 
 class _Channels:
@@ -136,7 +159,7 @@ def _log_steps(chs: _Channels, s: _Scene, traj: Trajectory, k: int, run: _RunSte
 
 def log_run(foxglove, ch, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
             events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k on typed channels (the order `mcap_writer._log_encoded` keeps)."""
+    """Every message of run k on typed channels (the order `mcap_writer._add_encoded` keeps)."""
     chs = _Channels(foxglove, ch, ctx)
     event_log = _EventLog(events, s, lambda m, t: chs.log.log(m, log_time=t), run, o.start_time_ns)
     chs.static.log(static_scene, log_time=int(run.ns[0]))

@@ -5,9 +5,10 @@ schemas. The foxglove-sdk provides their protobuf schemas and encodes each messa
 parts; every per-step message is encoded for all steps at once to the bytes the SDK's typed
 channels write (`pbprog`, checked against the reference writer `mcap_reference`, which logs SDK
 message objects step by step). The metrics (Plot panel) are `mvff.RunMetrics` protobuf
-(`metrics_pb`). The file is assembled in one pass (`mcap_container`: one zstd chunk, small-mcap's
-raw writer for the records around it) instead of the SDK's log call per message, which was half
-of a recording's CPU once the encoding was done in bulk. Files read back with `mcap`'s reader
+(`metrics_pb`). The file is assembled in one pass (`mcap_container`: zstd chunks, small-mcap's
+raw writer for the records around them) instead of the SDK's log call per message, which was half
+of a recording's CPU once the encoding was done in bulk; a chunk of at most `CHUNK_BYTES`, so
+one for a typical run). Files read back with `mcap`'s reader
 (see `mcap_reader.read_run_mcap`).
 
 Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
@@ -89,10 +90,11 @@ REFERENCE_FORMAT_VERSION = 2     # what `mcap_reference` writes
 NS_PER_MIN = 60_000_000_000
 # One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
 # and path re-sent at every update are mostly the previous update's points, which zstd finds
-# again only within a chunk. Measured on 10 recordings of a 2,000-encounter campaign, the same
-# messages: 255 KiB per file with the defaults, 199 KiB with one chunk; and compression on the
-# writing thread (compression_threads=0) cost 7 against 10 CPU ms per file, without the SDK's
-# thread pool per recording. 16 MiB bounds the chunk a reader holds for the longest runs.
+# again only within a chunk. Measured with the SDK on 10 recordings of a 2,000-encounter
+# campaign, the same messages: 255 KiB per file with the defaults, 199 KiB with one chunk (and,
+# for the reference writer's SDK options, compression on the writing thread cost 7 against 10
+# CPU ms per file with the SDK's thread pool). 16 MiB bounds the chunk a reader holds for the
+# longest runs: both writers start another chunk beyond it.
 CHUNK_BYTES = 16 << 20
 # zstd level 2 for both writers (see writer_options; the same libzstd, the same chunk sizes).
 ZSTD_LEVEL = 2
@@ -395,28 +397,6 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
         ids=[traj.target_ids(k)[m] for m in slots],
         is_static=[m < len(sc.obstacles) and sc.obstacles[m].kind is ObstacleKind.STATIC for m in slots],
         enc=[encounters[m] for m in slots], modes=traj.mode[k, steps].astype(int), update_at=update_at)
-
-
-class _EventLog:
-    """Oracle events (sorted by time, untimed last) logged as the timeline passes them."""
-
-    def __init__(self, events: list[dict[str, Any]], s: _Scene, send, run: _RunSteps, start_time_ns: int):
-        # send(message, log_time_ns): the typed channel's log, or its encoding onto a raw channel.
-        self.events, self.s, self.send, self.run, self.start_ns = events, s, send, run, start_time_ns
-        self.next = 0
-
-    def flush(self, until_min: float | None) -> None:
-        """Log every pending event timed at or before `until_min` (None: all that remain)."""
-        events, msg, run = self.events, self.s.m, self.run
-        while self.next < len(events) and (until_min is None or (
-                events[self.next]["t_min"] is not None and events[self.next]["t_min"] <= until_min)):
-            ev = events[self.next]
-            t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
-            t_ns = max(int(run.ns[0]), self.start_ns + int(round(t_ev * NS_PER_MIN)))
-            level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
-            self.send(msg.Log(timestamp=self.s.ts(t_ns), level=level, message=_event_text(ev),
-                              name=f"oracle/{ev['name']}"), t_ns)
-            self.next += 1
 
 
 # ----------------------------------------------------------------------------- encoded messages
@@ -756,8 +736,9 @@ _SLOT = {topic: i for i, topic in enumerate(_STEP_SLOTS)}
 
 def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, start_time_ns: int):
     """The oracle events as Log messages: (messages, log times, the step each is logged before).
-    An event timed t_min is logged before the first step at or after it (within 1e-9 min),
-    an untimed one after the last step, at the run's end."""
+    An event timed t is logged before the first step j with t <= t_min[j] - 1e-9 (so one timed
+    exactly at a step comes after that step's messages), an untimed one after the last step, at
+    the run's end: the reference's order (`mcap_reference._EventLog`)."""
     msg, n = s.m, run.steps.size
     timed = [ev["t_min"] for ev in events if ev["t_min"] is not None]
     step = np.concatenate([np.searchsorted(run.t_min - 1e-9, timed, side="left"),
@@ -809,10 +790,6 @@ def _add_encoded(container: Container, s: _Scene, traj: Trajectory, k: int, run:
     add(TOPIC_PATH, tracks.path_upto, tracks.updates[tracks.boundary])
     add(TOPIC_PATH_RECENT, tracks.path_recent, tracks.updates)
 
-
-def _schema(foxglove, message_type):
-    schema = message_type.get_schema()
-    return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
 
 def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any], mcap_format: int):
     """The scenario attachments (log time, create time, name, media type, data) and the

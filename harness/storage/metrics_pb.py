@@ -11,54 +11,62 @@ order included, and `recording_state` compares the two forms through it.
 
 JSON null (a non-finite value, no speed command, no target) is an absent field: every number
 is a proto3 `optional`, written whenever it is finite, zero included. The navigator's
-diagnostics are a nested message with one optional field per name the batch reports (names are
-`[a-z][a-z0-9_]*`, `mvff.navigators.protocol.DIAGNOSTIC_NAME_PATTERN`, so valid protobuf field
-names); a name absent at a step is left out of that step's dict, as the JSON form leaves it out.
-Field numbers: the JSON form's keys in order, from 1.
+diagnostics are a nested message with one optional field per name the batch reports; a name
+absent at a step is left out of that step's dict, as the JSON form leaves it out. A name must be
+a protobuf identifier (`[A-Za-z_][A-Za-z0-9_]*`: the process protocol's names,
+`mvff.navigators.protocol.DIAGNOSTIC_NAME_PATTERN`, are; an in-process navigator's are checked
+here), and each field's JSON name is its own name, so names such as `x_1` and `x1`, which
+protobuf's default camel-case JSON names would make clash, both stay. Field numbers: the JSON
+form's keys in order, from 1. Every schema is loaded into a fresh descriptor pool once, when it
+is first built, so a schema a reader would refuse is an error here, naming the names.
 """
 
 from __future__ import annotations
 
 import functools
+import re
 from typing import Any
 
 from harness.storage.topics import METRICS_SCHEMA_NAME
+from mvff.errors import InputError
 
 __all__ = ["FIELDS", "NUMBER", "TARGET_FIELDS", "TARGET_NUMBER", "metrics_dict", "schema_bytes"]
 
 # (name, kind) in the JSON form's key order; kind: "double" (optional), "string" (optional),
-# "mode" (string, never null), "int" (int32), "diagnostics", "targets".
+# "text" (a string never null), "int" (int32), "diagnostics", "targets".
 FIELDS = (
     ("t_min", "double"), ("heading_deg", "double"), ("surge_kn", "double"), ("speed_over_ground_kn", "double"),
     ("course_over_ground_deg", "double"), ("rudder_deg", "double"), ("psi_tk_deg", "double"),
     ("psi_ca_deg", "double"), ("psi_d_deg", "double"), ("cross_track_nm", "double"), ("speed_cmd_kn", "double"),
-    ("diagnostics", "diagnostics"), ("mode", "mode"), ("mode_code", "int"), ("nearest_target_id", "string"),
+    ("diagnostics", "diagnostics"), ("mode", "text"), ("mode_code", "int"), ("nearest_target_id", "string"),
     ("nearest_distance_nm", "double"), ("nearest_dcpa_nm", "double"), ("nearest_tcpa_min", "double"),
     ("targets", "targets"),
 )
-TARGET_FIELDS = (("id", "mode"), ("encounter", "string"), ("distance_nm", "double"), ("dcpa_nm", "double"),
+TARGET_FIELDS = (("id", "text"), ("encounter", "string"), ("distance_nm", "double"), ("dcpa_nm", "double"),
                  ("tcpa_min", "double"))
 NUMBER = {name: i + 1 for i, (name, _) in enumerate(FIELDS)}
 TARGET_NUMBER = {name: i + 1 for i, (name, _) in enumerate(TARGET_FIELDS)}
 _PACKAGE, _MESSAGE = METRICS_SCHEMA_NAME.rsplit(".", 1)
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _message_proto(d, name: str, fields, nested=()):
     F = d.FieldDescriptorProto
-    kinds = {"double": (F.TYPE_DOUBLE, True), "string": (F.TYPE_STRING, True), "mode": (F.TYPE_STRING, False),
+    kinds = {"double": (F.TYPE_DOUBLE, True), "string": (F.TYPE_STRING, True), "text": (F.TYPE_STRING, False),
              "int": (F.TYPE_INT32, False)}
     msg = d.DescriptorProto(name=name)
     for number, (field, kind) in enumerate(fields, start=1):
         if kind in kinds:
             ftype, optional = kinds[kind]
-            f = msg.field.add(name=field, number=number, type=ftype, label=F.LABEL_OPTIONAL)
+            f = msg.field.add(name=field, json_name=field, number=number, type=ftype, label=F.LABEL_OPTIONAL)
             if optional:       # proto3 optional: explicit presence through a synthetic oneof
                 f.proto3_optional = True
                 f.oneof_index = len(msg.oneof_decl)
                 msg.oneof_decl.add(name=f"_{field}")
         else:
             sub = {"diagnostics": "Diagnostics", "targets": "Target"}[kind]
-            msg.field.add(name=field, number=number, type=F.TYPE_MESSAGE, type_name=f".{_PACKAGE}.{_MESSAGE}.{sub}",
+            msg.field.add(name=field, json_name=field, number=number, type=F.TYPE_MESSAGE,
+                          type_name=f".{_PACKAGE}.{_MESSAGE}.{sub}",
                           label=F.LABEL_REPEATED if kind == "targets" else F.LABEL_OPTIONAL)
     msg.nested_type.extend(nested)
     return msg
@@ -68,11 +76,21 @@ def _message_proto(d, name: str, fields, nested=()):
 def schema_bytes(diagnostic_names: tuple[str, ...]) -> bytes:
     """The FileDescriptorSet of `mvff.RunMetrics` for a batch reporting these diagnostics."""
     from google.protobuf import descriptor_pb2 as d
+    from google.protobuf.descriptor_pool import DescriptorPool
 
+    bad = [n for n in diagnostic_names if not _IDENTIFIER.fullmatch(n)]
+    if bad:
+        raise InputError("the navigator's diagnostics", "name", "protobuf identifiers ([A-Za-z_][A-Za-z0-9_]*) "
+                         "for the recording's metrics", bad)
     diagnostics = _message_proto(d, "Diagnostics", [(n, "double") for n in diagnostic_names])
     target = _message_proto(d, "Target", TARGET_FIELDS)
     top = _message_proto(d, _MESSAGE, FIELDS, nested=(diagnostics, target))
     fd = d.FileDescriptorProto(name="mvff/run_metrics.proto", package=_PACKAGE, syntax="proto3", message_type=[top])
+    try:
+        DescriptorPool().Add(fd)
+    except (TypeError, ValueError) as exc:   # what upb says of a descriptor it refuses
+        raise InputError("the navigator's diagnostics", "name", "names a protobuf schema accepts",
+                         f"{list(diagnostic_names)}: {exc}") from None
     return d.FileDescriptorSet(file=[fd]).SerializeToString(deterministic=True)
 
 

@@ -33,8 +33,6 @@ __all__ = ["Program"]
 # _pbprog_loop's opcodes
 OPEN, CLOSE, DOUBLE, UINT, RAW, BYTES, BYTES_SET, RANGE, SKIP_UNLESS, FINITE = range(10)
 ROW_KEY, NO_KEY = -2, -1
-_VARINT_MAX = 10
-_TAG_MAX = 5             # a key's varint bytes at most
 
 
 def _tag(field: int, wire: int) -> int:
@@ -52,7 +50,6 @@ class Program:
         self._f64: list[np.ndarray] = []
         self._i64: list[np.ndarray] = []
         self._blobs: list[bytes] = []
-        self._bound = 0          # bytes a row can take at most
         self._depth = 0
         self._messages = 0       # nested messages opened (each has its length per row)
 
@@ -76,48 +73,49 @@ class Program:
         self._blobs.extend(items)
         return first
 
-    def _op(self, op: int, a: int = 0, b: int = 0, c: int = 0, bound: int = 0) -> None:
+    def _op(self, op: int, a: int = 0, b: int = 0, c: int = 0) -> None:
         self._ops.append((op, a, b, c))
-        self._bound += bound
 
     # --------------------------------------------------------------------- fields
 
     def double(self, field: int, values) -> None:
         """A double per row (or one for all), left out where it is zero."""
-        self._op(DOUBLE, _tag(field, FIXED64), self._column_f64(values), bound=_TAG_MAX + 8)
+        self._op(DOUBLE, _tag(field, FIXED64), self._column_f64(values))
 
     def finite(self, field: int, values) -> None:
         """A proto3 `optional double` per row: written where the value is finite (zero
         included), left out (null) where it is not."""
-        self._op(FINITE, _tag(field, FIXED64), self._column_f64(values), bound=_TAG_MAX + 8)
+        self._op(FINITE, _tag(field, FIXED64), self._column_f64(values))
 
     def uint(self, field: int, values) -> None:
-        """A varint per row (int64 / enum, non-negative), left out where it is zero."""
-        column = self._column_i64(values)
+        """A varint per row (non-negative integers: int64 / enum), left out where it is zero."""
+        v = np.asarray(values)
+        if v.dtype.kind not in "iub":
+            raise ValueError(f"field {field}: varints of integers, got dtype {v.dtype}")
+        column = self._column_i64(v)
         if self._i64[column].size and self._i64[column].min() < 0:
-            raise ValueError("varint out of range")
-        self._op(UINT, _tag(field, VARINT), column, bound=_TAG_MAX + _VARINT_MAX)
+            raise ValueError(f"field {field}: a negative varint ({int(self._i64[column].min())}); "
+                             "non-negative integers expected")
+        self._op(UINT, _tag(field, VARINT), column)
 
     def const(self, data: bytes) -> None:
         """The same raw bytes in every row (a constant part, e.g. an SDK `encode()`)."""
         if data:
-            self._op(RAW, 0, self._add_blobs([data]), NO_KEY, bound=len(data))
+            self._op(RAW, 0, self._add_blobs([data]), NO_KEY)
 
     def const_by(self, choices: Sequence[bytes], key: np.ndarray) -> None:
         """Raw bytes chosen per row: choices[key[row]]."""
         key = np.asarray(key, dtype=np.int64)
         if key.size and (key.min() < 0 or key.max() >= len(choices)):
             raise ValueError("a key outside the choices")
-        self._op(RAW, 0, self._add_blobs(list(choices)), self._column_i64(key),
-                 bound=max(map(len, choices), default=0))
+        self._op(RAW, 0, self._add_blobs(list(choices)), self._column_i64(key))
 
     def string(self, field: int, items: Sequence[bytes], *, keep_empty: bool = False) -> None:
         """A length-delimited field with one byte string per row, left out where it is empty
         (proto3) unless keep_empty (an `optional string` that is set)."""
         if len(items) != self.n:
             raise ValueError(f"{len(items)} strings for {self.n} rows")
-        self._op(BYTES_SET if keep_empty else BYTES, _tag(field, LENGTH), self._add_blobs(list(items)), ROW_KEY,
-                 bound=_TAG_MAX + _VARINT_MAX + max(map(len, items), default=0))
+        self._op(BYTES_SET if keep_empty else BYTES, _tag(field, LENGTH), self._add_blobs(list(items)), ROW_KEY)
 
     def string_by(self, field: int, choices: Sequence[bytes], key: np.ndarray, *, keep_empty: bool = False) -> None:
         """A length-delimited field holding choices[key[row]], left out where that is empty
@@ -126,22 +124,21 @@ class Program:
         if key.size and (key.min() < 0 or key.max() >= len(choices)):
             raise ValueError("a key outside the choices")
         self._op(BYTES_SET if keep_empty else BYTES, _tag(field, LENGTH), self._add_blobs(list(choices)),
-                 self._column_i64(key), bound=_TAG_MAX + _VARINT_MAX + max(map(len, choices), default=0))
+                 self._column_i64(key))
 
     def span(self, blob: bytes, start: np.ndarray, end: np.ndarray) -> None:
         """Raw bytes blob[start[row]:end[row]] per row."""
         start, end = np.asarray(start, dtype=np.int64), np.asarray(end, dtype=np.int64)
         if start.size and (start.min() < 0 or end.max() > len(blob) or (end < start).any()):
             raise ValueError("a span outside its blob")
-        widest = int((end - start).max()) if start.size else 0
-        self._op(RANGE, self._add_blobs([blob]), self._column_i64(start), self._column_i64(end), bound=widest)
+        self._op(RANGE, self._add_blobs([blob]), self._column_i64(start), self._column_i64(end))
 
     @contextlib.contextmanager
     def message(self, field: int) -> Iterator[None]:
         """A nested message (length-delimited; written even when empty) holding the fields added within."""
         number = self._messages
         self._messages += 1
-        self._op(OPEN, _tag(field, LENGTH), number, bound=_TAG_MAX + _VARINT_MAX)
+        self._op(OPEN, _tag(field, LENGTH), number)
         self._depth += 1
         yield
         self._depth -= 1
@@ -162,8 +159,8 @@ class Program:
     # --------------------------------------------------------------------- encoding
 
     def run(self) -> Rows:
-        """Every row's bytes."""
-        from harness.storage._pbprog_loop import run_program
+        """Every row's bytes: sizes first, then the bytes into a buffer of exactly their total."""
+        from harness.storage._pbprog_loop import program_sizes, program_write
 
         if self._depth:
             raise ValueError("a message is still open")
@@ -176,8 +173,12 @@ class Program:
         np.cumsum(lengths, out=blob_offsets[1:])
         # Read-only in both cases: one compiled signature.
         blob_data = np.frombuffer(b"".join(self._blobs), dtype=np.uint8)
-        out = np.empty(n * self._bound, dtype=np.uint8)
-        offsets = np.empty(n + 1, dtype=np.int64)
-        used = run_program(ops, f64, f64.view(np.uint8).reshape(f64.shape + (8,)), i64, blob_data, blob_offsets,
-                           n, self._messages, out, offsets)
-        return Rows(out[:used], offsets)
+        sizes, nested = program_sizes(ops, f64, i64, blob_offsets, n, self._messages)
+        offsets = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(sizes, out=offsets[1:])
+        out = np.empty(int(offsets[-1]), dtype=np.uint8)
+        written = program_write(ops, f64, f64.view(np.uint8).reshape(f64.shape + (8,)), i64, blob_data, blob_offsets,
+                                n, nested, out, offsets)
+        if written != offsets[-1]:       # the two passes disagree: a bug here, never a short file
+            raise RuntimeError(f"pbprog wrote {written} bytes, sized {offsets[-1]}")
+        return Rows(out, offsets)

@@ -50,8 +50,8 @@ def test_messages_come_back_in_order_with_their_times_in_one_or_many_chunks(chun
     got, summary = _messages(file)
     want.sort(key=lambda w: w[0])
     assert [(t, lt, d) for t, lt, _, d in got] == [(t, lt, d) for _, t, lt, d in want]
-    for topic in ("/a", "/b", "/c"):           # sequence numbers per channel, from 0, in file order
-        assert [s for t, _, s, _ in got if t == topic] == list(range(sum(t == topic for t, *_ in got)))
+    for topic in ("/a", "/b", "/c"):           # sequence numbers per channel, from 1, in file order
+        assert [s for t, _, s, _ in got if t == topic] == list(range(1, 1 + sum(t == topic for t, *_ in got)))
     assert summary.statistics.message_count == len(want)
     assert len(summary.schemas) == 2 and len(summary.channels) == 3
     assert (len(summary.chunk_indexes) == 1) is (chunk_bytes == 1 << 20)
@@ -82,6 +82,14 @@ def test_a_flipped_byte_anywhere_in_the_data_section_is_found():
     with pytest.raises(Exception, match="crc"):
         for _ in StreamReader(io.BytesIO(bytes(file)), validate_crcs=True, emit_chunks=True).records:
             pass
+
+
+def test_a_topic_without_messages_has_no_channel_and_its_schema_is_left_out():
+    c = _container()
+    c.add("/a", [b"x"], [1], [0])
+    _, summary = _messages(_write(c))
+    assert [ch.topic for ch in summary.channels.values()] == ["/a"]
+    assert [s.name for s in summary.schemas.values()] == ["S"]
 
 
 def test_bad_messages_are_refused():

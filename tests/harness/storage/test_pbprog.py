@@ -99,8 +99,10 @@ def test_optional_fields_and_long_keys():
 
 def test_bad_programs_are_refused():
     p = Program(3)
-    with pytest.raises(ValueError, match="varint out of range"):
+    with pytest.raises(ValueError, match="field 1: a negative varint"):
         p.uint(1, np.array([1, -1, 2]))
+    with pytest.raises(ValueError, match="field 2: varints of integers"):
+        p.uint(2, np.array([1.5, 2.0, 3.0]))
     with pytest.raises(ValueError, match="outside the choices"):
         p.const_by([b"a"], np.array([0, 1, 0]))
     with pytest.raises(ValueError, match="3 rows"):
