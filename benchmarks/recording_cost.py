@@ -77,32 +77,6 @@ def _relog(path: Path, messages) -> None:
     writer.close()
 
 
-def _rebuild(path: Path, messages) -> None:
-    """The present container alone (`mcap_container`): the same finished messages, grouped by
-    topic as the writer hands them over, assembled and written."""
-    import numpy as np
-
-    from harness.storage import mcap_writer
-    from harness.storage.mcap_container import Container
-
-    c = Container(chunk_bytes=mcap_writer.CHUNK_BYTES, zstd_level=mcap_writer.ZSTD_LEVEL)
-    by_topic: dict[str, list] = {}
-    for i, (topic, schema, t, data) in enumerate(messages):
-        if topic not in by_topic:
-            c.channel(topic, schema_name=schema.name, schema_encoding=schema.encoding, schema_data=schema.data,
-                      message_encoding="protobuf" if schema.encoding == "protobuf" else "json")
-            by_topic[topic] = []
-        by_topic[topic].append((i, t, data))
-    grouped = {topic: ([d for _, _, d in items], np.array([t for _, t, _ in items]), np.array([i for i, _, _ in items]))
-               for topic, items in by_topic.items()}
-    t0 = time.process_time()
-    for topic, (data, times, order) in grouped.items():
-        c.add(topic, data, times, order)
-    with open(path, "wb") as fh:
-        c.write(fh, library="benchmark", attachments=[], metadata=[])
-    return time.process_time() - t0
-
-
 def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
     """CPU seconds, summed over the runs, of the present writer's stages called alone."""
     import foxglove.messages as msg
@@ -136,11 +110,9 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         c6 = time.process_time()
         _relog(tmp / "relog.mcap", messages)
         c7 = time.process_time()
-        rebuilt = _rebuild(tmp / "rebuilt.mcap", messages)
         for name, dt in (("run arrays", c1 - c0), ("ships scene (with labels)", c2 - c1),
                          ("frame transform + fix", c3 - c2), ("metrics (protobuf)", c4 - c3), ("tracks + path", c5 - c4),
-                         ("SDK: log the finished messages, compress, close", c7 - c6),
-                         ("container: assemble the same messages, compress, write", rebuilt)):
+                         ("SDK: log the finished messages, compress, close", c7 - c6)):
             cpu[name] += dt
     return dict(cpu)
 
@@ -262,18 +234,15 @@ def render(m: dict[str, Any]) -> list[str]:
     a, b = total["reference"], total["present"]
     lines.append(f"| **all** | {a[0]:.0f} | {a[1] / 1024:.1f} | {a[2] / 1024:.1f} | {b[0]:.0f} | {b[1] / 1024:.1f} | "
                  f"{b[2] / 1024:.1f} |")
-    lines += ["", "CPU of the present writer's stages, called alone on the same runs (the last two write the "
-              "same finished messages: the SDK's log call per message, format 3's container, against the "
-              "present one):", "", "| stage | CPU ms per recording |", "|---|---:|"]
+    lines += ["", "CPU of the present writer's stages, called alone on the same runs:", "",
+              "| stage | CPU ms per recording |", "|---|---:|"]
     lines += [f"| {name} | {v:.2f} |" for name, v in m["stages_ms"].items()]
-    own = {name: v for name, v in m["stages_ms"].items() if not name.startswith("SDK")}
-    lines.append(f"| sum of the present writer's stages (without the SDK's) | {sum(own.values()):.2f} |")
+    lines.append(f"| sum of the stages | {sum(m['stages_ms'].values()):.2f} |")
     sdk = next((v for name, v in m["stages_ms"].items() if name.startswith("SDK")), None)
-    container = next((v for name, v in m["stages_ms"].items() if name.startswith("container")), None)
-    if sdk is not None and container is not None:
-        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording. Writing the finished messages "
-                  f"takes {sdk:.2f} ms through the SDK and {container:.2f} ms through the container "
-                  f"(SDK / container = {sdk / container:.2f}x)."]
+    if sdk is not None:
+        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording; the SDK logging the present "
+                  f"writer's finished messages alone (no encoding) takes {sdk:.2f} ms of it "
+                  f"({sdk / (base / 10) * 100:.0f} %)."]
     return lines
 
 

@@ -68,9 +68,9 @@ class McapRun:
 
 def check_data_section(fh) -> None:
     """Read the file's records in order (chunks left compressed), so the data section's CRC in
-    DataEnd is checked: the seeking reader checks only the chunks' CRCs, and a writer may put
-    schema and channel records outside the chunks (format 4's does; the summary repeats them),
-    where a flipped byte would otherwise go unseen."""
+    DataEnd is checked: the seeking reader checks only the chunks' and attachments' CRCs, and a
+    flipped byte in a record outside them (a metadata record: the run's id, the versions) would
+    otherwise go unseen."""
     from mcap.stream_reader import StreamReader
 
     fh.seek(0)

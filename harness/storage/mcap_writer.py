@@ -5,11 +5,9 @@ schemas. The foxglove-sdk provides their protobuf schemas and encodes each messa
 parts; every per-step message is encoded for all steps at once to the bytes the SDK's typed
 channels write (`pbprog`, checked against the reference writer `mcap_reference`, which logs SDK
 message objects step by step). The metrics (Plot panel) are `mvff.RunMetrics` protobuf
-(`metrics_pb`). The file is assembled in one pass (`mcap_container`: zstd chunks, small-mcap's
-raw writer for the records around them) instead of the SDK's log call per message, which was half
-of a recording's CPU once the encoding was done in bulk; a chunk of at most `CHUNK_BYTES`, so
-one for a typical run). Files read back with `mcap`'s reader
-(see `mcap_reader.read_run_mcap`).
+(`metrics_pb`). The encoded messages are logged through the SDK's MCAP writer, one zstd chunk of
+at most `CHUNK_BYTES` (one for a typical run). Files read back with `mcap`'s reader (see
+`mcap_reader.read_run_mcap`).
 
 Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
 x = east, y = north, z = up, in metres from the scenario origin, so a top-down view reads like a
@@ -61,7 +59,6 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import metrics_pb, pbwire as pb
-from harness.storage.mcap_container import Container
 from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
@@ -91,13 +88,12 @@ NS_PER_MIN = 60_000_000_000
 # One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
 # and path re-sent at every update are mostly the previous update's points, which zstd finds
 # again only within a chunk. Measured with the SDK on 10 recordings of a 2,000-encounter
-# campaign, the same messages: 255 KiB per file with the defaults, 199 KiB with one chunk (and,
-# for the reference writer's SDK options, compression on the writing thread cost 7 against 10
-# CPU ms per file with the SDK's thread pool). 16 MiB bounds the chunk a reader holds for the
-# longest runs: both writers start another chunk beyond it.
+# campaign, the same messages: 255 KiB per file with the defaults, 199 KiB with one chunk; and
+# compression on the writing thread (compression_threads=0) cost 7 against 10 CPU ms per file,
+# without the SDK's thread pool per recording. 16 MiB bounds the chunk a reader holds for the
+# longest runs.
 CHUNK_BYTES = 16 << 20
-# zstd level 2 for both writers (see writer_options; the same libzstd, the same chunk sizes).
-ZSTD_LEVEL = 2
+ZSTD_LEVEL = 2           # see writer_options
 
 
 @dataclass(frozen=True)
@@ -728,12 +724,6 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
                    paths(every, poses.since(0, recent_from, j)))
 
 
-# File order within a step (the reference's): the oracle events due, then these topics.
-_STEP_SLOTS = (TOPIC_ORACLE_LOG, TOPIC_TF, TOPIC_SCENE_SHIPS, TOPIC_FIX, TOPIC_METRICS, TOPIC_SCENE_TRACKS,
-               TOPIC_SCENE_TRACKS_RECENT, TOPIC_PATH, TOPIC_PATH_RECENT)
-_SLOT = {topic: i for i, topic in enumerate(_STEP_SLOTS)}
-
-
 def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, start_time_ns: int):
     """The oracle events as Log messages: (messages, log times, the step each is logged before).
     An event timed t is logged before the first step j with t <= t_min[j] - 1e-9 (so one timed
@@ -754,41 +744,68 @@ def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, sta
     return data, np.asarray(times, dtype=np.int64), step
 
 
-def _add_encoded(container: Container, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
+def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
                  events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k, encoded for all steps at once, keyed to the reference's order:
-    the static scene first, then per step the events due and each topic in `_STEP_SLOTS` order."""
+    """Every message of run k, encoded for all steps at once, logged in the reference's order:
+    the static scene, then per step the events due, the frame transform, ships, fix, metrics and,
+    at an update step, the tracks and path."""
     m = s.m
-    for topic, kind in ((TOPIC_TF, m.FrameTransform), (TOPIC_SCENE_STATIC, m.SceneUpdate),
-                        (TOPIC_SCENE_SHIPS, m.SceneUpdate), (TOPIC_SCENE_TRACKS, m.SceneUpdate),
-                        (TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate), (TOPIC_PATH, m.PosesInFrame),
-                        (TOPIC_PATH_RECENT, m.PosesInFrame), (TOPIC_FIX, m.LocationFix), (TOPIC_ORACLE_LOG, m.Log)):
+
+    def raw(topic, kind):
         schema = kind.get_schema()
-        container.channel(topic, schema_name=schema.name, schema_encoding=schema.encoding, schema_data=schema.data,
-                          message_encoding="protobuf")
-    container.channel(TOPIC_METRICS, schema_name=METRICS_SCHEMA_NAME, schema_encoding="protobuf",
-                      schema_data=metrics_pb.schema_bytes(tuple(traj.diagnostics)), message_encoding="protobuf")
+        return foxglove.Channel(topic, schema=foxglove.Schema(name=schema.name, encoding=schema.encoding,
+                                                              data=schema.data),
+                                message_encoding="protobuf", context=ctx)
+
+    tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
+    ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
+    recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
+    path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
+    fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
+    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=foxglove.Schema(
+        name=METRICS_SCHEMA_NAME, encoding="protobuf", data=metrics_pb.schema_bytes(tuple(traj.diagnostics))),
+        message_encoding="protobuf", context=ctx)
     labels = {g.value: g.label for g in GuidanceMode}
     modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-    slots = len(_STEP_SLOTS)
-    steps = np.arange(run.steps.size, dtype=np.int64)
-
-    def add(topic: str, rows, at: np.ndarray) -> None:     # messages of `topic` at steps `at`
-        container.add(topic, rows, run.ns[at], at * slots + _SLOT[topic])
-
-    container.add(TOPIC_SCENE_STATIC, [static_scene.encode()], run.ns[:1], [-1])
-    data, times, before = _event_messages(events, s, run, o.start_time_ns)
-    container.add(TOPIC_ORACLE_LOG, data, times, before * slots + _SLOT[TOPIC_ORACLE_LOG])
-    add(TOPIC_TF, _tf_messages(m, run), steps)
+    tf = _tf_messages(m, run).tolist()
     own_labels, target_labels = _labels(run, modes)
-    add(TOPIC_SCENE_SHIPS, _ship_messages(s, run, own_labels, target_labels), steps)
-    add(TOPIC_FIX, _fix_messages(run), steps)
-    add(TOPIC_METRICS, _metrics_messages(traj, k, run, modes), steps)
+    ships = _ship_messages(s, run, own_labels, target_labels).tolist()
+    fix = _fix_messages(run).tolist()
+    metrics = _metrics_messages(traj, k, run, modes).tolist()
     tracks = _pb_tracks(s, run, sorted(run.update_at), o)
-    add(TOPIC_SCENE_TRACKS, tracks.upto, tracks.updates[tracks.boundary])
-    add(TOPIC_SCENE_TRACKS_RECENT, tracks.recent, tracks.updates)
-    add(TOPIC_PATH, tracks.path_upto, tracks.updates[tracks.boundary])
-    add(TOPIC_PATH_RECENT, tracks.path_recent, tracks.updates)
+    upto, recent = tracks.upto.tolist(), tracks.recent.tolist()
+    path_upto, path_recent = tracks.path_upto.tolist(), tracks.path_recent.tolist()
+    boundary = tracks.boundary.tolist()
+    boundary_index = (np.cumsum(tracks.boundary) - 1).tolist()
+    update_of = {j: u for u, j in enumerate(tracks.updates.tolist())}
+    data, times, before = _event_messages(events, s, run, o.start_time_ns)
+    pending = list(zip(before.tolist(), data, times.tolist()))
+    static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
+    # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
+    # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
+    # time, no sink filter.
+    tf_log, ships_log, fix_log, log_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log, log_ch.base.log
+    metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
+    recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
+    e = 0
+    for j, t_ns in enumerate(run.ns.tolist()):
+        while e < len(pending) and pending[e][0] == j:
+            log_log(pending[e][1], pending[e][2], None)
+            e += 1
+        tf_log(tf[j], t_ns, None)
+        ships_log(ships[j], t_ns, None)
+        fix_log(fix[j], t_ns, None)
+        metrics_log(metrics[j], t_ns, None)
+        u = update_of.get(j)
+        if u is not None:
+            if boundary[u]:
+                tracks_log(upto[boundary_index[u]], t_ns, None)
+            recent_log(recent[u], t_ns, None)
+            if boundary[u]:
+                path_log(path_upto[boundary_index[u]], t_ns, None)
+            path_recent_log(path_recent[u], t_ns, None)
+    for _, message, t_ns in pending[e:]:
+        log_log(message, t_ns, None)
 
 
 def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any], mcap_format: int):
@@ -797,14 +814,12 @@ def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any], mcap_format:
     attachments = [(t0, t0, "scenario.toml", "application/toml", toml_text.encode("utf-8")),
                    (t0, t0, "scenario.json", "application/json", sc.canonical_json().encode("utf-8"))]
     run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
-    written_by = ({"foxglove_sdk": _dist_version("foxglove-sdk")} if mcap_format == REFERENCE_FORMAT_VERSION else
-                  {"foxglove_sdk": _dist_version("foxglove-sdk"), "small_mcap": _dist_version("small-mcap")})
     metadata = [
         ("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str) for key, v in run_meta.items()}),
         ("mvff.versions", {
             **{key: str(v) for key, v in versions().items()},
             "mcap_format": str(mcap_format),
-            **written_by,
+            "foxglove_sdk": _dist_version("foxglove-sdk"),
             "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
             "time": "log_time = start_time_ns + t_min * 60 s",
         }),
@@ -823,18 +838,15 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
     static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
     attachments, metadata = _records(sc, t0, toml_text, run_meta,
                                      REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
-    if not reference:
-        container = Container(chunk_bytes=CHUNK_BYTES, zstd_level=ZSTD_LEVEL)
-        _add_encoded(container, s, traj, k, run, events, o, static_scene)
-        with open(tmp, "xb") as fh:
-            container.write(fh, library=f"mvff {versions()['mvff']}", attachments=attachments, metadata=metadata)
-        return
-    from harness.storage.mcap_reference import log_run
-
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
-        log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
+        if reference:
+            from harness.storage.mcap_reference import log_run
+
+            log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
+        else:
+            _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
         for log_time, create_time, name, media_type, data in attachments:
             writer.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
         for name, values in metadata:

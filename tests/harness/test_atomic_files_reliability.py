@@ -80,42 +80,20 @@ def test_out_on_a_regular_file_says_so(tmp_path, capsys):
     assert "an existing regular file" in capsys.readouterr().err
 
 
-def test_a_full_disk_under_the_mcap_writer_is_one_clear_line(tmp_path, capsys, monkeypatch):
-    """The recording's file on a full disk: exit 2 and one line naming the .mcap and "no space
-    left on device" (the container writes through Python files: the OSError says ENOSPC)."""
-    if not Path("/dev/full").exists():
-        pytest.skip("no /dev/full")
-    import builtins
-
-    from harness.storage import mcap_writer
-
-    monkeypatch.setattr(mcap_writer, "open", lambda path, mode: builtins.open("/dev/full", "wb"), raising=False)
-    code = main(["run", FIG23, "--navigator", "track-keeping", "--out", str(tmp_path), "--mcap", "all"])
-    err = capsys.readouterr().err
-    assert code == EXIT_BAD_INPUT
-    assert "no space left on device" in err and ".mcap" in err
-    assert len(err.splitlines()) < 5
-
-
-def test_a_full_disk_under_the_mcap_sdk_is_one_clear_error(tmp_path, capsys, monkeypatch):
-    """The reference writer (the SDK's typed channels): before, 1,568 lines of `error logging
-    message: McapError(...)`, then `attempted another write after a write method failed`,
-    instead of "no space left on device"; now the SDK's records are held back and the first one
-    becomes the error (harness.storage.sdk_log)."""
+def test_a_full_disk_under_the_mcap_sdk_is_one_clear_line(tmp_path, capsys, monkeypatch):
+    """Before: 1,568 lines of `error logging message: McapError(...)`, then `attempted another
+    write after a write method failed`, instead of "no space left on device"."""
     if not Path("/dev/full").exists():
         pytest.skip("no /dev/full")
     import foxglove
 
-    from harness.pipeline import HarnessContext, evaluate_scenarios
-    from harness.storage import write_run_mcap
-    from mvff.errors import InputError
-    from mvff.scenario_io import load_scenario
-
     real = foxglove.open_mcap
-    monkeypatch.setattr(foxglove, "open_mcap", lambda path, **kw: real("/dev/full", **{**kw, "allow_overwrite": True}))
-    [(_, res)] = list(evaluate_scenarios([load_scenario(FIG23)], HarnessContext.default()))
-    with pytest.raises(InputError, match="r.mcap.*no space left on device"):
-        write_run_mcap(tmp_path / "r.mcap", res.trajectory, 0, tcpa_min=res.cpa.tcpa_min[0], dcpa_nm=res.cpa.dcpa_nm[0],
-                       reference=True)
-    assert not list(tmp_path.iterdir())          # nothing partial left
-    assert "error logging message" not in capsys.readouterr().err
+
+    def onto_a_full_disk(path, **kw):
+        return real("/dev/full", **{**kw, "allow_overwrite": True})
+    monkeypatch.setattr(foxglove, "open_mcap", onto_a_full_disk)
+    code = main(["run", FIG23, "--navigator", "track-keeping", "--out", str(tmp_path), "--mcap", "all"])
+    err = capsys.readouterr().err
+    assert code == EXIT_BAD_INPUT
+    assert "no space left on device" in err and ".mcap" in err
+    assert "error logging message" not in err and len(err.splitlines()) < 5

@@ -27,15 +27,14 @@ from recording_runs import generated_batch, write_recording
 from storage_fakes import fake_cpa, fake_encounters, fake_trajectory
 
 
-WRITER_KEYS = {"mcap_format", "small_mcap"}     # what differs by writer in mvff.versions
+WRITER_KEYS = {"mcap_format"}     # what differs by writer in mvff.versions
 TRACK_TOPICS = {topics.TOPIC_SCENE_TRACKS, topics.TOPIC_SCENE_TRACKS_RECENT, topics.TOPIC_PATH,
                 topics.TOPIC_PATH_RECENT}
 
 
 def _content(path):
     """Messages of every topic but the tracks and path (the metrics as their decoded dicts),
-    metadata without the writer's keys (format number, container library), attachments; and
-    the format number."""
+    metadata without the format number, attachments; and the format number."""
     decoders = {}
 
     def message(s, c, m):

@@ -195,6 +195,18 @@ def test_corrupted_mcap_raises_input_error_naming_the_file(recording, tmp_path, 
     assert str(bad) in str(err.value)
 
 
+def test_a_flipped_byte_in_a_metadata_record_is_found(recording, tmp_path):
+    """Metadata records carry no CRC of their own; the data section's (DataEnd) covers them."""
+    _, path, _ = recording
+    data = bytearray(path.read_bytes())
+    at = data.index(b"log_time = start_time_ns")      # the versions record's "time" value
+    data[at] ^= 0x01
+    bad = tmp_path / "metadata.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="crc"):
+        read_run_mcap(bad)
+
+
 def test_write_is_atomic_and_index_checked(tmp_path):
     traj = fake_trajectory(2, n_steps=11)
     target = tmp_path / "out" / "run.mcap"
