@@ -138,11 +138,14 @@ def _label(rank: int, name: str | None) -> str:
 DEFAULT_NEAR_MISS_NM = 0.25
 
 
-def row_severity(row: Mapping[str, Any]) -> Severity:
+def row_severity(row: Mapping[str, Any], results: Iterable[Any] | None = None) -> Severity:
     """The severity of a stored runs row: its `severity` column, computed once when the runs were
-    loaded (harness.storage.runs.load_stored_runs), else from its `oracle_results`."""
+    loaded (harness.storage.runs.load_stored_runs), else from `results` (default: the row's
+    `oracle_results`)."""
     sev = row.get("severity")
-    return sev if isinstance(sev, Severity) else run_severity(row["oracle_results"])
+    if isinstance(sev, Severity):
+        return sev
+    return run_severity(row["oracle_results"] if results is None else results)
 
 
 def frame_severities(runs: Any) -> list[Severity]:

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from harness.severity import Severity, run_severity
+from harness.severity import Severity, row_severity
 from harness.verdicts import OracleVerdict, finite_or_none, oracle_verdicts
 
 __all__ = ["OracleVerdict", "RunSummary", "is_target_view", "matrix_kind", "oracle_verdicts", "summary_from_row"]
@@ -76,7 +76,7 @@ def summary_from_row(row: Mapping[str, Any], *, index: int, kind: str, encounter
     either `oracles` (a list of result dicts) or `oracles_json` (the stored JSON of that list)."""
     oracles = row["oracles"] if "oracles" in row else json.loads(row["oracles_json"])
     verdicts = oracle_verdicts(oracles)
-    severity = row["severity"] if isinstance(row.get("severity"), Severity) else run_severity(oracles)
+    severity = row_severity(row, oracles)
     collision = row.get("collision")
     return RunSummary(
         index=int(index), navigator=str(navigator), run_id=str(row["run_id"]),

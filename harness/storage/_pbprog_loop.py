@@ -20,11 +20,9 @@ import math
 import numba
 import numpy as np
 
-# Opcodes (see pbprog.Program, which writes them): a row of `ops` is (opcode, a, b, c).
-# Tags are written as varints (field numbers above 15 take two bytes). OPEN is (tag, message
-# number), CLOSE (message number of its OPEN).
-OPEN, CLOSE, DOUBLE, UINT, RAW, BYTES, BYTES_SET, RANGE, SKIP_UNLESS, FINITE = range(10)
-ROW_KEY, NO_KEY = -2, -1       # a blob op's key column: the row itself, or one blob for every row
+from harness.storage.pbprog import (   # the opcodes, defined where Program writes them
+    BYTES, BYTES_SET, CLOSE, DOUBLE, FINITE, NO_KEY, OPEN, RANGE, RAW, ROW_KEY, SKIP_UNLESS, UINT,
+)
 
 
 @numba.njit(cache=True, nogil=True)

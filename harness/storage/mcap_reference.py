@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from harness.storage.mcap_writer import (
-    OWN_RGBA, STATIC_RGBA, TARGET_RGBA, METRICS_JSON_SCHEMA, McapOptions, NS_PER_MIN, _RunSteps, _Scene, _event_text,
+    OWN_RGBA, STATIC_RGBA, TARGET_RGBA, METRICS_JSON_SCHEMA, McapOptions, _RunSteps, _Scene, _event_log,
     _diagnostics_at, _finite, _thinned,
 )
 from harness.storage.topics import (
@@ -37,15 +37,10 @@ class _EventLog:
 
     def flush(self, until_min: float | None) -> None:
         """Log every pending event timed at or before `until_min` (None: all that remain)."""
-        events, msg, run = self.events, self.s.m, self.run
+        events = self.events
         while self.next < len(events) and (until_min is None or (
                 events[self.next]["t_min"] is not None and events[self.next]["t_min"] <= until_min)):
-            ev = events[self.next]
-            t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
-            t_ns = max(int(run.ns[0]), self.start_ns + int(round(t_ev * NS_PER_MIN)))
-            level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
-            self.send(msg.Log(timestamp=self.s.ts(t_ns), level=level, message=_event_text(ev),
-                              name=f"oracle/{ev['name']}"), t_ns)
+            self.send(*_event_log(events[self.next], self.s, self.run, self.start_ns))
             self.next += 1
 
 

@@ -93,7 +93,6 @@ NS_PER_MIN = 60_000_000_000
 # without the SDK's thread pool per recording. 16 MiB bounds the chunk a reader holds for the
 # longest runs.
 CHUNK_BYTES = 16 << 20
-ZSTD_LEVEL = 2           # see writer_options
 
 
 @dataclass(frozen=True)
@@ -405,10 +404,6 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
 _DEG = math.pi / 180.0      # math.radians' factor: the same doubles as the reference's quaternions
 
 
-def _half_yaw(heading_deg) -> np.ndarray:
-    return (90.0 - np.asarray(heading_deg, dtype=float)) * _DEG / 2
-
-
 def _p_ts(p: Program, ns: np.ndarray) -> None:
     """A Timestamp message's fields (field 1 of its parent is opened by the caller)."""
     p.uint(1, ns // 1_000_000_000)
@@ -416,7 +411,7 @@ def _p_ts(p: Program, ns: np.ndarray) -> None:
 
 
 def _p_quat(p: Program, heading_deg) -> None:
-    half_yaw = _half_yaw(np.broadcast_to(np.asarray(heading_deg, dtype=float), (p.n,)))
+    half_yaw = (90.0 - np.broadcast_to(np.asarray(heading_deg, dtype=float), (p.n,))) * _DEG / 2
     p.double(3, np.sin(half_yaw))
     p.double(4, np.cos(half_yaw))
 
@@ -483,7 +478,8 @@ def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
     ids = ["own_ship"] + [f"target/{tid}" for tid in run.ids]
     vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
     # One encode for all labels (NUL ends each: no label holds one), not one per label.
-    labels = "\x00".join(label for step in zip(own_labels, *target_labels) for label in step).encode("utf-8").split(b"\x00")
+    labels = "\x00".join(label for step in zip(own_labels, *target_labels)
+                          for label in step).encode("utf-8").split(b"\x00")
 
     p = Program(x.size)
     with p.message(2):
@@ -559,10 +555,10 @@ def _metrics_messages(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]
         tnum = metrics_pb.TARGET_NUMBER
         for i, tid in enumerate(ids):
             with p.message(num["targets"]):
-                p.string_by(tnum["id"], [tid], np.zeros(n, dtype=np.int64))
-                if run.enc[i] is not None:
-                    p.string_by(tnum["encounter"], [run.enc[i].encode("utf-8")], np.zeros(n, dtype=np.int64),
-                                keep_empty=True)
+                if tid:                          # proto3: an empty string is left out
+                    p.const(_ld(tnum["id"], tid))
+                if run.enc[i] is not None:       # optional: set, even when empty
+                    p.const(_ld(tnum["encounter"], run.enc[i].encode("utf-8")))
                 p.finite(tnum["distance_nm"], run.tdist[i])
                 p.finite(tnum["dcpa_nm"], run.dcpa[i])
                 p.finite(tnum["tcpa_min"], run.tcpa[i])
@@ -724,24 +720,26 @@ def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) ->
                    paths(every, poses.since(0, recent_from, j)))
 
 
+def _event_log(ev: Mapping[str, Any], s: _Scene, run: _RunSteps, start_time_ns: int) -> tuple[Any, int]:
+    """One oracle event as a foxglove Log and its log time: at its t_min (the run's end when
+    untimed), never before the first step; ERROR unless it passed. Both writers' rule."""
+    msg = s.m
+    t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
+    t_ns = max(int(run.ns[0]), start_time_ns + int(round(t_ev * NS_PER_MIN)))
+    level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
+    return msg.Log(timestamp=s.ts(t_ns), level=level, message=_event_text(ev), name=f"oracle/{ev['name']}"), t_ns
+
+
 def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, start_time_ns: int):
-    """The oracle events as Log messages: (messages, log times, the step each is logged before).
-    An event timed t is logged before the first step j with t <= t_min[j] - 1e-9 (so one timed
-    exactly at a step comes after that step's messages), an untimed one after the last step, at
-    the run's end: the reference's order (`mcap_reference._EventLog`)."""
-    msg, n = s.m, run.steps.size
+    """The oracle events (sorted by time, untimed last) as (Log message, log time, the step it
+    is logged before). An event timed t is logged before the first step j with
+    t <= t_min[j] - 1e-9 (so one timed exactly at a step comes after that step's messages), an
+    untimed one after the last step: the reference's order (`mcap_reference._EventLog`)."""
     timed = [ev["t_min"] for ev in events if ev["t_min"] is not None]
-    step = np.concatenate([np.searchsorted(run.t_min - 1e-9, timed, side="left"),
-                           np.full(len(events) - len(timed), n)]).astype(np.int64)
-    data, times = [], []
-    for ev in events:
-        t_ev = ev["t_min"] if ev["t_min"] is not None else float(run.t_min[-1])
-        t_ns = max(int(run.ns[0]), start_time_ns + int(round(t_ev * NS_PER_MIN)))
-        level = msg.LogLevel.Info if ev.get("passed") is True else msg.LogLevel.Error
-        data.append(msg.Log(timestamp=s.ts(t_ns), level=level, message=_event_text(ev),
-                            name=f"oracle/{ev['name']}").encode())
-        times.append(t_ns)
-    return data, np.asarray(times, dtype=np.int64), step
+    before = np.concatenate([np.searchsorted(run.t_min - 1e-9, timed, side="left"),
+                             np.full(len(events) - len(timed), run.steps.size)]).astype(int).tolist()
+    logs = (_event_log(ev, s, run, start_time_ns) for ev in events)
+    return [(log.encode(), t_ns, b) for (log, t_ns), b in zip(logs, before)]
 
 
 def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
@@ -750,13 +748,8 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     the static scene, then per step the events due, the frame transform, ships, fix, metrics and,
     at an update step, the tracks and path."""
     m = s.m
-
-    def raw(topic, kind):
-        schema = kind.get_schema()
-        return foxglove.Channel(topic, schema=foxglove.Schema(name=schema.name, encoding=schema.encoding,
-                                                              data=schema.data),
-                                message_encoding="protobuf", context=ctx)
-
+    raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
+        topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
     tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
     ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
     recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
@@ -778,8 +771,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     boundary = tracks.boundary.tolist()
     boundary_index = (np.cumsum(tracks.boundary) - 1).tolist()
     update_of = {j: u for u, j in enumerate(tracks.updates.tolist())}
-    data, times, before = _event_messages(events, s, run, o.start_time_ns)
-    pending = list(zip(before.tolist(), data, times.tolist()))
+    pending = _event_messages(events, s, run, o.start_time_ns)
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
     # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
     # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
@@ -789,8 +781,8 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
     e = 0
     for j, t_ns in enumerate(run.ns.tolist()):
-        while e < len(pending) and pending[e][0] == j:
-            log_log(pending[e][1], pending[e][2], None)
+        while e < len(pending) and pending[e][2] == j:
+            log_log(pending[e][0], pending[e][1], None)
             e += 1
         tf_log(tf[j], t_ns, None)
         ships_log(ships[j], t_ns, None)
@@ -804,27 +796,32 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
             if boundary[u]:
                 path_log(path_upto[boundary_index[u]], t_ns, None)
             path_recent_log(path_recent[u], t_ns, None)
-    for _, message, t_ns in pending[e:]:
+    for message, t_ns, _ in pending[e:]:
         log_log(message, t_ns, None)
 
 
-def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any], mcap_format: int):
-    """The scenario attachments (log time, create time, name, media type, data) and the
-    metadata records (run, versions)."""
-    attachments = [(t0, t0, "scenario.toml", "application/toml", toml_text.encode("utf-8")),
-                   (t0, t0, "scenario.json", "application/json", sc.canonical_json().encode("utf-8"))]
+def _schema(foxglove, message_type):
+    schema = message_type.get_schema()
+    return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
+
+
+def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any],
+                   mcap_format: int = MCAP_FORMAT_VERSION) -> None:
+    """The scenario attachments and the metadata records (run, versions)."""
+    writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
+                  data=toml_text.encode("utf-8"))
+    writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
+                  data=sc.canonical_json().encode("utf-8"))
     run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
-    metadata = [
-        ("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str) for key, v in run_meta.items()}),
-        ("mvff.versions", {
-            **{key: str(v) for key, v in versions().items()},
-            "mcap_format": str(mcap_format),
-            "foxglove_sdk": _dist_version("foxglove-sdk"),
-            "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
-            "time": "log_time = start_time_ns + t_min * 60 s",
-        }),
-    ]
-    return attachments, metadata
+    writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
+                                       for key, v in run_meta.items()})
+    writer.write_metadata("mvff.versions", {
+        **{key: str(v) for key, v in versions().items()},
+        "mcap_format": str(mcap_format),
+        "foxglove_sdk": _dist_version("foxglove-sdk"),
+        "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
+        "time": "log_time = start_time_ns + t_min * 60 s",
+    })
 
 
 def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
@@ -834,23 +831,19 @@ def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], s
     sc = traj.scenarios[k]
     run = _run_steps(traj, k, cpa, slots, encounters, o)
     s = _Scene(msg, o)
-    t0 = int(run.ns[0])
-    static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
-    attachments, metadata = _records(sc, t0, toml_text, run_meta,
-                                     REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
+        t0 = int(run.ns[0])
+        static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
         if reference:
             from harness.storage.mcap_reference import log_run
 
             log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
         else:
             _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
-        for log_time, create_time, name, media_type, data in attachments:
-            writer.attach(log_time=log_time, create_time=create_time, name=name, media_type=media_type, data=data)
-        for name, values in metadata:
-            writer.write_metadata(name, values)
+        _write_records(writer, sc, t0, toml_text, run_meta,
+                       REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
     finally:
         writer.close()
 
@@ -861,7 +854,7 @@ def writer_options():
     # times: 3.4-3.5 CPU ms a recording at level 2, 3.1-3.3 at level 1, 3.6-4.0 at the default
     # (3), all within 0.2 % of 157.6 KiB. Level 1 is not taken: on 2 of the 7 runs of
     # tests/harness/storage/recording_runs.py it makes format 3 larger than format 2.
-    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=ZSTD_LEVEL)
+    return _fg()[3](chunk_size=CHUNK_BYTES, compression_threads=0, compression_level=2)
 
 
 def _sdk_os_error(text: str, first: str | None) -> OSError:

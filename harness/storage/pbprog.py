@@ -4,8 +4,9 @@
 a few hundred of them per run, and their fixed cost per call (not the bytes) was most of a
 recording's encoding time. A `Program` instead lists the message's fields once, in order
 (doubles and varints from columns, constant or per-row byte strings, ranges of a blob, nested
-messages, fields present only where a mask holds), and `_pbprog_loop.run_program` writes every
-row in one compiled pass. The bytes are the same as `pbwire`'s (the prost encoding: declaration
+messages, fields present only where a mask holds), and the compiled loop (`_pbprog_loop`) writes
+every row, op by op over all rows: `program_sizes` first, then `program_write` into a buffer of
+exactly their total. The bytes are the same as `pbwire`'s (the prost encoding: declaration
 order, proto3 zeros left out, nested messages always written, empty strings left out):
 tests/harness/storage/test_pbprog.py checks them against `pbwire` and the SDK's `encode()`.
 
@@ -30,9 +31,11 @@ from harness.storage.pbwire import FIXED64, LENGTH, VARINT, Rows
 
 __all__ = ["Program"]
 
-# _pbprog_loop's opcodes
+# The compiled loop's opcodes (`_pbprog_loop` imports them): a row of the ops is (opcode, a, b,
+# c). Tags are written as varints (field numbers above 15 take two bytes). OPEN is (tag, message
+# number), CLOSE (the message number of its OPEN).
 OPEN, CLOSE, DOUBLE, UINT, RAW, BYTES, BYTES_SET, RANGE, SKIP_UNLESS, FINITE = range(10)
-ROW_KEY, NO_KEY = -2, -1
+ROW_KEY, NO_KEY = -2, -1       # a blob op's key column: the row itself, or one blob for every row
 
 
 def _tag(field: int, wire: int) -> int:

@@ -175,14 +175,19 @@ def _target_frame(runs: pd.DataFrame) -> pd.DataFrame:
 
 def stored_runs_table(run_dir: str | Path) -> pd.DataFrame:
     """The runs table under run_dir as stored, one row per run in `load_stored_runs`'s order,
-    nothing parsed (InputError when there is no dataset)."""
+    nothing parsed; the verdict columns as booleans, a missing one (NULL) not a pass (InputError
+    when there is no dataset)."""
     run_dir = Path(run_dir)
     root = dataset_dir(run_dir)
     if not (root / "runs").is_dir():
         raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
                          "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
     with dataset_connection(root) as con:
-        return con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
+        runs = con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
+    for col in ("passed", "collision", "goal_reached"):
+        if col in runs:
+            runs[col] = runs[col].fillna(False).astype(bool)
+    return runs
 
 
 def load_stored_runs(run_dir: str | Path) -> StoredRuns:
@@ -199,8 +204,5 @@ def load_stored_runs(run_dir: str | Path) -> StoredRuns:
     for name, (metric, how) in RUN_AGGREGATES.items():
         agg = targets.groupby(["campaign", "run_id"])[metric].agg(how)   # NaN-skipping
         runs[name] = [agg.get(key, float("nan")) for key in zip(runs["campaign"], runs["run_id"])]
-    for col in ("passed", "collision", "goal_reached"):
-        if col in runs:
-            runs[col] = runs[col].fillna(False).astype(bool)
     return StoredRuns(run_dir, runs, targets)
 

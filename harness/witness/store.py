@@ -109,7 +109,7 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
     for row in stored_runs_table(run_dir).to_dict("records"):
         if campaign is not None and row["campaign"] != campaign:
             continue
-        if mode == WitnessMode.FAILURES and _passed(row["passed"]):
+        if mode == WitnessMode.FAILURES and bool(row["passed"]):
             continue
         if is_target_view(row["scenario_json"]):
             continue
@@ -118,14 +118,9 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
     for e in sample_failures(eligible, sample):
         row = e.row
         scenario = scenario_of_row(row["scenario_json"], f"{run_dir}: run {row['run_id']}")
-        out.append((FailedRun(str(row["run_id"]), e.campaign, e.navigator, scenario, _passed(row["passed"])),
+        out.append((FailedRun(str(row["run_id"]), e.campaign, e.navigator, scenario, bool(row["passed"])),
                     row.get("rule_base"), str(row["oracles_name"]) + "@" + str(row["oracles_hash"])))
     return out
-
-
-def _passed(value) -> bool:
-    # As load_stored_runs reads it: a missing verdict (NULL, NaN) is not a pass.
-    return value is not None and value == value and bool(value)
 
 
 def label_stored(run_dir: Path, mode: str = WitnessMode.FAILURES, sample: int | None = None, *,
