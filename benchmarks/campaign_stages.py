@@ -62,7 +62,8 @@ STAGES: tuple[Stage, ...] = (
     Stage("run rows", "harness.pipeline", "BatchResult.run_rows"),
     Stage("storage", "harness.campaign.runner", "store_batch"),
     Stage("Parquet (runs, steps, target steps)", "harness.storage.store", "RunDataset.write_batch", 1),
-    Stage("MCAP recordings (the units' own)", "harness.storage.record", "write_recording", 1),
+    # Called once per batch with its recordings (calls are batches, not recordings).
+    Stage("MCAP recordings (the units' own)", "harness.storage.record", "write_recordings", 1),
     # After the units: the campaign's most severe runs, simulated again (its simulation also
     # counts in the simulation rows above) and recorded.
     Stage("the campaign's most severe runs (re-simulated, recorded)", "harness.campaign.runner", "record_most_severe"),

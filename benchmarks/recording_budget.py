@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import resource
-import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -44,7 +43,7 @@ def measure(count: int, sample: int, workers: int, navigators: tuple[str, ...] =
     from harness.campaign.runner import McapSelection, StepsSelection
     from harness.pipeline import HarnessContext
     from harness.storage.query import query
-    from harness.storage.record import RecordingInputs, resimulate_stored, stored_runs, write_recording
+    from harness.storage.record import RecordingInputs, resimulate_stored, stored_runs, write_recordings
     from harness.storage.runs import mcap_file
     import json
 
@@ -72,13 +71,10 @@ def measure(count: int, sample: int, workers: int, navigators: tuple[str, ...] =
             c1 = _cpu_s()
             if problems:
                 raise next(iter(problems.values()))
-            size = 0
-            for run in done:
-                r = run.row
-                target = mcap_file(run_dir, r["campaign"], r["run_id"])
-                write_recording(target, RecordingInputs.of_batch(run.result, run.index),
-                                {**r, "oracles": json.loads(r["oracles_json"])})
-                size += target.stat().st_size
+            written = write_recordings([(mcap_file(run_dir, run.row["campaign"], run.row["run_id"]),
+                                         RecordingInputs.of_batch(run.result, run.index),
+                                         {**run.row, "oracles": json.loads(run.row["oracles_json"])}) for run in done])
+            size = sum(target.stat().st_size for target in written)
             c2 = _cpu_s()
             k = len(done)
             entry.update(recorded=k, kib=size / k / 1024, resim_cpu_ms=(c1 - c0) / k * 1e3,

@@ -9,9 +9,13 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
 - `reference`: the same writer with those look-ups cached and the present container options;
 - `present`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
   `pbprog`; the tracks and path in two parts since format 3, the metrics as protobuf since
-  format 4).
+  format 4), one call a recording;
+- `present, in one call`: the same runs' recordings by one `write_recordings` call, as a
+  campaign's batch and `mvff record` write them (the per-step messages of runs with one number
+  of target slots encoded together); checked byte-identical to `present`'s, file by file.
 
-The writers alternate run by run so the machine's load falls on all of them alike. Before any
+The writers alternate run by run (the one-call writer, round by round, before or after the
+others) so the machine's load falls on all of them alike. Before any
 timing counts, every `present` recording is checked to show what its `reference` twin shows at
 every message time (`harness.storage.recording_state.first_difference`: per-step topics byte
 for byte, tracks and path point for point); runs longer than `track_points_max` steps, where
@@ -40,6 +44,7 @@ from typing import Any
 __all__ = ["END", "START", "WRITERS", "block", "main", "measure", "render"]
 
 WRITERS = ("today", "reference", "present")
+BATCHED = "present, in one call"     # the same runs' recordings by one write_recordings call
 START = "<!-- recording-cost:start (python -m benchmarks.recording_cost --write docs/recordings.md) -->"
 END = "<!-- recording-cost:end -->"
 
@@ -93,16 +98,17 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         slots = [m for m in range(traj.max_targets) if traj.target_present[i, m]]
         cpa = {"tcpa_min": result.cpa.tcpa_min[i], "dcpa_nm": result.cpa.dcpa_nm[i]}
         run = mw._run_steps(traj, i, cpa, slots, list(result.encounters[i]), o)
+        group = mw._group([run], [i])       # the run alone, as `present` encodes it
         s = mw._Scene(msg, o)
         c1 = time.process_time()
         modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-        own_labels, target_labels = mw._labels(run, modes)
-        mw._ship_messages(s, run, own_labels, target_labels)
+        own_labels, target_labels = mw._labels(group, modes)
+        mw._ship_messages(s, group, own_labels, target_labels)
         c2 = time.process_time()
-        mw._tf_messages(msg, run)
-        mw._fix_messages(run)
+        mw._tf_messages(msg, group)
+        mw._fix_messages(group)
         c3 = time.process_time()
-        mw._metrics_messages(traj, i, run, modes)
+        mw._metrics_messages(traj, group, modes)
         c4 = time.process_time()
         mw._pb_tracks(s, run, sorted(run.update_at), o)
         c5 = time.process_time()
@@ -124,7 +130,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     from harness.campaign.runner import unit_scenarios
     from harness.pipeline import HarnessContext, evaluate_batch
     from harness.storage import mcap_writer, schema
-    from harness.storage.record import RecordingInputs, write_recording
+    from harness.storage.record import RecordingInputs, write_recordings
     from harness.storage.recording_state import first_difference, states
 
     config = CampaignConfig(count=count, seed=seed, navigators=("mvff",), batch_size=count)
@@ -133,26 +139,35 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     n = result.trajectory.n_scenarios
     active = result.trajectory.active()[:n].sum(axis=1)
     max_points = mcap_writer.McapOptions().track_points_max
-    cpu = {w: 0.0 for w in WRITERS}
-    wall = {w: 0.0 for w in WRITERS}
-    size = {w: 0 for w in WRITERS}
+    cpu = {w: 0.0 for w in (*WRITERS, BATCHED)}
+    wall = {w: 0.0 for w in (*WRITERS, BATCHED)}
+    size = {w: 0 for w in (*WRITERS, BATCHED)}
     topics: dict[str, dict[str, list[float]]] = {w: defaultdict(lambda: [0, 0, 0]) for w in ("reference", "present")}
     same, long_runs = 0, 0
 
     def write(path: Path, i: int, writer: str) -> None:
         stored = {**rows[i], "passed": result.passed[i]}
         inputs = RecordingInputs.of_batch(result, i)
-        original, options = mcap_writer.write_run_mcap, mcap_writer.writer_options
+        options = mcap_writer.writer_options
         if writer == "today":
             schema._versions.cache_clear()
             mcap_writer._dist_version.cache_clear()
             mcap_writer.writer_options = _sdk_default_options
-        if writer != "present":   # write_recording's own call, with reference=True
-            mcap_writer.write_run_mcap = lambda *a, **k: original(*a, **k, reference=True)
         try:
-            write_recording(path, inputs, stored)
+            write_recordings([(path, inputs, stored)], reference=writer != "present")
         finally:
-            mcap_writer.write_run_mcap, mcap_writer.writer_options = original, options
+            mcap_writer.writer_options = options
+
+    def write_batch(rnd: int) -> list[Path]:
+        """Every run in one call, as a campaign's batch and `mvff record` write them."""
+        items = [(tmp / f"batched-{rnd}-{i}.mcap", RecordingInputs.of_batch(result, i),
+                  {**rows[i], "passed": result.passed[i]}) for i in range(n)]
+        w0, c0 = time.perf_counter(), time.process_time()
+        paths = write_recordings(items)
+        cpu[BATCHED] += time.process_time() - c0
+        wall[BATCHED] += time.perf_counter() - w0
+        size[BATCHED] += sum(p.stat().st_size for p in paths)
+        return paths
 
     import zstandard
 
@@ -161,6 +176,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
         tmp = Path(tmp_name)
         kept: list[Path] = []
         for rnd in range(rounds):
+            batched = write_batch(rnd) if rnd % 2 else []
             for i in range(n):
                 paths = {}
                 for writer in (WRITERS if (i + rnd) % 2 == 0 else WRITERS[::-1]):
@@ -194,13 +210,21 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
                         kept.append(path)
                     else:
                         path.unlink()
+            if not rnd % 2:
+                batched = write_batch(rnd)
+            if rnd == 0:
+                for i, path in enumerate(batched):
+                    if path.read_bytes() != kept[i].read_bytes():
+                        raise SystemExit(f"run {i}: the recording written in one call differs from the one alone")
+            for path in batched:
+                path.unlink()
         stages = _stages(result, n, tmp, kept)
     k = n * rounds
     return {
         "count": count, "rounds": rounds, "seed": seed, "runs": n, "steps_per_run": float(active.mean()),
         "same_content": same, "long_runs": long_runs, "max_points": max_points,
-        "cpu_ms": {w: cpu[w] / k * 1e3 for w in WRITERS}, "wall_ms": {w: wall[w] / k * 1e3 for w in WRITERS},
-        "kib": {w: size[w] / k / 1024 for w in WRITERS},
+        "cpu_ms": {w: v / k * 1e3 for w, v in cpu.items()}, "wall_ms": {w: v / k * 1e3 for w, v in wall.items()},
+        "kib": {w: v / k / 1024 for w, v in size.items()},
         "topics": {w: {t: [v / n for v in row] for t, row in by.items()} for w, by in topics.items()},
         "stages_ms": {name: v / n * 1e3 for name, v in stages.items()},
     }
@@ -216,7 +240,7 @@ def render(m: dict[str, Any]) -> list[str]:
              "",
              "| writer | CPU ms per recording | wall ms per recording | KiB per recording | today / this (CPU) |",
              "|---|---:|---:|---:|---:|"]
-    for w in WRITERS:
+    for w in cpu:
         lines.append(f"| {w} | {cpu[w]:.1f} | {m['wall_ms'][w]:.1f} | {m['kib'][w]:.0f} | {base / cpu[w]:.2f}x |")
     lines += ["", "Per topic and recording (zstd: the topic's messages of one recording compressed alone, level 3):", "",
               "| topic | messages, format 2 | raw KiB, format 2 | zstd KiB, format 2 | messages, format 4 | "
@@ -250,11 +274,14 @@ def block(m: dict[str, Any], command: str) -> str:
     """The docs block of a measurement: markers, stamp, verdict, tables."""
     from harness.experiments.readme_block import stamp
 
-    ratio = m["cpu_ms"]["today"] / m["cpu_ms"]["present"]
+    cpu = m["cpu_ms"]
+    ratio = cpu["today"] / cpu[BATCHED]
     verdict = "met" if ratio >= 10 else "**not met**"
     return "\n".join([START, "", stamp(command), "",
                       f"The target, a tenth of the original writer's CPU per recording for the same content: "
-                      f"{verdict}, today / present = **{ratio:.2f}x**.", "", *render(m), "", END])
+                      f"{verdict} as campaigns and `mvff record` write them (a batch's recordings in one call), "
+                      f"today / present = **{ratio:.2f}x**; written one call a recording, "
+                      f"{cpu['today'] / cpu['present']:.2f}x.", "", *render(m), "", END])
 
 
 def main(argv: list[str] | None = None) -> int:

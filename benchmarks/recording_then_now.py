@@ -9,9 +9,10 @@ filed, the last commit before its work) in a temporary git worktree and runs the
 
     mvff campaign --profile ci --count N --seed S --workers 1 --navigator mvff --mcap all --out DIR
 
+Each tree first runs a 20-encounter campaign, untimed, so that numba's caches are filled.
 `--mcap all` records every run in both, so both record the same encounters as far as the
 generator has not changed since (the overlap of scenario ids is printed), each in its own
-format (THEN: 2, whole tracks re-sent; now: 3, the same content, `recording_state`). Printed:
+format (THEN: 2, whole tracks re-sent; now: 4, the same content, `recording_state`). Printed:
 per tree and round, the CPU seconds inside the writer's calls, the recordings, CPU ms per
 recording and KiB per recording, and THEN / now. Run:
 
@@ -36,10 +37,12 @@ from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 __all__ = ["END", "START", "THEN", "main", "measure", "render"]
 
 THEN = "032dcf7"
+WARM_COUNT = 20
 START = "<!-- recording-then-now:start (python -m benchmarks.recording_then_now --write docs/recordings.md) -->"
 END = "<!-- recording-then-now:end -->"
 # The writer's row of campaign_stages' table in either tree ("MCAP recordings", later "MCAP
-# recordings (the units' own)"): CPU s, calls.
+# recordings (the units' own)"): CPU s, calls. The calls were recordings until the writer took a
+# batch's recordings in one call, so recordings are counted as the files written.
 _ROW = re.compile(r"^\|\s*·\s*MCAP recordings[^|]*\|\s*([\d.,]+)\s*\|\s*([\d,]+)\s*\|", re.M)
 
 
@@ -53,7 +56,7 @@ def _stages(tree: Path, out: Path, count: int, seed: int) -> dict[str, Any]:
         raise SystemExit(f"{tree}: campaign_stages printed no MCAP row (exit {done.returncode}):\n"
                          f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
     files = sorted(out.rglob("*.mcap"))
-    return {"cpu_s": float(match.group(1).replace(",", "")), "calls": int(match.group(2).replace(",", "")),
+    return {"cpu_s": float(match.group(1).replace(",", "")), "calls": len(files),
             "bytes": sum(f.stat().st_size for f in files), "scenarios": {f.name.split("~")[0] for f in files}}
 
 
@@ -61,6 +64,10 @@ def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2)
     commit, now = resolve(then, "recording_then_now")
     runs: dict[str, list[dict[str, Any]]] = {"then": [], "now": []}
     with then_tree(commit) as (old, tmp):
+        # Untimed first: a fresh checkout compiles its numba kernels into their caches on the
+        # first campaign (the present writer's `_pbprog_loop` among them), a one-off per checkout.
+        for name, tree in (("then", old), ("now", ROOT)):
+            _stages(tree, tmp / f"warm-{name}", WARM_COUNT, seed)
         for r in range(rounds):
             order = (("then", old), ("now", ROOT)) if r % 2 == 0 else (("now", ROOT), ("then", old))
             for name, tree in order:

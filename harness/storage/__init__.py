@@ -12,7 +12,7 @@ The MCAP functions import the foxglove-sdk and mcap-protobuf-support only when c
 from harness.storage.dataset import BatchWritten, RunDataset
 from harness.storage.layout import foxglove_layout, layout_json, write_foxglove_layout
 from harness.storage.mcap_reader import McapRun, read_run_mcap
-from harness.storage.mcap_writer import METRICS_JSON_SCHEMA, McapOptions, write_run_mcap
+from harness.storage.mcap_writer import METRICS_JSON_SCHEMA, McapOptions, RunToRecord, write_run_mcap, write_run_mcaps
 from harness.storage.query import (
     EXAMPLE_QUERIES,
     PASS_RATE_BY_ENCOUNTER_AND_ORACLE,
@@ -36,6 +36,7 @@ __all__ = [
     "RestoredBatch",
     "RunColumns",
     "RunDataset",
+    "RunToRecord",
     "StoredRuns",
     "Table",
     "WORST_RUNS_BY_MIN_DISTANCE",
@@ -50,4 +51,5 @@ __all__ = [
     "topics",
     "write_foxglove_layout",
     "write_run_mcap",
+    "write_run_mcaps",
 ]

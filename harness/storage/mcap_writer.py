@@ -45,7 +45,7 @@ import math
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -187,6 +187,34 @@ def _thinned(items: list, k: int, max_points: int) -> list:
     return kept + [items[k]] if k % stride else kept
 
 
+@dataclass(frozen=True)
+class RunToRecord:
+    """One run of a batch to record: `write_run_mcap`'s arguments but the trajectory (see there)."""
+
+    path: str | Path
+    index: int
+    tcpa_min: np.ndarray
+    dcpa_nm: np.ndarray
+    oracle_events: Iterable[Any] = ()
+    scenario_toml: str | None = None
+    metadata: Mapping[str, Any] | None = None
+    target_encounters: Sequence[str | None] | None = None
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    """A RunToRecord checked against its trajectory, its inputs in the writer's form."""
+
+    path: Path
+    k: int
+    cpa: dict[str, np.ndarray]
+    slots: list[int]
+    encounters: list[str | None]
+    events: list[dict[str, Any]]
+    toml_text: str
+    run_meta: dict[str, Any]
+
+
 def write_run_mcap(
     path: str | Path,
     trajectory: Trajectory,
@@ -216,28 +244,81 @@ def write_run_mcap(
         typed channels, format 2: whole tracks re-sent), which shows the same content
         (`recording_state`) and gives the same bytes on every topic but the tracks and path.
     """
-    path = Path(path)
+    run = RunToRecord(path, index, tcpa_min, dcpa_nm, oracle_events, scenario_toml, metadata, target_encounters)
+    return write_run_mcaps(trajectory, [run], options, reference=reference)[0]
+
+
+# Steps encoded together at most (a group's messages are about 1 KiB a step while they are
+# logged): bounds the memory of a large batch, and is far above the size where the encoders'
+# fixed cost per call stops mattering.
+GROUP_STEPS_MAX = 20_000
+
+
+def write_run_mcaps(trajectory: Trajectory, runs: Sequence[RunToRecord],
+                    options: McapOptions = McapOptions(), *, reference: bool = False) -> list[Path]:
+    """Write several runs of one batch, each to its path atomically, exactly as `write_run_mcap`
+    writes each alone (the same bytes, tests/harness/storage/test_mcap_batched.py).
+
+    Every run is checked before any file is written. The per-step messages (frame transform,
+    ships, fix, metrics) of runs with the same number of target slots are encoded together,
+    one `pbprog` program per kind of message for all their steps, since the encoders' fixed
+    cost per call, not per step, was about half of a recording's (benchmarks.recording_cost).
+    Returns the paths in the order of `runs`. reference: as `write_run_mcap`'s, run by run."""
+    prepared = [_prepare(trajectory, r) for r in runs]
+    steps = _runs_steps(trajectory, prepared, options)
+    if reference:
+        return [_write_atomically(p.path, lambda tmp, p=p, run=run: _write(tmp, trajectory, p, run, options, None))
+                for p, run in zip(prepared, steps)]
+    paths: list[Path | None] = [None] * len(prepared)
+    for group in _groups([len(p.slots) for p in prepared], [s.steps.size for s in steps]):
+        encoded = _encode_group(trajectory, [prepared[i] for i in group], [steps[i] for i in group], options)
+        for i, messages in zip(group, encoded):
+            p, run = prepared[i], steps[i]
+            paths[i] = _write_atomically(
+                p.path, lambda tmp, p=p, run=run, messages=messages: _write(tmp, trajectory, p, run, options, messages))
+    return paths
+
+
+def _prepare(trajectory: Trajectory, run: RunToRecord) -> _Prepared:
+    index = run.index
     n = trajectory.n_scenarios
     if not 0 <= index < n:
         raise InputError("write_run_mcap", "index", f"a scenario index in [0, {n})", index)
     scenario = trajectory.scenarios[index]
-    cpa = {"tcpa_min": np.asarray(tcpa_min, dtype=float), "dcpa_nm": np.asarray(dcpa_nm, dtype=float)}
+    cpa = {"tcpa_min": np.asarray(run.tcpa_min, dtype=float), "dcpa_nm": np.asarray(run.dcpa_nm, dtype=float)}
     for name, values in cpa.items():
         if values.shape != (trajectory.max_targets, trajectory.n_steps):
             raise InputError("write_run_mcap", name, f"run {index}'s CPA per target slot and step, shape "
                              f"{(trajectory.max_targets, trajectory.n_steps)}", values.shape)
-    m_slots = [m for m in range(trajectory.max_targets) if trajectory.target_present[index, m]]
-    encounters = list(target_encounters) if target_encounters is not None else [None] * trajectory.max_targets
+    slots = [m for m in range(trajectory.max_targets) if trajectory.target_present[index, m]]
+    encounters = list(run.target_encounters) if run.target_encounters is not None else [None] * trajectory.max_targets
     if len(encounters) < trajectory.max_targets:
         encounters += [None] * (trajectory.max_targets - len(encounters))
-    events = sorted((_event(e) for e in oracle_events), key=lambda e: (e["t_min"] is None, e["t_min"] or 0.0))
-    toml_text = scenario_toml if scenario_toml is not None else scenario_to_toml(scenario)
+    events = sorted((_event(e) for e in run.oracle_events), key=lambda e: (e["t_min"] is None, e["t_min"] or 0.0))
+    toml_text = run.scenario_toml if run.scenario_toml is not None else scenario_to_toml(scenario)
+    return _Prepared(Path(run.path), index, cpa, slots, encounters, events, toml_text, dict(run.metadata or {}))
 
+
+def _groups(n_slots: Sequence[int], n_steps: Sequence[int]) -> list[list[int]]:
+    """Runs (their positions) encoded together: the same number of target slots, in their order,
+    at most GROUP_STEPS_MAX steps a group (or one run)."""
+    groups: list[list[int]] = []
+    open_group: dict[int, tuple[list[int], int]] = {}
+    for i, (m, t) in enumerate(zip(n_slots, n_steps)):
+        group, total = open_group.get(m, (None, 0))
+        if group is None or total + t > GROUP_STEPS_MAX:
+            group, total = [], 0
+            groups.append(group)
+        group.append(i)
+        open_group[m] = (group, total + t)
+    return groups
+
+
+def _write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
     def write_to(tmp: Path) -> None:
         with first_sdk_error() as sdk:
             try:
-                _write(tmp, trajectory, index, cpa, m_slots, encounters, events, toml_text, dict(metadata or {}),
-                       options, reference)
+                write(tmp)
             except RuntimeError as exc:
                 # The SDK reports I/O failures (a full disk) as RuntimeError("FoxgloveError: MCAP error: ...");
                 # its first logged error says why (harness.storage.sdk_log).
@@ -363,17 +444,32 @@ class _RunSteps:
     update_at: set[int]
 
 
+def _runs_steps(traj: Trajectory, runs: Sequence[_Prepared], o: McapOptions) -> list[_RunSteps]:
+    """Each run's `_RunSteps`; own ship's ground velocity and course of all of them at once."""
+    own = traj.select([p.k for p in runs])   # these runs alone, not the whole batch
+    vn, ve = own_velocity_kn(own)
+    cog = own_course_deg(own)
+    return [_run_steps(traj, p.k, p.cpa, p.slots, p.encounters, o, (vn[i], ve[i], cog[i]))
+            for i, p in enumerate(runs)]
+
+
 def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
-               encounters: list[str | None], o: McapOptions) -> _RunSteps:
+               encounters: list[str | None], o: McapOptions,
+               ground: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> _RunSteps:
+    """ground: run k's own ship velocity north and east over ground and course over ground, (T,)
+    each (`own_velocity_kn`, `own_course_deg`); None computes them."""
     sc = traj.scenarios[k]
-    steps = np.flatnonzero(traj.active()[k])
+    steps = np.flatnonzero(traj.active_of(k))
     t_min = traj.t_min[steps]
     ns = o.start_time_ns + np.round(t_min * NS_PER_MIN).astype(np.int64)
     own_x = traj.own_east_nm[k, steps] * METRES_PER_NM
     own_y = traj.own_north_nm[k, steps] * METRES_PER_NM
     heading = traj.own_heading_deg[k, steps]
-    own = traj.select([k])   # the ground velocity of this run alone, not of the whole batch
-    vn, ve = own_velocity_kn(own)
+    if ground is None:
+        own = traj.select([k])
+        (vn,), (ve,) = own_velocity_kn(own)
+        ground = (vn, ve, own_course_deg(own)[0])
+    vn, ve, cog = ground
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
     slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
@@ -385,13 +481,87 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
     update_at = set(np.unique(np.round(np.linspace(0, steps.size - 1, min(steps.size, o.track_updates_max)))).astype(int).tolist())
     return _RunSteps(
         steps=steps, t_min=t_min, ns=ns, own_x=own_x, own_y=own_y, heading=heading,
-        speed_over_ground_kn=np.hypot(vn[0, steps], ve[0, steps]),
-        course_over_ground_deg=own_course_deg(own)[0, steps],
+        speed_over_ground_kn=np.hypot(vn[steps], ve[steps]),
+        course_over_ground_deg=cog[steps],
         lat=lat, lon=lon, tx=tx, ty=ty, tcourse=tcourse, tspeed=tspeed,
         tdist=np.hypot(tx - own_x, ty - own_y) / METRES_PER_NM, tcpa=tcpa, dcpa=dcpa,
         ids=[traj.target_ids(k)[m] for m in slots],
         is_static=[m < len(sc.obstacles) and sc.obstacles[m].kind is ObstacleKind.STATIC for m in slots],
         enc=[encounters[m] for m in slots], modes=traj.mode[k, steps].astype(int), update_at=update_at)
+
+
+_STEP_FIELDS = ("ns", "t_min", "own_x", "own_y", "heading", "speed_over_ground_kn", "course_over_ground_deg",
+                "lat", "lon", "modes")
+_TARGET_FIELDS = ("tx", "ty", "tcourse", "tspeed", "tdist", "tcpa", "dcpa")
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Runs of one batch with the same number of target slots, their active steps end to end:
+    `arrays` holds each per-step array of `_RunSteps` (_STEP_FIELDS, _TARGET_FIELDS) concatenated
+    (targets: (slots, all steps)), read as attributes (g.ns, g.tx); `run` is the run (0..) of
+    each step and `at` indexes a trajectory's (N, T) arrays at every step."""
+
+    runs: list[_RunSteps]
+    n_slots: int
+    run: np.ndarray
+    at: tuple[np.ndarray, np.ndarray]
+    bounds: list[int]            # run r's steps are [bounds[r], bounds[r + 1])
+    arrays: dict[str, np.ndarray]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self.__dict__["arrays"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    @property
+    def n(self) -> int:
+        return self.ns.size
+
+    def split(self, rows: list) -> list[list]:
+        """A list with one item per step, cut into the runs' lists."""
+        b = self.bounds
+        return [rows[b[r]:b[r + 1]] for r in range(len(self.runs))]
+
+
+def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
+    n_slots = len(runs[0].ids)
+    if any(len(r.ids) != n_slots for r in runs):
+        raise ValueError("a group's runs have one number of target slots")
+    lengths = np.array([r.steps.size for r in runs], dtype=np.int64)
+    bounds = np.concatenate([[0], np.cumsum(lengths)]).tolist()
+    step_fields = {f: np.concatenate([getattr(r, f) for r in runs]) for f in _STEP_FIELDS}
+    target_fields = {f: np.concatenate([np.reshape(getattr(r, f), (n_slots, r.steps.size)) for r in runs], axis=1)
+                     for f in _TARGET_FIELDS}
+    at = (np.repeat(np.asarray(ks, dtype=np.intp), lengths), np.concatenate([r.steps for r in runs]))
+    return _Group(runs=list(runs), n_slots=n_slots, run=np.repeat(np.arange(len(runs)), lengths), at=at,
+                  bounds=bounds, arrays={**step_fields, **target_fields})
+
+
+@dataclass(frozen=True)
+class _Encoded:
+    """One run's per-step messages, encoded: a list of bytes per topic, one item a step."""
+
+    tf: list[bytes]
+    ships: list[bytes]
+    fix: list[bytes]
+    metrics: list[bytes]
+
+
+def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequence[_RunSteps],
+                  o: McapOptions) -> list[_Encoded]:
+    """The per-step messages of runs with one number of target slots, encoded together."""
+    m = _fg()[2]
+    s = _Scene(m, o)
+    g = _group(runs, [p.k for p in prepared])
+    labels = {mode.value: mode.label for mode in GuidanceMode}
+    modes = [labels.get(c, str(c)) for c in g.modes.tolist()]
+    own_labels, target_labels = _labels(g, modes)
+    topics = (_tf_messages(m, g), _ship_messages(s, g, own_labels, target_labels), _fix_messages(g),
+              _metrics_messages(traj, g, modes))
+    per_run = [g.split(rows.tolist()) for rows in topics]
+    return [_Encoded(*(topic[r] for topic in per_run)) for r in range(len(runs))]
 
 
 # ----------------------------------------------------------------------------- encoded messages
@@ -431,51 +601,54 @@ def _pb_field(field: int, message) -> bytes:
     return _ld(field, message.encode())
 
 
-def _tf_messages(m, run: _RunSteps) -> pb.Rows:
+def _tf_messages(m, g: _Group) -> pb.Rows:
     """FrameTransform world -> own_ship at every step."""
-    p = Program(run.steps.size)
+    p = Program(g.n)
     with p.message(1):
-        _p_ts(p, run.ns)
+        _p_ts(p, g.ns)
     p.const(m.FrameTransform(parent_frame_id=WORLD_FRAME, child_frame_id=OWN_SHIP_FRAME).encode())
     with p.message(4):
-        p.double(1, run.own_x)
-        p.double(2, run.own_y)
+        p.double(1, g.own_x)
+        p.double(2, g.own_y)
     with p.message(5):
-        _p_quat(p, run.heading)
+        _p_quat(p, g.heading)
     return p.run()
 
 
-def _fix_messages(run: _RunSteps) -> pb.Rows:
+def _fix_messages(g: _Group) -> pb.Rows:
     """Own ship's LocationFix at every step."""
-    p = Program(run.steps.size)
-    p.double(1, run.lat)
-    p.double(2, run.lon)
+    p = Program(g.n)
+    p.double(1, g.lat)
+    p.double(2, g.lon)
     with p.message(6):
-        _p_ts(p, run.ns)
+        _p_ts(p, g.ns)
     p.const(_ld(7, OWN_SHIP_FRAME.encode()))
     return p.run()
 
 
-def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
+def _ship_messages(s: _Scene, g: _Group, own_labels: list[str],
                    target_labels: list[list[str]]) -> pb.Rows:
     """The ships scene of every step (`_Scene.ship` per ship: symbol, velocity arrow over
     ground, label): rows are (step, ship) in step order, one SceneUpdate entity each, and a
     step's message is its ships' rows joined."""
-    m, o, n = s.m, s.o, run.steps.size
-    n_ships = 1 + len(run.ids)
+    m, o, n = s.m, s.o, g.n
+    n_ships = 1 + g.n_slots
 
     def stacked(own, targets):       # (ships, steps) -> step-major rows
         return np.vstack([own[None, :], np.asarray(targets, dtype=float).reshape(-1, n)]).T.reshape(-1)
 
-    x, y = stacked(run.own_x, run.tx), stacked(run.own_y, run.ty)
+    x, y = stacked(g.own_x, g.tx), stacked(g.own_y, g.ty)
     # A target's heading is not recorded (only its course and speed over ground), so its symbol
     # points along its course.
-    heading, course = stacked(run.heading, run.tcourse), stacked(run.course_over_ground_deg, run.tcourse)
-    speed = stacked(run.speed_over_ground_kn, run.tspeed)
+    heading, course = stacked(g.heading, g.tcourse), stacked(g.course_over_ground_deg, g.tcourse)
+    speed = stacked(g.speed_over_ground_kn, g.tspeed)
+    # Row (step, ship) draws ship `ship` of run g.run[step]: `who` is that (run, ship) pair.
     ship = np.tile(np.arange(n_ships), n)
-    static = np.asarray([False] + list(run.is_static), dtype=bool)[ship]
-    rgba = [OWN_RGBA] + [STATIC_RGBA if st else TARGET_RGBA for st in run.is_static]
-    ids = ["own_ship"] + [f"target/{tid}" for tid in run.ids]
+    who = np.repeat(g.run, n_ships) * n_ships + ship
+    static = np.asarray([st for r in g.runs for st in [False, *r.is_static]], dtype=bool)[who]
+    palette = [OWN_RGBA, TARGET_RGBA, STATIC_RGBA]
+    colour = np.asarray([c for r in g.runs for c in [0, *(2 if st else 1 for st in r.is_static)]], dtype=np.int64)[who]
+    ids = [i for r in g.runs for i in ["own_ship", *(f"target/{tid}" for tid in r.ids)]]
     vector_m = speed / 60.0 * o.vector_time_min * METRES_PER_NM
     # One encode for all labels (NUL ends each: no label holds one), not one per label.
     labels = "\x00".join(label for step in zip(own_labels, *target_labels)
@@ -484,18 +657,19 @@ def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
     p = Program(x.size)
     with p.message(2):
         with p.message(1):
-            _p_ts(p, np.repeat(run.ns, n_ships))
-        p.const_by([m.SceneEntity(frame_id=WORLD_FRAME, id=i).encode() for i in ids], ship)
+            _p_ts(p, np.repeat(g.ns, n_ships))
+        p.const_by([m.SceneEntity(frame_id=WORLD_FRAME, id=i).encode() for i in ids], who)
         with p.where(~static & (vector_m > 0)), p.message(7):
             with p.message(1):
                 _p_pose(p, x, y, course)
             p.double(2, vector_m)
             p.const_by([m.ArrowPrimitive(shaft_diameter=o.ship_beam_m / 3, head_length=o.ship_length_m / 2,
-                                         head_diameter=o.ship_beam_m, color=s.color(c)).encode() for c in rgba], ship)
+                                         head_diameter=o.ship_beam_m, color=s.color(c)).encode() for c in palette],
+                       colour)
         with p.where(~static), p.message(8):
             with p.message(1):
                 _p_pose(p, x, y, heading)
-            p.const_by([m.CubePrimitive(size=s.cube_size, color=s.color(c)).encode() for c in rgba], ship)
+            p.const_by([m.CubePrimitive(size=s.cube_size, color=s.color(c)).encode() for c in palette], colour)
         if static.any():
             with p.where(static), p.message(10):
                 with p.message(1):
@@ -511,57 +685,61 @@ def _ship_messages(s: _Scene, run: _RunSteps, own_labels: list[str],
     return pb.group(p.run(), np.full(n, n_ships))
 
 
-def _labels(run: _RunSteps, modes: list[str]) -> tuple[list[str], list[list[str]]]:
+def _labels(g: _Group, modes: list[str]) -> tuple[list[str], list[list[str]]]:
     """Per step, own ship's label (its mode) and each target's (id, encounter, range): the
-    constant part of a target's label once, its ranges formatted in one pass."""
+    constant part of a target's label once per run, its ranges formatted in one pass."""
     own = [f"own ship · {mode}" for mode in modes]
-    n, targets = len(modes), []
-    for i, tid in enumerate(run.ids):
-        head = "".join(f"{x} · " for x in (tid, run.enc[i]) if x)
-        targets.append(((head.replace("%", "%%") + "%.2f nm\x00") * n % tuple(run.tdist[i].tolist())).split("\x00")[:-1])
+    targets = []
+    for i in range(g.n_slots):
+        text = []
+        for r in g.runs:
+            head = "".join(f"{x} · " for x in (r.ids[i], r.enc[i]) if x)
+            text.append((head.replace("%", "%%") + "%.2f nm\x00") * r.steps.size % tuple(r.tdist[i].tolist()))
+        targets.append("".join(text).split("\x00")[:-1])
     return own, targets
 
 
-def _metrics_messages(traj: Trajectory, k: int, run: _RunSteps, modes: list[str]) -> pb.Rows:
+def _metrics_messages(traj: Trajectory, g: _Group, modes: list[str]) -> pb.Rows:
     """The reference's per-step metrics dict (METRICS_JSON_SCHEMA) as `mvff.RunMetrics`
     protobuf (`metrics_pb`: JSON null is an absent field), every step."""
-    steps, n = run.steps, run.steps.size
+    at, n = g.at, g.n
     num = metrics_pb.NUMBER
     p = Program(n)
-    p.finite(num["t_min"], run.t_min)
-    for key, values in (("heading_deg", run.heading), ("surge_kn", traj.own_surge_kn[k, steps]),
-                        ("speed_over_ground_kn", run.speed_over_ground_kn),
-                        ("course_over_ground_deg", run.course_over_ground_deg), ("rudder_deg", traj.rudder_deg[k, steps]),
-                        ("psi_tk_deg", traj.psi_tk_deg[k, steps]), ("psi_ca_deg", traj.psi_ca_deg[k, steps]),
-                        ("psi_d_deg", traj.psi_d_deg[k, steps]), ("cross_track_nm", traj.cross_track_nm[k, steps])):
+    p.finite(num["t_min"], g.t_min)
+    for key, values in (("heading_deg", g.heading), ("surge_kn", traj.own_surge_kn[at]),
+                        ("speed_over_ground_kn", g.speed_over_ground_kn),
+                        ("course_over_ground_deg", g.course_over_ground_deg), ("rudder_deg", traj.rudder_deg[at]),
+                        ("psi_tk_deg", traj.psi_tk_deg[at]), ("psi_ca_deg", traj.psi_ca_deg[at]),
+                        ("psi_d_deg", traj.psi_d_deg[at]), ("cross_track_nm", traj.cross_track_nm[at])):
         p.finite(num[key], values)
     if traj.speed_cmd_kn is not None:
-        p.finite(num["speed_cmd_kn"], traj.speed_cmd_kn[k, steps])
+        p.finite(num["speed_cmd_kn"], traj.speed_cmd_kn[at])
     with p.message(num["diagnostics"]):
         # One field per name the batch reports, left out at a step where it is not reported (NaN).
         for i, series in enumerate(traj.diagnostics.values()):
-            p.finite(i + 1, series[k, steps])
+            p.finite(i + 1, series[at])
     labels = sorted(set(modes))
     p.string_by(num["mode"], [m.encode("utf-8") for m in labels], np.searchsorted(labels, modes))
-    p.uint(num["mode_code"], run.modes)
-    if run.ids:
-        ids = [tid.encode("utf-8") for tid in run.ids]
-        nearest = np.argmin(run.tdist, axis=0)
-        p.string_by(num["nearest_target_id"], ids, nearest, keep_empty=True)
-        at = (nearest, np.arange(n))
-        for key, values in (("nearest_distance_nm", run.tdist), ("nearest_dcpa_nm", run.dcpa),
-                            ("nearest_tcpa_min", run.tcpa)):
-            p.finite(num[key], values[at])
+    p.uint(num["mode_code"], g.modes)
+    if g.n_slots:
+        ids = [[tid.encode("utf-8") for tid in r.ids] for r in g.runs]
+        nearest = np.argmin(g.tdist, axis=0)
+        p.string_by(num["nearest_target_id"], [tid for run_ids in ids for tid in run_ids],
+                    g.run * g.n_slots + nearest, keep_empty=True)
+        of_nearest = (nearest, np.arange(n))
+        for key, values in (("nearest_distance_nm", g.tdist), ("nearest_dcpa_nm", g.dcpa),
+                            ("nearest_tcpa_min", g.tcpa)):
+            p.finite(num[key], values[of_nearest])
         tnum = metrics_pb.TARGET_NUMBER
-        for i, tid in enumerate(ids):
+        for i in range(g.n_slots):
             with p.message(num["targets"]):
-                if tid:                          # proto3: an empty string is left out
-                    p.const(_ld(tnum["id"], tid))
-                if run.enc[i] is not None:       # optional: set, even when empty
-                    p.const(_ld(tnum["encounter"], run.enc[i].encode("utf-8")))
-                p.finite(tnum["distance_nm"], run.tdist[i])
-                p.finite(tnum["dcpa_nm"], run.dcpa[i])
-                p.finite(tnum["tcpa_min"], run.tcpa[i])
+                # proto3: an empty id is left out; the encounter is optional: set, even when empty.
+                p.const_by([_ld(tnum["id"], run_ids[i]) if run_ids[i] else b"" for run_ids in ids], g.run)
+                p.const_by([b"" if r.enc[i] is None else _ld(tnum["encounter"], r.enc[i].encode("utf-8"))
+                            for r in g.runs], g.run)
+                p.finite(tnum["distance_nm"], g.tdist[i])
+                p.finite(tnum["dcpa_nm"], g.dcpa[i])
+                p.finite(tnum["tcpa_min"], g.tcpa[i])
     return p.run()
 
 
@@ -742,11 +920,11 @@ def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, sta
     return [(log.encode(), t_ns, b) for (log, t_ns), b in zip(logs, before)]
 
 
-def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
+def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, encoded: _Encoded,
                  events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k, encoded for all steps at once, logged in the reference's order:
-    the static scene, then per step the events due, the frame transform, ships, fix, metrics and,
-    at an update step, the tracks and path."""
+    """Every message of a run, encoded for all steps at once (`encoded`, and its tracks and path
+    here), logged in the reference's order: the static scene, then per step the events due, the
+    frame transform, ships, fix, metrics and, at an update step, the tracks and path."""
     m = s.m
     raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
         topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
@@ -758,13 +936,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSt
     metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=foxglove.Schema(
         name=METRICS_SCHEMA_NAME, encoding="protobuf", data=metrics_pb.schema_bytes(tuple(traj.diagnostics))),
         message_encoding="protobuf", context=ctx)
-    labels = {g.value: g.label for g in GuidanceMode}
-    modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
-    tf = _tf_messages(m, run).tolist()
-    own_labels, target_labels = _labels(run, modes)
-    ships = _ship_messages(s, run, own_labels, target_labels).tolist()
-    fix = _fix_messages(run).tolist()
-    metrics = _metrics_messages(traj, k, run, modes).tolist()
+    tf, ships, fix, metrics = encoded.tf, encoded.ships, encoded.fix, encoded.metrics
     tracks = _pb_tracks(s, run, sorted(run.update_at), o)
     upto, recent = tracks.upto.tolist(), tracks.recent.tolist()
     path_upto, path_recent = tracks.path_upto.tolist(), tracks.path_recent.tolist()
@@ -824,26 +996,26 @@ def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any]
     })
 
 
-def _write(tmp: Path, traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
-           encounters: list[str | None], events: list[dict[str, Any]], toml_text: str, run_meta: dict[str, Any],
-           o: McapOptions, reference: bool = False) -> None:
+def _write(tmp: Path, traj: Trajectory, p: _Prepared, run: _RunSteps, o: McapOptions,
+           encoded: _Encoded | None) -> None:
+    """One recording into `tmp`: the encoded messages (format 4), or with the reference writer
+    (format 2) when `encoded` is None."""
     foxglove, ch, msg, _ = _fg()
-    sc = traj.scenarios[k]
-    run = _run_steps(traj, k, cpa, slots, encounters, o)
+    sc = traj.scenarios[p.k]
     s = _Scene(msg, o)
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
         t0 = int(run.ns[0])
         static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
-        if reference:
+        if encoded is None:
             from harness.storage.mcap_reference import log_run
 
-            log_run(foxglove, ch, ctx, s, traj, k, run, events, o, static_scene)
+            log_run(foxglove, ch, ctx, s, traj, p.k, run, p.events, o, static_scene)
         else:
-            _log_encoded(foxglove, ctx, s, traj, k, run, events, o, static_scene)
-        _write_records(writer, sc, t0, toml_text, run_meta,
-                       REFERENCE_FORMAT_VERSION if reference else MCAP_FORMAT_VERSION)
+            _log_encoded(foxglove, ctx, s, traj, run, encoded, p.events, o, static_scene)
+        _write_records(writer, sc, t0, p.toml_text, p.run_meta,
+                       REFERENCE_FORMAT_VERSION if encoded is None else MCAP_FORMAT_VERSION)
     finally:
         writer.close()
 

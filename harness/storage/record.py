@@ -8,7 +8,7 @@ scenario, in the context the run names (rule base, oracle profile), and the reco
 only when the new trajectory has the stored `trajectory_digest` (harness.storage.digest). A
 different digest means the code that simulates the run has changed since it was stored; the
 re-simulation is then refused with an error naming the run, never written as if it were that
-run. Both paths go through `write_recording`, so a re-simulated recording is byte-identical to
+run. Both paths go through `write_recordings`, so a re-simulated recording is byte-identical to
 the one written at campaign time (tests/harness/storage/test_record.py).
 """
 
@@ -60,21 +60,41 @@ class Recorded:
 
 
 def write_recording(target: Path, run: RecordingInputs, stored: Mapping[str, Any]) -> Path:
-    """Write one recording. stored: run_id, rule_base, rule_base_hash, code_version, passed and
-    oracles (the run's applicable oracle results); the events are its failed results as the
-    runs table stores them (`oracles_json`), whichever path the run comes from."""
-    from harness.storage.mcap_writer import write_run_mcap
+    """Write one recording (`write_recordings` of one)."""
+    return write_recordings([(target, run, stored)])[0]
+
+
+def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, Any]]], *,
+                     reference: bool = False) -> list[Path]:
+    """Write recordings: (target, run, stored) each. stored: run_id, rule_base, rule_base_hash,
+    code_version, passed and oracles (the run's applicable oracle results); the events are its
+    failed results as the runs table stores them (`oracles_json`), whichever path the run comes
+    from. The runs of one trajectory batch are written by one `write_run_mcaps` call (their
+    per-step messages encoded together, the same bytes as one by one). reference: written by the
+    reference writer (`write_run_mcap`'s), for the benchmarks that compare the two."""
+    from harness.storage.mcap_writer import RunToRecord, write_run_mcaps
     from mvff.scenario_io import scenario_to_toml
 
-    sc = run.trajectory.scenarios[run.index]
-    results = json.loads(oracles_json(stored["oracles"]))
-    metadata = {"run_id": stored["run_id"], "scenario_id": sc.id, "rule_base": stored["rule_base"],
-                "rule_base_hash": stored["rule_base_hash"], "code_version": stored["code_version"],
-                "passed": str(bool(stored["passed"])).lower()}
-    return write_run_mcap(target, run.trajectory, run.index, tcpa_min=run.tcpa_min, dcpa_nm=run.dcpa_nm,
-                          oracle_events=[r for r in results if not r.get("passed")],
-                          scenario_toml=scenario_to_toml(sc), metadata=metadata,
-                          target_encounters=list(run.encounters))
+    by_batch: dict[int, list[int]] = {}
+    for i, (_, run, _) in enumerate(items):
+        by_batch.setdefault(id(run.trajectory), []).append(i)
+    paths: list[Path | None] = [None] * len(items)
+    for positions in by_batch.values():
+        todo = []
+        for i in positions:
+            target, run, stored = items[i]
+            sc = run.trajectory.scenarios[run.index]
+            results = json.loads(oracles_json(stored["oracles"]))
+            metadata = {"run_id": stored["run_id"], "scenario_id": sc.id, "rule_base": stored["rule_base"],
+                        "rule_base_hash": stored["rule_base_hash"], "code_version": stored["code_version"],
+                        "passed": str(bool(stored["passed"])).lower()}
+            todo.append(RunToRecord(target, run.index, run.tcpa_min, run.dcpa_nm,
+                                    oracle_events=[r for r in results if not r.get("passed")],
+                                    scenario_toml=scenario_to_toml(sc), metadata=metadata,
+                                    target_encounters=list(run.encounters)))
+        for i, path in zip(positions, write_run_mcaps(items[positions[0]][1].trajectory, todo, reference=reference)):
+            paths[i] = path
+    return paths
 
 
 def stored_runs(run_dir: Path, *, run_ids: Sequence[str] = (), where: str | None = None,
@@ -192,12 +212,13 @@ def record_stored(run_dir: Path, rows: pd.DataFrame) -> list[Recorded]:
     done, problems = resimulate_stored(run_dir, todo)
     if problems:
         raise next(iter(problems.values()))
+    items = []
     for run in done:
         r = run.row
         target = mcap_file(run_dir, r["campaign"], r["run_id"])
-        stored = {**r, "oracles": json.loads(r["oracles_json"])}
-        write_recording(target, RecordingInputs.of_batch(run.result, run.index), stored)
+        items.append((target, RecordingInputs.of_batch(run.result, run.index), {**r, "oracles": json.loads(r["oracles_json"])}))
         out.append(Recorded(r["run_id"], r["campaign"], target, True))
+    write_recordings(items)
     order = {r: i for i, r in enumerate(rows["run_id"])}
     return sorted(out, key=lambda rec: order[rec.run_id])
 

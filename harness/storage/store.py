@@ -184,7 +184,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     defer_worst: a campaign's unit: with `collisions+worst` or `most-severe` the batch records
     only its collisions, or nothing; the most severe runs are the campaign's to choose
     (`harness.campaign.runner.record_most_severe`)."""
-    from harness.storage.record import RecordingInputs, write_recording
+    from harness.storage.record import RecordingInputs, write_recordings
 
     traj = result.trajectory
     rows = result.run_rows() if rows is None else rows
@@ -199,7 +199,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
         target_rows_extra={"encounter": result.encounters, "dcpa_nm": result.cpa.dcpa_nm,
                            "tcpa_min": result.cpa.tcpa_min},
         part_name=part_name, skip_existing=True, keep_steps=keep_steps_of(severities, steps))
-    files = []
+    todo = []
     existing = 0
     for i in recorded:
         target = mcap_file(out_dir, campaign, result.run_ids[i])
@@ -208,8 +208,9 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
             continue
         sc = traj.scenarios[i]
         rules = result.context.sim.rule_base_of(sc)
-        files.append(write_recording(target, RecordingInputs.of_batch(result, i), {
+        todo.append((target, RecordingInputs.of_batch(result, i), {
             "run_id": result.run_ids[i], "rule_base": rules.name, "rule_base_hash": rules.hash,
             "code_version": result.context.code_version, "passed": result.passed[i],
             "oracles": rows[i]["oracles"]}))
+    files = write_recordings(todo)
     return StoredBatch(len(written.run_ids), len(written.skipped_run_ids), tuple(files), existing)

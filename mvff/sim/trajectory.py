@@ -82,6 +82,11 @@ class Trajectory:
         """(N, T) bool: the steps of each run, up to and including the one where it ended."""
         return self.t_min[None, :] <= self.end_time_min()[:, None] + 1e-9
 
+    def active_of(self, k: int) -> np.ndarray:
+        """(T,) bool: row k of `active()`, without the other runs' (a recording needs one run's)."""
+        end = np.fmin(np.float64(self.scenarios[k].duration_min), self.goal_time_min[k])
+        return self.t_min <= end + 1e-9
+
     def target_distance_nm(self) -> np.ndarray:
         """(N, M, T) range from own ship to each target; NaN for padding slots."""
         dn = self.target_north_nm - self.own_north_nm[:, None, :]

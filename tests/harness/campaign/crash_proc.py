@@ -39,9 +39,9 @@ def main(out: str, moment: str, *args: str) -> int:
     elif moment == "before-mcap":
         import harness.storage.record as record
 
-        def write_recording(*a, **k):      # every recording goes through it (store_batch, mvff record)
+        def write_recordings(*a, **k):     # every recording goes through it (store_batch, mvff record)
             _die()
-        record.write_recording = write_recording
+        record.write_recordings = write_recordings
     from harness.cli import main as cli
 
     return cli(["campaign", "--out", out, *args])

@@ -132,12 +132,12 @@ def test_a_changed_metric_is_a_difference(tmp_path, monkeypatch):
     ref = _content(write_run_mcap(tmp_path / "ref.mcap", traj, 0, reference=True, **kwargs))[0]
     original = mcap_writer._metrics_messages
 
-    def off_by_an_ulp(traj, k, run, modes):
+    def off_by_an_ulp(traj, group, modes):
         import dataclasses
 
-        heading = run.heading.copy()
+        heading = group.heading.copy()
         heading[7] = np.nextafter(heading[7], np.inf)
-        return original(traj, k, dataclasses.replace(run, heading=heading), modes)
+        return original(traj, dataclasses.replace(group, arrays={**group.arrays, "heading": heading}), modes)
 
     monkeypatch.setattr(mcap_writer, "_metrics_messages", off_by_an_ulp)
     fast = _content(write_run_mcap(tmp_path / "fast.mcap", traj, 0, **kwargs))[0]

@@ -1,0 +1,88 @@
+"""Recordings of a batch written in one call (`write_run_mcaps`: the per-step messages of runs
+with one number of target slots encoded together) are the files `write_run_mcap` writes for
+each run alone, byte for byte, whatever the grouping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from recording_runs import generated_batch
+
+from harness.storage import mcap_writer
+from harness.storage.mcap_writer import RunToRecord, write_run_mcap, write_run_mcaps
+from mvff.errors import InputError
+from mvff.scenario_io import scenario_to_toml
+
+
+@pytest.fixture(scope="module")
+def batch():
+    return generated_batch()
+
+
+def _run(res, i: int, path) -> RunToRecord:
+    traj = res.trajectory
+    return RunToRecord(path, i, res.cpa.tcpa_min[i], res.cpa.dcpa_nm[i],
+                       [r.to_dict() for r in res.oracle_results[i] if r.applicable and not r.passed],
+                       scenario_to_toml(traj.scenarios[i]), {"run_id": res.run_ids[i]}, list(res.encounters[i]))
+
+
+def _alone(res, run: RunToRecord) -> bytes:
+    path = write_run_mcap(run.path, res.trajectory, run.index, tcpa_min=run.tcpa_min, dcpa_nm=run.dcpa_nm,
+                          oracle_events=run.oracle_events, scenario_toml=run.scenario_toml, metadata=run.metadata,
+                          target_encounters=run.target_encounters)
+    return path.read_bytes()
+
+
+def test_the_batch_has_groups_of_several_runs(batch):
+    """Otherwise the tests below would compare runs encoded alone with runs encoded alone."""
+    traj = batch.trajectory
+    slots = traj.target_present.sum(axis=1)
+    assert max(np.bincount(slots)) >= 2 and len(set(slots.tolist())) >= 2
+    statics = [any(o.kind.value == "static" for o in s.obstacles) for s in traj.scenarios]
+    assert any(statics) and not all(statics)
+
+
+@pytest.mark.parametrize("group_steps_max", [mcap_writer.GROUP_STEPS_MAX, 400, 1])
+def test_one_call_writes_the_files_each_run_gets_alone(batch, tmp_path, monkeypatch, group_steps_max):
+    monkeypatch.setattr(mcap_writer, "GROUP_STEPS_MAX", group_steps_max)
+    order = [5, 0, 3, 6, 1, 4, 2]          # not the batch's order: paths come back in this one
+    runs = [_run(batch, i, tmp_path / f"together-{i}.mcap") for i in order]
+    paths = write_run_mcaps(batch.trajectory, runs)
+    assert paths == [r.path for r in runs]
+    for run in runs:
+        alone = _alone(batch, _run(batch, run.index, tmp_path / f"alone-{run.index}.mcap"))
+        assert run.path.read_bytes() == alone, f"run {run.index}"
+
+
+def test_groups_hold_one_number_of_slots_in_order_and_are_bounded(monkeypatch):
+    monkeypatch.setattr(mcap_writer, "GROUP_STEPS_MAX", 100)
+    groups = mcap_writer._groups([1, 2, 1, 1, 2, 0], [40, 40, 40, 40, 90, 10])
+    assert groups == [[0, 2], [1], [3], [4], [5]]
+    assert mcap_writer._groups([1], [500]) == [[0]]        # a run longer than the bound is a group alone
+
+
+def test_a_bad_run_writes_no_file(batch, tmp_path):
+    runs = [_run(batch, 0, tmp_path / "a.mcap"), _run(batch, 1, tmp_path / "b.mcap")]
+    bad = RunToRecord(tmp_path / "c.mcap", 1, runs[1].tcpa_min[:, :3], runs[1].dcpa_nm)
+    with pytest.raises(InputError, match="tcpa_min"):
+        write_run_mcaps(batch.trajectory, [*runs, bad])
+    assert not any(tmp_path.iterdir())
+
+
+def test_active_of_is_a_row_of_active(batch):
+    traj = batch.trajectory
+    for k in range(traj.n_scenarios):
+        assert np.array_equal(traj.active_of(k), traj.active()[k])
+
+
+def test_runs_without_targets_together(tmp_path):
+    from storage_fakes import fake_cpa, fake_trajectory, without_targets
+
+    traj = without_targets(fake_trajectory(3, n_steps=9))
+    cpa = fake_cpa(traj)
+    runs = [RunToRecord(tmp_path / f"t{i}.mcap", i, cpa["tcpa_min"][i], cpa["dcpa_nm"][i]) for i in range(3)]
+    write_run_mcaps(traj, runs)
+    for run in runs:
+        alone = write_run_mcap(tmp_path / f"a{run.index}.mcap", traj, run.index, tcpa_min=run.tcpa_min,
+                               dcpa_nm=run.dcpa_nm)
+        assert run.path.read_bytes() == alone.read_bytes()
