@@ -10,11 +10,13 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
 - `present`: `write_run_mcap` (every per-step message encoded for all steps and ships at once,
   `pbprog`; the tracks and path in two parts since format 3, the metrics as protobuf since
   format 4), one call a recording;
-- `present, in one call`: the same runs' recordings by one `write_recordings` call, as a
-  campaign's batch and `mvff record` write them (the per-step messages of runs with one number
-  of target slots encoded together); checked byte-identical to `present`'s, file by file.
+- `present, 10 a call`: the same runs' recordings by `write_recordings` calls of 10 runs each,
+  as a campaign writes its default most-severe set (the 10 most severe runs, re-simulated as one
+  batch) and `mvff record` a selection (the per-step messages of runs with one number of target
+  slots encoded together; more runs a call cost less each: a campaign's units with `--mcap all`
+  write a whole batch a call); checked byte-identical to `present`'s, file by file.
 
-The writers alternate run by run (the one-call writer, round by round, before or after the
+The writers alternate run by run (the 10-a-call writer, round by round, before or after the
 others) so the machine's load falls on all of them alike. Before any
 timing counts, every `present` recording is checked to show what its `reference` twin shows at
 every message time (`harness.storage.recording_state.first_difference`: per-step topics byte
@@ -44,7 +46,10 @@ from typing import Any
 __all__ = ["END", "START", "WRITERS", "block", "main", "measure", "render"]
 
 WRITERS = ("today", "reference", "present")
-BATCHED = "present, in one call"     # the same runs' recordings by one write_recordings call
+# The same runs' recordings by write_recordings calls of PER_CALL runs each: a campaign's default
+# most-severe set (`mcap_worst_n`, re-simulated as one batch and written in one call).
+PER_CALL = 10
+BATCHED = f"present, {PER_CALL} a call"
 START = "<!-- recording-cost:start (python -m benchmarks.recording_cost --write docs/recordings.md) -->"
 END = "<!-- recording-cost:end -->"
 
@@ -159,11 +164,11 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
             mcap_writer.writer_options = options
 
     def write_batch(rnd: int) -> list[Path]:
-        """Every run in one call, as a campaign's batch and `mvff record` write them."""
+        """The runs PER_CALL a call, as a campaign writes its most severe set."""
         items = [(tmp / f"batched-{rnd}-{i}.mcap", RecordingInputs.of_batch(result, i),
                   {**rows[i], "passed": result.passed[i]}) for i in range(n)]
         w0, c0 = time.perf_counter(), time.process_time()
-        paths = write_recordings(items)
+        paths = [p for c in range(0, n, PER_CALL) for p in write_recordings(items[c:c + PER_CALL])]
         cpu[BATCHED] += time.process_time() - c0
         wall[BATCHED] += time.perf_counter() - w0
         size[BATCHED] += sum(p.stat().st_size for p in paths)
@@ -215,7 +220,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
             if rnd == 0:
                 for i, path in enumerate(batched):
                     if path.read_bytes() != kept[i].read_bytes():
-                        raise SystemExit(f"run {i}: the recording written in one call differs from the one alone")
+                        raise SystemExit(f"run {i}: the recording written {PER_CALL} a call differs from the one alone")
             for path in batched:
                 path.unlink()
         stages = _stages(result, n, tmp, kept)
@@ -279,8 +284,8 @@ def block(m: dict[str, Any], command: str) -> str:
     verdict = "met" if ratio >= 10 else "**not met**"
     return "\n".join([START, "", stamp(command), "",
                       f"The target, a tenth of the original writer's CPU per recording for the same content: "
-                      f"{verdict} as campaigns and `mvff record` write them (a batch's recordings in one call), "
-                      f"today / present = **{ratio:.2f}x**; written one call a recording, "
+                      f"{verdict} written {PER_CALL} a call, as a campaign writes its most severe runs, "
+                      f"today / present, {PER_CALL} a call = **{ratio:.2f}x**; one recording a call, "
                       f"{cpu['today'] / cpu['present']:.2f}x.", "", *render(m), "", END])
 
 

@@ -1,7 +1,8 @@
 """The cost of a recording in a campaign, then and now: the code issue 23 measured beside this one.
 
 Issue 23 measured "about 0.22 CPU s per recording" with `benchmarks.campaign_stages`: the CPU
-inside the campaign's calls of the MCAP writer, per call. `benchmarks.recording_cost` compares
+inside the campaign's calls of the MCAP writer, per call, then one call a recording (now one
+call a batch, so recordings are counted as the files written). `benchmarks.recording_cost` compares
 writers in one process on one batch, with a reconstruction of that writer as "today"; this
 benchmark runs the code itself. It checks out THEN (default: 032dcf7, main when the issue was
 filed, the last commit before its work) in a temporary git worktree and runs the same

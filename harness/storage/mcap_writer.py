@@ -25,6 +25,11 @@ and speed are over ground already.
 
 Time: log_time = start_time_ns + t_min * 60 s, so the timeline reads as elapsed scenario time.
 
+Several runs of one batch (`write_run_mcaps`): the per-step messages of runs with the same number
+of target slots are encoded together, then each run's file is written alone, with the bytes
+`write_run_mcap` writes for it (own ship's ground velocity is computed per run: a batch's
+currents are built padded to its most breakpoints, which can move a value by an ulp).
+
 Topics (see `topics`): static scene once at t0 (route, CA circle locked to own_ship, static
 obstacles), ships every step, and the tracks and path at a bounded number of update steps, each
 in two parts on two topics (format 3): the part up to the last block boundary, re-sent once per
@@ -49,7 +54,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from harness.atomic_files import atomic_write_via_path
+from harness.atomic_files import atomic_write_via_path, check_destination
 from harness.storage.sdk_log import first_sdk_error
 from harness.trajectory_geometry import own_course_deg, own_velocity_kn
 from mvff.errors import InputError
@@ -249,8 +254,8 @@ def write_run_mcap(
 
 
 # Steps encoded together at most (a group's messages are about 1 KiB a step while they are
-# logged): bounds the memory of a large batch, and is far above the size where the encoders'
-# fixed cost per call stops mattering.
+# logged; each group's arrays are built when it is encoded): bounds the memory of a large
+# batch, and is far above the size where the encoders' fixed cost per call stops mattering.
 GROUP_STEPS_MAX = 20_000
 
 
@@ -259,24 +264,37 @@ def write_run_mcaps(trajectory: Trajectory, runs: Sequence[RunToRecord],
     """Write several runs of one batch, each to its path atomically, exactly as `write_run_mcap`
     writes each alone (the same bytes, tests/harness/storage/test_mcap_batched.py).
 
-    Every run is checked before any file is written. The per-step messages (frame transform,
+    Every run and destination is checked before any file is written (`check_runs`); the files
+    are then written group by group, each atomically. The per-step messages (frame transform,
     ships, fix, metrics) of runs with the same number of target slots are encoded together,
     one `pbprog` program per kind of message for all their steps, since the encoders' fixed
     cost per call, not per step, was about half of a recording's (benchmarks.recording_cost).
     Returns the paths in the order of `runs`. reference: as `write_run_mcap`'s, run by run."""
-    prepared = [_prepare(trajectory, r) for r in runs]
-    steps = _runs_steps(trajectory, prepared, options)
+    prepared = check_runs(trajectory, runs)
     if reference:
-        return [_write_atomically(p.path, lambda tmp, p=p, run=run: _write(tmp, trajectory, p, run, options, None))
-                for p, run in zip(prepared, steps)]
+        return [_write_atomically(p.path, lambda tmp, p=p: _write(tmp, trajectory, p, _steps_of(trajectory, p, options),
+                                                                  options, None))
+                for p in prepared]
     paths: list[Path | None] = [None] * len(prepared)
-    for group in _groups([len(p.slots) for p in prepared], [s.steps.size for s in steps]):
-        encoded = _encode_group(trajectory, [prepared[i] for i in group], [steps[i] for i in group], options)
-        for i, messages in zip(group, encoded):
-            p, run = prepared[i], steps[i]
+    n_steps = [int(np.count_nonzero(trajectory.active_of(p.k))) for p in prepared]
+    for group in _groups([len(p.slots) for p in prepared], n_steps):
+        steps = [_steps_of(trajectory, prepared[i], options) for i in group]
+        encoded = _encode_group(trajectory, [prepared[i] for i in group], steps, options)
+        for i, run, messages in zip(group, steps, encoded):
+            p = prepared[i]
             paths[i] = _write_atomically(
                 p.path, lambda tmp, p=p, run=run, messages=messages: _write(tmp, trajectory, p, run, options, messages))
     return paths
+
+
+def check_runs(trajectory: Trajectory, runs: Sequence[RunToRecord]) -> list[_Prepared]:
+    """Check every run against its trajectory, and its destination (InputError naming it);
+    returns them in the writer's form. `write_run_mcaps` calls it before writing anything, and
+    so can a caller about to write several batches."""
+    prepared = [_prepare(trajectory, r) for r in runs]
+    for p in prepared:
+        check_destination(p.path)
+    return prepared
 
 
 def _prepare(trajectory: Trajectory, run: RunToRecord) -> _Prepared:
@@ -444,20 +462,12 @@ class _RunSteps:
     update_at: set[int]
 
 
-def _runs_steps(traj: Trajectory, runs: Sequence[_Prepared], o: McapOptions) -> list[_RunSteps]:
-    """Each run's `_RunSteps`; own ship's ground velocity and course of all of them at once."""
-    own = traj.select([p.k for p in runs])   # these runs alone, not the whole batch
-    vn, ve = own_velocity_kn(own)
-    cog = own_course_deg(own)
-    return [_run_steps(traj, p.k, p.cpa, p.slots, p.encounters, o, (vn[i], ve[i], cog[i]))
-            for i, p in enumerate(runs)]
+def _steps_of(traj: Trajectory, p: _Prepared, o: McapOptions) -> _RunSteps:
+    return _run_steps(traj, p.k, p.cpa, p.slots, p.encounters, o)
 
 
 def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: list[int],
-               encounters: list[str | None], o: McapOptions,
-               ground: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> _RunSteps:
-    """ground: run k's own ship velocity north and east over ground and course over ground, (T,)
-    each (`own_velocity_kn`, `own_course_deg`); None computes them."""
+               encounters: list[str | None], o: McapOptions) -> _RunSteps:
     sc = traj.scenarios[k]
     steps = np.flatnonzero(traj.active_of(k))
     t_min = traj.t_min[steps]
@@ -465,11 +475,11 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
     own_x = traj.own_east_nm[k, steps] * METRES_PER_NM
     own_y = traj.own_north_nm[k, steps] * METRES_PER_NM
     heading = traj.own_heading_deg[k, steps]
-    if ground is None:
-        own = traj.select([k])
-        (vn,), (ve,) = own_velocity_kn(own)
-        ground = (vn, ve, own_course_deg(own)[0])
-    vn, ve, cog = ground
+    # Own ship's ground velocity from this run alone: the drift of several runs' currents and
+    # winds is built padded to the most breakpoints among them, which can move a value by an ulp.
+    own = traj.select([k])
+    (vn,), (ve,) = own_velocity_kn(own)
+    (cog,) = own_course_deg(own)
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
     slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
@@ -565,11 +575,11 @@ def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequenc
 
 
 # ----------------------------------------------------------------------------- encoded messages
-# Every per-step message of a run is encoded for all steps at once, to the bytes the
-# foxglove-sdk's typed channels write for the same message objects (the reference,
-# harness.storage.mcap_reference): each message's fields are listed once as a `pbprog.Program`
-# and one compiled loop writes every row; the constant parts of a message are encoded once by
-# the SDK. Values (positions, quaternions, lengths) are computed by numpy here, as before.
+# Every per-step message of a group of runs (`_Group`) is encoded for all their steps at once,
+# to the bytes the foxglove-sdk's typed channels write for the same message objects (the
+# reference, harness.storage.mcap_reference): each message's fields are listed once as a
+# `pbprog.Program` and one compiled loop writes every row; the constant parts of a message are
+# encoded once by the SDK. Values (positions, quaternions, lengths) are computed by numpy here.
 
 _DEG = math.pi / 180.0      # math.radians' factor: the same doubles as the reference's quaternions
 

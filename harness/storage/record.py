@@ -72,13 +72,13 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
     from. The runs of one trajectory batch are written by one `write_run_mcaps` call (their
     per-step messages encoded together, the same bytes as one by one). reference: written by the
     reference writer (`write_run_mcap`'s), for the benchmarks that compare the two."""
-    from harness.storage.mcap_writer import RunToRecord, write_run_mcaps
+    from harness.storage.mcap_writer import RunToRecord, check_runs, write_run_mcaps
     from mvff.scenario_io import scenario_to_toml
 
     by_batch: dict[int, list[int]] = {}
     for i, (_, run, _) in enumerate(items):
         by_batch.setdefault(id(run.trajectory), []).append(i)
-    paths: list[Path | None] = [None] * len(items)
+    batches = []
     for positions in by_batch.values():
         todo = []
         for i in positions:
@@ -92,7 +92,12 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
                                     oracle_events=[r for r in results if not r.get("passed")],
                                     scenario_toml=scenario_to_toml(sc), metadata=metadata,
                                     target_encounters=list(run.encounters)))
-        for i, path in zip(positions, write_run_mcaps(items[positions[0]][1].trajectory, todo, reference=reference)):
+        trajectory = items[positions[0]][1].trajectory
+        check_runs(trajectory, todo)          # every batch's, before any file is written
+        batches.append((positions, trajectory, todo))
+    paths: list[Path | None] = [None] * len(items)
+    for positions, trajectory, todo in batches:
+        for i, path in zip(positions, write_run_mcaps(trajectory, todo, reference=reference)):
             paths[i] = path
     return paths
 

@@ -10,7 +10,7 @@ from harness.experiments.readme_block import STAMP_PATTERN
 def test_recording_cost_compares_the_same_content_and_writes_its_block(tmp_path):
     m = recording_cost.measure(count=3, rounds=1, seed=21)
     assert m["same_content"] + m["long_runs"] == m["runs"] == 3
-    # The one-call writer is timed beside the others (its files were checked identical to present's).
+    # The 10-a-call writer is timed beside the others (its files were checked identical to present's).
     assert set(m["cpu_ms"]) == {*recording_cost.WRITERS, recording_cost.BATCHED}
     assert all(v > 0 for v in m["cpu_ms"].values())
     ref, new = m["topics"]["reference"], m["topics"]["present"]
@@ -18,7 +18,7 @@ def test_recording_cost_compares_the_same_content_and_writes_its_block(tmp_path)
     page = tmp_path / "p.md"
     page.write_text(f"before\n{recording_cost.START}\nold\n{recording_cost.END}\nafter\n")
     text = recording_cost.block(m, "python -m benchmarks.recording_cost --count 3 --write p.md")
-    assert STAMP_PATTERN.search(text) and "today / present" in text and "in one call" in text
+    assert STAMP_PATTERN.search(text) and "today / present" in text and "10 a call" in text
 
 
 def test_recording_budget_counts_collisions_and_records_a_sample(tmp_path):

@@ -86,3 +86,74 @@ def test_runs_without_targets_together(tmp_path):
         alone = write_run_mcap(tmp_path / f"a{run.index}.mcap", traj, run.index, tcpa_min=run.tcpa_min,
                                dcpa_nm=run.dcpa_nm)
         assert run.path.read_bytes() == alone.read_bytes()
+
+
+def test_runs_with_currents_of_different_breakpoints(tmp_path):
+    """A batch's currents are built padded to the most breakpoints among its runs, which moves
+    some of a run's drift by an ulp (157 of its steps here, measured when this test was written):
+    each run's ground velocity must come from that run alone."""
+    from harness.pipeline import HarnessContext, evaluate_batch
+    from mvff.scenario_io import load_scenario, scenario_from_dict
+
+    base = load_scenario("scenarios/environment/cross-current.toml").model_dump(mode="json")
+
+    def with_current(i, breakpoints):
+        data = {**base, "id": f"env-{i}"}
+        data["environment"] = {"current": {"breakpoints": breakpoints}}
+        return scenario_from_dict(data)
+
+    res = evaluate_batch([
+        with_current(1, [{"t_min": 0.0, "set_deg": 73.0, "drift_kn": 1.7},
+                         {"t_min": 17.3, "set_deg": 101.0, "drift_kn": 0.3}]),
+        with_current(2, [{"t_min": 0.0, "set_deg": 90.0, "drift_kn": 2.0}, {"t_min": 20.0, "set_deg": 90.0, "drift_kn": 2.0},
+                         {"t_min": 30.0, "set_deg": 45.0, "drift_kn": 0.9}]),
+    ], HarnessContext.default())
+    runs = [_run(res, i, tmp_path / f"together-{i}.mcap") for i in range(2)]
+    write_run_mcaps(res.trajectory, runs)
+    for run in runs:
+        assert run.path.read_bytes() == _alone(res, _run(res, run.index, tmp_path / f"alone-{run.index}.mcap"))
+
+
+def test_runs_of_different_lengths_and_the_reference_writer(batch, tmp_path):
+    """The generated runs end at different steps (goal reached); the reference writer (format 2)
+    writes each run of a call as it writes it alone."""
+    traj = batch.trajectory
+    assert len(set(traj.active().sum(axis=1).tolist())) > 1
+    runs = [_run(batch, i, tmp_path / f"ref-together-{i}.mcap") for i in (2, 0, 4)]
+    write_run_mcaps(traj, runs, reference=True)
+    for run in runs:
+        alone = write_run_mcap(tmp_path / f"ref-alone-{run.index}.mcap", traj, run.index, tcpa_min=run.tcpa_min,
+                               dcpa_nm=run.dcpa_nm, oracle_events=run.oracle_events, scenario_toml=run.scenario_toml,
+                               metadata=run.metadata, target_encounters=run.target_encounters, reference=True)
+        assert run.path.read_bytes() == alone.read_bytes()
+
+
+def test_a_bad_destination_writes_no_file(batch, tmp_path):
+    (tmp_path / "taken").mkdir()
+    runs = [_run(batch, 0, tmp_path / "a.mcap"), _run(batch, 1, tmp_path / "taken")]
+    with pytest.raises(InputError, match="regular file"):
+        write_run_mcaps(batch.trajectory, runs)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]
+
+
+def test_write_recordings_of_two_batches_in_the_given_order(batch, tmp_path):
+    """Items of two trajectories, interleaved: every item is checked before any file is
+    written, and the paths come back in the items' order."""
+    from harness.storage.record import RecordingInputs, write_recordings
+
+    other = generated_batch()              # the same runs, another trajectory object
+    rows, other_rows = batch.run_rows(), other.run_rows()
+
+    def item(res, rows_of, i, name):
+        return (tmp_path / name, RecordingInputs.of_batch(res, i),
+                {"run_id": res.run_ids[i], "rule_base": "r", "rule_base_hash": "h", "code_version": "c",
+                 "passed": res.passed[i], "oracles": rows_of[i]["oracles"]})
+
+    items = [item(batch, rows, 0, "a.mcap"), item(other, other_rows, 1, "b.mcap"), item(batch, rows, 2, "c.mcap")]
+    bad = [*items, item(other, other_rows, 3, "taken")]
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(InputError):
+        write_recordings(bad)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]
+    assert write_recordings(items) == [tmp_path / "a.mcap", tmp_path / "b.mcap", tmp_path / "c.mcap"]
+    assert (tmp_path / "a.mcap").read_bytes() != (tmp_path / "c.mcap").read_bytes()
