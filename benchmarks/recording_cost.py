@@ -16,6 +16,7 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
   slots encoded together; more runs a call cost less each: a campaign's units with `--mcap all`
   write a whole batch a call); checked byte-identical to `present`'s, file by file.
 
+Each writer first records one run untimed (a fresh checkout compiles numba's caches then).
 The writers alternate run by run (the 10-a-call writer, round by round, before or after the
 others) so the machine's load falls on all of them alike. Before any
 timing counts, every `present` recording is checked to show what its `reference` twin shows at
@@ -115,7 +116,7 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         c3 = time.process_time()
         mw._metrics_messages(traj, group, modes)
         c4 = time.process_time()
-        mw._pb_tracks(s, run, sorted(run.update_at), o)
+        mw._group_tracks(s, group, o)
         c5 = time.process_time()
         messages = _messages(paths[i])
         c6 = time.process_time()
@@ -180,6 +181,10 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         kept: list[Path] = []
+        # Untimed first: a fresh checkout compiles the present writer's numba loop into its cache
+        # on its first recording, a one-off per checkout, not a cost of each recording.
+        for writer in WRITERS:
+            write(tmp / f"warm-{writer}.mcap", 0, writer)
         for rnd in range(rounds):
             batched = write_batch(rnd) if rnd % 2 else []
             for i in range(n):

@@ -551,17 +551,19 @@ def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
 
 @dataclass(frozen=True)
 class _Encoded:
-    """One run's per-step messages, encoded: a list of bytes per topic, one item a step."""
+    """One run's messages, encoded: per-step topics a list of bytes each, one item a step; the
+    tracks and path at its update steps."""
 
     tf: list[bytes]
     ships: list[bytes]
     fix: list[bytes]
     metrics: list[bytes]
+    tracks: _Tracks
 
 
 def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequence[_RunSteps],
                   o: McapOptions) -> list[_Encoded]:
-    """The per-step messages of runs with one number of target slots, encoded together."""
+    """The messages of runs with one number of target slots, encoded together."""
     m = _fg()[2]
     s = _Scene(m, o)
     g = _group(runs, [p.k for p in prepared])
@@ -571,7 +573,8 @@ def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequenc
     topics = (_tf_messages(m, g), _ship_messages(s, g, own_labels, target_labels), _fix_messages(g),
               _metrics_messages(traj, g, modes))
     per_run = [g.split(rows.tolist()) for rows in topics]
-    return [_Encoded(*(topic[r] for topic in per_run)) for r in range(len(runs))]
+    tracks = _group_tracks(s, g, o)
+    return [_Encoded(*(topic[r] for topic in per_run), tracks[r]) for r in range(len(runs))]
 
 
 # ----------------------------------------------------------------------------- encoded messages
@@ -830,82 +833,131 @@ def _recent_from(b: np.ndarray, j: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class _Tracks:
     """The tracks and path of a run's update steps (indices into its active steps): the parts up
-    to the boundary at the boundary updates, the recent parts at every update."""
+    to the boundary at the boundary updates, the recent parts at every update; encoded."""
 
     updates: np.ndarray
     boundary: np.ndarray        # bool per update
-    upto: pb.Rows               # one SceneUpdate per boundary update
-    recent: pb.Rows             # one SceneUpdate per update
-    path_upto: pb.Rows
-    path_recent: pb.Rows
+    upto: list[bytes]           # one SceneUpdate per boundary update
+    recent: list[bytes]         # one SceneUpdate per update
+    path_upto: list[bytes]
+    path_recent: list[bytes]
 
 
-def _pb_tracks(s: _Scene, run: _RunSteps, updates: list[int], o: McapOptions) -> _Tracks:
-    """The tracks and path at the update steps. A boundary is the last grid step at or before
-    each B-th update."""
+def _rows_between(rows: pb.Rows, a: int, b: int) -> pb.Rows:
+    """Rows a..b-1 of a row set."""
+    off = rows.offsets
+    return pb.Rows(rows.data[off[a]:off[b]], off[a:b + 1] - off[a])
+
+
+@dataclass(frozen=True)
+class _TrackPlan:
+    """A run's update steps, their boundaries (the last grid step at or before each B-th
+    update) and its lines and poses on its stride grid: what its tracks and path send."""
+
+    j: np.ndarray
+    b: np.ndarray
+    recent_from: np.ndarray
+    boundary: np.ndarray
+    lines: _Polyline
+    poses: _Polyline
+    ns: np.ndarray              # the log time of each update
+
+
+def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
+    """The tracks and path of every run of a group at its update steps, each kind of message
+    (tracks and path, up to the boundary and recent) encoded for all the runs at once."""
     m = s.m
-    j = np.asarray(updates, dtype=np.int64)
     line_head = m.LinePrimitive(pose=s.pose(0.0, 0.0), thickness=2.0, scale_invariant=True).encode()
-    tracks = [("track/own_ship", run.own_x, run.own_y, OWN_RGBA)]
-    tracks += [(f"track/{tid}", run.tx[i], run.ty[i], TARGET_RGBA)
-               for i, tid in enumerate(run.ids) if not run.is_static[i]]
-    stride = track_stride(run.steps.size, o.track_points_max)
-    block = track_blocks(j.size)
-    b = _track_boundaries(j, stride, block)
-    recent_from = _recent_from(b, j)
-    boundary = np.arange(j.size) % block == 0
+    # Each run's lines: own ship's track, then each moving target's.
+    lines_of = [[("track/own_ship", run.own_x, run.own_y, OWN_RGBA)]
+                + [(f"track/{tid}", run.tx[i], run.ty[i], TARGET_RGBA)
+                   for i, tid in enumerate(run.ids) if not run.is_static[i]] for run in g.runs]
+    flat = [line for lines in lines_of for line in lines]
+    p = Program(sum(line[1].size for line in flat))
+    with p.message(5):
+        p.double(1, np.concatenate([line[1] for line in flat]))
+        p.double(2, np.concatenate([line[2] for line in flat]))
+    points = p.run()
+    p = Program(g.n)
+    with p.message(3):
+        _p_pose(p, g.own_x, g.own_y, g.heading)
+    poses = p.run()
+    heads = [m.SceneEntity(frame_id=WORLD_FRAME, id=line[0]).encode() for line in flat]
+    colors = [_pb_field(6, s.color(line[3])) for line in flat]
+    first_line = np.cumsum([0] + [len(lines) for lines in lines_of]).tolist()
+    point_end = np.cumsum([0] + [line[1].size for line in flat]).tolist()
 
-    def points(x, y) -> pb.Rows:
-        p = Program(x.size)
-        with p.message(5):
-            p.double(1, x)
-            p.double(2, y)
-        return p.run()
+    plans = []
+    for r, run in enumerate(g.runs):
+        j = np.asarray(sorted(run.update_at), dtype=np.int64)
+        stride = track_stride(run.steps.size, o.track_points_max)
+        block = track_blocks(j.size)
+        b = _track_boundaries(j, stride, block)
+        lines = _Polyline([_rows_between(points, point_end[i], point_end[i + 1])
+                           for i in range(first_line[r], first_line[r + 1])], stride)
+        plans.append(_TrackPlan(j, b, _recent_from(b, j), np.arange(j.size) % block == 0, lines,
+                                _Polyline([_rows_between(poses, g.bounds[r], g.bounds[r + 1])], stride), run.ns[j]))
+    line_base = np.cumsum([0] + [len(plan.lines.blob) for plan in plans]).tolist()
+    pose_base = np.cumsum([0] + [len(plan.poses.blob) for plan in plans]).tolist()
+    line_blob = b"".join(plan.lines.blob for plan in plans)
+    pose_blob = b"".join(plan.poses.blob for plan in plans)
 
-    lines = _Polyline([points(x, y) for _, x, y, _ in tracks], stride)
-    n_lines = len(tracks)
-    heads = [m.SceneEntity(frame_id=WORLD_FRAME, id=entity_id).encode() for entity_id, _, _, _ in tracks]
-    colors = [_pb_field(6, s.color(rgba)) for _, _, _, rgba in tracks]
+    def updates(plan: _TrackPlan, upto: bool) -> np.ndarray:
+        return np.flatnonzero(plan.boundary) if upto else np.arange(plan.j.size)
 
-    def scenes(at: np.ndarray, spans: list[tuple[np.ndarray, ...]]) -> pb.Rows:
-        """One SceneUpdate per update in `at`: an entity per line, its points the spans given
-        (per line, arrays over `at`)."""
-        rows = at.size * n_lines
-        line = np.tile(np.arange(n_lines), at.size)
-        cut = [np.stack([sp[c] for sp in spans], axis=1).reshape(-1) for c in range(len(spans[0]))]
-        p = Program(rows)
+    def scenes(upto: bool) -> list[list[bytes]]:
+        """One SceneUpdate per update (boundary updates only when `upto`) of every run: an
+        entity per line, its points the part up to the boundary or the recent part."""
+        ts, key, cuts, counts = [], [], [], []
+        for r, plan in enumerate(plans):
+            at, n_lines = updates(plan, upto), first_line[r + 1] - first_line[r]
+            spans = [plan.lines.upto(i, plan.b[at]) if upto else plan.lines.since(i, plan.recent_from, plan.j)
+                     for i in range(n_lines)]
+            cuts.append([np.stack([sp[c] for sp in spans], axis=1).reshape(-1) + line_base[r]
+                         for c in range(len(spans[0]))])
+            ts.append(np.repeat(plan.ns[at], n_lines))
+            key.append(first_line[r] + np.tile(np.arange(n_lines), at.size))
+            counts.append(np.full(at.size, n_lines))
+        key_all = np.concatenate(key)
+        cut = [np.concatenate([c[i] for c in cuts]) for i in range(len(cuts[0]))]
+        p = Program(key_all.size)
         with p.message(2):
             with p.message(1):
-                _p_ts(p, np.repeat(run.ns[j[at]], n_lines))
-            p.const_by(heads, line)
+                _p_ts(p, np.concatenate(ts))
+            p.const_by(heads, key_all)
             with p.message(11):
                 p.const(line_head)
                 for c in range(0, len(cut), 2):
-                    p.span(lines.blob, cut[c], cut[c + 1])
-                p.const_by(colors, line)
-        return pb.group(p.run(), np.full(at.size, n_lines))
+                    p.span(line_blob, cut[c], cut[c + 1])
+                p.const_by(colors, key_all)
+        return _split_rows(pb.group(p.run(), np.concatenate(counts)).tolist(), [c.size for c in counts])
 
-    at_boundary = np.flatnonzero(boundary)
-    every = np.arange(j.size)
-    upto = scenes(at_boundary, [lines.upto(i, b[at_boundary]) for i in range(n_lines)])
-    recent = scenes(every, [lines.since(i, recent_from, j) for i in range(n_lines)])
-
-    p_poses = Program(run.steps.size)
-    with p_poses.message(3):
-        _p_pose(p_poses, run.own_x, run.own_y, run.heading)
-    poses = _Polyline([p_poses.run()], stride)
-
-    def paths(at: np.ndarray, spans: tuple[np.ndarray, ...]) -> pb.Rows:
-        p = Program(at.size)
+    def paths(upto: bool) -> list[list[bytes]]:
+        """Own ship's path as PosesInFrame per update (boundary updates only when `upto`)."""
+        ts, cuts = [], []
+        for r, plan in enumerate(plans):
+            at = updates(plan, upto)
+            spans = plan.poses.upto(0, plan.b[at]) if upto else plan.poses.since(0, plan.recent_from, plan.j)
+            cuts.append([np.broadcast_to(c, at.shape) + pose_base[r] for c in spans])
+            ts.append(plan.ns[at])
+        p = Program(sum(t.size for t in ts))
         with p.message(1):
-            _p_ts(p, run.ns[j[at]])
+            _p_ts(p, np.concatenate(ts))
         p.const(_ld(2, WORLD_FRAME.encode()))
-        for c in range(0, len(spans), 2):
-            p.span(poses.blob, spans[c], spans[c + 1])
-        return p.run()
+        cut = [np.concatenate([c[i] for c in cuts]) for i in range(len(cuts[0]))]
+        for c in range(0, len(cut), 2):
+            p.span(pose_blob, cut[c], cut[c + 1])
+        return _split_rows(p.run().tolist(), [t.size for t in ts])
 
-    return _Tracks(j, boundary, upto, recent, paths(at_boundary, poses.upto(0, b[at_boundary])),
-                   paths(every, poses.since(0, recent_from, j)))
+    upto, recent, path_upto, path_recent = scenes(True), scenes(False), paths(True), paths(False)
+    return [_Tracks(plan.j, plan.boundary, upto[r], recent[r], path_upto[r], path_recent[r])
+            for r, plan in enumerate(plans)]
+
+
+def _split_rows(rows: list, sizes: Sequence[int]) -> list[list]:
+    """A list cut into consecutive parts of the given sizes."""
+    ends = np.cumsum([0, *sizes]).tolist()
+    return [rows[ends[i]:ends[i + 1]] for i in range(len(sizes))]
 
 
 def _event_log(ev: Mapping[str, Any], s: _Scene, run: _RunSteps, start_time_ns: int) -> tuple[Any, int]:
@@ -932,9 +984,9 @@ def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, sta
 
 def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, encoded: _Encoded,
                  events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of a run, encoded for all steps at once (`encoded`, and its tracks and path
-    here), logged in the reference's order: the static scene, then per step the events due, the
-    frame transform, ships, fix, metrics and, at an update step, the tracks and path."""
+    """Every message of a run, encoded for all steps at once (`encoded`), logged in the
+    reference's order: the static scene, then per step the events due, the frame transform,
+    ships, fix, metrics and, at an update step, the tracks and path."""
     m = s.m
     raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
         topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
@@ -947,9 +999,8 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
         name=METRICS_SCHEMA_NAME, encoding="protobuf", data=metrics_pb.schema_bytes(tuple(traj.diagnostics))),
         message_encoding="protobuf", context=ctx)
     tf, ships, fix, metrics = encoded.tf, encoded.ships, encoded.fix, encoded.metrics
-    tracks = _pb_tracks(s, run, sorted(run.update_at), o)
-    upto, recent = tracks.upto.tolist(), tracks.recent.tolist()
-    path_upto, path_recent = tracks.path_upto.tolist(), tracks.path_recent.tolist()
+    tracks = encoded.tracks
+    upto, recent, path_upto, path_recent = tracks.upto, tracks.recent, tracks.path_upto, tracks.path_recent
     boundary = tracks.boundary.tolist()
     boundary_index = (np.cumsum(tracks.boundary) - 1).tolist()
     update_of = {j: u for u, j in enumerate(tracks.updates.tolist())}
