@@ -43,10 +43,13 @@ message time from either format; tests/harness/storage/test_recording_state.py c
 
 from __future__ import annotations
 
+import collections
 import errno
 import functools
+import itertools
 import json
 import math
+import operator
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
@@ -998,12 +1001,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=foxglove.Schema(
         name=METRICS_SCHEMA_NAME, encoding="protobuf", data=metrics_pb.schema_bytes(tuple(traj.diagnostics))),
         message_encoding="protobuf", context=ctx)
-    tf, ships, fix, metrics = encoded.tf, encoded.ships, encoded.fix, encoded.metrics
-    tracks = encoded.tracks
-    upto, recent, path_upto, path_recent = tracks.upto, tracks.recent, tracks.path_upto, tracks.path_recent
-    boundary = tracks.boundary.tolist()
-    boundary_index = (np.cumsum(tracks.boundary) - 1).tolist()
-    update_of = {j: u for u, j in enumerate(tracks.updates.tolist())}
+    tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
     # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
@@ -1012,25 +1010,26 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     tf_log, ships_log, fix_log, log_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log, log_ch.base.log
     metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
     recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
-    e = 0
-    for j, t_ns in enumerate(run.ns.tolist()):
-        while e < len(pending) and pending[e][2] == j:
-            log_log(pending[e][0], pending[e][1], None)
-            e += 1
-        tf_log(tf[j], t_ns, None)
-        ships_log(ships[j], t_ns, None)
-        fix_log(fix[j], t_ns, None)
-        metrics_log(metrics[j], t_ns, None)
-        u = update_of.get(j)
-        if u is not None:
-            if boundary[u]:
-                tracks_log(upto[boundary_index[u]], t_ns, None)
-            recent_log(recent[u], t_ns, None)
-            if boundary[u]:
-                path_log(path_upto[boundary_index[u]], t_ns, None)
-            path_recent_log(path_recent[u], t_ns, None)
-    for message, t_ns, _ in pending[e:]:
-        log_log(message, t_ns, None)
+    # The reference's order as one sort: a message of step j has the key 9 j + its place in the
+    # step (the events due before the step 0, tf 1, ships 2, fix 3, metrics 4, tracks 5, recent
+    # tracks 6, path 7, recent path 8; an event due after the last step, 9 n); ties keep their
+    # order. Then one loop of native calls, with no Python code per message.
+    n, updates = len(tf), tracks.updates
+    at_boundary = updates[tracks.boundary]
+    ns = run.ns.tolist()
+    kinds = [  # (log, messages, their steps)
+        (log_log, [m for m, _, _ in pending], [before for _, _, before in pending]),
+        (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)), (metrics_log, metrics, range(n)),
+        (tracks_log, tracks.upto, at_boundary.tolist()), (recent_log, tracks.recent, updates.tolist()),
+        (path_log, tracks.path_upto, at_boundary.tolist()), (path_recent_log, tracks.path_recent, updates.tolist()),
+    ]
+    keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place for place, (_, _, steps) in enumerate(kinds)])
+    order = np.argsort(keys, kind="stable").tolist()
+    logs = [log for log, messages, _ in kinds for _ in messages]
+    messages = [m for _, kind_messages, _ in kinds for m in kind_messages]
+    times = [t for _, t, _ in pending] + [ns[j] for _, _, steps in kinds[1:] for j in steps]
+    collections.deque(map(operator.call, [logs[i] for i in order], [messages[i] for i in order],
+                          [times[i] for i in order], itertools.repeat(None)), maxlen=0)
 
 
 def _schema(foxglove, message_type):
