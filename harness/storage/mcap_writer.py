@@ -25,8 +25,9 @@ and speed are over ground already.
 
 Time: log_time = start_time_ns + t_min * 60 s, so the timeline reads as elapsed scenario time.
 
-Several runs of one batch (`write_run_mcaps`): the per-step messages of runs with the same number
-of target slots are encoded together, then each run's file is written alone, with the bytes
+Several runs of one batch (`write_run_mcaps`): the messages (per step, and the tracks and path)
+of runs with the same number of target slots are encoded together, then each run's file is
+written alone, with the bytes
 `write_run_mcap` writes for it (own ship's ground velocity is computed per run: a batch's
 currents are built padded to its most breakpoints, which can move a value by an ulp).
 
@@ -256,7 +257,7 @@ def write_run_mcap(
     return write_run_mcaps(trajectory, [run], options, reference=reference)[0]
 
 
-# Steps encoded together at most (a group's messages are about 1 KiB a step while they are
+# Steps encoded together at most (a group's messages are about 2 KiB a step while they are
 # logged; each group's arrays are built when it is encoded): bounds the memory of a large
 # batch, and is far above the size where the encoders' fixed cost per call stops mattering.
 GROUP_STEPS_MAX = 20_000
@@ -268,9 +269,9 @@ def write_run_mcaps(trajectory: Trajectory, runs: Sequence[RunToRecord],
     writes each alone (the same bytes, tests/harness/storage/test_mcap_batched.py).
 
     Every run and destination is checked before any file is written (`check_runs`); the files
-    are then written group by group, each atomically. The per-step messages (frame transform,
-    ships, fix, metrics) of runs with the same number of target slots are encoded together,
-    one `pbprog` program per kind of message for all their steps, since the encoders' fixed
+    are then written group by group, each atomically. The messages (frame transform, ships,
+    fix, metrics; tracks and path) of runs with the same number of target slots are encoded
+    together, one `pbprog` program per kind of message for all their steps, since the encoders' fixed
     cost per call, not per step, was about half of a recording's (benchmarks.recording_cost).
     Returns the paths in the order of `runs`. reference: as `write_run_mcap`'s, run by run."""
     prepared = check_runs(trajectory, runs)
@@ -941,7 +942,7 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
         for r, plan in enumerate(plans):
             at = updates(plan, upto)
             spans = plan.poses.upto(0, plan.b[at]) if upto else plan.poses.since(0, plan.recent_from, plan.j)
-            cuts.append([np.broadcast_to(c, at.shape) + pose_base[r] for c in spans])
+            cuts.append([c + pose_base[r] for c in spans])
             ts.append(plan.ns[at])
         p = Program(sum(t.size for t in ts))
         with p.message(1):
@@ -1004,13 +1005,13 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
-    # The channels' native log (the Python wrapper's type dispatch cost about 1 us of the ~5 us
-    # of each of a run's ~2,300 messages; they are bytes already). Same arguments: message, log
-    # time, no sink filter.
+    # The channels' native log (the Python wrapper's type dispatch cost about 1 us a message;
+    # they are bytes already). Same arguments: message, log time, no sink filter.
     tf_log, ships_log, fix_log, log_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log, log_ch.base.log
     metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
     recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
-    # The reference's order as one sort: a message of step j has the key 9 j + its place in the
+    # Format 3's order (the reference's, the recent parts after the boundary parts of their
+    # kind) as one sort: a message of step j has the key 9 j + its place in the
     # step (the events due before the step 0, tf 1, ships 2, fix 3, metrics 4, tracks 5, recent
     # tracks 6, path 7, recent path 8; an event due after the last step, 9 n); ties keep their
     # order. Then one loop of native calls, with no Python code per message.
@@ -1018,15 +1019,19 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     at_boundary = updates[tracks.boundary]
     ns = run.ns.tolist()
     kinds = [  # (log, messages, their steps)
-        (log_log, [m for m, _, _ in pending], [before for _, _, before in pending]),
+        (log_log, [data for data, _, _ in pending], [before for _, _, before in pending]),
         (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)), (metrics_log, metrics, range(n)),
         (tracks_log, tracks.upto, at_boundary.tolist()), (recent_log, tracks.recent, updates.tolist()),
         (path_log, tracks.path_upto, at_boundary.tolist()), (path_recent_log, tracks.path_recent, updates.tolist()),
     ]
-    keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place for place, (_, _, steps) in enumerate(kinds)])
+    for _, kind_messages, steps in kinds:
+        if len(kind_messages) != len(steps):      # the lists below would pair the wrong times
+            raise ValueError(f"{len(kind_messages)} messages for {len(steps)} steps")
+    keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place
+                           for place, (_, _, steps) in enumerate(kinds)])
     order = np.argsort(keys, kind="stable").tolist()
     logs = [log for log, messages, _ in kinds for _ in messages]
-    messages = [m for _, kind_messages, _ in kinds for m in kind_messages]
+    messages = [data for _, kind_messages, _ in kinds for data in kind_messages]
     times = [t for _, t, _ in pending] + [ns[j] for _, _, steps in kinds[1:] for j in steps]
     collections.deque(map(operator.call, [logs[i] for i in order], [messages[i] for i in order],
                           [times[i] for i in order], itertools.repeat(None)), maxlen=0)

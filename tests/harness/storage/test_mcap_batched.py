@@ -1,6 +1,6 @@
-"""Recordings of a batch written in one call (`write_run_mcaps`: the per-step messages of runs
-with one number of target slots encoded together) are the files `write_run_mcap` writes for
-each run alone, byte for byte, whatever the grouping."""
+"""Recordings of a batch written in one call (`write_run_mcaps`: the messages of runs with one
+number of target slots encoded together, per step and the tracks and path) are the files
+`write_run_mcap` writes for each run alone, byte for byte, whatever the grouping."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from recording_runs import generated_batch
 
 from harness.storage import mcap_writer
-from harness.storage.mcap_writer import RunToRecord, write_run_mcap, write_run_mcaps
+from harness.storage.mcap_writer import McapOptions, RunToRecord, write_run_mcap, write_run_mcaps
 from mvff.errors import InputError
 from mvff.scenario_io import scenario_to_toml
 
@@ -26,10 +26,10 @@ def _run(res, i: int, path) -> RunToRecord:
                        scenario_to_toml(traj.scenarios[i]), {"run_id": res.run_ids[i]}, list(res.encounters[i]))
 
 
-def _alone(res, run: RunToRecord) -> bytes:
+def _alone(res, run: RunToRecord, options: McapOptions = McapOptions()) -> bytes:
     path = write_run_mcap(run.path, res.trajectory, run.index, tcpa_min=run.tcpa_min, dcpa_nm=run.dcpa_nm,
                           oracle_events=run.oracle_events, scenario_toml=run.scenario_toml, metadata=run.metadata,
-                          target_encounters=run.target_encounters)
+                          target_encounters=run.target_encounters, options=options)
     return path.read_bytes()
 
 
@@ -157,3 +157,19 @@ def test_write_recordings_of_two_batches_in_the_given_order(batch, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]
     assert write_recordings(items) == [tmp_path / "a.mcap", tmp_path / "b.mcap", tmp_path / "c.mcap"]
     assert (tmp_path / "a.mcap").read_bytes() != (tmp_path / "c.mcap").read_bytes()
+
+
+def test_strided_tracks_together(batch, tmp_path):
+    """Runs longer than `track_points_max` steps keep every s-th step as a track point, each run
+    its own s: with 7 points and 17 updates at most, every run of the batch is strided (its own
+    stride), with static and moving targets among them."""
+    traj = batch.trajectory
+    options = McapOptions(track_points_max=7, track_updates_max=17)
+    lengths = traj.active().sum(axis=1)
+    strides = {mcap_writer.track_stride(int(n), 7) for n in lengths}
+    assert len(strides) > 1 and min(strides) > 1
+    runs = [_run(batch, i, tmp_path / f"together-{i}.mcap") for i in range(traj.n_scenarios)]
+    write_run_mcaps(traj, runs, options)
+    for run in runs:
+        alone = _alone(batch, _run(batch, run.index, tmp_path / f"alone-{run.index}.mcap"), options)
+        assert run.path.read_bytes() == alone, f"run {run.index}"
