@@ -12,19 +12,37 @@ topic but the tracks, path and metrics, the same decoded dict on the metrics
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from harness.storage.mcap_writer import (
     OWN_RGBA, STATIC_RGBA, TARGET_RGBA, METRICS_JSON_SCHEMA, McapOptions, _RunSteps, _Scene, _event_log,
-    _diagnostics_at, _finite, _thinned,
 )
 from harness.storage.topics import (
     OWN_SHIP_FRAME, TOPIC_FIX, TOPIC_METRICS, TOPIC_ORACLE_LOG, TOPIC_PATH, TOPIC_SCENE_SHIPS, TOPIC_SCENE_STATIC,
     TOPIC_SCENE_TRACKS, TOPIC_TF, WORLD_FRAME,
 )
 from mvff.sim.trajectory import GuidanceMode, Trajectory
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _diagnostics_at(traj: Trajectory, k: int, step: int) -> dict[str, float]:
+    """Run k's diagnostics at one step, leaving out those its navigator does not report (NaN)."""
+    values = {name: _finite(series[k, step]) for name, series in traj.diagnostics.items()}
+    return {name: v for name, v in values.items() if v is not None}
+
+
+def _thinned(items: list, k: int, max_points: int) -> list:
+    """items[0..k] thinned to at most max_points + 1: every `stride`-th from 0, then items[k]
+    when the stride does not land on it (slices: the tracks are re-sent often)."""
+    stride = max(1, math.ceil((k + 1) / max_points))
+    kept = items[0:k + 1:stride]
+    return kept + [items[k]] if k % stride else kept
 
 
 class _EventLog:

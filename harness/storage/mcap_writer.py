@@ -178,24 +178,6 @@ def _fg():
     return foxglove, ch, msg, MCAPWriteOptions
 
 
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
-def _diagnostics_at(traj: Trajectory, k: int, step: int) -> dict[str, float]:
-    """Run k's diagnostics at one step, leaving out those its navigator does not report (NaN)."""
-    values = {name: _finite(series[k, step]) for name, series in traj.diagnostics.items()}
-    return {name: v for name, v in values.items() if v is not None}
-
-
-def _thinned(items: list, k: int, max_points: int) -> list:
-    """items[0..k] thinned to at most max_points + 1: every `stride`-th from 0, then items[k]
-    when the stride does not land on it (slices: the tracks are re-sent often)."""
-    stride = max(1, math.ceil((k + 1) / max_points))
-    kept = items[0:k + 1:stride]
-    return kept + [items[k]] if k % stride else kept
-
-
 @dataclass(frozen=True)
 class RunToRecord:
     """One run of a batch to record: `write_run_mcap`'s arguments but the trajectory (see there)."""

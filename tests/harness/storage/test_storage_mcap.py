@@ -282,7 +282,7 @@ def test_own_velocity_is_recorded_over_ground_under_a_current(tmp_path):
 def test_tracks_keep_every_stride_th_point_and_the_latest(max_points):
     """The thinned track (slices, for speed) keeps what the recording always kept: indices
     0, stride, 2 stride, ... up to k, then k itself; at most max_points + 1 of them."""
-    from harness.storage.mcap_writer import _thinned
+    from harness.storage.mcap_reference import _thinned
 
     items = list(range(3000))
     for k in [0, 1, 2, 6, 7, 8, 499, 500, 501, 999, 1000, 2999]:
