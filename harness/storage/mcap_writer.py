@@ -899,8 +899,8 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
             at, n_lines = updates(plan, upto), first_line[r + 1] - first_line[r]
             spans = [plan.lines.upto(i, plan.b[at]) if upto else plan.lines.since(i, plan.recent_from, plan.j)
                      for i in range(n_lines)]
-            cuts.append([np.stack([sp[c] for sp in spans], axis=1).reshape(-1) + line_base[r]
-                         for c in range(len(spans[0]))])
+            cut = [np.stack([sp[c] for sp in spans], axis=1).reshape(-1) for c in range(len(spans[0]))]
+            cuts.append([c + line_base[r] for c in _within(cut, len(plan.lines.blob))])
             ts.append(np.repeat(plan.ns[at], n_lines))
             key.append(first_line[r] + np.tile(np.arange(n_lines), at.size))
             counts.append(np.full(at.size, n_lines))
@@ -924,7 +924,7 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
         for r, plan in enumerate(plans):
             at = updates(plan, upto)
             spans = plan.poses.upto(0, plan.b[at]) if upto else plan.poses.since(0, plan.recent_from, plan.j)
-            cuts.append([c + pose_base[r] for c in spans])
+            cuts.append([c + pose_base[r] for c in _within(list(spans), len(plan.poses.blob))])
             ts.append(plan.ns[at])
         p = Program(sum(t.size for t in ts))
         with p.message(1):
@@ -938,6 +938,16 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
     upto, recent, path_upto, path_recent = scenes(True), scenes(False), paths(True), paths(False)
     return [_Tracks(plan.j, plan.boundary, upto[r], recent[r], path_upto[r], path_recent[r])
             for r, plan in enumerate(plans)]
+
+
+def _within(cut: list[np.ndarray], size: int) -> list[np.ndarray]:
+    """Span columns (start, end, start, end, ...) of one run, checked to lie in its own blob of
+    `size` bytes: the group's blob joins the runs', where a span past its run's end would read
+    the next run's bytes without an error."""
+    for start, end in zip(cut[::2], cut[1::2]):
+        if start.size and (start.min() < 0 or end.max() > size or (end < start).any()):
+            raise ValueError("a track span outside its run's points")
+    return cut
 
 
 def _split_rows(rows: list, sizes: Sequence[int]) -> list[list]:

@@ -173,3 +173,13 @@ def test_strided_tracks_together(batch, tmp_path):
     for run in runs:
         alone = _alone(batch, _run(batch, run.index, tmp_path / f"alone-{run.index}.mcap"), options)
         assert run.path.read_bytes() == alone, f"run {run.index}"
+
+
+def test_a_track_span_past_its_runs_points_is_refused():
+    """A group's runs share one blob of points, so a span past its run's end would read the next
+    run's points: it is refused against the run's own size."""
+    ok = [np.array([0, 4]), np.array([4, 10])]
+    assert mcap_writer._within(ok, 10) is ok
+    for bad in ([np.array([0, 4]), np.array([4, 11])], [np.array([-1]), np.array([3])], [np.array([5]), np.array([4])]):
+        with pytest.raises(ValueError, match="outside its run"):
+            mcap_writer._within(bad, 10)
