@@ -1012,7 +1012,8 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     ns = run.ns.tolist()
     kinds = [  # (log, messages, their steps)
         (log_log, [data for data, _, _ in pending], [before for _, _, before in pending]),
-        (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)), (metrics_log, metrics, range(n)),
+        (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)),
+        (metrics_log, metrics, range(n)),
         (tracks_log, tracks.upto, at_boundary.tolist()), (recent_log, tracks.recent, updates.tolist()),
         (path_log, tracks.path_upto, at_boundary.tolist()), (path_recent_log, tracks.path_recent, updates.tolist()),
     ]

@@ -70,7 +70,7 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
     code_version, passed and oracles (the run's applicable oracle results); the events are its
     failed results as the runs table stores them (`oracles_json`), whichever path the run comes
     from. The runs of one trajectory batch are written by one `write_run_mcaps` call (their
-    per-step messages encoded together, the same bytes as one by one). reference: written by the
+    messages encoded together, the same bytes as one by one). reference: written by the
     reference writer (`write_run_mcap`'s), for the benchmarks that compare the two."""
     from harness.storage.mcap_writer import RunToRecord, check_runs, write_run_mcaps
     from mvff.scenario_io import scenario_to_toml
@@ -221,7 +221,8 @@ def record_stored(run_dir: Path, rows: pd.DataFrame) -> list[Recorded]:
     for run in done:
         r = run.row
         target = mcap_file(run_dir, r["campaign"], r["run_id"])
-        items.append((target, RecordingInputs.of_batch(run.result, run.index), {**r, "oracles": json.loads(r["oracles_json"])}))
+        stored = {**r, "oracles": json.loads(r["oracles_json"])}
+        items.append((target, RecordingInputs.of_batch(run.result, run.index), stored))
         out.append(Recorded(r["run_id"], r["campaign"], target, True))
     write_recordings(items)
     order = {r: i for i, r in enumerate(rows["run_id"])}

@@ -105,7 +105,8 @@ def test_runs_with_currents_of_different_breakpoints(tmp_path):
     res = evaluate_batch([
         with_current(1, [{"t_min": 0.0, "set_deg": 73.0, "drift_kn": 1.7},
                          {"t_min": 17.3, "set_deg": 101.0, "drift_kn": 0.3}]),
-        with_current(2, [{"t_min": 0.0, "set_deg": 90.0, "drift_kn": 2.0}, {"t_min": 20.0, "set_deg": 90.0, "drift_kn": 2.0},
+        with_current(2, [{"t_min": 0.0, "set_deg": 90.0, "drift_kn": 2.0},
+                         {"t_min": 20.0, "set_deg": 90.0, "drift_kn": 2.0},
                          {"t_min": 30.0, "set_deg": 45.0, "drift_kn": 0.9}]),
     ], HarnessContext.default())
     runs = [_run(res, i, tmp_path / f"together-{i}.mcap") for i in range(2)]
