@@ -256,7 +256,13 @@ def write_run_mcaps(trajectory: Trajectory, runs: Sequence[RunToRecord],
     together, one `pbprog` program per kind of message for all their steps, since the encoders' fixed
     cost per call, not per step, was about half of a recording's (benchmarks.recording_cost).
     Returns the paths in the order of `runs`. reference: as `write_run_mcap`'s, run by run."""
-    prepared = check_runs(trajectory, runs)
+    return write_checked(trajectory, check_runs(trajectory, runs), options, reference=reference)
+
+
+def write_checked(trajectory: Trajectory, prepared: Sequence[_Prepared], options: McapOptions = McapOptions(),
+                  *, reference: bool = False) -> list[Path]:
+    """`write_run_mcaps` of runs `check_runs` has checked already (a caller that checks several
+    batches before writing any)."""
     if reference:
         return [_write_atomically(p.path, lambda tmp, p=p: _write(tmp, trajectory, p, _steps_of(trajectory, p, options),
                                                                   options, None))
@@ -275,8 +281,8 @@ def write_run_mcaps(trajectory: Trajectory, runs: Sequence[RunToRecord],
 
 def check_runs(trajectory: Trajectory, runs: Sequence[RunToRecord]) -> list[_Prepared]:
     """Check every run against its trajectory, and its destination (InputError naming it);
-    returns them in the writer's form. `write_run_mcaps` calls it before writing anything, and
-    so can a caller about to write several batches."""
+    returns them in the writer's form, for `write_checked`. `write_run_mcaps` calls it before
+    writing anything, and so can a caller about to write several batches."""
     prepared = [_prepare(trajectory, r) for r in runs]
     for p in prepared:
         check_destination(p.path)
@@ -905,7 +911,6 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
             key.append(first_line[r] + np.tile(np.arange(n_lines), at.size))
             counts.append(np.full(at.size, n_lines))
         key_all = np.concatenate(key)
-        cut = [np.concatenate([c[i] for c in cuts]) for i in range(len(cuts[0]))]
         p = Program(key_all.size)
         with p.message(2):
             with p.message(1):
@@ -913,8 +918,7 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
             p.const_by(heads, key_all)
             with p.message(11):
                 p.const(line_head)
-                for c in range(0, len(cut), 2):
-                    p.span(line_blob, cut[c], cut[c + 1])
+                _p_spans(p, line_blob, cuts)
                 p.const_by(colors, key_all)
         return _split_rows(pb.group(p.run(), np.concatenate(counts)).tolist(), [c.size for c in counts])
 
@@ -930,14 +934,20 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
         with p.message(1):
             _p_ts(p, np.concatenate(ts))
         p.const(_ld(2, WORLD_FRAME.encode()))
-        cut = [np.concatenate([c[i] for c in cuts]) for i in range(len(cuts[0]))]
-        for c in range(0, len(cut), 2):
-            p.span(pose_blob, cut[c], cut[c + 1])
+        _p_spans(p, pose_blob, cuts)
         return _split_rows(p.run().tolist(), [t.size for t in ts])
 
     upto, recent, path_upto, path_recent = scenes(True), scenes(False), paths(True), paths(False)
     return [_Tracks(plan.j, plan.boundary, upto[r], recent[r], path_upto[r], path_recent[r])
             for r, plan in enumerate(plans)]
+
+
+def _p_spans(p: Program, blob: bytes, cuts: list[list[np.ndarray]]) -> None:
+    """The spans of `blob` per row: each run's span columns (start, end, start, end, ...), the
+    runs' rows one after the other."""
+    cut = [np.concatenate([c[i] for c in cuts]) for i in range(len(cuts[0]))]
+    for c in range(0, len(cut), 2):
+        p.span(blob, cut[c], cut[c + 1])
 
 
 def _within(cut: list[np.ndarray], size: int) -> list[np.ndarray]:

@@ -69,10 +69,10 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
     """Write recordings: (target, run, stored) each. stored: run_id, rule_base, rule_base_hash,
     code_version, passed and oracles (the run's applicable oracle results); the events are its
     failed results as the runs table stores them (`oracles_json`), whichever path the run comes
-    from. The runs of one trajectory batch are written by one `write_run_mcaps` call (their
+    from. The runs of one trajectory batch are written by one `write_checked` call (their
     messages encoded together, the same bytes as one by one). reference: written by the
     reference writer (`write_run_mcap`'s), for the benchmarks that compare the two."""
-    from harness.storage.mcap_writer import RunToRecord, check_runs, write_run_mcaps
+    from harness.storage.mcap_writer import RunToRecord, check_runs, write_checked
     from mvff.scenario_io import scenario_to_toml
 
     by_batch: dict[int, list[int]] = {}
@@ -93,11 +93,11 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
                                     scenario_toml=scenario_to_toml(sc), metadata=metadata,
                                     target_encounters=list(run.encounters)))
         trajectory = items[positions[0]][1].trajectory
-        check_runs(trajectory, todo)          # every batch's, before any file is written
-        batches.append((positions, trajectory, todo))
+        # every batch's runs checked before any file is written
+        batches.append((positions, trajectory, check_runs(trajectory, todo)))
     paths: list[Path | None] = [None] * len(items)
-    for positions, trajectory, todo in batches:
-        for i, path in zip(positions, write_run_mcaps(trajectory, todo, reference=reference)):
+    for positions, trajectory, prepared in batches:
+        for i, path in zip(positions, write_checked(trajectory, prepared, reference=reference)):
             paths[i] = path
     return paths
 
