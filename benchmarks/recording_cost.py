@@ -11,10 +11,11 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
   `pbprog`; the tracks and path in two parts since format 3, the metrics as protobuf since
   format 4), one call a recording;
 - `present, 10 a call`: the same runs' recordings by `write_recordings` calls of 10 runs each,
-  as a campaign writes its default most-severe set (the 10 most severe runs, re-simulated as one
-  batch) and `mvff record` a selection (the per-step messages of runs with one number of target
-  slots encoded together; more runs a call cost less each: a campaign's units with `--mcap all`
-  write a whole batch a call); checked byte-identical to `present`'s, file by file.
+  as a campaign writes its 10 most severe runs (re-simulated as one batch; a night's whole set)
+  and `mvff record` a selection (the per-step messages of runs with one number of target slots
+  encoded together; more runs a call cost less each: a campaign's units write their collisions,
+  about 33 a unit for MVFF's 10,000 encounters, and with `--mcap all` a whole batch, a call);
+  checked byte-identical to `present`'s, file by file.
 
 Each writer first records one run untimed (a fresh checkout compiles numba's caches then).
 The writers alternate run by run (the 10-a-call writer, round by round, before or after the
@@ -47,8 +48,8 @@ from typing import Any
 __all__ = ["END", "START", "WRITERS", "block", "main", "measure", "render"]
 
 WRITERS = ("today", "reference", "present")
-# The same runs' recordings by write_recordings calls of PER_CALL runs each: a campaign's default
-# most-severe set (`mcap_worst_n`, re-simulated as one batch and written in one call).
+# The same runs' recordings by write_recordings calls of PER_CALL runs each: a campaign's most
+# severe set (`mcap_worst_n`, re-simulated as one batch and written in one call), a night's whole.
 PER_CALL = 10
 BATCHED = f"present, {PER_CALL} a call"
 START = "<!-- recording-cost:start (python -m benchmarks.recording_cost --write docs/recordings.md) -->"

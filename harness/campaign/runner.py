@@ -54,7 +54,7 @@ from harness.oracles import OracleConfig, OracleName, OracleResult, default_orac
 from harness.pipeline import BatchResult, CounterfactualCache, HarnessContext, evaluate_batch, primary_encounter, run_id
 from harness.storage.store import McapSelection, StepsSelection, missing_recordings, run_columns, store_batch
 from mvff.errors import InputError, Verbatim
-from mvff.navigators.registry import NavigatorLoadError, resolve_navigator
+from mvff.navigators.registry import resolve_navigator
 from mvff.scenario import NavigatorKind, Scenario
 from mvff.sim.simulator import NavigatorStepError
 
@@ -184,11 +184,12 @@ class CampaignConfig:
     scheduler: None, or a Dask scheduler address `tcp://HOST:PORT`.
     scheduler_timeout_s: 10 s to connect to the scheduler before giving up (InputError).
     out: None = nothing stored; else runs under out/dataset, recordings under out/mcap.
-    mcap: which runs get an MCAP recording with `out` (store.py): by default `most-severe`, the
-        mcap_worst_n most severe runs of the campaign per navigator (collisions rank first), so
-        recordings stay a bounded set whatever the campaign size and pass rate (`collisions+worst`
-        adds every collision: 562 recordings, 170 MB, for MVFF's 10,000-encounter night; any
-        other stored run is recorded later with `mvff record`);
+    mcap: which runs get an MCAP recording with `out` (store.py): by default `collisions+worst`,
+        every collision and the mcap_worst_n most severe runs of the campaign per navigator
+        (issue 23's bounded set; MVFF's 10,000-encounter campaign of seed 11: 652 recordings,
+        110 MB). The nightly keeps `most-severe`, the mcap_worst_n most severe alone (collisions
+        rank first), for its 20 MB night (harness.nightly.NightlyConfig.mcap). Any other stored
+        run is recorded later with `mvff record`;
     mcap_worst_n: 10 (per navigator and campaign for `collisions+worst` and `most-severe`, per
         unit otherwise).
     steps: whose steps tables are stored with `out`: by default `most-severe`, each unit's 10
@@ -212,7 +213,7 @@ class CampaignConfig:
     scheduler: str | None = None
     scheduler_timeout_s: float = 10.0
     out: Path | None = None
-    mcap: McapSelection = McapSelection.MOST_SEVERE
+    mcap: McapSelection = McapSelection.COLLISIONS_AND_WORST
     mcap_worst_n: int = 10
     kinds: tuple[str, ...] = ALL_KINDS
     generation: GenerationConfig = field(default_factory=GenerationConfig)

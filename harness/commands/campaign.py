@@ -7,8 +7,7 @@ from pathlib import Path
 
 from harness.commands.common import (NAVIGATOR_HELP, navigator_spec, add_oracles_option, add_plugin_options,
                                      add_rule_base_option, context_factory, plugin_policy)
-from harness.storage.store import (SKIP_REASON, UNRECORDED_COLLISIONS_WHERE, McapSelection, StepsSelection,
-                                   unrecorded_collisions)
+from harness.storage.store import SKIP_REASON, McapSelection, StepsSelection, unrecorded_collisions_line
 
 
 def register(sub) -> None:
@@ -35,11 +34,10 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the units on this Dask scheduler")
     p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH_SIZE, metavar="N",
                    help=f"encounters per work unit (default {DEFAULT_BATCH_SIZE})")
-    p.add_argument("--mcap", default=McapSelection.MOST_SEVERE.value,
-                   metavar="|".join(m.value for m in McapSelection),
-                   help="which runs get an MCAP recording with --out (default most-severe: the 10 most severe runs "
-                        "of the campaign per navigator, collisions first; collisions+worst adds every collision; any "
-                        "other stored run can be recorded later with mvff record)")
+    add_mcap_option(p, McapSelection.COLLISIONS_AND_WORST,
+                    "which runs get an MCAP recording with --out (default collisions+worst: every collision "
+                    "and the 10 most severe runs of the campaign per navigator; most-severe: those 10 alone, "
+                    "collisions first; any other stored run can be recorded later with mvff record)")
     p.add_argument("--steps", default=StepsSelection.MOST_SEVERE.value,
                    metavar="|".join(m.value for m in StepsSelection),
                    help="whose steps tables are stored with --out (default most-severe: the 10 most severe runs of "
@@ -56,6 +54,12 @@ def register(sub) -> None:
                         "with --generation, a subset of its types")
     add_witness_options(p)
     p.set_defaults(handler=main)
+
+
+def add_mcap_option(p, default: McapSelection, help: str) -> None:
+    """`--mcap SELECTION` (harness.storage.store.McapSelection): campaigns and nights differ in
+    their default."""
+    p.add_argument("--mcap", default=default.value, metavar="|".join(m.value for m in McapSelection), help=help)
 
 
 def add_witness_options(p) -> None:
@@ -116,11 +120,9 @@ def main(args) -> int:
         if result.runs_skipped:
             print(f"skipped {result.runs_skipped} run(s) already stored under {args.out}: {SKIP_REASON}",
                   file=sys.stderr)
-        unrecorded = unrecorded_collisions(config, matrix.total_collisions)
+        unrecorded = unrecorded_collisions_line(config, matrix.total_collisions, args.out)
         if unrecorded:
-            print(f"not recorded: {unrecorded} collision(s) beyond the {config.mcap_worst_n} most severe run(s) "
-                  f"(--mcap {config.mcap.value}); record them with: mvff record {args.out} "
-                  f"--where \"{UNRECORDED_COLLISIONS_WHERE}\"", file=sys.stderr)
+            print(unrecorded, file=sys.stderr)
     _witness(args, config, result, context_factory(args))
     return 0 if result.passed else 1
 

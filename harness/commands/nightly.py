@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from harness.commands.common import NAVIGATOR_HELP, navigator_spec, add_oracles_option, add_rule_base_option, context_factory
+from harness.storage.store import McapSelection
 
 # Changes printed in the end summary; the report and comparison.json hold all of them.
 MAX_PRINTED_CHANGES = 20
@@ -44,8 +45,14 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="generated campaign worker processes (default: CPUs, at most 8)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="progress bars with ETA on stderr (default: when stderr is a terminal)")
+    from harness.commands.campaign import add_mcap_option, add_witness_options
+
+    add_mcap_option(p, McapSelection.MOST_SEVERE,
+                    "which runs of the generated campaign get an MCAP recording (default most-severe: its 10 "
+                    "most severe runs, collisions first, for a night of at most 20 MB; collisions+worst adds "
+                    "every collision, as mvff campaign does; the night prints the mvff record command for "
+                    "the collisions it left unrecorded)")
     add_oracles_option(p)
-    from harness.commands.campaign import add_witness_options
 
     add_witness_options(p)
     p.set_defaults(handler=main)
@@ -82,7 +89,7 @@ def command_line(args, scenarios: Path) -> str:
     """The night's effective command, every option spelled out (sys.argv is not the command when
     mvff is called as a function), so the provenance says exactly what ran."""
     parts = ["mvff", "nightly", "--out", str(args.out), "--profile", args.profile, "--seed", str(args.seed),
-             "--scenarios", str(scenarios)]
+             "--scenarios", str(scenarios), "--mcap", args.mcap]
     for flag, value in (("--baseline", args.baseline), ("--campaign-count", args.campaign_count),
                         ("--navigator", args.navigator), ("--workers", args.workers),
                         ("--oracles", args.oracles), ("--rule-base", getattr(args, "rule_base", None))):
@@ -102,7 +109,7 @@ def main(args) -> int:
         out_root=args.out, scenarios_root=scenarios, baseline=args.baseline, profile=args.profile,
         seed=args.seed, campaign_count=args.campaign_count, navigator=args.navigator, workers=args.workers,
         progress=sys.stderr.isatty() if args.progress is None else args.progress,
-        command_line=command_line(args, scenarios), oracles_file=args.oracles, witness=args.witness,
+        command_line=command_line(args, scenarios), oracles_file=args.oracles, mcap=args.mcap, witness=args.witness,
         witness_sample=None if args.witness_sample == 0 else args.witness_sample if args.witness_sample > 0
         else -1)
     from harness.report import build_report

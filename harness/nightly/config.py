@@ -44,9 +44,12 @@ class NightlyConfig:
         every run uses this one (to measure another navigator against the baseline).
     workers: the generated campaign's worker processes (None = its default, harness.campaign).
     suite_mcap: MOST_SEVERE: each chunk of a suite records its most severe run (every suite
-        run recorded was 29 MB a night, the paper's long runs 22 MB of it); the generated campaign
-        records its 10 most severe runs (harness.campaign.CampaignConfig.mcap). Any other stored
-        run is recorded later with `mvff record`.
+        run recorded was 29 MB a night, the paper's long runs 22 MB of it).
+    mcap: MOST_SEVERE: the generated campaign records its 10 most severe runs (collisions rank
+        first), where `mvff campaign` records every collision besides (CampaignConfig.mcap):
+        every collision of a night is 24 to 330 MB a navigator (docs/recordings.md) against the
+        20 MB night of issue 23. The night prints how many collisions it left unrecorded and the
+        `mvff record` command that records them; any stored run is recorded later that way.
     progress: tqdm bars with ETA on stderr.
     night_id: None = new_night_id() (a suffix -1, -2... if that directory exists).
     command_line: recorded in the manifest and the report's provenance.
@@ -64,6 +67,7 @@ class NightlyConfig:
     navigator: str | None = None     # a navigator spec (mvff.navigators.registry)
     workers: int | None = None
     suite_mcap: McapSelection = McapSelection.MOST_SEVERE
+    mcap: McapSelection = McapSelection.MOST_SEVERE
     progress: bool = True
     night_id: str | None = None
     command_line: str = "mvff nightly"
@@ -91,6 +95,13 @@ class NightlyConfig:
         count = self.campaign_count
         if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 0):
             raise InputError("nightly", "campaign_count", "an integer >= 0", count)
+        for name in ("suite_mcap", "mcap"):
+            value = getattr(self, name)
+            try:
+                set_(name, McapSelection(getattr(value, "value", value)))
+            except ValueError:
+                raise InputError("nightly", name, "one of " + ", ".join(m.value for m in McapSelection),
+                                 value) from None
         if self.witness not in ("failures", "all", "none"):
             raise InputError("nightly", "witness", "one of failures, all, none", self.witness)
         ws = self.witness_sample

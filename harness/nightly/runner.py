@@ -43,7 +43,7 @@ from harness.nightly.manifest import (
 from harness.storage.runs import StoredRuns, load_stored_runs
 from harness.nightly.suites import Suite, discover_suites
 from harness.pipeline import HarnessContext, evaluate_scenarios
-from harness.storage.store import SKIP_REASON, store_batch
+from harness.storage.store import SKIP_REASON, store_batch, unrecorded_collisions_line
 from mvff import __version__
 from mvff.errors import InputError
 from mvff.scenario import NavigatorKind, Scenario
@@ -143,7 +143,7 @@ def _run_suites(night_dir: Path, suites: list[tuple[Suite, list[Scenario]]], ctx
 def campaign_command(config: NightlyConfig, navigator: str) -> str:
     oracles = "" if config.oracles_file is None else f" --oracles {shlex.quote(str(config.oracles_file))}"
     return (f"mvff campaign --profile {config.profile.value} --seed {config.seed} "
-            f"--count {config.n_generated} --navigator {shlex.quote(navigator)}{oracles}")
+            f"--count {config.n_generated} --navigator {shlex.quote(navigator)} --mcap {config.mcap.value}{oracles}")
 
 
 def _campaign_config(night_dir: Path | None, config: NightlyConfig):
@@ -155,7 +155,7 @@ def _campaign_config(night_dir: Path | None, config: NightlyConfig):
 
     return CampaignConfig(profile=config.profile, seed=config.seed, count=config.n_generated,
                           navigators=(config.navigator or NavigatorKind.MVFF.value,), workers=config.workers,
-                          out=night_dir, oracles=config.oracles)
+                          out=night_dir, oracles=config.oracles, mcap=config.mcap)
 
 
 def _run_generated(night_dir: Path, config: NightlyConfig,
@@ -169,6 +169,9 @@ def _run_generated(night_dir: Path, config: NightlyConfig,
     if result.runs_skipped:
         print(f"mvff nightly: {result.name}: skipped {result.runs_skipped} run(s) already stored: {SKIP_REASON}",
               file=sys.stderr)
+    unrecorded = unrecorded_collisions_line(campaign, sum(s.collision for s in result.summaries), night_dir)
+    if unrecorded:
+        print(f"mvff nightly: {result.name}: {unrecorded}", file=sys.stderr)
     return [CampaignRecord(campaign=result.name, group=GENERATED_GROUP, kind="generated",
                            source=campaign_command(config, campaign.navigators[0]),
                            n_scenarios=len(result.summaries), seed=config.seed)]

@@ -39,11 +39,13 @@ class McapSelection(str, Enum):
     ALL = "all"
     NONE = "none"
     # Every collision, plus the worst_n most severe runs of the whole campaign (per navigator):
-    # the campaigns' default, a bounded set whatever the campaign size and pass rate. A batch
+    # the campaigns' default (issue 23: "every collision, and the N most severe runs"). A batch
     # records its collisions; the campaign adds its most severe runs once every unit is stored.
     COLLISIONS_AND_WORST = "collisions+worst"
     # Only the worst_n most severe runs (of the campaign per navigator, or of the batch): an
-    # absolute bound (collisions rank first), for lean nights; any other run with `mvff record`.
+    # absolute bound (collisions rank first), the nightly's default: every collision of a night
+    # is 24 to 330 MB a navigator (docs/recordings.md) against its 20 MB. Any other run with
+    # `mvff record`.
     MOST_SEVERE = "most-severe"
 
 
@@ -77,6 +79,17 @@ def unrecorded_collisions(config, collisions: int) -> int:
     if config.out is None or config.mcap is not McapSelection.MOST_SEVERE:
         return 0
     return max(0, collisions - config.mcap_worst_n * len(config.navigators))
+
+
+def unrecorded_collisions_line(config, collisions: int, out) -> str | None:
+    """What `mvff campaign` and `mvff nightly` print when a campaign leaves collisions without a
+    recording (`most-severe`): how many, and the command that records them; None otherwise."""
+    unrecorded = unrecorded_collisions(config, collisions)
+    if not unrecorded:
+        return None
+    return (f"not recorded: {unrecorded} collision(s) beyond the {config.mcap_worst_n} most severe run(s) "
+            f"(--mcap {config.mcap.value}); record them with: mvff record {out} "
+            f"--where \"{UNRECORDED_COLLISIONS_WHERE}\"")
 
 
 # Why a run found in --out is not run or written again (printed by run, campaign and nightly).

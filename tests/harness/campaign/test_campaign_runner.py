@@ -7,6 +7,7 @@ the serial campaign is the reference every other test compares with.
 
 import json
 import shutil
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -48,6 +49,29 @@ def test_serial_campaign_covers_every_kind_and_navigator(serial):
         (n, k) for n in ("mvff", "track-keeping") for k in ALL_KINDS}
     assert result.runs_written == 14 and len(stored_runs(out)) == 14
     assert result.mcap_files == len(mcap_names(out)) > 0
+
+
+def test_by_default_every_collision_is_recorded_and_most_severe_keeps_its_bound(tmp_path):
+    """Issue 23: a campaign records every collision and its N most severe runs by default; the
+    nightly's `most-severe` records the N alone and names what it left unrecorded."""
+    from harness.storage.store import McapSelection, unrecorded_collisions_line
+
+    base = {**{k: v for k, v in BASE.items() if k != "mcap"}, "navigators": ("track-keeping",),
+            "mcap_worst_n": 1, "workers": 1}
+    every = run_campaign(CampaignConfig(**base, out=tmp_path / "every"))
+    assert every.config.mcap is McapSelection.COLLISIONS_AND_WORST
+    collided = {s.run_id for s in every.summaries if s.collision}
+    assert len(collided) > 1, "the campaign must collide more often than its bound for this test to mean anything"
+    recorded = {Path(n).stem for n in mcap_names(tmp_path / "every")}
+    assert collided <= recorded and every.mcap_files == len(recorded)
+    assert unrecorded_collisions_line(every.config, len(collided), tmp_path / "every") is None
+
+    lean = run_campaign(CampaignConfig(**base, mcap="most-severe", out=tmp_path / "lean"))
+    assert [s.run_id for s in lean.summaries] == [s.run_id for s in every.summaries]
+    assert len(mcap_names(tmp_path / "lean")) == lean.mcap_files == 1
+    line = unrecorded_collisions_line(lean.config, len(collided), tmp_path / "lean")
+    assert line is not None and f"not recorded: {len(collided) - 1} collision(s)" in line
+    assert 'mvff record' in line and "NOT oracle_no_collision_passed" in line
 
 
 def test_goal_reached_is_judged_and_can_be_set_aside(serial, tmp_path):

@@ -102,3 +102,21 @@ def test_nothing_to_run_is_bad_input(tmp_path):
         run_night(NightlyConfig(out_root=tmp_path / "n", scenarios_root=tmp_path / "scenarios",
                                 baseline=None, campaign_count=0, progress=False))
     assert not (tmp_path / "n").exists()
+
+
+def test_the_generated_campaign_records_its_most_severe_runs_alone_by_default(tmp_path):
+    """`mvff campaign` records every collision by default; a night keeps the bounded set of its
+    20 MB (issue 23) unless told otherwise, and says so in the command it reports."""
+    from harness.campaign import CampaignConfig
+    from harness.nightly.runner import _campaign_config, campaign_command
+    from harness.storage.store import McapSelection
+
+    assert CampaignConfig().mcap is McapSelection.COLLISIONS_AND_WORST
+    night = NightlyConfig(out_root=tmp_path, campaign_count=20)
+    assert night.mcap is McapSelection.MOST_SEVERE
+    assert _campaign_config(tmp_path, night).mcap is McapSelection.MOST_SEVERE
+    assert "--mcap most-severe" in campaign_command(night, "mvff")
+    every = NightlyConfig(out_root=tmp_path, campaign_count=20, mcap="collisions+worst")
+    assert _campaign_config(tmp_path, every).mcap is McapSelection.COLLISIONS_AND_WORST
+    with pytest.raises(InputError, match="'mcap'.*most-severe.*got 'bogus'"):
+        NightlyConfig(mcap="bogus")
