@@ -1019,7 +1019,6 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     # order. Then one loop of native calls, with no Python code per message.
     n, updates = len(tf), tracks.updates
     at_boundary = updates[tracks.boundary]
-    ns = run.ns.tolist()
     kinds = [  # (log, messages, their steps)
         (log_log, [data for data, _, _ in pending], [before for _, _, before in pending]),
         (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)),
@@ -1032,12 +1031,17 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
             raise ValueError(f"{len(kind_messages)} messages for {len(steps)} steps")
     keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place
                            for place, (_, _, steps) in enumerate(kinds)])
-    order = np.argsort(keys, kind="stable").tolist()
-    logs = [log for log, messages, _ in kinds for _ in messages]
-    messages = [data for _, kind_messages, _ in kinds for data in kind_messages]
-    times = [t for _, t, _ in pending] + [ns[j] for _, _, steps in kinds[1:] for j in steps]
-    collections.deque(map(operator.call, [logs[i] for i in order], [messages[i] for i in order],
-                          [times[i] for i in order], itertools.repeat(None)), maxlen=0)
+    order = np.argsort(keys, kind="stable")
+    # Reordered as object arrays (numpy's take, no Python code per message).
+    counts = [len(kind_messages) for _, kind_messages, _ in kinds]
+    logs = np.repeat(np.array([log for log, _, _ in kinds], dtype=object), counts)[order]
+    messages = np.empty(len(order), dtype=object)
+    messages[:] = list(itertools.chain.from_iterable(kind_messages for _, kind_messages, _ in kinds))
+    step_ns = np.asarray(run.ns, dtype=np.int64)
+    times = np.concatenate([np.asarray([t for _, t, _ in pending], dtype=np.int64),
+                            *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])
+    collections.deque(map(operator.call, logs, messages[order], times[order].tolist(), itertools.repeat(None)),
+                      maxlen=0)
 
 
 def _schema(foxglove, message_type):

@@ -26,6 +26,7 @@ import pandas as pd
 from harness.storage.dataset import oracles_json
 from harness.storage.digest import trajectory_digests
 from harness.storage.runs import dataset_dir, mcap_file, stored_profile
+from harness.storage.schema import oracle_as_dict
 from mvff.errors import InputError
 from mvff.sim.trajectory import Trajectory
 
@@ -84,12 +85,15 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
         for i in positions:
             target, run, stored = items[i]
             sc = run.trajectory.scenarios[run.index]
-            results = json.loads(oracles_json(stored["oracles"]))
+            # The failed results only, as the runs table stores them (the JSON round trip of a
+            # run's ~30 results had cost about 0.5 ms a recording).
+            failed = [o for o in stored["oracles"] if not oracle_as_dict(o).get("passed")]
+            events = json.loads(oracles_json(failed))
             metadata = {"run_id": stored["run_id"], "scenario_id": sc.id, "rule_base": stored["rule_base"],
                         "rule_base_hash": stored["rule_base_hash"], "code_version": stored["code_version"],
                         "passed": str(bool(stored["passed"])).lower()}
             todo.append(RunToRecord(target, run.index, run.tcpa_min, run.dcpa_nm,
-                                    oracle_events=[r for r in results if not r.get("passed")],
+                                    oracle_events=events,
                                     scenario_toml=scenario_to_toml(sc), metadata=metadata,
                                     target_encounters=list(run.encounters)))
         trajectory = items[positions[0]][1].trajectory
