@@ -11,6 +11,7 @@ Nothing here calls the simulator.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -173,17 +174,23 @@ def _target_frame(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame.from_records(records, columns=columns)
 
 
-def stored_runs_table(run_dir: str | Path) -> pd.DataFrame:
+def stored_runs_table(run_dir: str | Path, *, columns: Sequence[str] | None = None, where: str | None = None,
+                      params: Sequence[Any] = ()) -> pd.DataFrame:
     """The runs table under run_dir as stored, one row per run in `load_stored_runs`'s order,
     nothing parsed; the verdict columns as booleans, a missing one (NULL) not a pass (InputError
-    when there is no dataset)."""
+    when there is no dataset). columns: only these (default all); where: a SQL predicate on the
+    runs view, with `params` bound to its `?` (a caller that needs a few columns of some runs
+    need not read a night's every oracles_json)."""
     run_dir = Path(run_dir)
     root = dataset_dir(run_dir)
     if not (root / "runs").is_dir():
         raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
                          "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
     with dataset_connection(root) as con:
-        runs = con.execute("SELECT * FROM runs ORDER BY campaign, scenario_id, run_id").df()
+        select = "*" if columns is None else ", ".join(f'"{c}"' for c in columns)
+        clause = "" if where is None else f" WHERE {where}"
+        sql = f"SELECT {select} FROM runs{clause} ORDER BY campaign, scenario_id, run_id"
+        runs = (con.execute(sql, list(params)) if params else con.execute(sql)).df()
     for col in ("passed", "collision", "goal_reached"):
         if col in runs:
             runs[col] = runs[col].fillna(False).astype(bool)

@@ -87,6 +87,10 @@ def write_labels(run_dir: Path, labels: Sequence[WitnessLabel]) -> int:
     return written
 
 
+# What labelling a stored run reads of its row.
+_LABEL_COLUMNS = ("campaign", "run_id", "passed", "scenario_json", "rule_base", "oracles_name", "oracles_hash")
+
+
 @dataclasses.dataclass(frozen=True)
 class _Eligible:
     campaign: str
@@ -103,14 +107,17 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
     parsed (a 10,000-run night's 7,500 failures took 2 s to parse for a sample of 100)."""
     from harness.campaign.summary import is_target_view
     from harness.storage.restore import scenario_of_row
-    from harness.storage.runs import navigator_of, stored_runs_table
+    from harness.storage.runs import NAVIGATOR_COLUMN, navigator_of, stored_runs_table
 
+    # The columns used here, of the runs the mode selects (in the runs table's order, so the
+    # sample is the same): reading a 10,000-run night's whole table as dicts had taken 3.7 CPU s,
+    # serially before the search.
+    clauses = ([] if mode != WitnessMode.FAILURES else ["NOT coalesce(passed, false)"]) + (
+        [] if campaign is None else ["campaign = ?"])
+    rows = stored_runs_table(run_dir, columns=_LABEL_COLUMNS + (NAVIGATOR_COLUMN,),
+                             where=" AND ".join(clauses) or None, params=() if campaign is None else (campaign,))
     eligible = []
-    for row in stored_runs_table(run_dir).to_dict("records"):
-        if campaign is not None and row["campaign"] != campaign:
-            continue
-        if mode == WitnessMode.FAILURES and bool(row["passed"]):
-            continue
+    for row in rows.to_dict("records"):
         if is_target_view(row["scenario_json"]):
             continue
         eligible.append(_Eligible(str(row["campaign"]), navigator_of(row), row))
