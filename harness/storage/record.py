@@ -85,8 +85,8 @@ def write_recordings(items: Sequence[tuple[Path, RecordingInputs, Mapping[str, A
         for i in positions:
             target, run, stored = items[i]
             sc = run.trajectory.scenarios[run.index]
-            # The failed results only, as the runs table stores them (the JSON round trip of a
-            # run's ~30 results had cost about 0.5 ms a recording).
+            # The failed results only, as the runs table stores them (the JSON round trip of all
+            # of a run's results, then filtered, took 0.34 against 0.08 ms a recording, timeit).
             failed = [o for o in stored["oracles"] if not oracle_as_dict(o).get("passed")]
             events = json.loads(oracles_json(failed))
             metadata = {"run_id": stored["run_id"], "scenario_id": sc.id, "rule_base": stored["rule_base"],

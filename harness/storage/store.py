@@ -3,9 +3,9 @@
 MCAP selection (`select_runs`, from each run's severity, `harness.severity`): every safety
 failure (collision, near miss, minimum passing distance) is always recorded unless the
 selection is `none`; on top, `failures+worst` (the default of `mvff run`) records every failed
-run plus the `worst_n` most severe runs of the batch, `worst` (the default of campaigns, where
-most runs of a weak navigator fail and a recording costs ~0.3 MB and ~60 ms) records the
-`worst_n` most severe, `all` every run. Severity is unit-free: class first (collision, near miss,
+run plus the `worst_n` most severe runs of the batch, `worst` records the `worst_n` most severe,
+`all` every run. Campaigns choose from the whole campaign's runs instead: `collisions+worst` (their
+default) and `most-severe` (the nightly's), below. Severity is unit-free: class first (collision, near miss,
 each oracle kind), then the margin normalised by the oracle's threshold. Recordings go to
 `<out>/mcap/<campaign>/<run id>.mcap`, written atomically; one that exists is kept (a run id
 fixes its content). An oracle profile other than the packaged default is kept as
@@ -83,13 +83,16 @@ def unrecorded_collisions(config, collisions: int) -> int:
 
 def unrecorded_collisions_line(config, collisions: int, out) -> str | None:
     """What `mvff campaign` and `mvff nightly` print when a campaign leaves collisions without a
-    recording (`most-severe`): how many, and the command that records them; None otherwise."""
+    recording (`most-severe`): how many, and the command that records them (this campaign's
+    only: a night's directory holds its suites' runs too); None otherwise."""
+    import shlex
+
     unrecorded = unrecorded_collisions(config, collisions)
     if not unrecorded:
         return None
     return (f"not recorded: {unrecorded} collision(s) beyond the {config.mcap_worst_n} most severe run(s) "
-            f"(--mcap {config.mcap.value}); record them with: mvff record {out} "
-            f"--where \"{UNRECORDED_COLLISIONS_WHERE}\"")
+            f"(--mcap {config.mcap.value}); record them with: "
+            + shlex.join(["mvff", "record", str(out), "--campaign", config.name, "--where", UNRECORDED_COLLISIONS_WHERE]))
 
 
 # Why a run found in --out is not run or written again (printed by run, campaign and nightly).

@@ -109,12 +109,16 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
     from harness.storage.restore import scenario_of_row
     from harness.storage.runs import NAVIGATOR_COLUMN, navigator_of, stored_runs_table
 
-    # The columns used here, of the runs the mode selects (in the runs table's order, so the
-    # sample is the same): reading a 10,000-run night's whole table as dicts had taken 3.7 CPU s,
-    # serially before the search.
+    # The columns used here, of the runs the mode selects, in the runs table's order (so the
+    # sample is the same): not the whole table as dicts, most of it oracles_json. A column the
+    # view lacks (`passed` is inferred from the parts: a dataset with none has no such column;
+    # `rule_base` in runs stored before it) reads as missing, as the whole row's did.
+    available = set(stored_runs_table(run_dir, where="false").columns)
+    if "passed" not in available:
+        return []
     clauses = ([] if mode != WitnessMode.FAILURES else ["NOT coalesce(passed, false)"]) + (
         [] if campaign is None else ["campaign = ?"])
-    rows = stored_runs_table(run_dir, columns=_LABEL_COLUMNS + (NAVIGATOR_COLUMN,),
+    rows = stored_runs_table(run_dir, columns=[c for c in (*_LABEL_COLUMNS, NAVIGATOR_COLUMN) if c in available],
                              where=" AND ".join(clauses) or None, params=() if campaign is None else (campaign,))
     eligible = []
     for row in rows.to_dict("records"):

@@ -65,6 +65,11 @@ def test_by_default_every_collision_is_recorded_and_most_severe_keeps_its_bound(
     recorded = {Path(n).stem for n in mcap_names(tmp_path / "every")}
     assert collided <= recorded and every.mcap_files == len(recorded)
     assert unrecorded_collisions_line(every.config, len(collided), tmp_path / "every") is None
+    # "+ worst": with a bound above the collisions, the most severe run that did not collide too
+    assert len(collided) < len(every.summaries)
+    wider = run_campaign(CampaignConfig(**{**base, "mcap_worst_n": len(collided) + 1}, out=tmp_path / "wider"))
+    wide = {Path(n).stem for n in mcap_names(tmp_path / "wider")}
+    assert collided < wide and len(wide) == len(collided) + 1 == wider.mcap_files
 
     lean = run_campaign(CampaignConfig(**base, mcap="most-severe", out=tmp_path / "lean"))
     assert [s.run_id for s in lean.summaries] == [s.run_id for s in every.summaries]

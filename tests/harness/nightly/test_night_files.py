@@ -120,3 +120,17 @@ def test_the_generated_campaign_records_its_most_severe_runs_alone_by_default(tm
     assert _campaign_config(tmp_path, every).mcap is McapSelection.COLLISIONS_AND_WORST
     with pytest.raises(InputError, match="'mcap'.*most-severe.*got 'bogus'"):
         NightlyConfig(mcap="bogus")
+
+
+def test_nightly_mcap_option_reaches_the_night_and_its_provenance(tmp_path, capsys):
+    from harness.cli import build_parser, main
+    from harness.commands.nightly import command_line
+
+    args = build_parser().parse_args(["nightly", "--out", str(tmp_path), "--campaign-count", "0"])
+    assert args.mcap == "most-severe" and "--mcap most-severe" in command_line(args, tmp_path)
+    args = build_parser().parse_args(["nightly", "--mcap", "collisions+worst"])
+    assert "--mcap collisions+worst" in command_line(args, tmp_path)
+    assert main(["nightly", "--out", str(tmp_path / "n"), "--campaign-count", "0", "--mcap", "bogus",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "'mcap'" in err and "bogus" in err and not (tmp_path / "n").exists()
