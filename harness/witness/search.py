@@ -159,7 +159,11 @@ def _judge_candidates(bases: Sequence[Scenario], jobs: Sequence[tuple[int, Manoe
     order = sorted(by_encounter)
     groups = group_for_batching([bases[i] for i in order])   # (shared dt_min and inner steps)
     for group in groups:
-        encs = [order[g] for g in group]
+        # Longest first, so that each batch holds runs of near one duration: a batch steps until
+        # its longest run ends, and in index order the stage's batches mixed 39 and 105 min
+        # runs (100 encounters of an mvff campaign: 16.4-17.1 against 19.5-20.6 CPU s, the
+        # same results; a batch's runs are independent of each other, tests/harness/test_pipeline.py).
+        encs = sorted((order[g] for g in group), key=lambda i: -bases[i].duration_min)
         batch: list[list[int]] = [[]]
         for i in encs:
             if batch[-1] and sum(len(by_encounter[e]) + 1 for e in batch[-1]) + len(by_encounter[i]) + 1 > batch_runs:
