@@ -115,11 +115,13 @@ def default_workers() -> int:
     return max(1, min(MAX_DEFAULT_WORKERS, cpus))
 
 
-def _enum(kind: type[Enum], value: Any, field_name: str) -> Any:
+def enum_value(kind: type[Enum], value: Any, field_name: str, source: str = SOURCE) -> Any:
+    """`value` (a member or its value) as a member of `kind`; else an InputError naming
+    `source`, the field and every allowed value (the nightly's config checks its own this way)."""
     try:
         return kind(getattr(value, "value", value))
     except ValueError:
-        raise InputError(SOURCE, field_name, "one of " + ", ".join(m.value for m in kind), value) from None
+        raise InputError(source, field_name, "one of " + ", ".join(m.value for m in kind), value) from None
 
 
 def _positive_int(value: Any, field_name: str, *, allow_zero: bool = False) -> int:
@@ -226,7 +228,7 @@ class CampaignConfig:
 
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731  (frozen)
-        set_("profile", _enum(Profile, self.profile, "profile"))
+        set_("profile", enum_value(Profile, self.profile, "profile"))
         _positive_int(self.seed, "seed", allow_zero=True)
         if self.count is not None:
             _positive_int(self.count, "count")
@@ -246,13 +248,13 @@ class CampaignConfig:
             raise InputError(SOURCE, "scheduler_timeout_s", "a positive number of seconds", self.scheduler_timeout_s)
         if self.out is not None:
             set_("out", Path(self.out))
-        set_("mcap", _enum(McapSelection, self.mcap, "mcap"))
-        set_("steps", _enum(StepsSelection, self.steps, "steps"))
+        set_("mcap", enum_value(McapSelection, self.mcap, "mcap"))
+        set_("steps", enum_value(StepsSelection, self.steps, "steps"))
         _positive_int(self.mcap_worst_n, "mcap_worst_n", allow_zero=True)
         set_("kinds", parse_kinds(self.kinds))
         if not isinstance(self.generation, GenerationConfig):
             raise InputError(SOURCE, "generation", "a GenerationConfig", type(self.generation).__name__)
-        set_("not_applicable", tuple(_enum(OracleName, o, "not_applicable") for o in self.not_applicable))
+        set_("not_applicable", tuple(enum_value(OracleName, o, "not_applicable") for o in self.not_applicable))
         if not isinstance(self.oracles, OracleConfig):
             raise InputError(SOURCE, "oracles", "an oracle profile (OracleConfig)", type(self.oracles).__name__)
 

@@ -7,6 +7,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from harness.campaign import PROFILE_COUNTS, Profile
+from harness.campaign.runner import enum_value
 from harness.nightly.baseline import DEFAULT_BASELINE_PATH
 from harness.resources import scenarios_root
 from harness.storage.schema import PATH_TOKEN_PATTERN
@@ -96,12 +97,7 @@ class NightlyConfig:
         if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 0):
             raise InputError("nightly", "campaign_count", "an integer >= 0", count)
         for name in ("suite_mcap", "mcap"):
-            value = getattr(self, name)
-            try:
-                set_(name, McapSelection(getattr(value, "value", value)))
-            except ValueError:
-                raise InputError("nightly", name, "one of " + ", ".join(m.value for m in McapSelection),
-                                 value) from None
+            set_(name, enum_value(McapSelection, getattr(self, name), name, "nightly"))
         if self.witness not in ("failures", "all", "none"):
             raise InputError("nightly", "witness", "one of failures, all, none", self.witness)
         ws = self.witness_sample
