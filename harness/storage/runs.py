@@ -175,18 +175,19 @@ def _target_frame(runs: pd.DataFrame) -> pd.DataFrame:
 
 
 def stored_runs_table(run_dir: str | Path, *, columns: Sequence[str] | None = None, where: str | None = None,
-                      params: Sequence[Any] = ()) -> pd.DataFrame:
+                      params: Sequence[Any] = (), con=None) -> pd.DataFrame:
     """The runs table under run_dir as stored, one row per run in `load_stored_runs`'s order,
     nothing parsed; the verdict columns as booleans, a missing one (NULL) not a pass (InputError
     when there is no dataset). columns: only these (default all); where: a SQL predicate on the
     runs view, with `params` bound to its `?` (a caller that needs a few columns of some runs
-    need not read a night's every oracles_json)."""
+    need not read a night's every oracles_json); con: a connection of `dataset_connection` to
+    read through (a caller making several queries opens the dataset's views once)."""
     run_dir = Path(run_dir)
     root = dataset_dir(run_dir)
     if not (root / "runs").is_dir():
         raise InputError(str(run_dir), "dataset", "a run directory holding dataset/runs "
                          "(written by mvff nightly or mvff run --out)", "no dataset/runs directory")
-    with dataset_connection(root) as con:
+    with dataset_connection(root, con) as con:
         select = "*" if columns is None else ", ".join(f'"{c}"' for c in columns)
         clause = "" if where is None else f" WHERE {where}"
         sql = f"SELECT {select} FROM runs{clause} ORDER BY campaign, scenario_id, run_id"

@@ -106,20 +106,22 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
     navigator), drawn by `sample_failures` from all of them; only the drawn runs' scenarios are
     parsed (a 10,000-run night's 7,500 failures took 2 s to parse for a sample of 100)."""
     from harness.campaign.summary import is_target_view
-    from harness.storage.restore import scenario_of_row
-    from harness.storage.runs import NAVIGATOR_COLUMN, navigator_of, stored_runs_table
+    from harness.storage.restore import dataset_connection, scenario_of_row
+    from harness.storage.runs import NAVIGATOR_COLUMN, dataset_dir, navigator_of, stored_runs_table
 
     # The columns used here, of the runs the mode selects, in the runs table's order (so the
     # sample is the same): not the whole table as dicts, most of it oracles_json. A column the
     # view lacks (`passed` is inferred from the parts: a dataset with none has no such column;
     # `rule_base` in runs stored before it) reads as missing, as the whole row's did.
-    available = set(stored_runs_table(run_dir, where="false").columns)
-    if "passed" not in available:
-        return []
-    clauses = ([] if mode != WitnessMode.FAILURES else ["NOT coalesce(passed, false)"]) + (
-        [] if campaign is None else ["campaign = ?"])
-    rows = stored_runs_table(run_dir, columns=[c for c in (*_LABEL_COLUMNS, NAVIGATOR_COLUMN) if c in available],
-                             where=" AND ".join(clauses) or None, params=() if campaign is None else (campaign,))
+    with dataset_connection(dataset_dir(run_dir)) as con:     # one connection: the views built once
+        available = set(stored_runs_table(run_dir, where="false", con=con).columns)
+        if "passed" not in available:
+            return []
+        clauses = ([] if mode != WitnessMode.FAILURES else ["NOT coalesce(passed, false)"]) + (
+            [] if campaign is None else ["campaign = ?"])
+        rows = stored_runs_table(run_dir, columns=[c for c in (*_LABEL_COLUMNS, NAVIGATOR_COLUMN) if c in available],
+                                 where=" AND ".join(clauses) or None, params=() if campaign is None else (campaign,),
+                                 con=con)
     eligible = []
     for row in rows.to_dict("records"):
         if is_target_view(row["scenario_json"]):
