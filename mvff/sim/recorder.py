@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY, YAW_RATE
 from mvff.sim.batch import ScenarioBatch
 from mvff.sim.groups import Commands
 from mvff.sim.trajectory import GuidanceMode, Trajectory
-from mvff.units import compass_deg, nm_per_min_to_kn
+from mvff.units import MINUTES_PER_HOUR
 
 __all__ = ["PSI_CA", "PSI_TK", "Recorder"]
 
@@ -62,39 +64,57 @@ class Recorder:
         self.leg[k + 1:] = self.leg[k]
 
     def trajectory(self, batch: ScenarioBatch, t_grid: np.ndarray, goal_time: np.ndarray) -> Trajectory:
-        # Each step-major series is released once copied (the recorder is done), so the peak
-        # holds one extra series, not a second copy of all of them.
-        own, tg, diagnostics = (_run_major_all(self.own), _run_major_all(self.target),
-                                _run_major_all(self.diagnostics))
+        # Each step-major series is released once it is written run-major (the recorder is
+        # done), so the peak holds one extra series, not a second copy of all of them. The
+        # conversions are made in the same pass as the transposition (mvff.sim._recorder_kernels:
+        # numpy's bits, a third of this method's time before).
+        own, tg = self.own, self.target
+        psi_tk, psi_ca = self.diagnostics.pop(PSI_TK, None), self.diagnostics.pop(PSI_CA, None)
         nan = np.full(self.shape[::-1], np.nan)
-        psi_tk, psi_ca = diagnostics.pop(PSI_TK, nan), diagnostics.pop(PSI_CA, nan)
-        speed = np.hypot(tg["vn"], tg["ve"])
+        heading = _compass(own.pop("psi"))
+        psi_d = _compass(own.pop("psi_d"))
+        psi_tk = nan if psi_tk is None else _compass(psi_tk)
+        psi_ca = nan if psi_ca is None else _scaled(psi_ca, _DEG_PER_RAD)
+        surge, sway = _scaled(own.pop("u"), MINUTES_PER_HOUR), _scaled(own.pop("v"), MINUTES_PER_HOUR)
+        yaw_rate, rudder = _scaled(own.pop("r"), _DEG_PER_RAD), _scaled(own.pop("rudder"), _DEG_PER_RAD)
+        speed_cmd = _scaled(self.speed_cmd, MINUTES_PER_HOUR)
+        vn, ve = tg.pop("vn"), tg.pop("ve")
+        speed = np.hypot(vn, ve)
+        course = _course(vn, ve, speed)
+        del vn, ve
+        target_speed = _scaled(speed, MINUTES_PER_HOUR)
+        del speed
+        own, tg, diagnostics = _run_major_all(own), _run_major_all(tg), _run_major_all(self.diagnostics)
         return Trajectory(
             scenarios=batch.scenarios,
             t_min=t_grid,
             own_north_nm=own["north"],
             own_east_nm=own["east"],
-            own_heading_deg=compass_deg(own["psi"]),
-            own_surge_kn=nm_per_min_to_kn(own["u"]),
-            own_sway_kn=nm_per_min_to_kn(own["v"]),
-            own_yaw_rate_deg_per_min=np.degrees(own["r"]),
-            rudder_deg=np.degrees(own["rudder"]),
-            psi_tk_deg=compass_deg(psi_tk),
-            psi_ca_deg=np.degrees(psi_ca),
-            psi_d_deg=compass_deg(own["psi_d"]),
+            own_heading_deg=heading,
+            own_surge_kn=surge,
+            own_sway_kn=sway,
+            own_yaw_rate_deg_per_min=yaw_rate,
+            rudder_deg=rudder,
+            psi_tk_deg=psi_tk,
+            psi_ca_deg=psi_ca,
+            psi_d_deg=psi_d,
             mode=_run_major(self.mode),
             leg_index=_run_major(self.leg),
             cross_track_nm=own["cross"],
             target_north_nm=tg["n"],
             target_east_nm=tg["e"],
-            target_course_deg=np.where(speed > 0, compass_deg(np.arctan2(tg["ve"], tg["vn"])), 0.0),
-            target_speed_kn=nm_per_min_to_kn(speed),
+            target_course_deg=course,
+            target_speed_kn=target_speed,
             target_present=batch.obstacles.present.copy(),
             goal_reached=~np.isnan(goal_time),
             goal_time_min=goal_time,
-            speed_cmd_kn=nm_per_min_to_kn(_run_major(self.speed_cmd)),
+            speed_cmd_kn=speed_cmd,
             diagnostics=diagnostics,
         )
+
+
+# np.degrees multiplies by this constant (180 / pi); nm_per_min_to_kn by MINUTES_PER_HOUR.
+_DEG_PER_RAD = 180.0 / np.pi
 
 
 def _run_major(step_major: np.ndarray) -> np.ndarray:
@@ -105,3 +125,35 @@ def _run_major(step_major: np.ndarray) -> np.ndarray:
 def _run_major_all(series: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """`_run_major` of every series, emptying `series` as it goes."""
     return {name: _run_major(series.pop(name)) for name in list(series)}
+
+
+def _into_run_major(kernel, *step_major: np.ndarray, args: tuple) -> np.ndarray:
+    """kernel(*(n_steps, K) views of the samples, *args, out (K, n_steps)), shaped as `_run_major`."""
+    first = step_major[0]
+    n_steps = first.shape[0]
+    if first.size == 0:
+        return np.empty(first.shape[1:] + (n_steps,))
+    out = np.empty((first.size // n_steps, n_steps))
+    kernel(*(np.ascontiguousarray(a).reshape(n_steps, -1) for a in step_major), *args, out)
+    return out.reshape(first.shape[1:] + (n_steps,))
+
+
+def _scaled(step_major: np.ndarray, scale: float) -> np.ndarray:
+    """`_run_major(step_major) * scale` (np.degrees, nm_per_min_to_kn), the same bits."""
+    return _into_run_major(_kernels().run_major, step_major, args=(scale, False))
+
+
+def _compass(step_major_rad: np.ndarray) -> np.ndarray:
+    """`compass_deg(_run_major(step_major_rad))`, the same bits."""
+    return _into_run_major(_kernels().run_major, step_major_rad, args=(_DEG_PER_RAD, True))
+
+
+def _course(vn: np.ndarray, ve: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """`where(speed > 0, compass_deg(arctan2(ve, vn)), 0)` run-major, the same bits."""
+    return _into_run_major(_kernels().course_run_major, vn, ve, speed, args=(_DEG_PER_RAD,))
+
+
+@lru_cache(maxsize=1)
+def _kernels():
+    from mvff.sim import _recorder_kernels
+    return _recorder_kernels
