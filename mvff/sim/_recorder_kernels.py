@@ -10,15 +10,15 @@ The bits are numpy's (tests/mvff/sim/test_recorder_kernels.py checks them on edg
 - a scale is one IEEE multiply, as `np.degrees` (x * (180 / pi)) and `nm_per_min_to_kn` are;
 - Python's float `%`, which numba compiles, is numpy's remainder (fmod, then the divisor's
   sign, a zero result +0.0); inside [0, 360) it is the value itself (fmod is exact), so it is
-  computed only outside, plus 0.0 so that -0.0 becomes +0.0 as numpy's remainder makes it;
-- `math.atan2` is the C library's, as `np.arctan2` is.
+  computed only outside, plus 0.0 so that -0.0 becomes +0.0 as numpy's remainder makes it.
+No transcendental function is computed here: numpy's own (SVML's on CPUs with AVX-512) can be an
+ulp from the C library's that numba calls, so the targets' arctan2 stays numpy's. Unlike
+numpy's, these loops raise no floating-point warning for an infinite value; the values agree.
 
 Module-level functions, so numba caches the machine code on disk (`cache=True`).
 """
 
 from __future__ import annotations
-
-import math
 
 import numba
 
@@ -51,16 +51,13 @@ def run_major(step_major, scale, compass, out):
 
 
 @numba.njit(cache=True, nogil=True)
-def course_run_major(north, east, speed, scale, out):
-    """out[n, t] = compass degrees of atan2(east, north) * scale where speed[t, n] > 0, else 0:
-    a target's course over ground from its (T, K) velocity samples and their hypot."""
-    n_steps, n = north.shape
+def course_run_major(angle, speed, scale, out):
+    """out[n, t] = compass degrees of angle[t, n] * scale where speed[t, n] > 0, else 0: a
+    target's course over ground from its (T, K) velocity angles (numpy's arctan2) and speeds."""
+    n_steps, n = angle.shape
     for t0 in range(0, n_steps, _BLOCK):
         t1 = min(t0 + _BLOCK, n_steps)
         for i in range(n):
             for t in range(t0, t1):
-                if speed[t, i] > 0.0:
-                    out[i, t] = _compass(math.atan2(east[t, i], north[t, i]) * scale)
-                else:
-                    out[i, t] = 0.0
+                out[i, t] = _compass(angle[t, i] * scale) if speed[t, i] > 0.0 else 0.0
     return out

@@ -64,23 +64,25 @@ class Recorder:
         self.leg[k + 1:] = self.leg[k]
 
     def trajectory(self, batch: ScenarioBatch, t_grid: np.ndarray, goal_time: np.ndarray) -> Trajectory:
-        # Each step-major series is released once it is written run-major (the recorder is
+        # The own-ship and target series are released once written run-major (the recorder is
         # done), so the peak holds one extra series, not a second copy of all of them. The
         # conversions are made in the same pass as the transposition (mvff.sim._recorder_kernels:
         # numpy's bits, a third of this method's time before).
         own, tg = self.own, self.target
         psi_tk, psi_ca = self.diagnostics.pop(PSI_TK, None), self.diagnostics.pop(PSI_CA, None)
-        nan = np.full(self.shape[::-1], np.nan)
         heading = _compass(own.pop("psi"))
         psi_d = _compass(own.pop("psi_d"))
-        psi_tk = nan if psi_tk is None else _compass(psi_tk)
-        psi_ca = nan if psi_ca is None else _scaled(psi_ca, _DEG_PER_RAD)
+        # A diagnostic no navigator of the batch reports is NaN, an array of its own per field.
+        psi_tk = np.full(self.shape[::-1], np.nan) if psi_tk is None else _compass(psi_tk)
+        psi_ca = np.full(self.shape[::-1], np.nan) if psi_ca is None else _scaled(psi_ca, _DEG_PER_RAD)
         surge, sway = _scaled(own.pop("u"), MINUTES_PER_HOUR), _scaled(own.pop("v"), MINUTES_PER_HOUR)
         yaw_rate, rudder = _scaled(own.pop("r"), _DEG_PER_RAD), _scaled(own.pop("rudder"), _DEG_PER_RAD)
         speed_cmd = _scaled(self.speed_cmd, MINUTES_PER_HOUR)
         vn, ve = tg.pop("vn"), tg.pop("ve")
         speed = np.hypot(vn, ve)
-        course = _course(vn, ve, speed)
+        # numpy's arctan2, not the kernel's: on CPUs with AVX-512 numpy takes SVML's, a few ulp
+        # from the C library's that numba calls.
+        course = _course(np.arctan2(ve, vn), speed)
         del vn, ve
         target_speed = _scaled(speed, MINUTES_PER_HOUR)
         del speed
@@ -148,9 +150,9 @@ def _compass(step_major_rad: np.ndarray) -> np.ndarray:
     return _into_run_major(_kernels().run_major, step_major_rad, args=(_DEG_PER_RAD, True))
 
 
-def _course(vn: np.ndarray, ve: np.ndarray, speed: np.ndarray) -> np.ndarray:
-    """`where(speed > 0, compass_deg(arctan2(ve, vn)), 0)` run-major, the same bits."""
-    return _into_run_major(_kernels().course_run_major, vn, ve, speed, args=(_DEG_PER_RAD,))
+def _course(angle_rad: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """`where(speed > 0, compass_deg(angle_rad), 0)` run-major, the same bits."""
+    return _into_run_major(_kernels().course_run_major, angle_rad, speed, args=(_DEG_PER_RAD,))
 
 
 @lru_cache(maxsize=1)

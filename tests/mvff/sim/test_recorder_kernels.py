@@ -53,6 +53,6 @@ def test_target_course_run_major_equals_the_numpy_form_where_speed_is_zero_or_no
     vn[::3], ve[::3] = 0.0, 0.0                      # stopped targets: course 0
     vn[1, :4], ve[1, :4] = [0.0, -0.0, 0.0, -0.0], [-0.0, 0.0, 1e-300, np.nan]
     speed = np.hypot(vn, ve)
-    out = kernels.course_run_major(vn, ve, speed, _DEG_PER_RAD, np.empty((12, 50)))
+    out = kernels.course_run_major(np.arctan2(ve, vn), speed, _DEG_PER_RAD, np.empty((12, 50)))
     expected = np.where(speed.T > 0, compass_deg(np.arctan2(ve.T, vn.T)), 0.0)
     assert _same_bits(out, np.ascontiguousarray(expected))
