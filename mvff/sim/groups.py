@@ -44,13 +44,19 @@ class NavigatorGroup:
     # The ids of the live rows, rebuilt only when a run ends: rows only ever drop out, so the
     # number of live rows identifies the live set within a run.
     _ids_of: dict[int, tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]] = field(default_factory=dict)
+    _id_arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     def ids(self, local: np.ndarray) -> tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]:
         if local.size == self.rows.size:
             return self.scenario_ids, self.target_ids
         if local.size not in self._ids_of:
-            self._ids_of[local.size] = (tuple(self.scenario_ids[i] for i in local),
-                                        tuple(self.target_ids[i] for i in local))
+            if self._id_arrays is None:   # object arrays: a live set is one take, not a Python loop
+                targets = np.empty(len(self.target_ids), dtype=object)
+                for i, ids in enumerate(self.target_ids):   # element by element: tuples of one length stay tuples
+                    targets[i] = ids
+                self._id_arrays = (np.array(self.scenario_ids, dtype=object), targets)
+            scenarios, targets = self._id_arrays
+            self._ids_of[local.size] = (tuple(scenarios[local].tolist()), tuple(targets[local].tolist()))
         return self._ids_of[local.size]
 
 

@@ -44,6 +44,12 @@ def advance(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.n
     n = x.shape[1]
 
     def column(v) -> np.ndarray:
+        # A per-run parameter is mostly an (n,) float array already: a read-only view of it is
+        # what broadcast_to would give, without its iterator (17 columns a guidance step).
+        if type(v) is np.ndarray and v.shape == (n,) and v.dtype == np.float64 and v.flags.c_contiguous:
+            view = v.view()
+            view.flags.writeable = False
+            return view
         return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
 
     x = np.array(x, dtype=float, order="C")
