@@ -97,10 +97,17 @@ class Trajectory:
     def select(self, index) -> "Trajectory":
         """The sub-batch of the given scenario indices (a slice or an index array)."""
         idx = np.arange(self.n_scenarios)[index]
+        # A run of consecutive rows that is at least half of the batch (the runs of a batch
+        # apart from their counterfactuals) is taken as views of the batch's arrays, not copies:
+        # views of rows are C-contiguous as the copies were, and keep at most the other half
+        # alive beside them. Trajectories are not written to after they are made.
+        if idx.ndim == 1 and idx.size and 2 * idx.size >= self.n_scenarios and idx[-1] - idx[0] == idx.size - 1 \
+                and (np.diff(idx) == 1).all():
+            idx = slice(int(idx[0]), int(idx[-1]) + 1)
         fields = {}
         for name, value in self.__dict__.items():
             if name == "scenarios":
-                fields[name] = tuple(self.scenarios[i] for i in idx)
+                fields[name] = tuple(self.scenarios[idx]) if isinstance(idx, slice) else tuple(self.scenarios[i] for i in idx)
             elif name == "t_min" or value is None:
                 fields[name] = value
             elif name == "diagnostics":
