@@ -444,13 +444,33 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+# Values `_json_safe` returns as they are (a float only when finite): an oracle result's own.
+_PLAIN_TYPES = frozenset({str, int, bool, type(None)})
+
+
+def _json_safe_result(result: Mapping[str, Any]) -> dict[str, Any]:
+    """`_json_safe` of one flat oracle result without its ROW_KEYS, in one pass over its values
+    (most are str, bool or float); any other value takes `_json_safe`."""
+    out: dict[str, Any] = {}
+    for key, value in result.items():
+        if key in ROW_KEYS:
+            continue
+        kind = type(value)
+        if kind is float:
+            out[str(key)] = value if math.isfinite(value) else None
+        elif kind in _PLAIN_TYPES:
+            out[str(key)] = value
+        else:
+            out[str(key)] = _json_safe(value)
+    return out
+
+
 def oracles_json(results: Sequence[Any]) -> str:
     """The runs table's `oracles_json` of a run's oracle results (dicts, dataclasses or models).
     Not the result's "run" (the run's row in its simulated batch, which depends on the batch
     size) nor its "scenario_id" (13 copies of the row's own column per run, 0.44 MB of a
     10,000-run night's runs table): a stored row is one run already."""
-    return json.dumps([_json_safe({k: v for k, v in oracle_as_dict(o).items() if k not in ROW_KEYS})
-                       for o in results], sort_keys=True, allow_nan=False)
+    return json.dumps([_json_safe_result(oracle_as_dict(o)) for o in results], sort_keys=True, allow_nan=False)
 
 
 # The keys of an oracle result that its stored row holds once for all of them.

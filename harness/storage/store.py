@@ -202,6 +202,9 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     (`harness.campaign.runner.record_most_severe`)."""
     from harness.storage.record import RecordingInputs, write_recordings
 
+    # A selection given as its string is taken as the enum, and a misspelt one raises: the
+    # checks below compare identities, so "none" would otherwise record the safety failures.
+    mcap, steps = McapSelection(mcap), StepsSelection(steps)
     traj = result.trajectory
     rows = result.run_rows() if rows is None else rows
     if dataset.run_columns is None:

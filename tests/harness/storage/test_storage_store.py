@@ -120,6 +120,16 @@ def test_store_batch_without_recordings(tmp_path, result):
     assert stored.runs_written == 2 and stored.mcap_files == () and not (tmp_path / "mcap").exists()
 
 
+def test_store_batch_takes_a_selection_by_its_name_and_refuses_a_misspelt_one(tmp_path, result):
+    # "none" as a string once fell through every identity check to the safety failures' selection.
+    stored = store_batch(tmp_path, RunDataset(tmp_path / "dataset"), result, campaign="c", mcap="none", steps="none")
+    assert stored.runs_written == 2 and stored.mcap_files == () and not (tmp_path / "mcap").exists()
+    with pytest.raises(ValueError, match="nonee"):
+        store_batch(tmp_path / "b", RunDataset(tmp_path / "b" / "dataset"), result, campaign="c", mcap="nonee")
+    with pytest.raises(ValueError, match="everything"):
+        store_batch(tmp_path / "c", RunDataset(tmp_path / "c" / "dataset"), result, campaign="c", steps="everything")
+
+
 def test_storing_a_batch_records_the_evaluations_cpa_and_computes_none(tmp_path, result):
     """The target_steps table and the recordings hold the CPA of the run's evaluation
     (`BatchResult.cpa`); storing calls no CPA function (nor any analysis) a second time."""
