@@ -34,6 +34,9 @@ THEN = "fa842b0"
 START = "<!-- campaign-then-now:start (python -m benchmarks.campaign_then_now --write docs/lean_nightly.md) -->"
 END = "<!-- campaign-then-now:end -->"
 NAVIGATORS = ("mvff", "sbmpc")
+# Encounters of the untimed campaign that compiles each tree's kernels (more than one unit, so
+# that every worker runs one).
+WARM_UP_COUNT = 1000
 
 
 def _campaign(tree: Path, out: Path, navigator: str, count: int, workers: int) -> Timed:
@@ -46,6 +49,12 @@ def measure(then: str = THEN, count: int = 10000, rounds: int = 1, workers: int 
     commit, now = resolve(then, "campaign_then_now")
     runs: dict[str, dict[str, list[Timed]]] = {nav: {"then": [], "now": []} for nav in navigators}
     with then_tree(commit) as (old, tmp):
+        # A new worktree (or clone) has no numba caches: its first campaign compiles every
+        # kernel in each worker. One small campaign per tree and navigator, untimed, compiles
+        # them before the timed rounds, so neither side pays it in its first round.
+        for nav in navigators:
+            for name, tree in (("then", old), ("now", ROOT)):
+                _campaign(tree, tmp / f"warm-{nav}-{name}", nav, WARM_UP_COUNT, workers)
         for nav in navigators:
             for r in range(rounds):
                 order = (("then", old), ("now", ROOT)) if r % 2 == 0 else (("now", ROOT), ("then", old))
@@ -56,7 +65,8 @@ def measure(then: str = THEN, count: int = 10000, rounds: int = 1, workers: int 
 
 def render(m: dict[str, Any]) -> list[str]:
     lines = [f"`mvff campaign --profile ci --count {m['count']} --seed 11 --workers {m['workers']} --navigator NAV "
-             f"--out DIR` (default storage and witness labels) in each tree, {m['rounds']} round(s), alternating.", "",
+             f"--out DIR` (default storage and witness labels) in each tree, {m['rounds']} round(s), alternating, "
+             f"after one untimed {WARM_UP_COUNT:,}-encounter campaign per tree and navigator (numba's caches).", "",
              "| navigator | code | commit | round | wall s | CPU s |", "|---|---|---|---:|---:|---:|"]
     totals = []
     for nav, by_tree in m["runs"].items():
