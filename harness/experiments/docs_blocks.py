@@ -58,6 +58,9 @@ GENERATORS = {
     # Checks out an earlier commit in a temporary git worktree (needs the history) and runs the
     # two 10,000-encounter campaigns in both trees, in turn (about 8 min on 2 idle cores).
     "campaign-then-now": "benchmarks.campaign_then_now",
+    # The same, for one campaign unit's simulation and the witness search, in CPU seconds of a
+    # fresh process each (about 4 min).
+    "simulation-then-now": "benchmarks.simulation_then_now",
 }
 # `make docs-quick` (--quick): the arguments that give a generator its smaller size, which its
 # stamp then names. A generator not listed runs at its own size in both.
@@ -74,6 +77,7 @@ QUICK = {
     "recording-budget": ("--count", "1000", "--sample", "5"),
     "nightly-time": ("--quick",),
     "campaign-then-now": ("--count", "1000"),
+    "simulation-then-now": ("--rounds", "1", "--count", "100", "--witness-from", "200", "--witness-count", "20"),
 }
 
 # Blocks written from stored measurements (a long measurement stores its results, then the module
