@@ -28,6 +28,9 @@ import numpy as np
 
 
 def _trajectory_digest(h, traj) -> None:
+    # Every array whole, not `harness.storage.digest.trajectory_digests`: that one covers a run's
+    # active steps, and the changes this compares rewrite every sample, the held ones after a
+    # run's end and the padding slots included.
     for f in dataclasses.fields(traj):
         value = getattr(traj, f.name)
         if isinstance(value, dict):

@@ -3,8 +3,8 @@
 `Recorder.trajectory` hands out (N, n_steps) series made from the (n_steps, N) samples it kept,
 most of them converted to degrees or knots. In numpy that is a transposed copy, then each
 conversion's pass over a new array; and compass degrees (`mvff.units.compass_deg`) take three
-(degrees, the float remainder, the fold of 360 to 0), the remainder a third of the recorder's
-time. Here each series is read once and written once, in its run-major place.
+(degrees, the float remainder, the fold of 360 to 0): about half of `Recorder.trajectory`'s time,
+mostly the remainder. Here each series is read once and written once, in its run-major place.
 
 The bits are numpy's (tests/mvff/sim/test_recorder_kernels.py checks them on edge cases):
 - a scale is one IEEE multiply, as `np.degrees` (x * (180 / pi)) and `nm_per_min_to_kn` are;

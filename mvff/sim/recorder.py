@@ -67,7 +67,7 @@ class Recorder:
         # The own-ship and target series are released once written run-major (the recorder is
         # done), so the peak holds one extra series, not a second copy of all of them. The
         # conversions are made in the same pass as the transposition (mvff.sim._recorder_kernels:
-        # numpy's bits, a third of this method's time before).
+        # numpy's bits in about half this method's former time).
         own, tg = self.own, self.target
         psi_tk, psi_ca = self.diagnostics.pop(PSI_TK, None), self.diagnostics.pop(PSI_CA, None)
         heading = _compass(own.pop("psi"))

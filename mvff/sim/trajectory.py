@@ -101,8 +101,7 @@ class Trajectory:
         # apart from their counterfactuals) is taken as views of the batch's arrays, not copies:
         # views of rows are C-contiguous as the copies were, and keep at most the other half
         # alive beside them. Trajectories are not written to after they are made.
-        if idx.ndim == 1 and idx.size and 2 * idx.size >= self.n_scenarios and idx[-1] - idx[0] == idx.size - 1 \
-                and (np.diff(idx) == 1).all():
+        if idx.ndim == 1 and idx.size and 2 * idx.size >= self.n_scenarios and (np.diff(idx) == 1).all():
             idx = slice(int(idx[0]), int(idx[-1]) + 1)
         fields = {}
         for name, value in self.__dict__.items():
