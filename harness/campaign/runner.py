@@ -47,6 +47,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from harness.campaign.pool import WorkerPool, exit_with_parent  # noqa: F401 (exit_with_parent: its old home)
 from harness.campaign.generate import ALL_KINDS, generate_encounters, generate_scenarios, parse_kinds
 from harness.campaign.summary import RunSummary, matrix_kind, summary_from_row
 from harness.encounters import GenerationConfig
@@ -527,29 +528,9 @@ def _worker_died(chunk: Sequence[WorkUnit], pending: Sequence[WorkUnit]) -> Inpu
                                "resumes"))
 
 
-def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
-    """Worker initializer: end this worker when the campaign's process is gone.
-
-    A worker blocked on its task pipe does not notice its parent was killed (SIGKILL runs no
-    cleanup) and would stay alive holding its memory. A daemon thread polls the parent pid: an
-    orphan is re-parented, so a changed pid means the campaign is gone. (PR_SET_PDEATHSIG is
-    not used: it fires when the creating *thread* ends, which need not be the process.)
-    """
-    import threading
-    import time
-
-    def watch() -> None:
-        while True:
-            if os.getppid() != parent_pid:
-                os._exit(1)
-            time.sleep(poll_s)
-
-    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
-
-
 def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
              ctx_factory: Callable[[], HarnessContext],
-             encounters: Sequence[Any] | None = None) -> Iterator[UnitResult]:
+             encounters: Sequence[Any] | None = None, pool: WorkerPool | None = None) -> Iterator[UnitResult]:
     if config.scheduler is not None:
         client = _connect(config)
         try:
@@ -558,6 +539,10 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
             client.close()
         return
     groups = chunk_groups(units)
+    if pool is not None and groups:
+        # The caller's processes, warm already (harness.campaign.pool); they outlive the units.
+        yield from _as_completed(pool.executor, config, units, ctx_factory, encounters)
+        return
     workers = min(config.n_workers, len(groups))
     if workers <= 1:
         for group in groups:
@@ -604,7 +589,8 @@ class CampaignResult:
 
 
 def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
-                 *, progress: bool = False, only_units: Collection[int] | None = None) -> CampaignResult:
+                 *, progress: bool = False, only_units: Collection[int] | None = None,
+                 pool: WorkerPool | None = None) -> CampaignResult:
     """Run a campaign (resuming from `config.out` when it holds some of its runs).
 
     ctx_factory: builds the HarnessContext in each unit (must be picklable for the process and
@@ -612,6 +598,9 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
     progress: a tqdm bar over units, with ETA, on stderr.
     only_units: run only these unit indices (the others are left for a later run, which then
         resumes); None = all.
+    pool: worker processes started by the caller (`harness.campaign.pool.WorkerPool`, started
+        before this generates the encounters, and kept for the witness search after it) in
+        place of the campaign's own; not with a scheduler. The results are the same.
     """
     from tqdm import tqdm
 
@@ -630,7 +619,7 @@ def run_campaign(config: CampaignConfig, ctx_factory: Callable[[], HarnessContex
     results = dict(done)
     with tqdm(total=len(pending), desc=config.name, unit="unit", file=sys.stderr, disable=not progress,
               dynamic_ncols=True) as bar:
-        for res in _execute(config, pending, ctx_factory, encounters):
+        for res in _execute(config, pending, ctx_factory, encounters, pool):
             results[res.unit] = res
             bar.update(1)
     ordered = [results[u.index] for u in units]

@@ -83,7 +83,10 @@ def main(args) -> int:
 
     if args.out is not None:
         check_output_dir(args.out)  # before simulating, not after
-    from mvff.errors import read_all
+    from mvff.errors import InputError, read_all
+
+    if args.witness_sample < 0:    # before the campaign, not after it
+        raise InputError("mvff campaign", "--witness-sample", "an integer >= 0 (0 = all)", args.witness_sample)
 
     source = str(args.generation) if args.generation is not None else "--generation"
     # Both option files are read before any error is shown, so one pass reports both.
@@ -98,7 +101,29 @@ def main(args) -> int:
         navigators=tuple(args.navigator) if args.navigator else DEFAULT_NAVIGATORS,
         batch_size=args.batch_size, workers=args.workers, scheduler=args.scheduler, out=args.out,
         mcap=args.mcap, steps=args.steps)
-    result = run_campaign(config, context_factory(args), progress=sys.stderr.isatty())
+    # One set of worker processes for the units and the witness search, warming up while this
+    # process generates the encounters (harness.campaign.pool).
+    with _pool(config, args) as pool:
+        result = run_campaign(config, context_factory(args), progress=sys.stderr.isatty(), pool=pool)
+        _report(args, config, result)
+        _witness(args, config, result, context_factory(args), pool)
+    return 0 if result.passed else 1
+
+
+def _pool(config, args):
+    """The campaign's worker pool (`WorkerPool`), or a null context where it would run in this
+    process or on a Dask scheduler; the witness search, run or not, is no reason to start one."""
+    import contextlib
+
+    from harness.campaign.pool import WorkerPool, pool_workers
+
+    workers = pool_workers(config.n_workers, config.n_encounters, config.batch_size, config.scheduler)
+    return WorkerPool(workers, context_factory(args)) if workers else contextlib.nullcontext()
+
+
+def _report(args, config, result) -> None:
+    """The compliance matrix on stdout; the counts, the most severe run and what was stored on
+    stderr."""
     matrix = result.matrix()
     print(matrix.render())
     n = len(result.summaries)
@@ -123,27 +148,21 @@ def main(args) -> int:
         unrecorded = unrecorded_collisions_line(config, matrix.total_collisions, args.out)
         if unrecorded:
             print(unrecorded, file=sys.stderr)
-    _witness(args, config, result, context_factory(args))
-    return 0 if result.passed else 1
 
 
-def _witness(args, config, result, ctx_factory) -> None:
+def _witness(args, config, result, ctx_factory, pool=None) -> None:
     """Label the campaign's failed runs (all runs with --witness all), print the labels and store
-    them with --out (harness.witness)."""
+    them with --out (harness.witness), in the campaign's `pool` when it has one."""
     from harness.witness.label import WitnessMode, campaign_runs_to_label, summary_lines
 
     if args.witness == WitnessMode.NONE:
         return
-    if args.witness_sample < 0:
-        from mvff.errors import InputError
-
-        raise InputError("mvff campaign", "--witness-sample", "an integer >= 0 (0 = all)", args.witness_sample)
     sample = None if args.witness_sample == 0 else args.witness_sample
     if args.out is not None:
         from harness.witness.store import label_stored, replay_path
 
         labels, skipped = label_stored(args.out, args.witness, sample, campaign=result.name,
-                                       workers=config.n_workers)
+                                       workers=config.n_workers, pool=pool)
         replay = lambda lab: args.out / replay_path(lab.campaign, lab.witness.scenario_id)  # noqa: E731
     else:
         from harness.witness.label import label_failures, sample_failures
@@ -152,12 +171,15 @@ def _witness(args, config, result, ctx_factory) -> None:
         import dataclasses
 
         ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
-        labels = label_failures(runs, ctx, not_applicable=config.not_applicable, workers=config.n_workers)
+        labels = label_failures(runs, ctx, not_applicable=config.not_applicable, workers=config.n_workers,
+                                pool=pool)
         skipped, replay = 0, None
     for line in summary_lines(labels, replay):
         print(line, file=sys.stderr)
     if skipped:
         print(f"witness: skipped {skipped} run(s) labelled already under {args.out}", file=sys.stderr)
+
+
 def _allowed(profile, source: str, args):
     """The profile, if the navigator it gives targets that navigate is registered or allowed
     (a profile file, like a scenario file, does not choose code to run: harness.inputs)."""

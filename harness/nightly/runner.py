@@ -158,14 +158,27 @@ def _campaign_config(night_dir: Path | None, config: NightlyConfig):
                           out=night_dir, oracles=config.oracles, mcap=config.mcap)
 
 
+def _pool(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext]):
+    """The night's worker pool when its generated campaign runs in worker processes, else a null
+    context (the suites and a small campaign run in this process)."""
+    import contextlib
+
+    from harness.campaign.pool import WorkerPool, pool_workers
+
+    campaign = _campaign_config(None, config)
+    workers = 0 if campaign is None else pool_workers(campaign.n_workers, campaign.n_encounters,
+                                                      campaign.batch_size, campaign.scheduler)
+    return WorkerPool(workers, ctx_factory) if workers else contextlib.nullcontext()
+
+
 def _run_generated(night_dir: Path, config: NightlyConfig,
-                   ctx_factory: Callable[[], HarnessContext]) -> list[CampaignRecord]:
+                   ctx_factory: Callable[[], HarnessContext], pool=None) -> list[CampaignRecord]:
     campaign = _campaign_config(night_dir, config)
     if campaign is None:
         return []
     from harness.campaign import run_campaign
 
-    result = run_campaign(campaign, ctx_factory, progress=config.progress)
+    result = run_campaign(campaign, ctx_factory, progress=config.progress, pool=pool)
     if result.runs_skipped:
         print(f"mvff nightly: {result.name}: skipped {result.runs_skipped} run(s) already stored: {SKIP_REASON}",
               file=sys.stderr)
@@ -194,14 +207,15 @@ def _finish_compaction(compaction) -> None:
           f"{done.bytes_before / 1e6:.1f} MB -> {done.parts_after}, {done.bytes_after / 1e6:.1f} MB", file=sys.stderr)
 
 
-def _label_witnesses(night_dir: Path, config: NightlyConfig) -> None:
-    """Witness labels on the night's failed runs (every campaign), stored beside them."""
+def _label_witnesses(night_dir: Path, config: NightlyConfig, pool=None) -> None:
+    """Witness labels on the night's failed runs (every campaign), stored beside them, searched
+    in the night's `pool` when it has one."""
     from harness.campaign.runner import default_workers
     from harness.witness.label import summary_lines
     from harness.witness.store import label_stored, replay_path
 
     workers = config.workers if config.workers is not None else default_workers()
-    labels, _ = label_stored(night_dir, config.witness, config.witness_sample, workers=workers)
+    labels, _ = label_stored(night_dir, config.witness, config.witness_sample, workers=workers, pool=pool)
     for line in summary_lines(labels, lambda lab: night_dir / replay_path(lab.campaign, lab.witness.scenario_id)):
         print(f"mvff nightly: {line}", file=sys.stderr)
 
@@ -235,9 +249,12 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
                          "nothing to run")
     ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
     night_dir = prepare_night_dir(config)
-    records = _run_suites(night_dir, suites, ctx, config) if suites else []
-    records += _run_generated(night_dir, config, ctx_factory)
-    _label_witnesses(night_dir, config)
+    # One set of worker processes for the generated campaign and the witness search, warming up
+    # while this process runs the suites (harness.campaign.pool).
+    with _pool(config, ctx_factory) as pool:
+        records = _run_suites(night_dir, suites, ctx, config) if suites else []
+        records += _run_generated(night_dir, config, ctx_factory, pool)
+        _label_witnesses(night_dir, config, pool)
     # The night's manifest, comparison, junit and report are written before its compaction is
     # committed; the staged files only read the stored parts, so an error while concluding
     # still commits them (then propagates), and only an interrupt leaves the parts as they were.

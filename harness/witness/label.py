@@ -92,16 +92,17 @@ def sample_failures(runs: Sequence[FailedRun], sample: int | None) -> list[Faile
 
 
 def label_failures(runs: Sequence[FailedRun], ctx: HarnessContext, *, grid: WitnessGrid = DEFAULT_GRID,
-                   not_applicable: Collection[OracleName] = (), workers: int = 1) -> list[WitnessLabel]:
-    """One label per run of `runs` (each encounter searched once, by `workers` processes), in
-    the given order."""
+                   not_applicable: Collection[OracleName] = (), workers: int = 1,
+                   pool=None) -> list[WitnessLabel]:
+    """One label per run of `runs` (each encounter searched once, by `workers` processes or the
+    caller's warm `pool`, harness.campaign.pool), in the given order."""
     keys = [encounter_key(r.scenario) for r in runs]
     first: dict[str, int] = {}
     for k, key in enumerate(keys):
         first.setdefault(key, k)
     order = list(first)
     results = search_witnesses([runs[first[key]].scenario for key in order], ctx, grid,
-                               not_applicable=not_applicable, workers=workers)
+                               not_applicable=not_applicable, workers=workers, pool=pool)
     by_key = dict(zip(order, results))
     return [WitnessLabel(r.run_id, r.campaign, r.navigator, by_key[key]) for r, key in zip(runs, keys)]
 

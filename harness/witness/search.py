@@ -16,7 +16,10 @@ Workers: with `workers` > 1 each stage after the first has its jobs (encounter, 
 their order, cut into `workers` contiguous slices of near-equal cost (time steps times ships),
 judged by this process and `workers` - 1 worker processes (spawn, as the campaign's) that live
 for the whole search and start while this process judges stage 0. A slice that cuts an
-encounter simulates its counterfactual in both. Nothing of a job's result depends on the slice: runs of a simulator batch
+encounter simulates its counterfactual in both. Given the caller's warm worker processes instead
+(`pool`, harness.campaign.pool: `mvff campaign` and `mvff nightly` keep the campaign's), every
+stage, the first included, is cut into one slice per process and this process judges none.
+Nothing of a job's result depends on the slice: runs of a simulator batch
 are independent of each other (tests/harness/test_pipeline.py) and the ranking happens here, so
 the results are the same for any number of workers (tests/harness/witness/test_witness.py).
 Stages are cut whole rather than encounters dealt to workers: the search costs a few runs for an
@@ -214,18 +217,21 @@ def _warm_up(scenario: Scenario, ctx: HarnessContext) -> None:
 
 class _Judges:
     """Where a stage's jobs are judged: here alone, or here and in `workers` - 1 spawned
-    processes, this process taking the first slice (module doc)."""
+    processes, this process taking the first slice (module doc); or, given the caller's warm
+    `pool`, in its processes alone, every stage, one slice per process (this process has loaded
+    no kernels, and the pool's processes fill the cores)."""
 
-    def __init__(self, workers: int, bases: Sequence[Scenario], ctx: HarnessContext):
+    def __init__(self, workers: int, bases: Sequence[Scenario], ctx: HarnessContext, pool=None):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ValueError(f"the witness search's workers must be a positive integer, got {workers!r}")
-        self.workers = workers if len(bases) >= MIN_PARALLEL_ENCOUNTERS else 1
+        self.external = pool is not None
+        self.workers = pool.workers if self.external else (workers if len(bases) >= MIN_PARALLEL_ENCOUNTERS else 1)
         self._first = (bases[0], ctx) if bases else None
-        self._pool = None
+        self._pool = pool.executor if self.external else None
         self._calls = 0
 
     def __enter__(self) -> "_Judges":
-        if self.workers > 1:
+        if self.workers > 1 and not self.external:
             import os
             from concurrent.futures import ProcessPoolExecutor
             from multiprocessing import get_context
@@ -240,15 +246,31 @@ class _Judges:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._pool is not None:
+        if self._pool is not None and not self.external:
             self._pool.shutdown(wait=True, cancel_futures=True)
 
     def judge(self, bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], ctx: HarnessContext,
               not_applicable: Collection[OracleName], batch_runs: int):
         self._calls += 1
+        if self.external:
+            parts = self.workers if len(jobs) >= MIN_PARALLEL_JOBS else 1
+            slices = self._slices(bases, jobs, parts)
+            futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
+                       for b, j in slices]
+            return [r for f in futures for r in f.result()]
         if self._pool is None or self._calls == 1 or len(jobs) < MIN_PARALLEL_JOBS:
             return _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
-        cuts = _cuts([_cost(bases[i]) for i, _ in jobs], self.workers)
+        slices = self._slices(bases, jobs, self.workers)
+        futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
+                   for b, j in slices[1:]]
+        first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs)
+        return first + [r for f in futures for r in f.result()]
+
+    @staticmethod
+    def _slices(bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], parts: int):
+        """`parts` contiguous slices of `jobs` of near-equal cost, each with only its encounters
+        (renumbered)."""
+        cuts = _cuts([_cost(bases[i]) for i, _ in jobs], parts)
         slices = []
         for lo, hi in zip(cuts, cuts[1:]):
             if lo == hi:
@@ -257,19 +279,17 @@ class _Judges:
             mine = sorted({i for i, _ in jobs[lo:hi]})
             local = {i: n for n, i in enumerate(mine)}
             slices.append(([bases[i] for i in mine], [(local[i], p) for i, p in jobs[lo:hi]]))
-        futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
-                   for b, j in slices[1:]]
-        first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs)
-        return first + [r for f in futures for r in f.result()]
+        return slices
 
 
 def search_witnesses(scenarios: Sequence[Scenario], ctx: HarnessContext, grid: WitnessGrid = DEFAULT_GRID, *,
                      not_applicable: Collection[OracleName] = (), batch_runs: int = DEFAULT_BATCH_RUNS,
-                     stages: int = N_STAGES, workers: int = 1) -> list[WitnessResult]:
+                     stages: int = N_STAGES, workers: int = 1, pool=None) -> list[WitnessResult]:
     """One `WitnessResult` per scenario (its own navigator is replaced; see the module doc),
-    the same for any number of `workers`."""
+    the same for any number of `workers`. pool: the caller's warm worker processes
+    (`harness.campaign.pool.WorkerPool`), used in place of `workers` for every stage."""
     bases = list(scenarios)
-    with _Judges(workers, bases, ctx) as judges:
+    with _Judges(workers, bases, ctx, pool) as judges:
         return _search(bases, ctx, grid, not_applicable, batch_runs, stages, judges)
 
 

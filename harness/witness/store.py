@@ -138,11 +138,11 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
 
 def label_stored(run_dir: Path, mode: str = WitnessMode.FAILURES, sample: int | None = None, *,
                  grid: WitnessGrid = DEFAULT_GRID, campaign: str | None = None,
-                 workers: int = 1) -> tuple[list[WitnessLabel], int]:
+                 workers: int = 1, pool=None) -> tuple[list[WitnessLabel], int]:
     """Label the stored runs of `run_dir` (see `stored_runs_to_label`) that are not labelled yet,
     with the rule base and oracle profile that judged each, searched by `workers` processes (the
-    same labels for any number); store the labels. Returns (the new labels, how many runs were
-    labelled already and skipped)."""
+    same labels for any number, or by the caller's warm `pool`, harness.campaign.pool); store
+    the labels. Returns (the new labels, how many runs were labelled already and skipped)."""
     from harness.pipeline import HarnessContext
     from harness.storage.runs import stored_profile
 
@@ -166,6 +166,6 @@ def label_stored(run_dir: Path, mode: str = WitnessMode.FAILURES, sample: int | 
                              "beside them under oracles/", "no such file")
         ctx = HarnessContext.for_rule_base(rule_base) if rule_base else HarnessContext.default()
         ctx = dataclasses.replace(ctx, oracles=profile)
-        labels += label_failures(runs, ctx, grid=grid, workers=workers)
+        labels += label_failures(runs, ctx, grid=grid, workers=workers, pool=pool)
     write_labels(run_dir, labels)
     return labels, skipped

@@ -1,0 +1,103 @@
+"""Worker processes that one command keeps for all of its parallel stages.
+
+`mvff campaign` and `mvff nightly` run the campaign's work units and then the witness search in
+worker processes. Each stage used to start its own (spawn), so every process paid its imports
+and the loading of the compiled kernels from numba's cache again, about 1.5 to 2 CPU s a
+process, and the witness search's first stage ran in the command's own process, which had
+loaded nothing, while its worker started. A `WorkerPool` is started once, before the command
+generates its encounters (or runs its suites), and warms each worker with one small judged run
+meanwhile; the campaign's units and every stage of the witness search are then submitted to
+the same warm processes.
+
+Nothing of a result depends on which process computes it or on what it computed before: a
+unit's batch and a witness stage's slices are independent of the process (tests/harness/
+campaign/test_pool.py, and the worker-count determinism tests of the campaign and the witness).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
+from multiprocessing import get_context
+
+__all__ = ["WorkerPool", "exit_with_parent", "pool_workers", "warm_up"]
+
+
+def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
+    """Worker initializer: end this worker when the campaign's process is gone.
+
+    A worker blocked on its task pipe does not notice its parent was killed (SIGKILL runs no
+    cleanup) and would stay alive holding its memory. A daemon thread polls the parent pid: an
+    orphan is re-parented, so a changed pid means the campaign is gone. (PR_SET_PDEATHSIG is
+    not used: it fires when the creating *thread* ends, which need not be the process.)
+    """
+    import threading
+    import time
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(poll_s)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+def warm_up(ctx_factory: Callable) -> None:
+    """A worker's first task: its imports and the first load of the shared compiled kernels
+    (fuzzy engine, inner loop, recorder, oracles) by judging one short run steered by the
+    baseline navigator. A navigator's own kernels load with its first unit, as before."""
+    from harness.campaign.generate import generate_encounters, generate_scenarios
+    from harness.pipeline import BASELINE_NAVIGATOR, evaluate_batch
+
+    scenario = generate_scenarios(generate_encounters(1, 0), BASELINE_NAVIGATOR)[0]
+    evaluate_batch([scenario], ctx_factory())
+
+
+def pool_workers(workers: int, count: int, batch_size: int, scheduler: str | None = None) -> int:
+    """How many processes a campaign of `count` encounters in units of `batch_size` would use:
+    0 (none: it runs in this process, or on a Dask scheduler) or its worker count."""
+    if scheduler is not None:
+        return 0
+    used = min(workers, math.ceil(count / batch_size))
+    return used if used > 1 else 0
+
+
+class WorkerPool:
+    """`workers` spawned processes (spawn: no inherited threads, open files or DuckDB handles,
+    and the same on every OS), each warmed by `warm_up(ctx_factory)` as it starts.
+
+    A context manager; `submit` is `ProcessPoolExecutor.submit`. The pool ends with the block:
+    queued tasks are cancelled, running ones finished."""
+
+    def __init__(self, workers: int, ctx_factory: Callable):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"a worker pool needs a positive number of workers, got {workers!r}")
+        self.workers = workers
+        self._ctx_factory = ctx_factory
+        self._executor: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> "WorkerPool":
+        self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"),
+                                             initializer=exit_with_parent, initargs=(os.getpid(),))
+        # One warm-up per process (submitted together, so that each starts a process); one that
+        # lands on a process already warm costs a short run.
+        for _ in range(self.workers):
+            self._executor.submit(warm_up, self._ctx_factory)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
+
+    @property
+    def executor(self) -> ProcessPoolExecutor:
+        if self._executor is None:
+            raise RuntimeError("the worker pool is not running (use it as a context manager)")
+        return self._executor
+
+    def submit(self, fn: Callable, /, *args, **kwargs) -> Future:
+        return self.executor.submit(fn, *args, **kwargs)

@@ -1,0 +1,69 @@
+"""The worker pool a command keeps for its campaign and its witness search
+(harness.campaign.pool): the same results as the campaign's and the search's own processes,
+and a pool only where the campaign would use worker processes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from harness.campaign import CampaignConfig, run_campaign
+from harness.campaign.pool import WorkerPool, pool_workers
+from harness.encounters import GenerationConfig
+from harness.pipeline import HarnessContext
+from harness.witness import search_witnesses
+from mvff.scenario_io import load_scenario
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "witness"
+SHORT = GenerationConfig(min_range_nm=2.0, tcpa_min=(6.0, 8.0), max_tcpa_min=30.0)
+
+
+@pytest.mark.parametrize("workers, count, batch, scheduler, expected", [
+    (2, 10_000, 500, None, 2),          # 20 units: both processes
+    (4, 1_000, 500, None, 2),           # 2 units: no more processes than units
+    (2, 70, 500, None, 0),              # one unit: the campaign runs in this process
+    (1, 10_000, 500, None, 0),          # workers 1: in this process
+    (2, 10_000, 500, "tcp://h:1", 0),   # Dask decides
+])
+def test_a_pool_only_where_the_campaign_would_start_processes(workers, count, batch, scheduler, expected):
+    assert pool_workers(workers, count, batch, scheduler) == expected
+
+
+def test_a_pool_refuses_a_bad_worker_count_and_use_outside_its_block():
+    with pytest.raises(ValueError, match="positive number of workers"):
+        WorkerPool(0, HarnessContext.default)
+    with pytest.raises(ValueError, match="positive number of workers"):
+        WorkerPool(True, HarnessContext.default)
+    with pytest.raises(RuntimeError, match="not running"):
+        WorkerPool(2, HarnessContext.default).submit(print)
+
+
+def test_the_campaign_and_the_witness_search_in_one_pool_give_the_serial_results(monkeypatch):
+    """One pool of two processes runs a campaign's units, then every stage of a witness search
+    (thresholds lowered so that each stage is cut in two): both equal the in-process results."""
+    import harness.witness.search as search
+
+    config = CampaignConfig(count=7, navigators=("mvff", "track-keeping"), batch_size=4, generation=SHORT,
+                            mcap="none", workers=1)
+    serial = run_campaign(config)
+    ctx = HarnessContext.default()
+    scenarios = [load_scenario(EXAMPLES / f) for f in ("head-on-avoidable.toml", "head-on-unavoidable.toml")]
+    alone = search_witnesses(scenarios, ctx)
+    monkeypatch.setattr(search, "MIN_PARALLEL_JOBS", 1)
+    cut: list[int] = []
+    slices = search._Judges._slices
+
+    def spy(bases, jobs, parts):
+        out = slices(bases, jobs, parts)
+        cut.append(len(out))
+        return out
+
+    monkeypatch.setattr(search._Judges, "_slices", staticmethod(spy))
+    with WorkerPool(2, HarnessContext.default) as pool:
+        pooled = run_campaign(config, pool=pool)
+        shared = search_witnesses(scenarios, ctx, pool=pool)
+    assert pooled.summaries == serial.summaries
+    assert cut and all(n == 2 for n in cut)        # every stage, the first included, in two slices
+    assert [r.to_dict() for r in shared] == [r.to_dict() for r in alone]
+    assert [r.scenario for r in shared] == [r.scenario for r in alone]
