@@ -108,6 +108,17 @@ class SugenoController:
     def _packed(self) -> PackedController:
         return PackedController.of(self)
 
+    @cached_property
+    def one_input_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A one-input controller as the compiled guidance loops evaluate it inline
+        (mvff.guidance._track_keeping_loop, _sbmpc_loop): (n_terms, table stride, lo, hi) of
+        its input, the fast-form coefficients (a, rise, d, fall) x terms, the flat table."""
+        if len(self.inputs) != 1:
+            raise ValueError(f"a one-input form needs a controller of one input, got {len(self.inputs)}")
+        packed = self._packed
+        header = np.array([packed.n_terms[0], packed.strides[0], packed.lo[0], packed.hi[0]], dtype=float)
+        return header, np.ascontiguousarray(np.stack([packed.a, packed.rise, packed.d, packed.fall])), packed.table
+
     def _evaluate_windowed(self, flat: list[np.ndarray]) -> np.ndarray:
         out = np.empty(flat[0].size)
         for start in range(0, out.size, GROUP_BLOCK):

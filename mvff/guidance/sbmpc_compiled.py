@@ -42,7 +42,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from mvff.fuzzy.rulebase import RuleBase
+from mvff.guidance.track_keeping import compiles as track_keeping_compiles
 from mvff.units import min_to_s, nm_per_min_to_m_per_s
 
 # A packed one-input controller for the kernel when the prediction holds the course (unused).
@@ -55,15 +55,7 @@ def compiles(nominal, params) -> bool:
 
     if not params.predict_nominal_course or nominal is None:
         return True
-    return isinstance(nominal, RouteFollowing) and isinstance(nominal.rules, RuleBase) and all(
-        len(c.inputs) == 1 for c in (nominal.rules.track_alpha, nominal.rules.track_beta))
-
-
-def _packed(controller) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(n_terms, stride, lo, hi), the fast-form coefficients (4, terms), the table."""
-    packed = controller._packed
-    header = np.array([packed.n_terms[0], packed.strides[0], packed.lo[0], packed.hi[0]], dtype=float)
-    return header, np.ascontiguousarray(np.stack([packed.a, packed.rise, packed.d, packed.fall])), packed.table
+    return isinstance(nominal, RouteFollowing) and track_keeping_compiles(nominal.rules)
 
 
 def _c(a) -> np.ndarray:
@@ -98,7 +90,7 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
     if in_loop:
         leg = np.column_stack([nominal.start, nominal.end, nominal.direction])
         mode = np.column_stack([nominal.mode_number, nominal.mode_max, nominal.safe_width_nm])
-        alpha, beta = _packed(nominal.rules.track_alpha), _packed(nominal.rules.track_beta)
+        alpha, beta = nominal.rules.track_alpha.one_input_form, nominal.rules.track_beta.one_input_form
     else:
         leg, mode, alpha, beta = np.zeros((b, 6)), np.ones((b, 3)), _NO_RULES, _NO_RULES
     # Both rules over one partition (the paper's d): its memberships serve both.

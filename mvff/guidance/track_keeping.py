@@ -21,6 +21,8 @@ the heading is that of e_a: the limit of (3) as S -> 0+.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from mvff.fuzzy.rulebase import RuleBase
@@ -49,3 +51,47 @@ def track_keeping_heading(pos: np.ndarray, geom: LegGeometry, mode_number: np.nd
     zero = np.hypot(vec[:, 0], vec[:, 1]) < ZERO_VECTOR
     vec = np.where(zero[:, None], e_a, vec)
     return np.arctan2(vec[:, 1], vec[:, 0]), escape
+
+
+def track_keeping_heading_compiled(pos: np.ndarray, geom: LegGeometry, mode_number: np.ndarray,
+                                   mode_max: np.ndarray, safe_width_nm: np.ndarray, rules,
+                                   rule_rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """`track_keeping_heading`, the same bits, as one compiled loop over the rows
+    (mvff/guidance/_track_keeping_loop.py) where the rules allow it (`compiles`), else that
+    numpy form itself. The navigators call this one; the numpy form stays the reference.
+
+    The numpy form costs about 25 array operations and two fuzzy calls per guidance step, each a
+    few microseconds of overhead on a few hundred rows; the loop does each row's geometry, alpha
+    and beta rules and arctan2 in registers. Bit-identity (tests/mvff/guidance/
+    test_track_keeping_compiled.py, random rows of every packaged rule base, zeros, NaN, the
+    escape and zero-vector cases) follows from the same operations in the same order: hypot and
+    arctan2 are the C library's in both (numba's math functions call it, as numpy's do without
+    SVML); np.sign, np.minimum and np.where are written out with their zero and NaN cases; the
+    one-input alpha/beta controllers are evaluated as `mvff.fuzzy._loop.sugeno_loop` evaluates
+    them, term by term in order."""
+    if not compiles(rules):
+        return track_keeping_heading(pos, geom, mode_number, mode_max, safe_width_nm, rules, rule_rows)
+    n = pos.shape[0]
+    psi, escape = np.empty(n), np.empty(n, dtype=bool)
+    a_header, a_fast, a_table = rules.track_alpha.one_input_form
+    b_header, b_fast, b_table = rules.track_beta.one_input_form
+    _kernel()(_c(pos), _c(geom.end), _c(geom.direction), _c(geom.cross_nm), _c(mode_number), _c(mode_max),
+              _c(safe_width_nm), ZERO_VECTOR, a_header, a_fast, a_table, b_header, b_fast, b_table, psi, escape)
+    return psi, escape
+
+
+def compiles(rules) -> bool:
+    """Whether the compiled loop takes these rules: one rule base (a stack of several evaluates
+    its rules with its own engine) whose alpha and beta controllers have one input each."""
+    return isinstance(rules, RuleBase) and all(len(c.inputs) == 1 for c in (rules.track_alpha, rules.track_beta))
+
+
+def _c(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+@lru_cache(maxsize=1)
+def _kernel():
+    """The compiled loop, built (or loaded from numba's cache) on first use."""
+    from mvff.guidance._track_keeping_loop import track_keeping_kernel
+    return track_keeping_kernel

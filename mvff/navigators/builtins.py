@@ -31,7 +31,7 @@ import numpy as np
 from mvff.guidance.collision_avoidance import collision_avoidance_offset, obstacle_premises
 from mvff.guidance.sbmpc import RouteFollowing, SBMPCParams, SBMPCState
 from mvff.guidance.sbmpc import choose as sbmpc_choose
-from mvff.guidance.track_keeping import track_keeping_heading
+from mvff.guidance.track_keeping import track_keeping_heading_compiled
 from mvff.guidance.vff import vff_heading
 from mvff.navigators.api import Command, Navigator, NavigatorParams, Observation, StepResult
 from mvff.navigators.modes import GuidanceMode
@@ -90,8 +90,8 @@ class _FuzzyNavigator(Navigator):
         self.rules, self.rule_rows = ctx.rules_for(self.scenarios)
 
     def _track_keeping(self, obs: Observation, p: SharedParams) -> tuple[np.ndarray, np.ndarray]:
-        return track_keeping_heading(obs.own_pos_nm, obs.leg, p.mode_number, p.mode_max, p.safe_width_nm,
-                                     self.rules, self.rule_rows[obs.rows])
+        return track_keeping_heading_compiled(obs.own_pos_nm, obs.leg, p.mode_number, p.mode_max, p.safe_width_nm,
+                                              self.rules, self.rule_rows[obs.rows])
 
 
 def _diagnostics(psi_tk: np.ndarray, psi_d: np.ndarray, **more: np.ndarray) -> dict[str, np.ndarray]:
