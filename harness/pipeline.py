@@ -393,19 +393,44 @@ def judge(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | No
 
     Each block of runs is evaluated once (harness.oracles.evaluation) and that one Evaluation
     is handed to every oracle and every metric."""
+    encounters, results, measured, cpa = _judged(traj, ctx, counterfactual, with_metrics=True)
+    ids = [run_id(s, ctx.sim.rule_base_of(s).key, ctx.oracles.hash) for s in traj.scenarios]
+    degenerate = degenerate_targets(traj, *own_start_course_speed(traj), ctx.oracles.collision_dist_nm,
+                                    ctx.oracles.min_passing_dist_nm)
+    return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, TargetCpa.concat(cpa),
+                       counterfactual, degenerate=tuple(degenerate))
+
+
+@dataclass(frozen=True)
+class OracleVerdicts:
+    """What `judge_oracles` keeps of a batch: the fields of `BatchResult` it shares, the same
+    values."""
+
+    trajectory: Trajectory
+    encounters: np.ndarray                    # (N, M) str or None
+    oracle_results: list[list[OracleResult]]  # per run
+    cpa: TargetCpa
+
+
+def judge_oracles(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | None = None) -> OracleVerdicts:
+    """`judge` without what only storage and reports read (metrics, run ids, degenerate starts):
+    the same encounter types, oracle results and CPA. The witness search judges thousands of
+    candidate runs that are never stored (those parts were about a tenth of its judging)."""
+    encounters, results, _, cpa = _judged(traj, ctx, counterfactual, with_metrics=False)
+    return OracleVerdicts(traj, encounters, results, TargetCpa.concat(cpa))
+
+
+def _judged(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | None, with_metrics: bool):
     encounters = classify_targets(traj, ctx.classification)
     oracle_input = np.where(traj.target_present, encounters, "no-risk")
     results: list[list[OracleResult]] = []
     measured, cpa = [], []
     for start, evaluation in evaluation_blocks(traj, oracle_input, ctx.oracles, counterfactual):
         results += renumber(judge_evaluation(evaluation), start)
-        measured.append(measure(evaluation))
+        if with_metrics:
+            measured.append(measure(evaluation))
         cpa.append(evaluation.cpa)
-    ids = [run_id(s, ctx.sim.rule_base_of(s).key, ctx.oracles.hash) for s in traj.scenarios]
-    degenerate = degenerate_targets(traj, *own_start_course_speed(traj), ctx.oracles.collision_dist_nm,
-                                    ctx.oracles.min_passing_dist_nm)
-    return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, TargetCpa.concat(cpa),
-                       counterfactual, degenerate=tuple(degenerate))
+    return encounters, results, measured, cpa
 
 
 def evaluate_scenarios(scenarios: Sequence[Scenario], ctx: HarnessContext,

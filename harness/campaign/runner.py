@@ -52,7 +52,8 @@ from harness.campaign.generate import ALL_KINDS, generate_encounters, generate_s
 from harness.campaign.summary import RunSummary, matrix_kind, summary_from_row
 from harness.encounters import GenerationConfig
 from harness.oracles import OracleConfig, OracleName, OracleResult, default_oracle_config
-from harness.pipeline import BatchResult, CounterfactualCache, HarnessContext, evaluate_batch, primary_encounter, run_id
+from harness.pipeline import (BatchResult, CounterfactualCache, HarnessContext, OracleVerdicts, evaluate_batch,
+                              primary_encounter, run_id)
 from harness.storage.store import McapSelection, StepsSelection, missing_recordings, run_columns, store_batch
 from mvff.errors import InputError, Verbatim
 from mvff.navigators.registry import resolve_navigator
@@ -318,8 +319,10 @@ class UnitResult:
 # --------------------------------------------------------------------------------- one unit
 
 
-def mark_not_applicable(result: BatchResult, names: Collection[OracleName], note: str = NOT_APPLICABLE_NOTE) -> BatchResult:
-    """The batch with the named oracles' results marked not applicable (passed vacuously)."""
+def mark_not_applicable(result: BatchResult | OracleVerdicts, names: Collection[OracleName],
+                        note: str = NOT_APPLICABLE_NOTE) -> BatchResult | OracleVerdicts:
+    """The batch (or its verdicts alone) with the named oracles' results marked not applicable
+    (passed vacuously)."""
     if not names:
         return result
 

@@ -3,7 +3,7 @@
 Each encounter is stripped of its own navigator and steered by the `manoeuvre` navigator with
 the candidates of harness.witness.family, stage by stage (hold; coarse grid; full grid). The
 candidates of all pending encounters of a stage are rows of simulator batches (no Python loop
-per candidate), judged by the pipeline's own `harness.pipeline.judge` with the caller's oracle
+per candidate), judged by the pipeline's own `harness.pipeline.judge_oracles` with the caller's oracle
 profile, classification and rule base: the same verdicts `mvff run` gives the witness scenario.
 
 The counterfactual (the no-avoidance run the oracles measure alterations against) depends on the
@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness.oracles import OracleName, OracleResult, run_passed
-from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge
+from harness.pipeline import BASELINE_NAVIGATOR, HarnessContext, evaluate_batch, judge_oracles
 from harness.witness.family import DEFAULT_GRID, HOLD, N_STAGES, Anchor, WitnessGrid, candidates
 from mvff.navigators.manoeuvre import Manoeuvre, ManoeuvreParams
 from mvff.scenario import Scenario
@@ -189,7 +189,7 @@ def _judge_candidates(bases: Sequence[Scenario], jobs: Sequence[tuple[int, Manoe
             cfs = [bases[i].with_navigator(BASELINE_NAVIGATOR) for i in plain]
             traj = simulate(build_batch(runs + cfs), ctx.sim)
             cf = traj.select(np.array([cf_row[jobs[k][0]] for k in ks], dtype=np.intp))
-            res = mark_not_applicable(judge(traj.select(np.arange(len(runs))), ctx, cf), not_applicable)
+            res = mark_not_applicable(judge_oracles(traj.select(np.arange(len(runs))), ctx, cf), not_applicable)
             for row, k in enumerate(ks):
                 out[k] = (res.oracle_results[row], _anchors_of(res, row))
     return [r if r is not None else ([], []) for r in out]

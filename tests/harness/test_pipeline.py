@@ -12,8 +12,8 @@ import harness.pipeline as pipeline
 from harness.metrics import compute_metrics
 from harness.oracles import default_oracle_config, evaluate_all, run_passed
 from harness.pipeline import (
-    BASELINE_NAVIGATOR, HarnessContext, classify_targets, evaluate_batch, judge, primary_encounter, run_id,
-    simulate_with_counterfactual,
+    BASELINE_NAVIGATOR, HarnessContext, classify_targets, evaluate_batch, judge, judge_oracles, primary_encounter,
+    run_id, simulate_with_counterfactual,
 )
 from mvff.fuzzy.rulebase import load_rule_base
 from mvff.scenario_io import scenario_from_dict
@@ -190,6 +190,19 @@ def test_blocks_do_not_change_the_results(small_batch, monkeypatch):
     assert json.dumps(blocked.run_rows(), sort_keys=True) == json.dumps(whole.run_rows(), sort_keys=True)
     np.testing.assert_array_equal(blocked.cpa.tcpa_min, whole.cpa.tcpa_min)
     np.testing.assert_array_equal(blocked.cpa.dcpa_nm, whole.cpa.dcpa_nm)
+
+
+def test_judge_oracles_gives_the_encounters_verdicts_and_cpa_of_judge(small_batch):
+    """The witness search's lighter judging: the same values as `judge` for what it keeps."""
+    _, ctx, traj, cf = small_batch
+    full, light = judge(traj, ctx, cf), judge_oracles(traj, ctx, cf)
+    assert light.trajectory is traj
+    np.testing.assert_array_equal(light.encounters, full.encounters)
+    assert [[r.to_dict() for r in rs] for rs in light.oracle_results] == \
+        [[r.to_dict() for r in rs] for rs in full.oracle_results]
+    assert any(not r.passed for rs in light.oracle_results for r in rs)     # verdicts of both kinds
+    np.testing.assert_array_equal(light.cpa.tcpa_min, full.cpa.tcpa_min)
+    np.testing.assert_array_equal(light.cpa.dcpa_nm, full.cpa.dcpa_nm)
 
 
 def test_the_batch_carries_the_cpa_its_oracles_judged_by(small_batch):
