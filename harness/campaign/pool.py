@@ -56,13 +56,17 @@ def warm_up(ctx_factory: Callable) -> None:
     evaluate_batch([scenario], ctx_factory())
 
 
-def pool_workers(workers: int, count: int, batch_size: int, scheduler: str | None = None) -> int:
-    """How many processes a campaign of `count` encounters in units of `batch_size` would use:
-    0 (none: it runs in this process, or on a Dask scheduler) or its worker count."""
+def pool_workers(workers: int, count: int, batch_size: int, scheduler: str | None = None,
+                 witness: bool = True) -> int:
+    """The pool for a campaign of `count` encounters in units of `batch_size`: 0 (none) where
+    the campaign runs in this process or on a Dask scheduler; else as many processes as its
+    units can use, or all `workers` when a witness search follows (its stages use every one)."""
     if scheduler is not None:
         return 0
     used = min(workers, math.ceil(count / batch_size))
-    return used if used > 1 else 0
+    if used <= 1:
+        return 0
+    return workers if witness else used
 
 
 class WorkerPool:
@@ -70,7 +74,8 @@ class WorkerPool:
     and the same on every OS), each warmed by `warm_up(ctx_factory)` as it starts.
 
     A context manager; `submit` is `ProcessPoolExecutor.submit`. The pool ends with the block:
-    queued tasks are cancelled, running ones finished."""
+    tasks not yet handed to a process are cancelled, the others (a few at most, the warm-ups
+    among them when the block ends early) are finished first."""
 
     def __init__(self, workers: int, ctx_factory: Callable):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:

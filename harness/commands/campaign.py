@@ -111,13 +111,16 @@ def main(args) -> int:
 
 
 def _pool(config, args):
-    """The campaign's worker pool (`WorkerPool`), or a null context where it would run in this
-    process or on a Dask scheduler; the witness search, run or not, is no reason to start one."""
+    """The campaign's worker pool (`WorkerPool`, `pool_workers`), or a null context where the
+    campaign runs in this process or on a Dask scheduler."""
     import contextlib
 
     from harness.campaign.pool import WorkerPool, pool_workers
 
-    workers = pool_workers(config.n_workers, config.n_encounters, config.batch_size, config.scheduler)
+    from harness.witness.label import WitnessMode
+
+    workers = pool_workers(config.n_workers, config.n_encounters, config.batch_size, config.scheduler,
+                           witness=args.witness != WitnessMode.NONE)
     return WorkerPool(workers, context_factory(args)) if workers else contextlib.nullcontext()
 
 

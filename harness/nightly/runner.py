@@ -166,8 +166,8 @@ def _pool(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext]):
     from harness.campaign.pool import WorkerPool, pool_workers
 
     campaign = _campaign_config(None, config)
-    workers = 0 if campaign is None else pool_workers(campaign.n_workers, campaign.n_encounters,
-                                                      campaign.batch_size, campaign.scheduler)
+    workers = 0 if campaign is None else pool_workers(campaign.n_workers, campaign.n_encounters, campaign.batch_size,
+                                                      campaign.scheduler, witness=config.witness != "none")
     return WorkerPool(workers, ctx_factory) if workers else contextlib.nullcontext()
 
 

@@ -218,8 +218,8 @@ def _warm_up(scenario: Scenario, ctx: HarnessContext) -> None:
 class _Judges:
     """Where a stage's jobs are judged: here alone, or here and in `workers` - 1 spawned
     processes, this process taking the first slice (module doc); or, given the caller's warm
-    `pool`, in its processes alone, every stage, one slice per process (this process has loaded
-    no kernels, and the pool's processes fill the cores)."""
+    `pool`, in its processes alone, every stage, one slice per process (the pool's processes
+    fill the cores; in `mvff campaign` this process has loaded no kernels)."""
 
     def __init__(self, workers: int, bases: Sequence[Scenario], ctx: HarnessContext, pool=None):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -236,7 +236,7 @@ class _Judges:
             from concurrent.futures import ProcessPoolExecutor
             from multiprocessing import get_context
 
-            from harness.campaign.runner import exit_with_parent
+            from harness.campaign.pool import exit_with_parent
 
             # Started now, so the workers' start overlaps stage 0, judged here alone.
             self._pool = ProcessPoolExecutor(max_workers=self.workers - 1, mp_context=get_context("spawn"),

@@ -2,12 +2,10 @@
 
 Module-level functions, so numba caches the machine code on disk (`cache=True`). What the kernel
 takes, and why its bits equal the numpy form's (`mvff.guidance.track_keeping.track_keeping_heading`),
-is in that module's `_compiled_heading`.
+is in that module's `track_keeping_heading_compiled`.
 """
 
 from __future__ import annotations
-
-import math
 
 import numba
 import numpy as np
@@ -37,19 +35,20 @@ def _one_input_sugeno(x, header, fast, table):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def track_keeping_kernel(pos, end, direction, cross, mode_number, mode_max, safe_width, zero_vector,
-                         a_header, a_fast, a_table, b_header, b_fast, b_table, psi, escape):
-    """psi_tk (rad) and the escape flag of every row, into psi and escape (n,)."""
-    for j in range(psi.size):
-        to_n = end[j, 0] - pos[j, 0]
-        to_e = end[j, 1] - pos[j, 1]
-        dist_wp = math.hypot(to_n, to_e)
-        norm = dist_wp if dist_wp > 0.0 else 1.0
-        ea_n = to_n / norm
-        ea_e = to_e / norm
+def track_keeping_kernel(to_wp, dist_wp, direction, cross, mode_number, mode_max, safe_width,
+                         a_header, a_fast, a_table, b_header, b_fast, b_table, vec, e_a, escape):
+    """Eq. (3)'s weighted sum `vec`, the unit vector to the waypoint `e_a` (n, 2) and the escape
+    flag (n,) of every row, from the vector to the waypoint and its length (numpy's hypot, taken
+    by the caller: on CPUs with AVX-512 numpy's transcendental functions are not the C
+    library's, so they stay numpy's, and the loop does arithmetic alone)."""
+    for j in range(escape.size):
+        d_wp = dist_wp[j]
+        norm = d_wp if d_wp > 0.0 else 1.0
+        ea_n = to_wp[j, 0] / norm
+        ea_e = to_wp[j, 1] / norm
         c = cross[j]
-        # -np.sign(cross): np.sign gives +0.0 for either zero (so -0.0 here) and NaN for NaN.
-        s = -1.0 if c > 0.0 else (1.0 if c < 0.0 else (-0.0 if c == 0.0 else c))
+        # -np.sign(cross): np.sign gives +0.0 for either zero (so -0.0 here), NaN for NaN.
+        s = -1.0 if c > 0.0 else (1.0 if c < 0.0 else (-0.0 if c == 0.0 else -c))
         ep_n = s * -direction[j, 1]
         ep_e = s * direction[j, 0]
         d = abs(c)
@@ -65,10 +64,8 @@ def track_keeping_kernel(pos, end, direction, cross, mode_number, mode_max, safe
                 frac = 1.0
             wa = mode_number[j] * _one_input_sugeno(frac, a_header, a_fast, a_table)
             wp = (mode_max[j] - mode_number[j]) * _one_input_sugeno(frac, b_header, b_fast, b_table)
-        vn = wa * ea_n + wp * ep_n
-        ve = wa * ea_e + wp * ep_e
-        if math.hypot(vn, ve) < zero_vector:
-            vn = ea_n
-            ve = ea_e
-        psi[j] = math.atan2(ve, vn)
-    return psi
+        vec[j, 0] = wa * ea_n + wp * ep_n
+        vec[j, 1] = wa * ea_e + wp * ep_e
+        e_a[j, 0] = ea_n
+        e_a[j, 1] = ea_e
+    return vec

@@ -56,28 +56,39 @@ def track_keeping_heading(pos: np.ndarray, geom: LegGeometry, mode_number: np.nd
 def track_keeping_heading_compiled(pos: np.ndarray, geom: LegGeometry, mode_number: np.ndarray,
                                    mode_max: np.ndarray, safe_width_nm: np.ndarray, rules,
                                    rule_rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """`track_keeping_heading`, the same bits, as one compiled loop over the rows
-    (mvff/guidance/_track_keeping_loop.py) where the rules allow it (`compiles`), else that
+    """`track_keeping_heading`, the same bits, with its arithmetic as one compiled loop over the
+    rows (mvff/guidance/_track_keeping_loop.py) where the rules allow it (`compiles`), else that
     numpy form itself. The navigators call this one; the numpy form stays the reference.
 
     The numpy form costs about 25 array operations and two fuzzy calls per guidance step, each a
-    few microseconds of overhead on a few hundred rows; the loop does each row's geometry, alpha
-    and beta rules and arctan2 in registers. Bit-identity (tests/mvff/guidance/
-    test_track_keeping_compiled.py, random rows of every packaged rule base, zeros, NaN, the
-    escape and zero-vector cases) follows from the same operations in the same order: hypot and
-    arctan2 are the C library's in both (numba's math functions call it, as numpy's do without
-    SVML); np.sign, np.minimum and np.where are written out with their zero and NaN cases; the
-    one-input alpha/beta controllers are evaluated as `mvff.fuzzy._loop.sugeno_loop` evaluates
-    them, term by term in order."""
+    few microseconds of overhead on a few hundred rows; the loop does each row's unit vectors,
+    alpha and beta rules and weighted sum in registers. Bit-identity on every CPU
+    (tests/mvff/guidance/test_track_keeping_compiled.py, random rows of every packaged rule
+    base, zeros, NaN, the escape and zero-vector cases) follows from the same operations in the
+    same order: hypot and arctan2 stay numpy's, called on the arrays before and after the loop
+    (on CPUs with AVX-512 numpy's are not the C library's that numba would call); np.sign,
+    np.minimum and np.where are written out with their zero and NaN cases; the one-input
+    alpha/beta controllers are evaluated as `mvff.fuzzy._loop.sugeno_loop` evaluates them, term
+    by term in order."""
     if not compiles(rules):
         return track_keeping_heading(pos, geom, mode_number, mode_max, safe_width_nm, rules, rule_rows)
     n = pos.shape[0]
-    psi, escape = np.empty(n), np.empty(n, dtype=bool)
+    for name, a in (("mode_number", mode_number), ("mode_max", mode_max), ("safe_width_nm", safe_width_nm),
+                    ("cross_nm", geom.cross_nm)):
+        if np.shape(a) != (n,):
+            raise ValueError(f"track keeping: {name} must have shape ({n},), got {np.shape(a)}")
+    if np.shape(geom.end) != (n, 2) or np.shape(geom.direction) != (n, 2):
+        raise ValueError(f"track keeping: the leg's end and direction must have shape ({n}, 2)")
+    to_wp = geom.end - pos
+    dist_wp = np.hypot(to_wp[:, 0], to_wp[:, 1])
+    vec, e_a, escape = np.empty((n, 2)), np.empty((n, 2)), np.empty(n, dtype=bool)
     a_header, a_fast, a_table = rules.track_alpha.one_input_form
     b_header, b_fast, b_table = rules.track_beta.one_input_form
-    _kernel()(_c(pos), _c(geom.end), _c(geom.direction), _c(geom.cross_nm), _c(mode_number), _c(mode_max),
-              _c(safe_width_nm), ZERO_VECTOR, a_header, a_fast, a_table, b_header, b_fast, b_table, psi, escape)
-    return psi, escape
+    _kernel()(_c(to_wp), dist_wp, _c(geom.direction), _c(geom.cross_nm), _c(mode_number), _c(mode_max),
+              _c(safe_width_nm), a_header, a_fast, a_table, b_header, b_fast, b_table, vec, e_a, escape)
+    zero = np.hypot(vec[:, 0], vec[:, 1]) < ZERO_VECTOR
+    vec = np.where(zero[:, None], e_a, vec)
+    return np.arctan2(vec[:, 1], vec[:, 0]), escape
 
 
 def compiles(rules) -> bool:

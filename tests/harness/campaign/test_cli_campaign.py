@@ -43,6 +43,7 @@ def test_out_stores_runs_and_a_rerun_reads_them_back(tmp_path, capsys):
     (["--workers", "0"], "workers"),
     (["--scheduler", "127.0.0.1:8786"], "scheduler"),
     (["--mcap", "best"], "mcap"),
+    (["--witness-sample", "-1"], "--witness-sample"),
 ])
 def test_bad_input_exits_2_naming_the_field(args, field, capsys):
     # A navigator spec is checked by argparse (it exits 2 itself); the other fields by the command.
@@ -51,7 +52,9 @@ def test_bad_input_exits_2_naming_the_field(args, field, capsys):
     except SystemExit as exc:
         code = exc.code
     assert code == 2
-    assert f"field '{field}'" in capsys.readouterr().err
+    out = capsys.readouterr()
+    assert f"field '{field}'" in out.err
+    assert "campaign ci-" not in out.err         # refused before any run, not after the campaign
 
 
 @pytest.mark.slow

@@ -19,15 +19,16 @@ EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "witness"
 SHORT = GenerationConfig(min_range_nm=2.0, tcpa_min=(6.0, 8.0), max_tcpa_min=30.0)
 
 
-@pytest.mark.parametrize("workers, count, batch, scheduler, expected", [
-    (2, 10_000, 500, None, 2),          # 20 units: both processes
-    (4, 1_000, 500, None, 2),           # 2 units: no more processes than units
-    (2, 70, 500, None, 0),              # one unit: the campaign runs in this process
-    (1, 10_000, 500, None, 0),          # workers 1: in this process
-    (2, 10_000, 500, "tcp://h:1", 0),   # Dask decides
+@pytest.mark.parametrize("workers, count, batch, scheduler, witness, expected", [
+    (2, 10_000, 500, None, True, 2),          # 20 units: both processes
+    (4, 1_000, 500, None, False, 2),          # 2 units and no witness search: no more than the units
+    (4, 1_000, 500, None, True, 4),           # the witness search's stages use every worker
+    (2, 70, 500, None, True, 0),              # one unit: the campaign runs in this process
+    (1, 10_000, 500, None, True, 0),          # workers 1: in this process
+    (2, 10_000, 500, "tcp://h:1", True, 0),   # Dask decides
 ])
-def test_a_pool_only_where_the_campaign_would_start_processes(workers, count, batch, scheduler, expected):
-    assert pool_workers(workers, count, batch, scheduler) == expected
+def test_a_pool_only_where_the_campaign_would_start_processes(workers, count, batch, scheduler, witness, expected):
+    assert pool_workers(workers, count, batch, scheduler, witness) == expected
 
 
 def test_a_pool_refuses_a_bad_worker_count_and_use_outside_its_block():
@@ -61,8 +62,17 @@ def test_the_campaign_and_the_witness_search_in_one_pool_give_the_serial_results
 
     monkeypatch.setattr(search._Judges, "_slices", staticmethod(spy))
     with WorkerPool(2, HarnessContext.default) as pool:
+        submitted: list[str] = []
+        submit = pool.executor.submit
+
+        def counting(fn, *args, **kwargs):
+            submitted.append(fn.__name__)
+            return submit(fn, *args, **kwargs)
+
+        pool.executor.submit = counting      # the pool's processes, not this one, do the work
         pooled = run_campaign(config, pool=pool)
         shared = search_witnesses(scenarios, ctx, pool=pool)
+    assert submitted.count("run_chunk") == 2 and submitted.count("_judge_candidates") >= 4
     assert pooled.summaries == serial.summaries
     assert cut and all(n == 2 for n in cut)        # every stage, the first included, in two slices
     assert [r.to_dict() for r in shared] == [r.to_dict() for r in alone]

@@ -3,9 +3,8 @@ the numpy form, bit for bit, on rows that reach every branch: on the track (a cr
 distance of exactly +0 and -0), off it on both sides, beyond the safe region (escape), at the
 waypoint itself, a zero weighted sum (S = 0 where beta is 0), NaN, and every packaged rule base.
 
-NumPy's float64 arctan2 and hypot are the C library's, as the compiled loop's are, except where
-numpy dispatches to its AVX-512 code (then the two are held to 1e-12 relative, as the SB-MPC
-kernel's tests do in this process)."""
+hypot and arctan2 are numpy's in both forms (the loop does arithmetic only), so the bits are the
+same on every CPU, AVX-512 dispatch or not."""
 
 from __future__ import annotations
 
@@ -20,20 +19,10 @@ from mvff.guidance.route import leg_geometry
 from mvff.guidance.track_keeping import compiles, track_keeping_heading, track_keeping_heading_compiled
 from mvff.navigators.api import LegGeometry
 
-AVX512_TARGETS = ("X86_V4", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL", "AVX512_SPR")
-
-
-def numpy_avx512_on() -> bool:
-    from numpy._core._multiarray_umath import __cpu_features__
-    return any(__cpu_features__.get(name) for name in AVX512_TARGETS)
-
 
 def assert_same(actual: np.ndarray, desired: np.ndarray, what: str) -> None:
-    if numpy_avx512_on():
-        np.testing.assert_allclose(actual, desired, rtol=1e-12, atol=0.0, err_msg=what)
-    else:
-        np.testing.assert_array_equal(np.ascontiguousarray(actual).view(np.int64),
-                                      np.ascontiguousarray(desired).view(np.int64), err_msg=what)
+    np.testing.assert_array_equal(np.ascontiguousarray(actual).view(np.int64),
+                                  np.ascontiguousarray(desired).view(np.int64), err_msg=what)
 
 
 def rows(seed: int, n: int = 400):
