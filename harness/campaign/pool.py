@@ -22,7 +22,7 @@ from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from multiprocessing import get_context
 
-__all__ = ["WorkerPool", "exit_with_parent", "pool_workers", "warm_up"]
+__all__ = ["WorkerPool", "exit_with_parent", "pool_workers", "spawn_executor", "warm_up"]
 
 
 def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
@@ -43,6 +43,15 @@ def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
             time.sleep(poll_s)
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+def spawn_executor(workers: int) -> ProcessPoolExecutor:
+    """`workers` processes started by spawn (no inherited threads, open files or DuckDB handles,
+    and the same on every OS), each ending itself when this process is gone (`exit_with_parent`):
+    the executor of every process backend here (campaigns, the witness search, the failure
+    search)."""
+    return ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
+                               initializer=exit_with_parent, initargs=(os.getpid(),))
 
 
 def warm_up(ctx_factory: Callable) -> None:
@@ -70,8 +79,8 @@ def pool_workers(workers: int, count: int, batch_size: int, scheduler: str | Non
 
 
 class WorkerPool:
-    """`workers` spawned processes (spawn: no inherited threads, open files or DuckDB handles,
-    and the same on every OS), each warmed by `warm_up(ctx_factory)` as it starts.
+    """`workers` spawned processes (`spawn_executor`), each warmed by `warm_up(ctx_factory)` as
+    it starts.
 
     A context manager; `submit` is `ProcessPoolExecutor.submit`. The pool ends with the block:
     tasks not yet handed to a process are cancelled, the others (a few at most, the warm-ups
@@ -85,8 +94,7 @@ class WorkerPool:
         self._executor: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> "WorkerPool":
-        self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"),
-                                             initializer=exit_with_parent, initargs=(os.getpid(),))
+        self._executor = spawn_executor(self.workers)
         # One warm-up per process (submitted together, so that each starts a process); one that
         # lands on a process already warm costs a short run.
         for _ in range(self.workers):

@@ -40,15 +40,14 @@ import os
 import re
 import sys
 from collections.abc import Callable, Collection, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
 from enum import Enum
-from multiprocessing import get_context
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from harness.campaign.pool import WorkerPool, exit_with_parent  # noqa: F401 (exit_with_parent: its old home)
 from harness.campaign.generate import ALL_KINDS, generate_encounters, generate_scenarios, parse_kinds
+from harness.campaign.pool import WorkerPool, spawn_executor
 from harness.campaign.summary import RunSummary, matrix_kind, summary_from_row
 from harness.encounters import GenerationConfig
 from harness.oracles import OracleConfig, OracleName, OracleResult, default_oracle_config
@@ -552,8 +551,7 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
             yield from run_chunk(config, group, ctx_factory, encounters)
         return
     # spawn: no inherited state (threads, open files, DuckDB handles) and the same on every OS.
-    executor = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
-                                   initializer=exit_with_parent, initargs=(os.getpid(),))
+    executor = spawn_executor(workers)
     try:
         yield from _as_completed(executor, config, units, ctx_factory, encounters)
     finally:

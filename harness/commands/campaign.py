@@ -116,7 +116,6 @@ def _pool(config, args):
     import contextlib
 
     from harness.campaign.pool import WorkerPool, pool_workers
-
     from harness.witness.label import WitnessMode
 
     workers = pool_workers(config.n_workers, config.n_encounters, config.batch_size, config.scheduler,

@@ -37,22 +37,19 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 import time
 import warnings
 import zlib
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from harness.campaign.generate import ALL_KINDS, parse_kinds
-from harness.campaign.runner import (DATASET_DIR, SCHEDULER_RE, _connect, exit_with_parent, mark_not_applicable,
-                                     navigator_token)
+from harness.campaign.pool import spawn_executor
+from harness.campaign.runner import DATASET_DIR, SCHEDULER_RE, _connect, mark_not_applicable, navigator_token
 from harness.campaign.summary import RunSummary, summary_from_row
 from harness.encounters import Encounter, GenerationConfig, encounter_to_scenario
 from harness.oracles import OracleConfig, default_oracle_config
@@ -254,8 +251,7 @@ def _make_pool(config: SearchConfig):
         return client, client.get_executor(pure=False)
     if config.workers <= 1:
         return None, None
-    pool = ProcessPoolExecutor(max_workers=config.workers, mp_context=get_context("spawn"),
-                               initializer=exit_with_parent, initargs=(os.getpid(),))
+    pool = spawn_executor(config.workers)
     return pool, pool
 
 

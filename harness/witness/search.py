@@ -232,15 +232,10 @@ class _Judges:
 
     def __enter__(self) -> "_Judges":
         if self.workers > 1 and not self.external:
-            import os
-            from concurrent.futures import ProcessPoolExecutor
-            from multiprocessing import get_context
-
-            from harness.campaign.pool import exit_with_parent
+            from harness.campaign.pool import spawn_executor
 
             # Started now, so the workers' start overlaps stage 0, judged here alone.
-            self._pool = ProcessPoolExecutor(max_workers=self.workers - 1, mp_context=get_context("spawn"),
-                                             initializer=exit_with_parent, initargs=(os.getpid(),))
+            self._pool = spawn_executor(self.workers - 1)
             for _ in range(self.workers - 1):
                 self._pool.submit(_warm_up, *self._first)
         return self
@@ -252,18 +247,15 @@ class _Judges:
     def judge(self, bases: Sequence[Scenario], jobs: Sequence[tuple[int, ManoeuvreParams]], ctx: HarnessContext,
               not_applicable: Collection[OracleName], batch_runs: int):
         self._calls += 1
-        if self.external:
-            parts = self.workers if len(jobs) >= MIN_PARALLEL_JOBS else 1
-            slices = self._slices(bases, jobs, parts)
-            futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
-                       for b, j in slices]
-            return [r for f in futures for r in f.result()]
-        if self._pool is None or self._calls == 1 or len(jobs) < MIN_PARALLEL_JOBS:
+        small = len(jobs) < MIN_PARALLEL_JOBS
+        if not self.external and (self._pool is None or self._calls == 1 or small):
             return _judge_candidates(bases, jobs, ctx, not_applicable, batch_runs)
-        slices = self._slices(bases, jobs, self.workers)
+        # Without the caller's pool this process judges the first slice itself.
+        here = 0 if self.external else 1
+        slices = self._slices(bases, jobs, 1 if small else self.workers)
         futures = [self._pool.submit(_judge_candidates, b, j, ctx, tuple(not_applicable), batch_runs)
-                   for b, j in slices[1:]]
-        first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs)
+                   for b, j in slices[here:]]
+        first = _judge_candidates(*slices[0], ctx, not_applicable, batch_runs) if here else []
         return first + [r for f in futures for r in f.result()]
 
     @staticmethod

@@ -48,9 +48,14 @@ def track_keeping_heading(pos: np.ndarray, geom: LegGeometry, mode_number: np.nd
     weight_a = np.where(escape, 0.0, mode_number * alpha)
     weight_p = np.where(escape, 1.0, (mode_max - mode_number) * beta)
     vec = weight_a[:, None] * e_a + weight_p[:, None] * e_p
+    return _heading(vec, e_a), escape
+
+
+def _heading(vec: np.ndarray, e_a: np.ndarray) -> np.ndarray:
+    """angle(vec) (rad), that of e_a where vec is the zero vector (module doc)."""
     zero = np.hypot(vec[:, 0], vec[:, 1]) < ZERO_VECTOR
     vec = np.where(zero[:, None], e_a, vec)
-    return np.arctan2(vec[:, 1], vec[:, 0]), escape
+    return np.arctan2(vec[:, 1], vec[:, 0])
 
 
 def track_keeping_heading_compiled(pos: np.ndarray, geom: LegGeometry, mode_number: np.ndarray,
@@ -86,9 +91,7 @@ def track_keeping_heading_compiled(pos: np.ndarray, geom: LegGeometry, mode_numb
     b_header, b_fast, b_table = rules.track_beta.one_input_form
     _kernel()(_c(to_wp), dist_wp, _c(geom.direction), _c(geom.cross_nm), _c(mode_number), _c(mode_max),
               _c(safe_width_nm), a_header, a_fast, a_table, b_header, b_fast, b_table, vec, e_a, escape)
-    zero = np.hypot(vec[:, 0], vec[:, 1]) < ZERO_VECTOR
-    vec = np.where(zero[:, None], e_a, vec)
-    return np.arctan2(vec[:, 1], vec[:, 0]), escape
+    return _heading(vec, e_a), escape
 
 
 def compiles(rules) -> bool:
