@@ -82,10 +82,15 @@ def _track_heading(wa, wp, ea_n, ea_e, ep_n, ep_e):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, lag_c, chi, p, half,
                  in_loop, leg, mode, packed_a, packed_b, a_table, b_table, a_fast, b_fast, shared,
-                 tgt_pos, tgt_vel, present, speed_i, moving, t, time_weight, scalars, out):
+                 tgt_pos, tgt_vel, present, speed_i, moving, t, time_weight, scalars, transitional,
+                 order, prune, out):
     """max over targets of max over the horizon of [C R + kappa mu] for every scenario and
     candidate, into out (B, K). The shapes and the numpy form each line follows are in
-    mvff/guidance/sbmpc_compiled.py."""
+    mvff/guidance/sbmpc_compiled.py.
+
+    prune: the candidates of a row are costed in `order` (B, K) (ascending transitional cost
+    f, `transitional` (B, K)), and one is left as soon as it cannot be the first least cost of
+    its row (out +inf): see `sbmpc_compiled.worst_hazard` for why the choice is unchanged."""
     d_safe, d_close, q, k_coll, kappa, rel_sq_unit, min_range = (
         scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6])
     cos_ahead, cos_head_on, cos_crossing, cos_overtaken, abaft = (
@@ -103,63 +108,60 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
     a_a, a_rise, a_d, a_fall = a_fast[0], a_fast[1], a_fast[2], a_fast[3]
     b_a, b_rise, b_d, b_fall = b_fast[0], b_fast[1], b_fast[2], b_fast[3]
     n_cand = chi.size
-    # Per candidate: the state of its prediction. The samples are the outer loop and the
-    # candidates the inner one, so the independent chains of the candidates (course, position,
-    # track keeping, course) are interleaved; on the loaded 2-core machine this measured neither
-    # faster nor slower than one candidate at a time (690 against 670 us per decision, before
-    # the membership loop below was written out), and either order gives the same bits.
-    c = np.empty(n_cand)
-    pn = np.empty(n_cand)
-    pe = np.empty(n_cand)
-    vn_prev = np.empty(n_cand)
-    ve_prev = np.empty(n_cand)
-    cs_n = np.empty(n_cand)
-    cs_e = np.empty(n_cand)
-    chi_nom = np.empty(n_cand)
-    turn = np.empty(n_cand)
-    u_cmd = np.empty(n_cand)
-    per_target = np.empty((n_cand, n_targets))
+    # One candidate at a time through the horizon (its state in registers): the running maximum
+    # over the samples and the present targets is the numpy form's max over the horizon, then
+    # over the targets (initial 0), since a maximum does not depend on the order it is taken in
+    # (a NaN, once come, stays). Either loop order gives the same bits; this one lets a
+    # candidate be left part-way.
     for b in range(pos.shape[0]):
         sn, se, en, ee, dn, de = leg[b, 0], leg[b, 1], leg[b, 2], leg[b, 3], leg[b, 4], leg[b, 5]
         mn, mm, sw = mode[b, 0], mode[b, 1], mode[b, 2]
-        for k in range(n_cand):
-            u_cmd[k] = p[k] * u_service[b]
-            c[k] = course[b]
-            pn[k] = pos[b, 0]
-            pe[k] = pos[b, 1]
-            vn_prev[k] = v0n[b]
-            ve_prev[k] = v0e[b]
-            cs_n[k] = 0.0
-            cs_e[k] = 0.0
-            chi_nom[k] = chi_d[b]
-            turn[k] = _wrap_pi(chi_d[b] + chi[k] - course[b])
-            for m in range(n_targets):
-                per_target[k, m] = -np.inf
-        for j in range(n_samples):
-            for k in range(n_cand):
-                spd = u_cmd[k] + (speed[b] - u_cmd[k]) * lag_u[b, j]
+        best = np.inf             # the least cost of the candidates costed whole so far
+        best_k = n_cand           # and its index (the first of equal ones, as np.argmin)
+        for r in range(n_cand):
+            k = order[b, r] if prune else r
+            f_k = transitional[b, k]
+            worst = 0.0
+            # A cost is worst + f with worst >= 0, and a rounded sum is monotone in its terms,
+            # so a candidate is out once worst so far + f exceeds the best (or equals it at a
+            # later index, which np.argmin would not pick).
+            left = prune and (f_k > best or (f_k == best and k > best_k))
+            u_cmd = p[k] * u_service[b]
+            c = course[b]
+            pn = pos[b, 0]
+            pe = pos[b, 1]
+            vn_prev = v0n[b]
+            ve_prev = v0e[b]
+            cs_n = 0.0
+            cs_e = 0.0
+            chi_nom = chi_d[b]
+            turn = _wrap_pi(chi_d[b] + chi[k] - course[b])
+            for j in range(n_samples):
+                if left:
+                    break
+                spd = u_cmd + (speed[b] - u_cmd) * lag_u[b, j]
                 if in_loop:
-                    ck = c[k] + _wrap_pi(chi_nom[k] + chi[k] - c[k]) * gain[b]
+                    ck = c + _wrap_pi(chi_nom + chi[k] - c) * gain[b]
                 else:
-                    ck = course[b] + turn[k] * (1.0 - lag_c[b, j])
-                c[k] = ck
+                    ck = course[b] + turn * (1.0 - lag_c[b, j])
+                c = ck
                 cos_c = math.cos(ck)
                 sin_c = math.sin(ck)
                 von = spd * cos_c
                 voe = spd * sin_c
                 if in_loop:
-                    pnk = pn[k] + half * (vn_prev[k] + von)
-                    pek = pe[k] + half * (ve_prev[k] + voe)
-                    vn_prev[k] = von
-                    ve_prev[k] = voe
+                    pnk = pn + half * (vn_prev + von)
+                    pek = pe + half * (ve_prev + voe)
+                    vn_prev = von
+                    ve_prev = voe
                 else:
                     # np.cumsum adds in order; north = pos + half (2 cumsum - vel + v0).
-                    cs_n[k] = von if j == 0 else cs_n[k] + von
-                    cs_e[k] = voe if j == 0 else cs_e[k] + voe
-                    pnk = pos[b, 0] + half * (cs_n[k] * 2.0 - von + v0n[b])
-                    pek = pos[b, 1] + half * (cs_e[k] * 2.0 - voe + v0e[b])
-                pn[k] = pnk
-                pe[k] = pek
+                    cs_n = von if j == 0 else cs_n + von
+                    cs_e = voe if j == 0 else cs_e + voe
+                    pnk = pos[b, 0] + half * (cs_n * 2.0 - von + v0n[b])
+                    pek = pos[b, 1] + half * (cs_e * 2.0 - voe + v0e[b])
+                pn = pnk
+                pe = pek
                 speed_o = -1.0        # computed for the first target within d_close (mu needs it)
                 for m in range(n_targets):
                     # A target absent at the decision is left out of `out` below: its cost is
@@ -170,11 +172,9 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
                     vie = tgt_vel[b, m, 1]
                     ln = (tgt_pos[b, m, 0] + vin * t[j]) - pnk
                     le = (tgt_pos[b, m, 1] + vie * t[j]) - pek
-                    value = 0.0
                     if ln * ln + le * le > reach_sq:
-                        if value > per_target[k, m]:
-                            per_target[k, m] = value
-                        continue
+                        continue          # costs 0, and worst starts at 0
+                    value = 0.0
                     dist = math.hypot(ln, le)
                     if not dist >= min_range:
                         dist = min_range if dist == dist else dist
@@ -204,8 +204,13 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
                         if head_on or (crossed and not passed and not overtaken):
                             value = value + kappa
                     # np.max: the largest, NaN once a NaN came.
-                    if value > per_target[k, m] or value != value:
-                        per_target[k, m] = value
+                    if value > worst or value != value:
+                        worst = value
+                if prune:
+                    bound = worst + f_k
+                    if bound > best or (bound == best and k > best_k):
+                        left = True
+                        break
                 if not (in_loop and j + 1 < n_samples):
                     continue
                 # psi_tk at the new position: MVFF's track keeping, for the next sample.
@@ -249,12 +254,14 @@ def worst_hazard(pos, course, speed, chi_d, v0n, v0e, lag_u, u_service, gain, la
                         beta = (num + 0.0) / den
                     wa = mn * alpha
                     wp = (mm - mn) * beta
-                chi_nom[k] = _track_heading(wa, wp, ea_n, ea_e, ep_n, ep_e)
-        for k in range(n_cand):
-            worst = 0.0
-            for m in range(n_targets):
-                v = per_target[k, m]
-                if present[b, m] and (v > worst or v != v):
-                    worst = v
+                chi_nom = _track_heading(wa, wp, ea_n, ea_e, ep_n, ep_e)
+            if left:
+                out[b, k] = np.inf
+                continue
             out[b, k] = worst
+            if prune:
+                cost = worst + f_k
+                if cost < best or (cost == best and k < best_k):
+                    best = cost
+                    best_k = k
     return out

@@ -223,7 +223,7 @@ class SBMPCChoice:
     chi_rad: np.ndarray       # (N,) chosen course offset, + = starboard
     p: np.ndarray             # (N,) chosen propulsion factor
     active: np.ndarray        # (N,) bool: a target within d_init, so candidates were compared
-    cost: np.ndarray = field(repr=False)  # (N, K) cost of every candidate (0 where inactive)
+    cost: np.ndarray = field(repr=False)  # (N, K) cost of every candidate (0 where inactive; +inf: left, least_only)
 
 
 def sample_times_min(params: SBMPCParams) -> np.ndarray:
@@ -380,18 +380,23 @@ def transitional_cost(chi: np.ndarray, p: np.ndarray, state: SBMPCState, params:
 def candidate_costs(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min,
                     tgt_pos, tgt_vel, tgt_present, state: SBMPCState,
                     params: SBMPCParams = DEFAULT_PARAMS, nominal: NominalCourse | None = None,
-                    rows: np.ndarray | None = None, compiled: bool = False) -> np.ndarray:
+                    rows: np.ndarray | None = None, compiled: bool = False,
+                    least_only: bool = False) -> np.ndarray:
     """H_k for every scenario and candidate, (N, K). nominal, rows: see `predict_own`.
 
     compiled: the prediction and hazard by the compiled kernel (mvff.guidance.sbmpc_compiled,
-    the same bits); `nominal` must then be None or the `RouteFollowing` of these N rows."""
+    the same bits); `nominal` must then be None or the `RouteFollowing` of these N rows.
+    least_only (with compiled): only each row's least cost is sought, so a candidate shown
+    not to be np.argmin's pick may cost +inf; the pick and every finite cost are the bits of
+    the full evaluation (`sbmpc_compiled.worst_hazard`). The numpy form costs every candidate."""
     chi, p = params.candidates()
     if compiled:
         from mvff.guidance.sbmpc_compiled import worst_hazard
 
+        f = transitional_cost(chi, p, state, params)
         worst = worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min, tgt_pos,
-                             tgt_vel, tgt_present, chi, p, params, nominal)
-        return worst + transitional_cost(chi, p, state, params)
+                             tgt_vel, tgt_present, chi, p, params, nominal, f if least_only else None)
+        return worst + f
     own = predict_own(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min, chi, p, params,
                       nominal, rows)
     _, _, per_target = hazard(own, tgt_pos, tgt_vel, tgt_present, params)
@@ -405,7 +410,7 @@ def choose(t_min: np.ndarray, pos: np.ndarray, course_rad: np.ndarray, speed: np
            tgt_present: np.ndarray, state: SBMPCState,
            params: SBMPCParams = DEFAULT_PARAMS,
            nominal: NominalCourse | None = None,
-           compiled: bool = True) -> tuple[SBMPCChoice, SBMPCState]:
+           compiled: bool = True, least_only: bool = False) -> tuple[SBMPCChoice, SBMPCState]:
     """The behaviour of each scenario at time t_min (N,) and the new state.
 
     nominal: the nominal course at predicted positions, called with rows indexing these N
@@ -415,6 +420,8 @@ def choose(t_min: np.ndarray, pos: np.ndarray, course_rad: np.ndarray, speed: np
     compiled: cost the candidates with the compiled kernel (mvff.guidance.sbmpc_compiled) when
     it takes this prediction (nominal None or a `RouteFollowing` on one rule base), else with
     the numpy form; both give the same bits. False: always the numpy form (the reference).
+    least_only: the compiled kernel leaves a candidate once it cannot be the least cost (its
+    `cost` is then +inf); the choices are the same bits (`candidate_costs`).
 
     A scenario whose replanning interval has elapsed re-chooses: the least-cost candidate if a
     target is within d_init, else the nominal behaviour (0, 1), which also becomes its previous
@@ -436,7 +443,8 @@ def choose(t_min: np.ndarray, pos: np.ndarray, course_rad: np.ndarray, speed: np
         in_loop = nominal.take(idx) if params.predict_nominal_course and nominal is not None else None
         cost[idx] = candidate_costs(pos[idx], course_rad[idx], speed[idx], chi_d[idx], u_service[idx],
                                     course_tc_min[idx], speed_tc_min[idx], tgt_pos[idx], tgt_vel[idx],
-                                    tgt_present[idx], sub_state, params, in_loop, compiled=True)
+                                    tgt_present[idx], sub_state, params, in_loop, compiled=True,
+                                    least_only=least_only)
         idx = idx[:0]
     for lo in range(0, idx.size, BLOCK_SCENARIOS):
         b = idx[lo:lo + BLOCK_SCENARIOS]

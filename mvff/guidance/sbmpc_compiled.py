@@ -63,11 +63,24 @@ def _c(a) -> np.ndarray:
 
 
 def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_tc_min,
-                 tgt_pos, tgt_vel, tgt_present, chi, p, params, nominal=None) -> np.ndarray:
+                 tgt_pos, tgt_vel, tgt_present, chi, p, params, nominal=None,
+                 transitional=None, order=None) -> np.ndarray:
     """max_i max_t [C R + kappa mu] (B, K) of `candidate_costs`, without the transitional cost.
 
     Arguments as `candidate_costs` (pos (B, 2), the own-ship arrays (B,), targets (B, M, 2),
-    candidates chi, p (K,)); `nominal`: None or a `RouteFollowing` of these B rows (`compiles`)."""
+    candidates chi, p (K,)); `nominal`: None or a `RouteFollowing` of these B rows (`compiles`).
+
+    transitional: None, or f (B, K), the transitional costs the hazard will be added to. Then
+    only the least cost of each row is sought (branch and bound): a row's candidates are costed
+    in ascending f, and a candidate is left, its hazard +inf, once its running maximum plus f
+    exceeds the least whole cost so far (or equals it at a later index). A cost is hazard + f
+    with hazard >= 0 the maximum of the samples so far, and a rounded sum is monotone in its
+    terms, so a candidate left cannot be np.argmin's pick of the whole costs: the pick, and the
+    hazard of every candidate costed whole, are the bits of the full evaluation. That holds
+    while no cost can be NaN (np.argmin would pick the first NaN, perhaps among those left);
+    `_bound_is_exact` checks the inputs for that, and where it cannot tell, every candidate
+    is costed whole. order (B, K): the order to cost each row's candidates in, any permutation
+    (the pick does not depend on it; the default, ascending f, leaves the most)."""
     from mvff.guidance.sbmpc import MIN_RANGE_NM, sample_times_min
 
     b = pos.shape[0]
@@ -95,13 +108,43 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
         leg, mode, alpha, beta = np.zeros((b, 6)), np.ones((b, 3)), _NO_RULES, _NO_RULES
     # Both rules over one partition (the paper's d): its memberships serve both.
     shared = bool(np.array_equal(alpha[0][[0, 2, 3]], beta[0][[0, 2, 3]]) and np.array_equal(alpha[1], beta[1]))
+    prune = transitional is not None and _bound_is_exact(
+        (pos, course_rad, speed, chi_d, u_service, v0n, v0e, lag_u, lag_c, gain, tgt_pos, tgt_vel, speed_i,
+         leg, mode, transitional), time_weight, scalars)
+    f = transitional if prune else np.zeros((b, chi.size))
+    # Ascending f, ties in index order: the cheapest behaviours first give the tightest bound.
+    if not prune:
+        order = np.zeros((b, chi.size), np.intp)
+    elif order is None:
+        order = np.argsort(f, axis=1, kind="stable")
+    order = np.ascontiguousarray(order, dtype=np.intp)
     out = np.empty((b, chi.size))
     _kernel()(_c(pos), _c(course_rad), _c(speed), _c(chi_d), _c(v0n), _c(v0e), _c(lag_u), _c(u_service),
               _c(gain), _c(lag_c), _c(chi), _c(p), 0.5 * params.step_min, in_loop, _c(leg), _c(mode),
               alpha[0], beta[0], _c(alpha[2]), _c(beta[2]), alpha[1], beta[1], shared,
               _c(tgt_pos), _c(tgt_vel), np.ascontiguousarray(tgt_present, dtype=bool), _c(speed_i),
-              np.ascontiguousarray(moving), _c(t), _c(time_weight), scalars, out)
+              np.ascontiguousarray(moving), _c(t), _c(time_weight), scalars, _c(f), order, prune, out)
     return out
+
+
+def _bound_is_exact(arrays, time_weight, scalars) -> bool:
+    """Whether no candidate's cost can be NaN, so that leaving candidates keeps np.argmin's pick.
+
+    With finite inputs a sample's value is k_coll rel_sq risk (+ kappa), rel_sq and risk >= 0.
+    It is NaN only as 0 x inf: risk = (d_safe / dist)^q w_t, dist >= MIN_RANGE_NM, is at most
+    the bound below and at least w_t (d_safe / dist >= 1 inside d_safe), and k_coll rel_sq is
+    at most k_coll rel_sq_unit (2 v_max)^2. Both bounds finite and w_t > 0: no NaN. The track
+    keeping's weighted average is never 0 / 0 (a partition covers its domain, checked when it
+    is built) and its inputs are finite."""
+    d_safe, q, k_coll, rel_sq_unit, min_range = scalars[0], scalars[2], scalars[3], scalars[5], scalars[6]
+    if not all(np.isfinite(a).all() for a in arrays):
+        return False
+    # A predicted speed lies between the present one and p u_service (p <= 1); a target's is speed_i.
+    v_max = max(float(np.abs(a).max(initial=0.0)) for a in (arrays[2], arrays[4], arrays[12]))
+    with np.errstate(over="ignore"):
+        risk_max = (d_safe / min_range) ** q * float(time_weight.max(initial=0.0))
+        rel_max = k_coll * rel_sq_unit * (2.0 * v_max) ** 2
+    return bool(np.isfinite(risk_max) and np.isfinite(rel_max) and (time_weight > 0.0).all())
 
 
 @lru_cache(maxsize=1)

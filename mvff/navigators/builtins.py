@@ -33,7 +33,7 @@ from mvff.guidance.sbmpc import RouteFollowing, SBMPCParams, SBMPCState
 from mvff.guidance.sbmpc import choose as sbmpc_choose
 from mvff.guidance.track_keeping import track_keeping_heading_compiled
 from mvff.guidance.vff import vff_heading
-from mvff.navigators.api import Command, Navigator, NavigatorParams, Observation, StepResult
+from mvff.navigators.api import Command, Navigator, Observation, StepResult
 from mvff.navigators.modes import GuidanceMode
 from mvff.units import kn_to_nm_per_min, wrap_pi
 
@@ -209,11 +209,13 @@ class SBMPC(_FuzzyNavigator):
                 continue
             sub = state if k.size == obs.rows.size else SBMPCState(state.chi_last_rad[k], state.p_last[k],
                                                                     state.t_chosen_min[k])
+            # least_only: only the choice is read here, so the kernel may leave a candidate as soon
+            # as it cannot be the least cost (the same choice, sbmpc_compiled.worst_hazard).
             choice, sub_new = sbmpc_choose(
                 obs.t_min[k], obs.own_pos_nm[k], obs.own_heading_rad[k], speed[k], psi_tk[k],
                 p.service_speed_nm_per_min[k], p.course_time_const_min[k], p.speed_time_const_min[k],
                 obs.target_pos_nm[k], obs.target_vel_nm_per_min[k], obs.target_present[k], sub, params,
-                route if k.size == obs.rows.size else route.take(k), compiled=self.compiled)
+                route if k.size == obs.rows.size else route.take(k), compiled=self.compiled, least_only=True)
             chi[k], factor[k], active[k] = choice.chi_rad, choice.p, choice.active
             new.chi_last_rad[k], new.p_last[k], new.t_chosen_min[k] = sub_new.chi_last_rad, sub_new.p_last, \
                 sub_new.t_chosen_min

@@ -17,8 +17,9 @@ import pytest
 
 from mvff.fuzzy.rulebase import load_rule_base, rule_base_names
 from mvff.fuzzy.stack import RuleBaseStack
-from mvff.guidance.sbmpc import DEFAULT_PARAMS, RouteFollowing, SBMPCState, candidate_costs, choose
-from mvff.guidance.sbmpc_compiled import compiles
+from mvff.guidance.sbmpc import (DEFAULT_PARAMS, RouteFollowing, SBMPCState, candidate_costs, choose,
+                                 transitional_cost)
+from mvff.guidance.sbmpc_compiled import compiles, worst_hazard
 from mvff.navigators.builtins import SBMPC
 from mvff.sim import SimContext, simulate
 from mvff.units import kn_to_nm_per_min
@@ -171,3 +172,90 @@ def test_whole_runs_are_identical_with_the_numpy_form(monkeypatch):
     assert (np.abs(compiled.psi_ca_deg[np.isfinite(compiled.psi_ca_deg)]) > 0).any()   # it did avoid
     for name in ("own_north_nm", "own_east_nm", "own_heading_deg", "psi_ca_deg"):
         np.testing.assert_array_equal(getattr(compiled, name), getattr(numpy_form, name), err_msg=name)
+
+
+def assert_least_only_keeps_the_choice(full: np.ndarray, least: np.ndarray) -> None:
+    """least_only: the same np.argmin per row, every finite cost the full one's bits, and a
+    candidate left (+inf) only where its full cost is above the least, or equal at a later index."""
+    pick = np.argmin(full, axis=1)
+    np.testing.assert_array_equal(np.argmin(least, axis=1), pick)
+    costed = np.isfinite(least)
+    np.testing.assert_array_equal(bits(least[costed]), bits(full[costed]))
+    assert costed[np.arange(full.shape[0]), pick].all()
+    least_cost = full[np.arange(full.shape[0]), pick][:, None]
+    index = np.arange(full.shape[1])[None, :]
+    beaten = (full > least_cost) | ((full == least_cost) & (index > pick[:, None]))
+    assert beaten[~costed].all()
+
+
+@pytest.mark.parametrize("rule_base", rule_base_names())
+@pytest.mark.parametrize("name", list(PARAMS))
+def test_least_only_gives_the_full_evaluations_choice(name, rule_base):
+    """Branch and bound: the same pick as costing every candidate, from the same bits."""
+    params = PARAMS[name]
+    own, tgt, state, route = random_batch(zlib.crc32(f"least/{name}/{rule_base}".encode()) % 1000,
+                                          rules=load_rule_base(rule_base))
+    tgt["tgt_pos"][::4] += 6.0                            # some rows whose targets stay beyond reach
+    nominal = route if params.predict_nominal_course else None
+    full = candidate_costs(**own, **tgt, state=state, params=params, nominal=nominal, compiled=True)
+    least = candidate_costs(**own, **tgt, state=state, params=params, nominal=nominal, compiled=True,
+                            least_only=True)
+    assert_least_only_keeps_the_choice(full, least)
+    assert np.isinf(least).mean() > 0.3                   # it did leave candidates
+
+
+def hazard_in_order(own, tgt, state, params, route, order):
+    """candidate_costs(least_only=True), with the rows' candidates costed in `order`."""
+    chi, p = params.candidates()
+    f = transitional_cost(chi, p, state, params)
+    return worst_hazard(**own, **tgt, chi=chi, p=p, params=params, nominal=route, transitional=f,
+                        order=order) + f
+
+
+@pytest.mark.parametrize("how", ["reversed", "shuffled"])
+def test_least_only_gives_the_same_choice_whatever_the_order(how):
+    """The bound is exact in any order: costed last first, or shuffled, the same pick."""
+    own, tgt, state, route = random_batch(11, n=60)
+    tgt["tgt_pos"][::4] += 6.0
+    k = DEFAULT_PARAMS.candidates()[0].size
+    order = (np.tile(np.arange(k)[::-1], (60, 1)) if how == "reversed"
+             else np.argsort(np.random.default_rng(2).uniform(size=(60, k)), axis=1))
+    full = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True)
+    least = hazard_in_order(own, tgt, state, DEFAULT_PARAMS, route, order)
+    assert_least_only_keeps_the_choice(full, least)
+    assert np.isinf(least).any()
+
+
+@pytest.mark.parametrize("how", ["ascending f", "reversed"])
+def test_least_only_breaks_ties_as_argmin_does(how):
+    """Equal port and starboard weights and no target within reach: the costs of +-chi tie, and
+    the pick is the first of them, whichever is costed first (a bound that left a tie at an
+    earlier index, or did not take it as the new least, would pick another)."""
+    params = DEFAULT_PARAMS.model_copy(update={"k_dchi_port": 1.0, "k_chi": 0.0, "k_p": 0.0, "k_dp": 0.0})
+    own, tgt, state, route = random_batch(3, n=40)
+    tgt["tgt_pos"] = tgt["tgt_pos"] + 50.0
+    state = SBMPCState(np.zeros(40), np.ones(40), state.t_chosen_min)
+    full = candidate_costs(**own, **tgt, state=state, params=params, nominal=route, compiled=True)
+    k = params.candidates()[0].size
+    least = hazard_in_order(own, tgt, state, params, route,
+                            None if how == "ascending f" else np.tile(np.arange(k)[::-1], (40, 1)))
+    assert (np.sort(full, axis=1)[:, 0] == np.sort(full, axis=1)[:, 1]).all()   # ties for the least
+    assert_least_only_keeps_the_choice(full, least)
+
+
+def test_least_only_costs_every_candidate_where_a_cost_could_be_nan():
+    """np.argmin picks the first NaN, which a left candidate might hide: with a non-finite input,
+    or a risk bound that overflows, every candidate is costed whole."""
+    own, tgt, state, route = random_batch(8, n=20)
+    least = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True, least_only=True)
+    assert np.isinf(least).any()                          # finite inputs: candidates are left
+    tgt["tgt_vel"][2, 0, 0] = np.nan
+    full = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True)
+    least = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True, least_only=True)
+    np.testing.assert_array_equal(bits(least), bits(full))
+    steep = DEFAULT_PARAMS.model_copy(update={"q": 400.0})
+    _, tgt, _, _ = random_batch(8, n=20)
+    full = candidate_costs(**own, **tgt, state=state, params=steep, nominal=route, compiled=True)
+    least = candidate_costs(**own, **tgt, state=state, params=steep, nominal=route, compiled=True,
+                            least_only=True)
+    np.testing.assert_array_equal(bits(least), bits(full))
