@@ -35,15 +35,18 @@ def build(quick: bool, workers: int) -> str:
     section = run_navigators(NavigatorBenchConfig(batch_sizes=BATCHES))
     rows = []
     for n in BATCHES:
-        compiled, numpy_form = (section.facts[f"nav.{n}.sbmpc.steps_per_s"],
-                                section.facts[f"nav.{n}.sbmpc-numpy.steps_per_s"])
-        rows.append(f"| {n:,} | {compiled:,.0f} | {numpy_form:,.0f} | {compiled / numpy_form:.2f}x |")
+        least, every, numpy_form = (section.facts[f"nav.{n}.sbmpc.steps_per_s"],
+                                    section.facts[f"nav.{n}.sbmpc-every.steps_per_s"],
+                                    section.facts[f"nav.{n}.sbmpc-numpy.steps_per_s"])
+        rows.append(f"| {n:,} | {least:,.0f} | {every:,.0f} | {numpy_form:,.0f} | {every / numpy_form:.2f}x | "
+                    f"{least / every:.2f}x |")
     rounds = ["--rounds", "1" if quick else "2"]
     return "\n".join([
         START, "",
         "Decisions per second, the first guidance step of head-on encounters (39 candidates x 40 samples x "
-        "1 target; `benchmarks.navigators`, both forms on the same batch):", "",
-        "| batch | compiled kernel | numpy form | compiled ÷ numpy |", "|---|---|---|---|", *rows, "",
+        "1 target; `benchmarks.navigators`, the three forms on the same batch):", "",
+        "| batch | compiled, least cost only | compiled, every candidate | numpy form | every candidate ÷ numpy | "
+        "least cost only ÷ every candidate |", "|---|---|---|---|---|---|", *rows, "",
         "The ci sbmpc campaign with each form, in this process, nothing stored (`python -m benchmarks.sbmpc_forms "
         f"{' '.join(rounds)}`):", "",
         *(f"    {line}" for line in captured(sbmpc_forms.main, rounds)), "",

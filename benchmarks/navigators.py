@@ -6,8 +6,9 @@
    SB-MPC is active (target within d_init) and compares all its candidates. The SB-MPC state is
    nominal and the replanning interval has elapsed, so every call re-chooses: the figure is the
    cost of a decision, not of holding one. "mvff ÷ sbmpc" is how many times cheaper MVFF's step is.
-   SB-MPC runs its compiled kernel (mvff.guidance.sbmpc_compiled); a line under the table times
-   the numpy form of the same decisions beside it.
+   SB-MPC runs its compiled kernel (mvff.guidance.sbmpc_compiled), seeking the least cost only
+   (the navigator's default); a line under the table times the numpy form of the same decisions
+   beside it, and the kernel costing every candidate.
    colregs (mvff.guidance.colregs) sees the same step: the target enters its 4 nm action range, so
    it decides the role and chooses its give-way candidate ("colregs ÷ sbmpc").
 2. The scalar adapter (mvff.navigators.scalar) against the batched form of the same rule (steer
@@ -100,10 +101,15 @@ def run_navigators(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> 
         numpy_form = _navigator(sbmpc, scenarios, ctx)
         numpy_form.compiled = False
         numpy_rate = _rate(numpy_form, obs, n, cfg)
+        # And by the kernel costing every candidate (no branch and bound: the same choices).
+        every = _navigator(sbmpc, scenarios, ctx)
+        every.least_only = False
+        every_rate = _rate(every, obs, n, cfg)
         for engine, m in measures.items():
             facts[f"nav.{n}.{engine.value}.steps_per_s"] = m.value
         facts[f"nav.{n}.sbmpc-held.steps_per_s"] = held_rate.value
         facts[f"nav.{n}.sbmpc-numpy.steps_per_s"] = numpy_rate.value
+        facts[f"nav.{n}.sbmpc-every.steps_per_s"] = every_rate.value
         note = (f"first guidance step of {n:,} head-on encounters; SB-MPC: {k} candidates x "
                 f"{DEFAULT_PARAMS.n_samples} horizon samples x 1 target; colregs: role decided and a give-way "
                 f"candidate chosen (closed-form passing distances)")
@@ -113,7 +119,9 @@ def run_navigators(cfg: NavigatorBenchConfig, ctx: SimContext | None = None) -> 
                        f"{held_rate.value / measures[Engine.SBMPC].value:.2f}x as fast")
         details.append(f"sbmpc at {n:,}: compiled kernel {measures[Engine.SBMPC].value:,.0f} steps/s, numpy form "
                        f"{numpy_rate.value:,.0f} steps/s (the same bits): compiled ÷ numpy "
-                       f"{measures[Engine.SBMPC].value / numpy_rate.value:.2f}x")
+                       f"{measures[Engine.SBMPC].value / numpy_rate.value:.2f}x; the kernel costing every "
+                       f"candidate {every_rate.value:,.0f} steps/s (the least cost only ÷ every candidate "
+                       f"{measures[Engine.SBMPC].value / every_rate.value:.2f}x)")
     return Section("navigators", tuple(rows), tuple(details), facts)
 
 

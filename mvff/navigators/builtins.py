@@ -165,6 +165,10 @@ class SBMPC(_FuzzyNavigator):
     # The candidates are costed by the compiled kernel (mvff.guidance.sbmpc_compiled); False runs
     # the numpy form, the reference it equals bit for bit.
     compiled = True
+    # Only the choice is read here, so the kernel may leave a candidate as soon as it cannot be
+    # the least cost (branch and bound, the same choices: sbmpc_compiled.worst_hazard); False
+    # costs every candidate (benchmarks.sbmpc_forms compares the two).
+    least_only = True
 
     def __init__(self, scenarios, params, ctx) -> None:
         super().__init__(scenarios, params, ctx)
@@ -209,13 +213,12 @@ class SBMPC(_FuzzyNavigator):
                 continue
             sub = state if k.size == obs.rows.size else SBMPCState(state.chi_last_rad[k], state.p_last[k],
                                                                     state.t_chosen_min[k])
-            # least_only: only the choice is read here, so the kernel may leave a candidate as soon
-            # as it cannot be the least cost (the same choice, sbmpc_compiled.worst_hazard).
             choice, sub_new = sbmpc_choose(
                 obs.t_min[k], obs.own_pos_nm[k], obs.own_heading_rad[k], speed[k], psi_tk[k],
                 p.service_speed_nm_per_min[k], p.course_time_const_min[k], p.speed_time_const_min[k],
                 obs.target_pos_nm[k], obs.target_vel_nm_per_min[k], obs.target_present[k], sub, params,
-                route if k.size == obs.rows.size else route.take(k), compiled=self.compiled, least_only=True)
+                route if k.size == obs.rows.size else route.take(k), compiled=self.compiled,
+                least_only=self.least_only)
             chi[k], factor[k], active[k] = choice.chi_rad, choice.p, choice.active
             new.chi_last_rad[k], new.p_last[k], new.t_chosen_min[k] = sub_new.chi_last_rad, sub_new.p_last, \
                 sub_new.t_chosen_min
