@@ -27,13 +27,14 @@ def _campaign(count: int | None, compiled: bool, least_only: bool):
     from harness.campaign import CampaignConfig, run_campaign
     from mvff.navigators.builtins import SBMPC
 
+    before = SBMPC.compiled, SBMPC.least_only
     SBMPC.compiled, SBMPC.least_only = compiled, least_only
     try:
         start = time.process_time()
         result = run_campaign(CampaignConfig(count=count, navigators=("sbmpc",), workers=1))
         return time.process_time() - start, result
     finally:
-        SBMPC.compiled, SBMPC.least_only = True, True
+        SBMPC.compiled, SBMPC.least_only = before
 
 
 def main(argv: list[str] | None = None) -> int:

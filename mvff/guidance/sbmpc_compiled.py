@@ -76,7 +76,9 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
     exceeds the least whole cost so far (or equals it at a later index). A cost is hazard + f
     with hazard >= 0 the maximum of the samples so far, and a rounded sum is monotone in its
     terms, so a candidate left cannot be np.argmin's pick of the whole costs: the pick, and the
-    hazard of every candidate costed whole, are the bits of the full evaluation. That holds
+    hazard of every candidate costed whole, are the bits of the full evaluation (a NaN's payload
+    aside, where the guard below costs everything: the running maximum keeps the last NaN in
+    sample-then-target order, the numpy form its own). That holds
     while no cost can be NaN (np.argmin would pick the first NaN, perhaps among those left);
     `_bound_is_exact` checks the inputs for that, and where it cannot tell, every candidate
     is costed whole. order (B, K): the order to cost each row's candidates in, any permutation
@@ -117,6 +119,12 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
         order = np.zeros((b, chi.size), np.intp)
     elif order is None:
         order = np.argsort(f, axis=1, kind="stable")
+    else:
+        order = np.asarray(order)
+        # The kernel writes out[b, order[b, r]] unchecked: every row must be a permutation.
+        if order.shape != (b, chi.size) or not (np.sort(order, axis=1) == np.arange(chi.size)).all():
+            raise ValueError(f"order must hold a permutation of the {chi.size} candidates per row, shape "
+                             f"{(b, chi.size)}; got shape {order.shape}")
     order = np.ascontiguousarray(order, dtype=np.intp)
     out = np.empty((b, chi.size))
     _kernel()(_c(pos), _c(course_rad), _c(speed), _c(chi_d), _c(v0n), _c(v0e), _c(lag_u), _c(u_service),
@@ -130,14 +138,14 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
 def _bound_is_exact(arrays, time_weight, scalars) -> bool:
     """Whether no candidate's cost can be NaN, so that leaving candidates keeps np.argmin's pick.
 
-    With finite inputs a sample's value is k_coll rel_sq risk (+ kappa), rel_sq and risk >= 0.
-    It is NaN only as 0 x inf: risk = (d_safe / dist)^q w_t, dist >= MIN_RANGE_NM, is at most
-    the bound below and at least w_t (d_safe / dist >= 1 inside d_safe), and k_coll rel_sq is
-    at most k_coll rel_sq_unit (2 v_max)^2. Both bounds finite and w_t > 0: no NaN. The track
-    keeping's weighted average is never 0 / 0 (a partition covers its domain, checked when it
-    is built) and its inputs are finite."""
+    A sample's value is k_coll rel_sq risk (+ kappa), with rel_sq >= 0 and risk =
+    (d_safe / dist)^q w_t, dist >= MIN_RANGE_NM (a NaN position or range gives dist NaN, which
+    fails both range tests: value 0, not NaN). With finite inputs and parameters it is NaN only
+    as 0 x inf: the risk is at most the bound below, and k_coll rel_sq at most k_coll
+    rel_sq_unit (2 v_max)^2. Both finite: no NaN. The parameters are checked too, since a
+    `model_copy(update=)` of SBMPCParams is not validated."""
     d_safe, q, k_coll, rel_sq_unit, min_range = scalars[0], scalars[2], scalars[3], scalars[5], scalars[6]
-    if not all(np.isfinite(a).all() for a in arrays):
+    if not np.isfinite(scalars).all() or not all(np.isfinite(a).all() for a in arrays):
         return False
     # A predicted speed lies between the present one and p u_service (p <= 1); a target's is speed_i.
     v_max = max(float(np.abs(a).max(initial=0.0)) for a in (arrays[2], arrays[4], arrays[12]))

@@ -226,11 +226,23 @@ def test_least_only_gives_the_same_choice_whatever_the_order(how):
     assert np.isinf(least).any()
 
 
+def test_an_order_that_is_not_a_permutation_is_refused():
+    own, tgt, state, route = random_batch(4, n=5)
+    k = DEFAULT_PARAMS.candidates()[0].size
+    order = np.tile(np.arange(k), (5, 1))
+    order[2, 0] = 1                                        # candidate 1 twice, candidate 0 never
+    with pytest.raises(ValueError, match="permutation"):
+        hazard_in_order(own, tgt, state, DEFAULT_PARAMS, route, order)
+    with pytest.raises(ValueError, match="permutation"):
+        hazard_in_order(own, tgt, state, DEFAULT_PARAMS, route, order[:, :-1])
+
+
 @pytest.mark.parametrize("how", ["ascending f", "reversed"])
 def test_least_only_breaks_ties_as_argmin_does(how):
-    """Equal port and starboard weights and no target within reach: the costs of +-chi tie, and
-    the pick is the first of them, whichever is costed first (a bound that left a tie at an
-    earlier index, or did not take it as the new least, would pick another)."""
+    """Only the course-change weights, equal to port and starboard, and no target within reach:
+    the three speed factors of the held course tie for the least, and the pick is the first of
+    them, whichever is costed first (a bound that left a tie at an earlier index, or skipped one
+    whose f equals the least, would pick another)."""
     params = DEFAULT_PARAMS.model_copy(update={"k_dchi_port": 1.0, "k_chi": 0.0, "k_p": 0.0, "k_dp": 0.0})
     own, tgt, state, route = random_batch(3, n=40)
     tgt["tgt_pos"] = tgt["tgt_pos"] + 50.0
@@ -245,7 +257,7 @@ def test_least_only_breaks_ties_as_argmin_does(how):
 
 def test_least_only_costs_every_candidate_where_a_cost_could_be_nan():
     """np.argmin picks the first NaN, which a left candidate might hide: with a non-finite input,
-    or a risk bound that overflows, every candidate is costed whole."""
+    a non-finite parameter or a risk bound that overflows, every candidate is costed whole."""
     own, tgt, state, route = random_batch(8, n=20)
     least = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True, least_only=True)
     assert np.isinf(least).any()                          # finite inputs: candidates are left
@@ -253,6 +265,16 @@ def test_least_only_costs_every_candidate_where_a_cost_could_be_nan():
     full = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True)
     least = candidate_costs(**own, **tgt, state=state, nominal=route, compiled=True, least_only=True)
     np.testing.assert_array_equal(bits(least), bits(full))
+    # A NaN parameter (model_copy does not validate): every sample within d_close and to
+    # starboard costs NaN, so np.argmin's pick is the first such candidate, which only costing
+    # every candidate finds.
+    bad = DEFAULT_PARAMS.model_copy(update={"kappa": float("nan")})
+    _, tgt, _, _ = random_batch(8, n=20)
+    full = candidate_costs(**own, **tgt, state=state, params=bad, nominal=route, compiled=True)
+    least = candidate_costs(**own, **tgt, state=state, params=bad, nominal=route, compiled=True, least_only=True)
+    assert np.isnan(full).any()
+    np.testing.assert_array_equal(bits(least), bits(full))
+    np.testing.assert_array_equal(np.argmin(least, axis=1), np.argmin(full, axis=1))
     steep = DEFAULT_PARAMS.model_copy(update={"q": 400.0})
     _, tgt, _, _ = random_batch(8, n=20)
     full = candidate_costs(**own, **tgt, state=state, params=steep, nominal=route, compiled=True)
