@@ -16,13 +16,14 @@ campaign/test_pool.py, and the worker-count determinism tests of the campaign an
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from multiprocessing import get_context
 
-__all__ = ["WorkerPool", "exit_with_parent", "pool_workers", "spawn_executor", "warm_up"]
+__all__ = ["WorkerPool", "campaign_pool", "exit_with_parent", "pool_workers", "spawn_executor", "warm_up"]
 
 
 def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
@@ -114,3 +115,12 @@ class WorkerPool:
 
     def submit(self, fn: Callable, /, *args, **kwargs) -> Future:
         return self.executor.submit(fn, *args, **kwargs)
+
+
+def campaign_pool(config, ctx_factory: Callable, witness: bool):
+    """The pool of a command that runs the campaign `config` (a CampaignConfig, or None for
+    none) and then, if `witness`, its witness search: a `WorkerPool` of `pool_workers`
+    processes, or a null context (yielding None) where there is nothing to run in processes."""
+    workers = 0 if config is None else pool_workers(config.n_workers, config.n_encounters, config.batch_size,
+                                                    config.scheduler, witness=witness)
+    return WorkerPool(workers, ctx_factory) if workers else contextlib.nullcontext()

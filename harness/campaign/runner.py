@@ -550,7 +550,6 @@ def _execute(config: CampaignConfig, units: Sequence[WorkUnit],
         for group in groups:
             yield from run_chunk(config, group, ctx_factory, encounters)
         return
-    # spawn: no inherited state (threads, open files, DuckDB handles) and the same on every OS.
     executor = spawn_executor(workers)
     try:
         yield from _as_completed(executor, config, units, ctx_factory, encounters)

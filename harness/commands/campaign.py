@@ -76,8 +76,10 @@ def add_witness_options(p) -> None:
 def main(args) -> int:
     from harness.atomic_files import check_output_dir
     from harness.campaign import CampaignConfig, run_campaign
+    from harness.campaign.pool import campaign_pool
     from harness.campaign.runner import DEFAULT_NAVIGATORS
     from harness.oracles import oracle_profile_option
+    from harness.witness.label import WitnessMode
 
     from harness.campaign.generation_profile import GenerationProfile, load_generation_profile, narrow_kinds
 
@@ -103,24 +105,11 @@ def main(args) -> int:
         mcap=args.mcap, steps=args.steps)
     # One set of worker processes for the units and the witness search, warming up while this
     # process generates the encounters (harness.campaign.pool).
-    with _pool(config, args) as pool:
+    with campaign_pool(config, context_factory(args), witness=args.witness != WitnessMode.NONE) as pool:
         result = run_campaign(config, context_factory(args), progress=sys.stderr.isatty(), pool=pool)
         _report(args, config, result)
         _witness(args, config, result, context_factory(args), pool)
     return 0 if result.passed else 1
-
-
-def _pool(config, args):
-    """The campaign's worker pool (`WorkerPool`, `pool_workers`), or a null context where the
-    campaign runs in this process or on a Dask scheduler."""
-    import contextlib
-
-    from harness.campaign.pool import WorkerPool, pool_workers
-    from harness.witness.label import WitnessMode
-
-    workers = pool_workers(config.n_workers, config.n_encounters, config.batch_size, config.scheduler,
-                           witness=args.witness != WitnessMode.NONE)
-    return WorkerPool(workers, context_factory(args)) if workers else contextlib.nullcontext()
 
 
 def _report(args, config, result) -> None:

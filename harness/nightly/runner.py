@@ -158,19 +158,6 @@ def _campaign_config(night_dir: Path | None, config: NightlyConfig):
                           out=night_dir, oracles=config.oracles, mcap=config.mcap)
 
 
-def _pool(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext]):
-    """The night's worker pool when its generated campaign runs in worker processes, else a null
-    context (the suites and a small campaign run in this process)."""
-    import contextlib
-
-    from harness.campaign.pool import WorkerPool, pool_workers
-
-    campaign = _campaign_config(None, config)
-    workers = 0 if campaign is None else pool_workers(campaign.n_workers, campaign.n_encounters, campaign.batch_size,
-                                                      campaign.scheduler, witness=config.witness != "none")
-    return WorkerPool(workers, ctx_factory) if workers else contextlib.nullcontext()
-
-
 def _run_generated(night_dir: Path, config: NightlyConfig,
                    ctx_factory: Callable[[], HarnessContext], pool=None) -> list[CampaignRecord]:
     campaign = _campaign_config(night_dir, config)
@@ -249,9 +236,11 @@ def run_night(config: NightlyConfig, ctx_factory: Callable[[], HarnessContext] =
                          "nothing to run")
     ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
     night_dir = prepare_night_dir(config)
+    from harness.campaign.pool import campaign_pool
+
     # One set of worker processes for the generated campaign and the witness search, warming up
     # while this process runs the suites (harness.campaign.pool).
-    with _pool(config, ctx_factory) as pool:
+    with campaign_pool(_campaign_config(None, config), ctx_factory, witness=config.witness != "none") as pool:
         records = _run_suites(night_dir, suites, ctx, config) if suites else []
         records += _run_generated(night_dir, config, ctx_factory, pool)
         _label_witnesses(night_dir, config, pool)

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from harness.campaign import CampaignConfig, run_campaign
-from harness.campaign.pool import WorkerPool, pool_workers
+from harness.campaign.pool import WorkerPool, campaign_pool, pool_workers
 from harness.encounters import GenerationConfig
 from harness.pipeline import HarnessContext
 from harness.witness import search_witnesses
@@ -29,6 +29,16 @@ SHORT = GenerationConfig(min_range_nm=2.0, tcpa_min=(6.0, 8.0), max_tcpa_min=30.
 ])
 def test_a_pool_only_where_the_campaign_would_start_processes(workers, count, batch, scheduler, witness, expected):
     assert pool_workers(workers, count, batch, scheduler, witness) == expected
+
+
+def test_campaign_pool_is_a_pool_of_the_campaigns_processes_or_none():
+    """What `mvff campaign` and `mvff nightly` enter (unentered: nothing is spawned)."""
+    pool = campaign_pool(CampaignConfig(count=10_000, workers=2), HarnessContext.default, witness=True)
+    assert isinstance(pool, WorkerPool) and pool.workers == 2
+    with campaign_pool(CampaignConfig(count=70, workers=2), HarnessContext.default, witness=True) as none:
+        assert none is None
+    with campaign_pool(None, HarnessContext.default, witness=True) as none:
+        assert none is None
 
 
 def test_a_pool_refuses_a_bad_worker_count_and_use_outside_its_block():
