@@ -111,8 +111,8 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
     # Both rules over one partition (the paper's d): its memberships serve both.
     shared = bool(np.array_equal(alpha[0][[0, 2, 3]], beta[0][[0, 2, 3]]) and np.array_equal(alpha[1], beta[1]))
     prune = transitional is not None and _bound_is_exact(
-        (pos, course_rad, speed, chi_d, u_service, v0n, v0e, lag_u, lag_c, gain, tgt_pos, tgt_vel, speed_i,
-         leg, mode, transitional), time_weight, scalars)
+        (pos, course_rad, chi_d, v0n, v0e, lag_u, lag_c, gain, tgt_pos, tgt_vel, leg, mode, transitional),
+        (speed, u_service, speed_i), time_weight, scalars)
     f = transitional if prune else np.zeros((b, chi.size))
     # Ascending f, ties in index order: the cheapest behaviours first give the tightest bound.
     if not prune:
@@ -135,7 +135,7 @@ def worst_hazard(pos, course_rad, speed, chi_d, u_service, course_tc_min, speed_
     return out
 
 
-def _bound_is_exact(arrays, time_weight, scalars) -> bool:
+def _bound_is_exact(arrays, speeds, time_weight, scalars) -> bool:
     """Whether no candidate's cost can be NaN, so that leaving candidates keeps np.argmin's pick.
 
     A sample's value is k_coll rel_sq risk (+ kappa), with rel_sq >= 0 and risk =
@@ -143,12 +143,13 @@ def _bound_is_exact(arrays, time_weight, scalars) -> bool:
     fails both range tests: value 0, not NaN). With finite inputs and parameters it is NaN only
     as 0 x inf: the risk is at most the bound below, and k_coll rel_sq at most k_coll
     rel_sq_unit (2 v_max)^2. Both finite: no NaN. The parameters are checked too, since a
-    `model_copy(update=)` of SBMPCParams is not validated."""
+    `model_copy(update=)` of SBMPCParams is not validated. speeds: the own ship's present and
+    service speeds and the targets' speeds (a predicted speed lies between the present one and
+    p u_service, p <= 1), the other arrays the kernel reads in `arrays`."""
     d_safe, q, k_coll, rel_sq_unit, min_range = scalars[0], scalars[2], scalars[3], scalars[5], scalars[6]
-    if not np.isfinite(scalars).all() or not all(np.isfinite(a).all() for a in arrays):
+    if not np.isfinite(scalars).all() or not all(np.isfinite(a).all() for a in (*arrays, *speeds)):
         return False
-    # A predicted speed lies between the present one and p u_service (p <= 1); a target's is speed_i.
-    v_max = max(float(np.abs(a).max(initial=0.0)) for a in (arrays[2], arrays[4], arrays[12]))
+    v_max = max(float(np.abs(a).max(initial=0.0)) for a in speeds)
     with np.errstate(over="ignore"):
         risk_max = (d_safe / min_range) ** q * float(time_weight.max(initial=0.0))
         rel_max = k_coll * rel_sq_unit * (2.0 * v_max) ** 2
