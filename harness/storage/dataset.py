@@ -253,11 +253,10 @@ class RunDataset:
             self._run_columns = RunColumns.from_rows(run_rows)
         part_id = f"{part_name}-{self.writer_token}-{next(self._seq):04d}"
 
-        steps, step_run = _steps_table(trajectory, run_ids, part_id)
-        tsteps, tstep_run = _target_steps_table(trajectory, run_ids, part_id, extra)
-        if not keep_steps.all():
-            steps, step_run = _rows_of(steps, step_run, keep_steps)
-            tsteps, tstep_run = _rows_of(tsteps, tstep_run, keep_steps)
+        # Only the kept runs' rows are built: a campaign keeps the steps of 10 runs of a 500-run
+        # unit, and building every run's rows to filter them was about 3 % of its CPU.
+        steps, step_run = _steps_table(trajectory, run_ids, part_id, keep_steps)
+        tsteps, tstep_run = _target_steps_table(trajectory, run_ids, part_id, extra, keep_steps)
         runs = _runs_table(trajectory, run_rows, run_ids, part_id, self._run_columns, keep_steps)
 
         enc = np.array(encounters, dtype=object)
@@ -275,12 +274,6 @@ class RunDataset:
                 write_part(path, data.filter(pa.array(sel)))
                 files.append(path)
         return BatchWritten(part_id, tuple(run_ids), skipped, tuple(files), steps.num_rows, tsteps.num_rows)
-
-
-def _rows_of(table: pa.Table, row_run: np.ndarray, keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
-    """The rows of the runs whose steps are kept."""
-    sel = keep[row_run] if row_run.size else np.zeros(0, dtype=bool)
-    return table.filter(pa.array(sel)), row_run[sel]
 
 
 def _part_name_of(part_id: str) -> str:
@@ -338,8 +331,10 @@ def _mode_labels() -> list[str]:
     return labels
 
 
-def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str) -> tuple[pa.Table, np.ndarray]:
-    n_idx, t_idx = np.nonzero(traj.active())
+def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
+                 keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
+    """The active steps of the runs `keep` (bool (N,)) selects, and each row's run."""
+    n_idx, t_idx = np.nonzero(traj.active() & keep[:, None])
     mode = traj.mode[n_idx, t_idx].astype(np.int64)
     labels = _mode_labels()
     if mode.size and (mode.min() < 0 or mode.max() >= len(labels)):
@@ -395,8 +390,10 @@ def _target_ids(traj: Trajectory) -> np.ndarray:
 
 
 def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
-                        extra: Mapping[str, np.ndarray]) -> tuple[pa.Table, np.ndarray]:
-    mask = traj.target_present[:, :, None] & traj.active()[:, None, :]
+                        extra: Mapping[str, np.ndarray], keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
+    """The present targets at the active steps of the runs `keep` (bool (N,)) selects, and
+    each row's run."""
+    mask = traj.target_present[:, :, None] & (traj.active() & keep[:, None])[:, None, :]
     n_idx, m_idx, t_idx = np.nonzero(mask)           # ordered by run, target, step
     at3 = lambda a: a[n_idx, m_idx, t_idx]  # noqa: E731
     at2 = lambda a: a[n_idx, t_idx]  # noqa: E731
