@@ -80,7 +80,10 @@ def corrupt(path: Path, exc: BaseException) -> InputError:
 def read_part(path: Path, columns: list[str] | None = None) -> pa.Table:
     """Read a part file, raising InputError naming it when it is truncated or corrupted."""
     try:
-        return pq.read_table(path, columns=columns, page_checksum_verification=True)
+        # One file, read as one: pq.read_table builds a dataset around it first, 2.5x the CPU
+        # for a unit's check of the run ids committed already (2.9 against 1.2 ms a runs part),
+        # for the same table.
+        return pq.ParquetFile(path, page_checksum_verification=True).read(columns=columns)
     except (OSError, pa.ArrowException, ValueError) as exc:
         raise corrupt(path, exc) from None
 
