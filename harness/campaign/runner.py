@@ -39,7 +39,7 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable, Collection, Iterator, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field
 from enum import Enum
@@ -357,7 +357,8 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
 
     The context is built here, per unit: it takes milliseconds against seconds of simulation,
     and keeps workers free of process-global state. `encounters`: the campaign's, when the
-    caller has them (in-process); a worker, which gets only indices, generates its unit's.
+    caller has them (in-process, or those of its chunk sent to a worker: `_chunk_encounters`);
+    without them, the unit's are generated here.
     `counterfactuals`: shared with the other navigators' units of its chunk (`run_chunk`).
     """
     ctx = dataclasses.replace(ctx_factory(), oracles=config.oracles)
@@ -431,7 +432,7 @@ def chunk_groups(units: Sequence[WorkUnit]) -> list[tuple[WorkUnit, ...]]:
 
 def run_chunk(config: CampaignConfig, units: Sequence[WorkUnit],
               ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
-              encounters: Sequence[Any] | None = None) -> list[UnitResult]:
+              encounters: Sequence[Any] | Mapping[int, Any] | None = None) -> list[UnitResult]:
     """The units of one chunk (one per navigator, `chunk_groups`) in one worker, sharing one
     `CounterfactualCache`: each encounter's no-avoidance run is simulated once for all of the
     campaign's navigators (or taken from the baseline navigator's own runs) instead of once
@@ -443,7 +444,18 @@ def run_chunk(config: CampaignConfig, units: Sequence[WorkUnit],
         cache.clear()
 
 
-def _unit_encounters(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[Any] | None) -> list[Any]:
+def _chunk_encounters(group: Sequence[WorkUnit], encounters: Sequence[Any] | None) -> dict[int, Any] | None:
+    """The encounters of a chunk (its units share them) by index, sent with it to a worker:
+    unpickling a unit's 500 takes about 7 ms, generating them again about 100 ms (py-spy: the
+    workers' generation was 2 % of a 10,000-encounter campaign's samples). The same objects
+    either way: encounter k depends on the seed and k alone."""
+    if encounters is None:
+        return None
+    return {k: encounters[k] for k in group[0].indices}
+
+
+def _unit_encounters(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[Any] | Mapping[int, Any] | None
+                     ) -> list[Any]:
     if encounters is not None:
         return [encounters[k] for k in unit.indices]
     return generate_encounters(config.n_encounters, config.seed, types=config.kinds,
@@ -499,8 +511,9 @@ def _as_completed(executor, config: CampaignConfig, units: Sequence[WorkUnit],
                   encounters: Sequence[Any] | None = None) -> Iterator[UnitResult]:
     from concurrent.futures.process import BrokenProcessPool
 
-    chunk_of: dict[Future, tuple[WorkUnit, ...]] = {executor.submit(run_chunk, config, g, ctx_factory): g
-                                                    for g in longest_first(chunk_groups(units), encounters)}
+    chunk_of: dict[Future, tuple[WorkUnit, ...]] = {
+        executor.submit(run_chunk, config, g, ctx_factory, _chunk_encounters(g, encounters)): g
+        for g in longest_first(chunk_groups(units), encounters)}
     futures: set[Future] = set(chunk_of)
     try:
         while futures:
