@@ -467,7 +467,14 @@ def oracles_json(results: Sequence[Any]) -> str:
     Not the result's "run" (the run's row in its simulated batch, which depends on the batch
     size) nor its "scenario_id" (13 copies of the row's own column per run, 0.44 MB of a
     10,000-run night's runs table): a stored row is one run already."""
-    return json.dumps([_json_safe_result(oracle_as_dict(o)) for o in results], sort_keys=True, allow_nan=False)
+    return _oracles_text(results)[0]
+
+
+def _oracles_text(results: Sequence[Any]) -> tuple[str, list[dict[str, Any]]]:
+    """(`oracles_json`, the JSON-safe dicts it encodes): parsing the text gives those dicts back
+    (their values are JSON-safe already), up to key order and tuples read as lists."""
+    safe = [_json_safe_result(oracle_as_dict(o)) for o in results]
+    return json.dumps(safe, sort_keys=True, allow_nan=False), safe
 
 
 # The keys of an oracle result that its stored row holds once for all of them.
@@ -522,9 +529,9 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
         for name in metric_names:
             record[name] = _scalar(row.get(name))
         # The stored text is this one: oracles_json of its own parse gives it back (the parse's
-        # values are JSON-safe already and the keys are sorted), so it is encoded once.
-        results_text = oracles_json(row.get("oracles") or ())
-        results = json.loads(results_text)
+        # values are JSON-safe already and the keys are sorted), so it is encoded once, and
+        # checked and judged on the dicts it encodes rather than on a parse of it.
+        results_text, results = _oracles_text(row.get("oracles") or ())
         for res in results:
             if "name" not in res or "passed" not in res:
                 raise InputError(SOURCE, f"run_rows[{k}].oracles", "results with 'name' and 'passed'", res)

@@ -27,31 +27,41 @@ _TARGET = ("target_north_nm", "target_east_nm", "target_course_deg", "target_spe
 def trajectory_digests(traj: Trajectory) -> list[str]:
     """`<DIGEST_VERSION>:<32 hex>` for each run of a batch."""
     active = traj.active()
+    n_active = active.sum(axis=1)
+    # A run's active steps are its first ones (time ascends): a slice of each array, converted
+    # to little-endian float64 once for the batch, is handed to the hash as it is (a row of a
+    # C-contiguous array is one buffer), the same bytes as index arrays and copies gave.
+    prefix = np.array_equal(active, np.arange(traj.n_steps)[None, :] < n_active[:, None])
+    f8 = lambda a: np.ascontiguousarray(a, dtype="<f8")  # noqa: E731
+    t_min = f8(traj.t_min)
+    own = [(name.encode(), f8(getattr(traj, name))) for name in _OWN]
+    speed_cmd = None if traj.speed_cmd_kn is None else f8(traj.speed_cmd_kn)
+    diagnostics = [(name.encode(), f8(traj.diagnostics[name])) for name in sorted(traj.diagnostics)]
+    targets = [f8(getattr(traj, name)) for name in _TARGET]
     out = []
     for k in range(traj.n_scenarios):
-        steps = np.flatnonzero(active[k])
+        steps = slice(0, int(n_active[k])) if prefix else np.flatnonzero(active[k])
         slots = np.flatnonzero(traj.target_present[k])
         h = hashlib.sha256()
-        h.update(np.ascontiguousarray(traj.t_min[steps], dtype="<f8").tobytes())
-        for name in _OWN:
-            h.update(name.encode())
-            h.update(np.ascontiguousarray(getattr(traj, name)[k, steps], dtype="<f8").tobytes())
+        h.update(t_min[steps])
+        for name, values in own:
+            h.update(name)
+            h.update(values[k, steps])
         # What the run itself holds, not what its batch does: no speed command is NaN whether or
         # not another navigator of the batch commands speeds (then the batch has the array), and
         # only the diagnostics this run's navigator reports count (a batch holds every
         # navigator's names, NaN for the others' runs; the steps tables and recordings leave
         # NaN diagnostics out too).
-        speed = (np.full(steps.size, np.nan) if traj.speed_cmd_kn is None else traj.speed_cmd_kn[k, steps])
         h.update(b"speed_cmd_kn")
-        h.update(np.ascontiguousarray(speed, dtype="<f8").tobytes())
-        for name in sorted(traj.diagnostics):
-            values = np.ascontiguousarray(traj.diagnostics[name][k, steps], dtype="<f8")
+        h.update(np.full(int(n_active[k]), np.nan, dtype="<f8") if speed_cmd is None else speed_cmd[k, steps])
+        for name, series in diagnostics:
+            values = series[k, steps]
             if np.isnan(values).all():
                 continue
-            h.update(name.encode())
-            h.update(values.tobytes())
+            h.update(name)
+            h.update(values)
         h.update(",".join(traj.target_ids(k)[m] for m in slots).encode())
-        for name in _TARGET:
-            h.update(np.ascontiguousarray(getattr(traj, name)[k][np.ix_(slots, steps)], dtype="<f8").tobytes())
+        for values in targets:
+            h.update(np.ascontiguousarray(values[k][slots][:, steps]))
         out.append(f"{DIGEST_VERSION}:{h.hexdigest()[:32]}")
     return out
