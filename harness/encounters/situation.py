@@ -8,6 +8,7 @@ turns it into a validated `mvff.scenario.Scenario` whose id is derived from its 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -95,7 +96,33 @@ class Encounter:
 
     def fingerprint(self) -> str:
         """Canonical JSON of the encounter (the basis of generated scenario ids)."""
-        return json.dumps(dataclasses.asdict(self), sort_keys=True, separators=(",", ":"), default=str)
+        return json.dumps(_plain(self), sort_keys=True, separators=(",", ":"), default=str)
+
+
+def _plain(value):
+    """`dataclasses.asdict` for what JSON encodes: dataclasses as dicts of their fields, tuples
+    and lists as lists, other values as they are (asdict deep-copies them, which JSON does not
+    need: a quarter of a campaign unit's scenario building went to it). The same text."""
+    kind = type(value)
+    if kind in _LEAF_TYPES:
+        return value
+    names = _field_names(kind)
+    if names is not None:
+        return {name: _plain(getattr(value, name)) for name in names}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+_LEAF_TYPES = frozenset({float, int, str, bool, type(None)})
+
+
+@functools.lru_cache(maxsize=None)
+def _field_names(kind: type) -> tuple[str, ...] | None:
+    """The field names of a dataclass type, None for any other type."""
+    return tuple(f.name for f in dataclasses.fields(kind)) if dataclasses.is_dataclass(kind) else None
 
 
 def classify_encounter(encounter: Encounter, config: ClassificationConfig | None = None) -> tuple[EncounterType, ...]:
