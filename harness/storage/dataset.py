@@ -37,6 +37,7 @@ import math
 import uuid
 import contextlib
 import fcntl
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -127,7 +128,8 @@ class RunDataset:
         """Run ids committed to `campaign` (read from the runs table only: see module doc)."""
         ids: set[str] = set()
         for path in self.part_files(Table.RUNS, campaign):
-            ids.update(read_part(path, ["run_id"]).column("run_id").to_pylist())
+            st = path.stat()
+            ids.update(_part_run_ids(str(path), st.st_ino, st.st_size, st.st_mtime_ns))
         return ids
 
     def read(self, table: Table | str, *, campaign: str | None = None):
@@ -274,6 +276,15 @@ class RunDataset:
                 write_part(path, data.filter(pa.array(sel)))
                 files.append(path)
         return BatchWritten(part_id, tuple(run_ids), skipped, tuple(files), steps.num_rows, tsteps.num_rows)
+
+
+@functools.lru_cache(maxsize=8192)
+def _part_run_ids(path: str, inode: int, size: int, mtime_ns: int) -> frozenset[str]:
+    """The run ids of a runs part, read once per process for a given file: a part is never
+    rewritten (a new one is a new file, written under another name and renamed), and each unit
+    of a campaign checks every part committed before it, which made the reads grow with the
+    square of the units (1,330 part reads for 20 units of 7 encounter kinds)."""
+    return frozenset(read_part(Path(path), ["run_id"]).column("run_id").to_pylist())
 
 
 def _part_name_of(part_id: str) -> str:
