@@ -1,10 +1,11 @@
 """Campaigns: many generated encounters per navigator, simulated in work units on any backend.
 
 A work unit is (navigator, chunk of encounter indices; chunks group encounters of similar
-duration, see `CampaignConfig.units`). It generates its own scenarios from
-(seed, indices), simulates them as one batch (`harness.pipeline.evaluate_batch`), stores its part
-files when `out` is set and returns only compact `RunSummary` records, so only small specs and
-summaries cross process boundaries and memory does not grow with trajectories.
+duration, see `CampaignConfig.units`). It builds its scenarios from its encounters (sent with it
+by the campaign's process, or generated from (seed, indices)), simulates them as one batch
+(`harness.pipeline.evaluate_batch`), stores its part files when `out` is set and returns only
+compact `RunSummary` records, so only encounter specs and summaries cross process boundaries
+and memory does not grow with trajectories.
 
 Backends: in-process (workers = 1), local processes (`ProcessPoolExecutor`, spawn context) or a
 Dask distributed scheduler (`distributed.Client(address).get_executor()`). The units are planned
@@ -334,11 +335,11 @@ def mark_not_applicable(result: BatchResult | OracleVerdicts, names: Collection[
     return dataclasses.replace(result, oracle_results=[[mark(r) for r in rs] for rs in result.oracle_results])
 
 
-def unit_scenarios(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[Any] | None = None
+def unit_scenarios(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[Any] | Mapping[int, Any] | None = None
                    ) -> list[Scenario]:
     """The scenarios of a work unit: its encounters for its navigator, with the realism of the
     generation profile drawn per encounter (harness.campaign.generation_profile). `encounters`:
-    the campaign's, when the caller has them (see `_unit_encounters`)."""
+    the campaign's or its chunk's by index, when the caller has them (see `_unit_encounters`)."""
     encounters = _unit_encounters(config, unit, encounters)
     scenarios = generate_scenarios(encounters, unit.navigator)
     if config.realism is None or config.realism.is_empty():
@@ -351,7 +352,7 @@ def unit_scenarios(config: CampaignConfig, unit: WorkUnit, encounters: Sequence[
 
 def run_unit(config: CampaignConfig, unit: WorkUnit,
              ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
-             encounters: Sequence[Any] | None = None,
+             encounters: Sequence[Any] | Mapping[int, Any] | None = None,
              counterfactuals: CounterfactualCache | None = None) -> UnitResult:
     """Generate, simulate, judge (and store) one work unit; return its compact summaries.
 
@@ -387,7 +388,7 @@ def run_unit(config: CampaignConfig, unit: WorkUnit,
 
 def run_unit_guarded(config: CampaignConfig, unit: WorkUnit,
                      ctx_factory: Callable[[], HarnessContext] = HarnessContext.default,
-                     encounters: Sequence[Any] | None = None,
+                     encounters: Sequence[Any] | Mapping[int, Any] | None = None,
                      counterfactuals: CounterfactualCache | None = None) -> UnitResult:
     """`run_unit`, with a failure of the navigator under test (it raised inside step, or sent a
     malformed command) returned as the unit's error instead of raised, so the other units of

@@ -52,7 +52,7 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 
 from harness.verdicts import oracle_verdicts
 from harness.storage.digest import trajectory_digests
-from harness.storage.parts import list_parts, read_part, write_part, check_parts
+from harness.storage.parts import check_parts, corrupt, list_parts, read_part, write_part
 from harness.storage.schema import (
     DEGENERATE_COLUMN,
     RUN_PROVENANCE_KEYS,
@@ -128,8 +128,11 @@ class RunDataset:
         """Run ids committed to `campaign` (read from the runs table only: see module doc)."""
         ids: set[str] = set()
         for path in self.part_files(Table.RUNS, campaign):
-            st = path.stat()
-            ids.update(_part_run_ids(str(path), st.st_ino, st.st_size, st.st_mtime_ns))
+            try:
+                st = path.stat()
+            except OSError as exc:      # gone between the listing and now (a compaction's commit)
+                raise corrupt(path, exc) from None
+            ids.update(_part_run_ids(str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns))
         return ids
 
     def read(self, table: Table | str, *, campaign: str | None = None):
@@ -278,12 +281,15 @@ class RunDataset:
         return BatchWritten(part_id, tuple(run_ids), skipped, tuple(files), steps.num_rows, tsteps.num_rows)
 
 
-@functools.lru_cache(maxsize=8192)
-def _part_run_ids(path: str, inode: int, size: int, mtime_ns: int) -> frozenset[str]:
-    """The run ids of a runs part, read once per process for a given file: a part is never
-    rewritten (a new one is a new file, written under another name and renamed), and each unit
-    of a campaign checks every part committed before it, which made the reads grow with the
-    square of the units (1,330 part reads for 20 units of 7 encounter kinds)."""
+@functools.lru_cache(maxsize=2048)
+def _part_run_ids(path: str, device: int, inode: int, size: int, mtime_ns: int) -> frozenset[str]:
+    """The run ids of a runs part, read once per process for a given file. Each unit of a
+    campaign checks every part committed before it, which made the reads grow with the square
+    of the units (1,330 part reads for 20 units of 7 encounter kinds). A part's content changes
+    only with a new file: parts are written under a temporary name and renamed into place, a
+    compaction's too (`harness.nightly.gc`), so a file put in place has a new inode and mtime.
+    What a cached read does not do again is verify the page checksums of a file read already
+    in this process. About 70 ids a part: 2,048 parts hold about 15 MB."""
     return frozenset(read_part(Path(path), ["run_id"]).column("run_id").to_pylist())
 
 
@@ -345,12 +351,15 @@ def _mode_labels() -> list[str]:
 def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
                  keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
     """The active steps of the runs `keep` (bool (N,)) selects, and each row's run."""
-    n_idx, t_idx = np.nonzero(traj.active() & keep[:, None])
-    mode = traj.mode[n_idx, t_idx].astype(np.int64)
+    active = traj.active()
     labels = _mode_labels()
-    if mode.size and (mode.min() < 0 or mode.max() >= len(labels)):
+    # Every run's modes are checked, whether or not its steps are kept.
+    every = traj.mode[active].astype(np.int64)
+    if every.size and (every.min() < 0 or every.max() >= len(labels)):
         raise InputError(SOURCE, "trajectory.mode", f"GuidanceMode values 0..{len(labels) - 1}",
-                         sorted(set(mode.tolist()) - set(range(len(labels)))))
+                         sorted(set(every.tolist()) - set(range(len(labels)))))
+    n_idx, t_idx = np.nonzero(active & keep[:, None])
+    mode = traj.mode[n_idx, t_idx].astype(np.int64)
     at = lambda a: a[n_idx, t_idx]  # noqa: E731
     arrays = [
         _category([part_id], np.zeros(n_idx.size)),
@@ -403,7 +412,9 @@ def _target_ids(traj: Trajectory) -> np.ndarray:
 def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
                         extra: Mapping[str, np.ndarray], keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
     """The present targets at the active steps of the runs `keep` (bool (N,)) selects, and
-    each row's run."""
+    each row's run. The run_id and target_id columns' dictionaries are the batch's, the
+    encounter column's the labels of the rows built (a batch's whole set was a Python loop
+    over every run's rows)."""
     mask = traj.target_present[:, :, None] & (traj.active() & keep[:, None])[:, None, :]
     n_idx, m_idx, t_idx = np.nonzero(mask)           # ordered by run, target, step
     at3 = lambda a: a[n_idx, m_idx, t_idx]  # noqa: E731
@@ -483,7 +494,7 @@ def oracles_json(results: Sequence[Any]) -> str:
 
 def _oracles_text(results: Sequence[Any]) -> tuple[str, list[dict[str, Any]]]:
     """(`oracles_json`, the JSON-safe dicts it encodes): parsing the text gives those dicts back
-    (their values are JSON-safe already), up to key order and tuples read as lists."""
+    up to key order, tuples read as lists and str or int enum members read as their values."""
     safe = [_json_safe_result(oracle_as_dict(o)) for o in results]
     return json.dumps(safe, sort_keys=True, allow_nan=False), safe
 
@@ -539,9 +550,9 @@ def _runs_table(traj: Trajectory, rows: Sequence[Mapping[str, Any]], run_ids: li
             record[key] = value
         for name in metric_names:
             record[name] = _scalar(row.get(name))
-        # The stored text is this one: oracles_json of its own parse gives it back (the parse's
-        # values are JSON-safe already and the keys are sorted), so it is encoded once, and
-        # checked and judged on the dicts it encodes rather than on a parse of it.
+        # The stored text is encoded once, and the results are checked and judged on the dicts
+        # it encodes (`_oracles_text`): the name, passed, margin, t_min and target a parse of it
+        # would give back.
         results_text, results = _oracles_text(row.get("oracles") or ())
         for res in results:
             if "name" not in res or "passed" not in res:

@@ -83,7 +83,11 @@ def read_part(path: Path, columns: list[str] | None = None) -> pa.Table:
         # One file, read as one: pq.read_table builds a dataset around it first, 2.5x the CPU
         # for a unit's check of the run ids committed already (2.9 against 1.2 ms a runs part),
         # for the same table.
-        return pq.ParquetFile(path, page_checksum_verification=True).read(columns=columns)
+        with pq.ParquetFile(path, page_checksum_verification=True) as part:
+            missing = [] if columns is None else [c for c in columns if c not in part.schema_arrow.names]
+            if missing:     # (ParquetFile.read leaves them out; pq.read_table raised)
+                raise ValueError(f"no column(s) {missing} in the file")
+            return part.read(columns=columns)
     except (OSError, pa.ArrowException, ValueError) as exc:
         raise corrupt(path, exc) from None
 

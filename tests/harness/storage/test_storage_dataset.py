@@ -397,3 +397,51 @@ def test_failed_part_write_leaves_no_file(tmp_path, monkeypatch):
         write(RunDataset(tmp_path), fake_trajectory(2))
     # The unit's lock file (.locks/) is bookkeeping that must persist, not partial output.
     assert [p for p in tmp_path.rglob("*") if p.is_file() and ".locks" not in p.parts] == []
+
+
+def test_kept_runs_steps_equal_the_same_runs_stored_whole(tmp_path):
+    """The steps rows built for the kept runs only are those rows of every run's steps."""
+    traj = fake_trajectory(5)
+    keep = [True, False, True, False, False]
+    write(RunDataset(tmp_path / "all"), traj)
+    write(RunDataset(tmp_path / "kept"), traj, keep_steps=keep)
+    kept_ids = {r["run_id"] for r, k in zip(fake_run_rows(traj), keep) if k}
+    for table, keys in ((Table.STEPS, ["run_id", "step"]), (Table.TARGET_STEPS, ["run_id", "target_id", "step"])):
+        whole = RunDataset(tmp_path / "all").read(table)
+        whole = whole[whole["run_id"].isin(kept_ids)].drop(columns=["part_id"]).reset_index(drop=True)
+        kept = RunDataset(tmp_path / "kept").read(table).drop(columns=["part_id"]).reset_index(drop=True)
+        assert len(kept) > 0 and set(kept["run_id"]) == kept_ids
+        assert kept.sort_values(keys).astype(str).equals(whole.sort_values(keys).astype(str)), table
+
+
+def test_a_bad_mode_is_refused_in_a_run_whose_steps_are_not_kept(tmp_path):
+    traj = fake_trajectory(3)
+    traj.mode[1, 0] = 99
+    with pytest.raises(InputError, match="trajectory.mode"):
+        write(RunDataset(tmp_path), traj, keep_steps=[True, False, True])
+
+
+def test_a_part_without_the_column_read_is_named(tmp_path):
+    ds = RunDataset(tmp_path)
+    write(ds, fake_trajectory(2))
+    part = ds.part_files(Table.RUNS)[0]
+    with pytest.raises(InputError) as err:
+        dataset_mod.read_part(part, ["run_id", "no_such_column"])
+    assert str(part) in str(err.value) and "no_such_column" in str(err.value)
+
+
+def test_run_ids_of_a_part_put_in_place_again_are_read_again(tmp_path):
+    """existing_run_ids reads a part once per process; a file renamed into its place (a new
+    inode, as every part write and compaction does) is read again."""
+    ds = RunDataset(tmp_path)
+    write(ds, fake_trajectory(3))
+    part = ds.part_files(Table.RUNS)[0]
+    before = ds.existing_run_ids("c1")
+    table = pq.read_table(part)
+    smaller = table.slice(0, 1)
+    staged = part.with_name(".staged")
+    pq.write_table(smaller, staged)
+    staged.replace(part)
+    after = RunDataset(tmp_path).existing_run_ids("c1")
+    assert len(after) == len(before) - (table.num_rows - 1)
+    assert after == before - set(table.column("run_id").to_pylist()[1:])
