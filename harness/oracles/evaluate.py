@@ -40,7 +40,21 @@ def renumber(results: Sequence[Sequence[OracleResult]], start: int) -> list[list
     """A block's results with their run numbers shifted by the block's first run."""
     if not start:
         return [list(rs) for rs in results]
-    return [[dataclasses.replace(r, run=r.run + start) for r in rs] for rs in results]
+    return [[_shifted(r, start) for r in rs] for rs in results]
+
+
+def _shifted(result: OracleResult, start: int) -> OracleResult:
+    """`dataclasses.replace(result, run=result.run + start)`: a copy of its fields with the run
+    changed. replace re-runs the frozen dataclass's __init__ over its 14 fields, 9.7 against
+    1.5 us a result, for every result of every block after a batch's first (about 1 % of a
+    campaign's samples); OracleResult has no __post_init__ to skip, and another class (an
+    oracle's own subclass) takes replace."""
+    if type(result) is not OracleResult:
+        return dataclasses.replace(result, run=result.run + start)
+    out = object.__new__(OracleResult)
+    out.__dict__.update(result.__dict__)
+    out.__dict__["run"] = result.run + start
+    return out
 
 
 def evaluate_all(trajectory: Trajectory, encounters: Any, config: OracleConfig | None = None,
