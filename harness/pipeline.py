@@ -336,6 +336,7 @@ class BatchResult:
         """Rows for the `runs` table: identity, provenance, every scalar metric, the oracles."""
         rows = []
         profile = self.context.oracles
+        profile_hash = profile.hash        # (a JSON dump and a SHA-256 of the thresholds: once)
         for i, scenario in enumerate(self.trajectory.scenarios):
             rules = self.context.sim.rule_base_of(scenario)
             row: dict[str, Any] = {
@@ -345,7 +346,7 @@ class BatchResult:
                 "rule_base_hash": rules.hash,
                 "code_version": self.context.code_version,
                 "oracles_name": profile.name,
-                "oracles_hash": profile.hash,
+                "oracles_hash": profile_hash,
                 "passed": run_passed(self.oracle_results[i]),
                 "worst_margin": self.worst_margin(i),
             }
@@ -394,7 +395,8 @@ def judge(traj: Trajectory, ctx: HarnessContext, counterfactual: Trajectory | No
     Each block of runs is evaluated once (harness.oracles.evaluation) and that one Evaluation
     is handed to every oracle and every metric."""
     encounters, results, measured, cpa = _judged(traj, ctx, counterfactual, with_metrics=True)
-    ids = [run_id(s, ctx.sim.rule_base_of(s).key, ctx.oracles.hash) for s in traj.scenarios]
+    profile_hash = ctx.oracles.hash
+    ids = [run_id(s, ctx.sim.rule_base_of(s).key, profile_hash) for s in traj.scenarios]
     degenerate = degenerate_targets(traj, *own_start_course_speed(traj), ctx.oracles.collision_dist_nm,
                                     ctx.oracles.min_passing_dist_nm)
     return BatchResult(traj, encounters, results, concat_metrics(measured), ids, ctx, TargetCpa.concat(cpa),
