@@ -258,10 +258,13 @@ class RunDataset:
             self._run_columns = RunColumns.from_rows(run_rows)
         part_id = f"{part_name}-{self.writer_token}-{next(self._seq):04d}"
 
+        active = trajectory.active()
+        _check_modes(trajectory, active)      # every run's, whether or not its steps are kept
         # Only the kept runs' rows are built: a campaign keeps the steps of 10 runs of a 500-run
         # unit, and building every run's rows to filter them was about 3 % of its CPU.
-        steps, step_run = _steps_table(trajectory, run_ids, part_id, keep_steps)
-        tsteps, tstep_run = _target_steps_table(trajectory, run_ids, part_id, extra, keep_steps)
+        kept = active & keep_steps[:, None]
+        steps, step_run = _steps_table(trajectory, run_ids, part_id, kept)
+        tsteps, tstep_run = _target_steps_table(trajectory, run_ids, part_id, extra, kept)
         runs = _runs_table(trajectory, run_rows, run_ids, part_id, self._run_columns, keep_steps)
 
         enc = np.array(encounters, dtype=object)
@@ -348,17 +351,21 @@ def _mode_labels() -> list[str]:
     return labels
 
 
-def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
-                 keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
-    """The active steps of the runs `keep` (bool (N,)) selects, and each row's run."""
-    active = traj.active()
+def _check_modes(traj: Trajectory, active: np.ndarray) -> None:
+    """InputError unless every active step's mode is a GuidanceMode value."""
     labels = _mode_labels()
-    # Every run's modes are checked, whether or not its steps are kept.
-    every = traj.mode[active].astype(np.int64)
-    if every.size and (every.min() < 0 or every.max() >= len(labels)):
+    modes = traj.mode[active].astype(np.int64)
+    if modes.size and (modes.min() < 0 or modes.max() >= len(labels)):
         raise InputError(SOURCE, "trajectory.mode", f"GuidanceMode values 0..{len(labels) - 1}",
-                         sorted(set(every.tolist()) - set(range(len(labels)))))
-    n_idx, t_idx = np.nonzero(active & keep[:, None])
+                         sorted(set(modes.tolist()) - set(range(len(labels)))))
+
+
+def _steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
+                 steps: np.ndarray) -> tuple[pa.Table, np.ndarray]:
+    """The steps `steps` (bool (N, T): the kept runs' active ones) as rows, and each row's
+    run; their modes are checked already (`_check_modes`)."""
+    labels = _mode_labels()
+    n_idx, t_idx = np.nonzero(steps)
     mode = traj.mode[n_idx, t_idx].astype(np.int64)
     at = lambda a: a[n_idx, t_idx]  # noqa: E731
     arrays = [
@@ -410,12 +417,12 @@ def _target_ids(traj: Trajectory) -> np.ndarray:
 
 
 def _target_steps_table(traj: Trajectory, run_ids: list[str], part_id: str,
-                        extra: Mapping[str, np.ndarray], keep: np.ndarray) -> tuple[pa.Table, np.ndarray]:
-    """The present targets at the active steps of the runs `keep` (bool (N,)) selects, and
-    each row's run. The run_id and target_id columns' dictionaries are the batch's, the
+                        extra: Mapping[str, np.ndarray], steps: np.ndarray) -> tuple[pa.Table, np.ndarray]:
+    """The present targets at the steps `steps` (bool (N, T): the kept runs' active ones) as
+    rows, and each row's run. The run_id and target_id columns' dictionaries are the batch's, the
     encounter column's the labels of the rows built (a batch's whole set was a Python loop
     over every run's rows)."""
-    mask = traj.target_present[:, :, None] & (traj.active() & keep[:, None])[:, None, :]
+    mask = traj.target_present[:, :, None] & steps[:, None, :]
     n_idx, m_idx, t_idx = np.nonzero(mask)           # ordered by run, target, step
     at3 = lambda a: a[n_idx, m_idx, t_idx]  # noqa: E731
     at2 = lambda a: a[n_idx, t_idx]  # noqa: E731
