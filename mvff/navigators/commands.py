@@ -11,6 +11,7 @@ met them), a complex or string heading is not an angle, and a mode that names no
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,6 +29,8 @@ COMMAND_MODES = tuple(int(m) for m in GuidanceMode if m is not GuidanceMode.FINI
 # np.isin costs about 30 us a call on 500 rows, the table 3 us.
 _MODE_OK = np.zeros(max(COMMAND_MODES) + 1, dtype=bool)
 _MODE_OK[list(COMMAND_MODES)] = True
+_FLOAT64 = np.dtype(np.float64)
+_NO_MODES = np.zeros(0, dtype=np.int8)
 
 
 def _real(value: object) -> np.ndarray | None:
@@ -44,6 +47,51 @@ def _real(value: object) -> np.ndarray | None:
 def command_problem(heading_rad: object, speed_nm_per_min: object, mode: object,
                     diagnostics: Mapping[object, object], k: int) -> str | None:
     """Why a command for k rows cannot be sailed, or None when it can."""
+    if _plainly_sailable(heading_rad, speed_nm_per_min, mode, diagnostics, k):
+        return None
+    return _problem(heading_rad, speed_nm_per_min, mode, diagnostics, k)
+
+
+def _plainly_sailable(heading_rad: object, speed_nm_per_min: object, mode: object,
+                      diagnostics: Mapping[object, object], k: int) -> bool:
+    """True only for a command `_problem` finds nothing wrong with, in the form every built-in
+    navigator returns: plain (k,) float64 arrays (integer modes) whose values pass. Anything
+    else (another type or dtype, an array subclass, a value `_problem` would refuse) is False
+    and goes to `_problem`, which then names the problem or finds none.
+
+    Why: the command is checked at every guidance step of every navigator group, and
+    `_problem`'s general form took 20 to 28 us a call on 500 rows (numpy reductions of a few us
+    each, and its Python): about 2 % of a campaign's samples. Here the types are checked in
+    Python and the values in one compiled pass (`_command_kernel.values_sailable`, the same
+    comparisons as `_problem`), about 5 us."""
+    shape = (k,)
+    f8 = _FLOAT64
+    if type(heading_rad) is not np.ndarray or heading_rad.shape != shape or heading_rad.dtype != f8:
+        return False
+    for name, v in diagnostics.items():
+        if type(name) is not str or not name:
+            return False
+        if type(v) is not np.ndarray or v.shape != shape or v.dtype.kind not in "fiu":
+            return False
+    has_speed, has_mode = speed_nm_per_min is not None, mode is not None
+    speed = speed_nm_per_min if has_speed else heading_rad
+    if has_speed and (type(speed) is not np.ndarray or speed.shape != shape or speed.dtype != f8):
+        return False
+    modes = mode if has_mode else _NO_MODES
+    if has_mode and (type(modes) is not np.ndarray or modes.shape != shape or modes.dtype.kind not in "iu"):
+        return False
+    return bool(_values_kernel()(heading_rad, speed, has_speed, modes, has_mode, _MODE_OK, _MAX_SPEED_NM_PER_MIN))
+
+
+@lru_cache(maxsize=1)
+def _values_kernel():
+    from mvff.navigators._command_kernel import values_sailable
+    return values_sailable
+
+
+def _problem(heading_rad: object, speed_nm_per_min: object, mode: object,
+             diagnostics: Mapping[object, object], k: int) -> str | None:
+    """`command_problem` in its general form: any value a navigator may return."""
     arrays = {"heading_rad": heading_rad, "speed_nm_per_min": speed_nm_per_min, "mode": mode,
               **{f"diagnostics[{n!r}]": v for n, v in diagnostics.items()}}
     for name, value in arrays.items():

@@ -15,11 +15,10 @@ not swallow it.
 
 from __future__ import annotations
 
-import contextlib
+import _signal
 import signal
 import threading
 import time
-from collections.abc import Iterator
 
 __all__ = ["CallTimedOut", "call_deadline", "deadline_available"]
 
@@ -36,29 +35,48 @@ def _expired(signum, frame) -> None:
     raise CallTimedOut()
 
 
-@contextlib.contextmanager
-def call_deadline(timeout_s: float | None) -> Iterator[None]:
+class call_deadline:  # noqa: N801 (used as `with call_deadline(s):`, as the generator it replaced)
     """Raise CallTimedOut in the body once timeout_s seconds (wall clock) have passed; None or
     no usable timer (see the module docstring): no deadline.
 
     The process has one real-time timer: a deadline set by the caller (a test harness's alarm)
     is kept. When it is due first it stays as it is; otherwise it is re-armed afterwards with
-    the time it has left."""
-    if timeout_s is None or not deadline_available():
-        yield
-        return
-    outer_delay, outer_interval = signal.getitimer(signal.ITIMER_REAL)
-    if outer_delay and outer_delay <= timeout_s:
-        yield                    # the caller's deadline comes first: it is the one that applies
-        return
-    previous = signal.signal(signal.SIGALRM, _expired)
-    start = time.monotonic()
-    signal.setitimer(signal.ITIMER_REAL, timeout_s)
-    try:
-        yield
-    finally:
+    the time it has left.
+
+    A class rather than a generator context manager, and the handler swapped with the C-level
+    `_signal.signal`: it wraps every call into a navigator, every guidance step of every group,
+    and took 14 us a call, 10 of them in `signal.signal`'s conversion of the handler it returns
+    to an enum member (a callable is looked up as an enum value first, and that raises and is
+    caught); about 1.3 % of a campaign's samples. `_signal.signal` is the function
+    `signal.signal` wraps: it takes and returns the handlers as they are (SIG_DFL and SIG_IGN as
+    their ints), and what it returns is what is put back."""
+
+    __slots__ = ("_timeout_s", "_armed", "_previous", "_outer", "_start")
+
+    def __init__(self, timeout_s: float | None):
+        self._timeout_s = timeout_s
+        self._armed = False
+
+    def __enter__(self) -> None:
+        timeout_s = self._timeout_s
+        if timeout_s is None or not deadline_available():
+            return
+        outer_delay, outer_interval = signal.getitimer(signal.ITIMER_REAL)
+        if outer_delay and outer_delay <= timeout_s:
+            return               # the caller's deadline comes first: it is the one that applies
+        self._previous = _signal.signal(signal.SIGALRM, _expired)
+        self._outer = (outer_delay, outer_interval)
+        self._start = time.monotonic()
+        self._armed = True
+        signal.setitimer(signal.ITIMER_REAL, timeout_s)
+
+    def __exit__(self, *exc) -> None:
+        if not self._armed:
+            return
+        self._armed = False
         signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, previous)
+        _signal.signal(signal.SIGALRM, self._previous)
+        outer_delay, outer_interval = self._outer
         if outer_delay:
-            left = outer_delay - (time.monotonic() - start)
+            left = outer_delay - (time.monotonic() - self._start)
             signal.setitimer(signal.ITIMER_REAL, max(left, 1e-3), outer_interval)
