@@ -23,7 +23,8 @@ from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from multiprocessing import get_context
 
-__all__ = ["WorkerPool", "campaign_pool", "exit_with_parent", "pool_workers", "spawn_executor", "warm_up"]
+__all__ = ["WORKER_GC_GEN2_THRESHOLD", "WorkerPool", "campaign_pool", "exit_with_parent", "pool_workers", "spawn_executor",
+           "tune_gc", "warm_up"]
 
 
 def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
@@ -46,13 +47,45 @@ def exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
+# The oldest generation's threshold in worker processes (CPython's default is 10; see `tune_gc`).
+WORKER_GC_GEN2_THRESHOLD = 1000
+
+
+def tune_gc() -> None:
+    """A worker's garbage collector: what it has imported frozen out of every collection
+    (`gc.freeze`), and the oldest generation collected a hundredth as often.
+
+    Why: a worker allocates many small objects per run (oracle results, summaries, rows), and
+    each full collection walks every tracked object, the hundreds of thousands that the imports
+    made (numpy, pandas, pyarrow, numba, pydantic) and the unit's results alike. In a 2,000-run
+    unit in one process, collections took 0.66 to 0.76 of 18 CPU s, the six full ones 0.46 to
+    0.53 s; frozen and with this threshold 0.26 to 0.28 s, one full collection, and the same
+    peak RSS (912 to 916 MB either way; a /tmp script timing `gc.callbacks`, 2 rounds). The
+    youngest generations keep CPython's thresholds, so short-lived cycles are still collected
+    as soon as before. Nothing a worker computes depends on when garbage is collected. Only
+    processes mvff starts for itself take this: a caller's own process (`mvff` called as a
+    library, the test suite) keeps its collector as it is."""
+    import gc
+
+    gc.freeze()
+    young, middle, _ = gc.get_threshold()
+    gc.set_threshold(young, middle, WORKER_GC_GEN2_THRESHOLD)
+
+
+def _worker_start(parent_pid: int) -> None:
+    """The initializer of every spawned worker: `exit_with_parent`, then `tune_gc` (the worker
+    has imported its main module by now, `harness.cli` for the `mvff` command)."""
+    exit_with_parent(parent_pid)
+    tune_gc()
+
+
 def spawn_executor(workers: int) -> ProcessPoolExecutor:
     """`workers` processes started by spawn (no inherited threads, open files or DuckDB handles,
-    and the same on every OS), each ending itself when this process is gone (`exit_with_parent`):
-    the executor of every process backend here (campaigns, the witness search, the failure
-    search)."""
+    and the same on every OS), each ending itself when this process is gone (`exit_with_parent`)
+    and with its garbage collector tuned (`tune_gc`): the executor of every process backend here
+    (campaigns, the witness search, the failure search)."""
     return ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
-                               initializer=exit_with_parent, initargs=(os.getpid(),))
+                               initializer=_worker_start, initargs=(os.getpid(),))
 
 
 def warm_up(ctx_factory: Callable) -> None:

@@ -87,3 +87,28 @@ def test_the_campaign_and_the_witness_search_in_one_pool_give_the_serial_results
     assert cut and all(n == 2 for n in cut)        # every stage, the first included, in two slices
     assert [r.to_dict() for r in shared] == [r.to_dict() for r in alone]
     assert [r.scenario for r in shared] == [r.scenario for r in alone]
+
+
+def _collector() -> tuple[tuple[int, int, int], int]:
+    import gc
+
+    return gc.get_threshold(), gc.get_freeze_count()
+
+
+def test_spawned_workers_tune_their_garbage_collector_and_this_process_keeps_its_own():
+    """Every spawned worker freezes what it imported and collects its oldest generation at
+    WORKER_GC_GEN2_THRESHOLD (harness.campaign.pool.tune_gc); the caller's process is left as
+    it was."""
+    import gc
+
+    from harness.campaign.pool import WORKER_GC_GEN2_THRESHOLD, spawn_executor
+
+    before = gc.get_threshold(), gc.get_freeze_count()
+    executor = spawn_executor(1)
+    try:
+        (young, middle, oldest), frozen = executor.submit(_collector).result(timeout=120)
+    finally:
+        executor.shutdown(wait=True)
+    assert oldest == WORKER_GC_GEN2_THRESHOLD and (young, middle) == before[0][:2]
+    assert frozen > 10_000            # the worker's imports, harness.cli's among them
+    assert (gc.get_threshold(), gc.get_freeze_count()) == before
