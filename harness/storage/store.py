@@ -19,9 +19,10 @@ still lacks (`missing_recordings`) and write them.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import Any
 from pathlib import Path
 
 from harness.oracles import default_oracles
@@ -140,8 +141,14 @@ def select_runs(severities: Sequence[Severity], passed: Sequence[bool], selectio
     return sorted(chosen)
 
 
-def batch_severities(result: BatchResult) -> list[Severity]:
+def batch_severities(result: BatchResult, rows: Sequence[Mapping[str, Any]] | None = None) -> list[Severity]:
+    """Each run's severity from its oracle results as dicts. rows: `result.run_rows()`, when
+    built already: their `oracles` are those dicts (the applicable results', the only ones
+    `run_severity` ranks), so the results are not converted again (about 30 ms of a 500-run
+    unit's 2.9 CPU s)."""
     near_miss = result.context.oracles.score.near_miss_dist_nm
+    if rows is not None:
+        return [run_severity(row["oracles"], near_miss) for row in rows]
     return [run_severity([r.to_dict() for r in rs], near_miss) for rs in result.oracle_results]
 
 
@@ -210,7 +217,7 @@ def store_batch(out_dir: Path, dataset: RunDataset, result: BatchResult, *, camp
     if dataset.run_columns is None:
         dataset.declare_columns(run_columns(rows))
     write_profile(out_dir, result.context.oracles)     # before the runs that name it
-    severities = batch_severities(result)
+    severities = batch_severities(result, rows)
     recorded = recorded_runs(severities, result.passed, mcap, worst_n, defer_worst=defer_worst)
     written = dataset.write_batch(
         traj, rows, campaign=campaign,
