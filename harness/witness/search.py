@@ -1,7 +1,8 @@
 """The witness search: for each encounter, a `manoeuvre` that passes every applicable oracle.
 
 Each encounter is stripped of its own navigator and steered by the `manoeuvre` navigator with
-the candidates of harness.witness.family, stage by stage (hold; coarse grid; full grid). The
+the candidates of harness.witness.family, stage by stage (hold; coarse grid; full grid; the
+hold and the coarse grid judged in one round, `_search`). The
 candidates of all pending encounters of a stage are rows of simulator batches (no Python loop
 per candidate), judged by the pipeline's own `harness.pipeline.judge_oracles` with the caller's oracle
 profile, classification and rule base: the same verdicts `mvff run` gives the witness scenario.
@@ -12,10 +13,11 @@ candidate of that encounter is judged against that one run (the pipeline's
 `simulate_with_counterfactual` would simulate it once per candidate). Scenarios with navigating
 targets, whose counterfactual traffic depends on own ship, take the pipeline's own path.
 
-Workers: with `workers` > 1 each stage after the first has its jobs (encounter, candidate), in
-their order, cut into `workers` contiguous slices of near-equal cost (time steps times ships),
-judged by this process and `workers` - 1 worker processes (spawn, as the campaign's) that live
-for the whole search and start while this process judges stage 0. A slice that cuts an
+Workers: with `workers` > 1 each round after the first (the one-step runs that time stage 1,
+`_start_anchors`) has its jobs (encounter, candidate), in their order, cut into `workers`
+contiguous slices of near-equal cost (time steps times ships), judged by this process and
+`workers` - 1 worker processes (spawn, as the campaign's) that live for the whole search and
+start while this process judges the first round. A slice that cuts an
 encounter simulates its counterfactual in both. Given the caller's warm worker processes instead
 (`pool`, harness.campaign.pool: `mvff campaign` and `mvff nightly` keep the campaign's), every
 stage, the first included, is cut into one slice per process and this process judges none.
@@ -286,13 +288,47 @@ def search_witnesses(scenarios: Sequence[Scenario], ctx: HarnessContext, grid: W
 
 
 def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_applicable: Collection[OracleName],
-            batch_runs: int, stages: int, judges: _Judges) -> list[WitnessResult]:
+            batch_runs: int, stages: int, judges: _Judges, *, merge_first: bool = True) -> list[WitnessResult]:
+    """Stage 0 (hold) and stage 1 (the coarse grid) are judged together, in one round: stage
+    1's candidates are timed on the anchors the hold run gives, and those come from its first
+    sample alone (`_anchors_of`), so a run of each encounter's first guidance step gives them
+    (`_start_anchors`). An encounter whose hold passes keeps the hold, and its stage-1 runs are
+    left unread: the results are those of the stage-by-stage search. Why: stage 0 is one run
+    and a counterfactual per encounter, batches small enough that the simulator's cost per step
+    rather than per run sets their time (1.1 to 1.2 s of wall for 100 encounters on 2 workers,
+    about as long as stage 1's 511 candidates took at twice the rate), and a hold that passes
+    is rare among failed runs (none of an mvff campaign's 100 sampled failures). merge_first:
+    False judges stage by stage, the reference tests/harness/witness/test_witness.py compares with."""
     n = len(bases)
     best: list[_Best | None] = [None] * n
     tried = [0] * n
-    anchors: list[list[Anchor]] = [[] for _ in range(n)]
     pending = list(range(n))
-    for stage in range(stages):
+    merged = merge_first and stages >= 2 and n > 0
+    anchors = _start_anchors(bases, ctx, not_applicable, batch_runs, judges) if merged else [[] for _ in range(n)]
+
+    def take(i: int, params: ManoeuvreParams, res: list[OracleResult]) -> None:
+        key = _rank(tried[i], res)
+        tried[i] += 1
+        if best[i] is None or key < best[i].key:
+            best[i] = _Best(key, params, res, run_passed(res))
+
+    stage = 0
+    if merged:
+        jobs = [(i, p) for i in pending for p in (HOLD, *candidates(1, anchors[i], grid))]
+        results = judges.judge(bases, jobs, ctx, not_applicable, batch_runs)
+        hold_passed = [False] * n
+        for (i, params), (res, seen) in zip(jobs, results):
+            if params == HOLD and tried[i] == 0:
+                if seen != anchors[i]:      # the premise of the merged round: never expected
+                    raise RuntimeError(f"witness search: encounter {bases[i].id}: its hold run's anchors {seen} "
+                                       f"differ from its first step's {anchors[i]}")
+                take(i, params, res)
+                hold_passed[i] = best[i].passed
+            elif not hold_passed[i]:        # after a passing hold, stage 1 was never to be tried
+                take(i, params, res)
+        pending = [i for i in pending if not best[i].passed]
+        stage = 2
+    for stage in range(stage, stages):
         jobs = [(i, p) for i in pending for p in candidates(stage, anchors[i], grid)]
         if not jobs:
             break
@@ -300,10 +336,7 @@ def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_a
         for (i, params), (res, seen) in zip(jobs, results):
             if stage == 0:
                 anchors[i] = seen
-            key = _rank(tried[i], res)
-            tried[i] += 1
-            if best[i] is None or key < best[i].key:
-                best[i] = _Best(key, params, res, run_passed(res))
+            take(i, params, res)
         pending = [i for i in pending if not best[i].passed]
         if not pending:
             break
@@ -314,6 +347,18 @@ def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_a
         out.append(WitnessResult(s.id, b.passed, tried[i], b.params, _margins(b.results), failed,
                                  as_manoeuvre(s, b.params)))
     return out
+
+
+def _start_anchors(bases: Sequence[Scenario], ctx: HarnessContext, not_applicable: Collection[OracleName],
+                   batch_runs: int, judges: _Judges) -> list[list[Anchor]]:
+    """Each encounter's anchors as its hold run gives them: the hold judged on a copy of the
+    encounter that lasts one guidance step. `_anchors_of` reads the run's first sample only
+    (own ship's role towards each target, classified from the initial situation, and the TCPA
+    predicted at t = 0), which is the scenario's initial state whatever steers it and however
+    long it lasts; `_search` checks each against its full hold run."""
+    probes = [s.model_copy(update={"duration_min": s.dt_min}) for s in bases]
+    return [seen for _, seen in judges.judge(probes, [(i, HOLD) for i in range(len(probes))], ctx, not_applicable,
+                                             batch_runs)]
 
 
 def _anchors_of(res, row: int) -> list[Anchor]:

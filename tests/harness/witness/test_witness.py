@@ -14,6 +14,7 @@ from harness.witness import AVOIDABLE, UNAVOIDABLE, search_witnesses
 from harness.witness.family import Anchor, candidates
 from harness.witness.label import FailedRun, label_failures, sample_failures
 from mvff.navigators.manoeuvre import ManoeuvreParams
+from mvff.scenario import ObstacleSpec
 from mvff.scenario_io import load_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "witness"
@@ -117,3 +118,36 @@ def test_labels_are_the_same_whatever_the_number_of_workers(monkeypatch, ctx):
     assert [r.scenario for r in shared] == [r.scenario for r in serial]
     with pytest.raises(ValueError, match="workers"):
         search_witnesses(scenarios, ctx, workers=0)
+
+
+def test_stages_0_and_1_judged_together_give_the_stage_by_stage_search(ctx):
+    """The search judges the hold and the coarse grid in one round, timed on anchors from a
+    one-step run (harness.witness.search._search): every result equals the stage-by-stage
+    search's, for encounters whose hold passes (their stage-1 runs are not counted) and for
+    those where several stage-1 candidates pass (all of them are ranked)."""
+    import harness.witness.search as search
+    from harness.campaign.generate import generate_encounters, generate_scenarios
+    from harness.encounters import GenerationConfig
+
+    short = GenerationConfig(min_range_nm=2.0, tcpa_min=(6.0, 8.0), max_tcpa_min=30.0)
+    bases = generate_scenarios(generate_encounters(36, 3, config=short), "track-keeping")
+    bases += [load_scenario(EXAMPLES / f) for f in ("head-on-avoidable.toml", "head-on-unavoidable.toml")]
+    # A rock 1 nm to starboard of the track, inside the classifier's 2 nm risk gate (so it has
+    # an anchor and stage-1 candidates): own ship holding on passes every oracle.
+    rock = ObstacleSpec.model_validate({"id": "rock", "kind": "static", "north_nm": 6.0, "east_nm": 1.0})
+    bases.append(bases[-2].model_copy(update={"id": "witness-rock-abeam", "obstacles": [rock]}))
+
+    def run(merge_first: bool):
+        with search._Judges(1, bases, ctx) as judges:
+            return search._search(bases, ctx, search.DEFAULT_GRID, (), search.DEFAULT_BATCH_RUNS, search.N_STAGES,
+                                  judges, merge_first=merge_first)
+
+    merged, staged = run(True), run(False)
+    assert [r.to_dict() for r in merged] == [r.to_dict() for r in staged]
+    assert [r.scenario for r in merged] == [r.scenario for r in staged]
+    by_hold = [r for r in staged if r.found and r.n_candidates == 1]
+    with search._Judges(1, bases[-1:], ctx) as judges:
+        rock = search._start_anchors(bases[-1:], ctx, (), search.DEFAULT_BATCH_RUNS, judges)[0]
+    assert rock and search.candidates(1, rock)     # the rock's passing hold skips stage-1 runs
+    in_stage_1 = [r for r in staged if r.found and r.n_candidates > 2 and r.params.kind != "hold"]
+    assert by_hold and in_stage_1, (len(by_hold), len(in_stage_1))   # both kinds of encounter are here
