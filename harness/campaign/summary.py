@@ -29,7 +29,14 @@ _GENERATED_ID = re.compile(r"gen-([a-z-]+)-[0-9a-f]{12}")
 def is_target_view(scenario_json: str) -> bool:
     """Whether a stored run is a navigating target's own run (its scenario's `view_of` is set,
     mvff.sim.traffic): stored and judged beside own ship's run, but not one of the campaign's
-    runs, so not in its matrix (a campaign summarises the scenarios it was given only)."""
+    runs, so not in its matrix (a campaign summarises the scenarios it was given only).
+
+    A text without the key's name is not parsed: it cannot have the key (JSON writes an ASCII
+    key as its letters), and an own-ship run's canonical JSON leaves `view_of` out when it is
+    None. That is most rows, and parsing the whole scenario for this one key was about 0.3 s
+    of a 10,000-run campaign's witness prologue (its 7,545 failed runs), run before the search."""
+    if "view_of" not in scenario_json:
+        return False
     return json.loads(scenario_json).get("view_of") is not None
 
 
