@@ -30,7 +30,7 @@ from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 __all__ = ["END", "START", "THEN", "main", "measure", "render"]
 
 # The code at the end of the stop that measured nightly_time's block before this benchmark.
-THEN = "ae8fe74"
+THEN = "82b0af7"
 START = "<!-- campaign-then-now:start (python -m benchmarks.campaign_then_now --write docs/lean_nightly.md) -->"
 END = "<!-- campaign-then-now:end -->"
 NAVIGATORS = ("mvff", "sbmpc")
