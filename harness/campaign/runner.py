@@ -659,8 +659,13 @@ def record_most_severe(config: CampaignConfig, summaries: Sequence[RunSummary]) 
     runs once every unit is stored (`harness.storage.record`: re-simulated, digest-checked;
     recordings on disk are kept). Returns how many were written."""
     from harness.storage.record import most_severe, record_stored, stored_runs
+    from harness.storage.runs import mcap_file
 
-    ids = most_severe(summaries, config.mcap_worst_n)
+    # A run recorded already is kept as it is (record_stored), so only the others are read
+    # from the store: the query opens the whole dataset (about 0.5 s of the command's serial
+    # tail), and an mvff campaign's most severe runs are collisions its units recorded.
+    ids = [i for i in most_severe(summaries, config.mcap_worst_n)
+           if not mcap_file(config.out, config.name, i).is_file()]
     if not ids:
         return 0
     rows = stored_runs(config.out, run_ids=ids, campaign=config.name)

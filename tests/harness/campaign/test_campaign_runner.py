@@ -208,3 +208,23 @@ def test_unreachable_scheduler_raises_input_error_with_the_address():
     with pytest.raises(InputError) as exc:
         run_campaign(config)
     assert address in str(exc.value)
+
+
+def test_the_most_severe_runs_recorded_already_are_not_read_from_the_store(tmp_path, monkeypatch):
+    """record_most_severe reads from the store only the most severe runs without a recording:
+    with the bound at the collisions (each recorded by its unit), the store is not queried."""
+    import harness.storage.record as record
+    from harness.campaign.runner import record_most_severe
+
+    base = {**{k: v for k, v in BASE.items() if k != "mcap"}, "navigators": ("track-keeping",),
+            "mcap_worst_n": 1, "workers": 1}
+    config = CampaignConfig(**base, out=tmp_path)
+    result = run_campaign(config)
+    assert any(s.collision for s in result.summaries)
+    queried: list[list[str]] = []
+    real = record.stored_runs
+    monkeypatch.setattr(record, "stored_runs", lambda *a, **k: queried.append(k["run_ids"]) or real(*a, **k))
+    assert record_most_severe(config, result.summaries) == 0 and queried == []
+    # One more than the collisions: that run alone is read, re-simulated and recorded.
+    wider = CampaignConfig(**{**base, "mcap_worst_n": sum(s.collision for s in result.summaries) + 1}, out=tmp_path)
+    assert record_most_severe(wider, result.summaries) == 1 and [len(ids) for ids in queried] == [1]
