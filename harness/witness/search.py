@@ -212,8 +212,9 @@ def _cuts(costs: Sequence[float], parts: int) -> list[int]:
 
 
 def _warm_up(scenario: Scenario, ctx: HarnessContext) -> None:
-    """A worker's first task, while this process judges stage 0 alone: its imports and its
-    compiled kernels' first load, by judging one hold run (about 1.5 s)."""
+    """A worker's first task, while this process judges the first round alone (the one-step
+    runs of `_start_anchors`): its imports and its compiled kernels' first load, by judging one
+    hold run (about 1.5 s)."""
     _judge_candidates([scenario], [(0, HOLD)], ctx, (), 1)
 
 
@@ -236,7 +237,8 @@ class _Judges:
         if self.workers > 1 and not self.external:
             from harness.campaign.pool import spawn_executor
 
-            # Started now, so the workers' start overlaps stage 0, judged here alone.
+            # Started now, so the workers' start overlaps the first round, judged here alone (the
+            # one-step runs: the merged round's slices then wait for the workers still starting).
             self._pool = spawn_executor(self.workers - 1)
             for _ in range(self.workers - 1):
                 self._pool.submit(_warm_up, *self._first)
@@ -316,15 +318,20 @@ def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_a
     if merged:
         jobs = [(i, p) for i in pending for p in (HOLD, *candidates(1, anchors[i], grid))]
         results = judges.judge(bases, jobs, ctx, not_applicable, batch_runs)
-        hold_passed = [False] * n
+        hold_passed, retimed = [False] * n, [False] * n
         for (i, params), (res, seen) in zip(jobs, results):
             if params == HOLD and tried[i] == 0:
-                if seen != anchors[i]:      # the premise of the merged round: never expected
-                    raise RuntimeError(f"witness search: encounter {bases[i].id}: its hold run's anchors {seen} "
-                                       f"differ from its first step's {anchors[i]}")
+                # The premise of the merged round; should the full hold ever disagree, its
+                # stage 1 is judged again on the hold's own anchors (below), as stage by stage.
+                retimed[i] = seen != anchors[i]
+                anchors[i] = seen
                 take(i, params, res)
                 hold_passed[i] = best[i].passed
-            elif not hold_passed[i]:        # after a passing hold, stage 1 was never to be tried
+            elif not hold_passed[i] and not retimed[i]:   # after a passing hold, stage 1 is not tried
+                take(i, params, res)
+        again = [(i, p) for i in pending if retimed[i] and not hold_passed[i] for p in candidates(1, anchors[i], grid)]
+        if again:
+            for (i, params), (res, _) in zip(again, judges.judge(bases, again, ctx, not_applicable, batch_runs)):
                 take(i, params, res)
         pending = [i for i in pending if not best[i].passed]
         stage = 2
@@ -355,7 +362,8 @@ def _start_anchors(bases: Sequence[Scenario], ctx: HarnessContext, not_applicabl
     encounter that lasts one guidance step. `_anchors_of` reads the run's first sample only
     (own ship's role towards each target, classified from the initial situation, and the TCPA
     predicted at t = 0), which is the scenario's initial state whatever steers it and however
-    long it lasts; `_search` checks each against its full hold run."""
+    long it lasts; `_search` checks each against its full hold run (and, should one ever differ,
+    judges that encounter's stage 1 again on the hold's own anchors)."""
     probes = [s.model_copy(update={"duration_min": s.dt_min}) for s in bases]
     return [seen for _, seen in judges.judge(probes, [(i, HOLD) for i in range(len(probes))], ctx, not_applicable,
                                              batch_runs)]

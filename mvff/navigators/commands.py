@@ -55,7 +55,8 @@ def command_problem(heading_rad: object, speed_nm_per_min: object, mode: object,
 def _plainly_sailable(heading_rad: object, speed_nm_per_min: object, mode: object,
                       diagnostics: Mapping[object, object], k: int) -> bool:
     """True only for a command `_problem` finds nothing wrong with, in the form every built-in
-    navigator returns: plain (k,) float64 arrays (integer modes) whose values pass. Anything
+    navigator returns: plain (k,) float64 arrays (integer modes in native byte order) whose values
+    pass. Anything
     else (another type or dtype, an array subclass, a value `_problem` would refuse) is False
     and goes to `_problem`, which then names the problem or finds none.
 
@@ -78,7 +79,8 @@ def _plainly_sailable(heading_rad: object, speed_nm_per_min: object, mode: objec
     if has_speed and (type(speed) is not np.ndarray or speed.shape != shape or speed.dtype != f8):
         return False
     modes = mode if has_mode else _NO_MODES
-    if has_mode and (type(modes) is not np.ndarray or modes.shape != shape or modes.dtype.kind not in "iu"):
+    if has_mode and (type(modes) is not np.ndarray or modes.shape != shape or modes.dtype.kind not in "iu"
+                     or not modes.dtype.isnative):      # (numba types native byte order only)
         return False
     return bool(_values_kernel()(heading_rad, speed, has_speed, modes, has_mode, _MODE_OK, _MAX_SPEED_NM_PER_MIN))
 

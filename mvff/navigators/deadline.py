@@ -58,6 +58,8 @@ class call_deadline:  # noqa: N801 (used as `with call_deadline(s):`, as the gen
         self._armed = False
 
     def __enter__(self) -> None:
+        if self._armed:     # one instance arms one deadline at a time (a second would lose the first's)
+            raise RuntimeError("call_deadline: this deadline is armed already; use a new call_deadline(...)")
         timeout_s = self._timeout_s
         if timeout_s is None or not deadline_available():
             return

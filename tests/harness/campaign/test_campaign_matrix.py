@@ -91,16 +91,20 @@ def test_stored_and_fresh_rows_give_the_same_summary():
     assert summary_from_row(fresh, **kw) == summary_from_row(stored, **kw)
 
 
-def test_a_target_view_is_told_by_its_view_of_key_alone():
+def test_a_target_view_is_told_by_its_view_of_key_alone(monkeypatch):
     """is_target_view skips parsing a text without the key's name; with it, the parsed key
     decides (a null view_of, or the words in a description, are not a view)."""
     import json
 
+    import harness.campaign.summary as summary
     from harness.campaign.summary import is_target_view
 
     base = {"id": "s", "description": "", "obstacles": []}
-    assert not is_target_view(json.dumps(base, sort_keys=True, separators=(",", ":")))
+    parsed: list[str] = []
+    monkeypatch.setattr(summary.json, "loads", lambda text: parsed.append(text) or json.JSONDecoder().decode(text))
+    assert not is_target_view(json.dumps(base, sort_keys=True, separators=(",", ":"))) and parsed == []
     assert not is_target_view(json.dumps({**base, "view_of": None}, sort_keys=True, separators=(",", ":")))
     assert not is_target_view(json.dumps({**base, "description": 'see "view_of": here'}))
-    assert is_target_view(json.dumps({**base, "view_of": {"scenario_id": "own", "target_id": "t1"}},
+    assert is_target_view(json.dumps({**base, "view_of": {"scenario_id": "own", "ship_id": "t1"}},
                                      sort_keys=True, separators=(",", ":")))
+    assert len(parsed) == 3          # the three texts that name the key were parsed

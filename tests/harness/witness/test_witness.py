@@ -120,7 +120,7 @@ def test_labels_are_the_same_whatever_the_number_of_workers(monkeypatch, ctx):
         search_witnesses(scenarios, ctx, workers=0)
 
 
-def test_stages_0_and_1_judged_together_give_the_stage_by_stage_search(ctx):
+def test_stages_0_and_1_judged_together_give_the_stage_by_stage_search(ctx, monkeypatch):
     """The search judges the hold and the coarse grid in one round, timed on anchors from a
     one-step run (harness.witness.search._search): every result equals the stage-by-stage
     search's, for encounters whose hold passes (their stage-1 runs are not counted) and for
@@ -136,8 +136,10 @@ def test_stages_0_and_1_judged_together_give_the_stage_by_stage_search(ctx):
     # an anchor and stage-1 candidates): own ship holding on passes every oracle.
     rock = ObstacleSpec.model_validate({"id": "rock", "kind": "static", "north_nm": 6.0, "east_nm": 1.0})
     bases.append(bases[-2].model_copy(update={"id": "witness-rock-abeam", "obstacles": [rock]}))
+    # A target that navigates itself: the pipeline's own counterfactual path.
+    bases.insert(0, load_scenario(Path(__file__).resolve().parents[3] / "scenarios" / "traffic" / "stand-on-overtaken.toml"))
 
-    def run(merge_first: bool):
+    def run(merge_first: bool, bases=bases):
         with search._Judges(1, bases, ctx) as judges:
             return search._search(bases, ctx, search.DEFAULT_GRID, (), search.DEFAULT_BATCH_RUNS, search.N_STAGES,
                                   judges, merge_first=merge_first)
@@ -145,9 +147,15 @@ def test_stages_0_and_1_judged_together_give_the_stage_by_stage_search(ctx):
     merged, staged = run(True), run(False)
     assert [r.to_dict() for r in merged] == [r.to_dict() for r in staged]
     assert [r.scenario for r in merged] == [r.scenario for r in staged]
+    assert merged[-1].n_candidates == 1 and merged[-1].found      # the rock: its hold passes
     by_hold = [r for r in staged if r.found and r.n_candidates == 1]
     with search._Judges(1, bases[-1:], ctx) as judges:
         rock = search._start_anchors(bases[-1:], ctx, (), search.DEFAULT_BATCH_RUNS, judges)[0]
     assert rock and search.candidates(1, rock)     # the rock's passing hold skips stage-1 runs
     in_stage_1 = [r for r in staged if r.found and r.n_candidates > 2 and r.params.kind != "hold"]
     assert by_hold and in_stage_1, (len(by_hold), len(in_stage_1))   # both kinds of encounter are here
+    # Should the one-step anchors ever differ from the full hold's, stage 1 is judged again on
+    # the hold's own: the same results still (an encounter's search does not depend on the
+    # others', so the last three are searched alone).
+    monkeypatch.setattr(search, "_start_anchors", lambda bases, *args: [[] for _ in bases])
+    assert [r.to_dict() for r in run(True, bases[-3:])] == [r.to_dict() for r in staged[-3:]]

@@ -41,3 +41,17 @@ def test_no_deadline_with_none():
     with call_deadline(None):
         time.sleep(0.01)
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_one_deadline_is_not_armed_twice():
+    """Each call gets its own `call_deadline(...)`: entering an armed one again would let the
+    inner exit cancel the outer deadline, so it is refused."""
+    deadline = call_deadline(5.0)
+    with deadline:
+        with pytest.raises(RuntimeError, match="armed already"):
+            with deadline:
+                pass
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0.0      # the outer deadline still runs
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    with deadline:       # used again one after the other: fine
+        pass
