@@ -320,7 +320,7 @@ def _search(bases: list[Scenario], ctx: HarnessContext, grid: WitnessGrid, not_a
         results = judges.judge(bases, jobs, ctx, not_applicable, batch_runs)
         hold_passed, retimed = [False] * n, [False] * n
         for (i, params), (res, seen) in zip(jobs, results):
-            if params == HOLD and tried[i] == 0:
+            if params == HOLD:      # each encounter's first job; stage 1 holds no hold
                 # The premise of the merged round; should the full hold ever disagree, its
                 # stage 1 is judged again on the hold's own anchors (below), as stage by stage.
                 retimed[i] = seen != anchors[i]

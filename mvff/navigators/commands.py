@@ -55,34 +55,32 @@ def command_problem(heading_rad: object, speed_nm_per_min: object, mode: object,
 def _plainly_sailable(heading_rad: object, speed_nm_per_min: object, mode: object,
                       diagnostics: Mapping[object, object], k: int) -> bool:
     """True only for a command `_problem` finds nothing wrong with, in the form every built-in
-    navigator returns: plain (k,) float64 arrays (integer modes in native byte order) whose values
-    pass. Anything
-    else (another type or dtype, an array subclass, a value `_problem` would refuse) is False
-    and goes to `_problem`, which then names the problem or finds none.
+    navigator returns: plain (k,) float64 arrays (integer modes in native byte order) whose
+    values pass. Anything else (another type or dtype, an array subclass, a value `_problem`
+    would refuse) is False and goes to `_problem`, which then names the problem or finds none.
 
     Why: the command is checked at every guidance step of every navigator group, and
     `_problem`'s general form took 20 to 28 us a call on 500 rows (numpy reductions of a few us
     each, and its Python): about 2 % of a campaign's samples. Here the types are checked in
     Python and the values in one compiled pass (`_command_kernel.values_sailable`, the same
     comparisons as `_problem`), about 5 us."""
-    shape = (k,)
-    f8 = _FLOAT64
-    if type(heading_rad) is not np.ndarray or heading_rad.shape != shape or heading_rad.dtype != f8:
+    def plain(v: object) -> bool:
+        return type(v) is np.ndarray and v.shape == (k,)
+
+    if not (plain(heading_rad) and heading_rad.dtype == _FLOAT64):
         return False
     for name, v in diagnostics.items():
-        if type(name) is not str or not name:
-            return False
-        if type(v) is not np.ndarray or v.shape != shape or v.dtype.kind not in "fiu":
+        if type(name) is not str or not name or not (plain(v) and v.dtype.kind in "fiu"):
             return False
     has_speed, has_mode = speed_nm_per_min is not None, mode is not None
-    speed = speed_nm_per_min if has_speed else heading_rad
-    if has_speed and (type(speed) is not np.ndarray or speed.shape != shape or speed.dtype != f8):
+    if has_speed and not (plain(speed_nm_per_min) and speed_nm_per_min.dtype == _FLOAT64):
         return False
-    modes = mode if has_mode else _NO_MODES
-    if has_mode and (type(modes) is not np.ndarray or modes.shape != shape or modes.dtype.kind not in "iu"
-                     or not modes.dtype.isnative):      # (numba types native byte order only)
+    # (numba types native byte order only)
+    if has_mode and not (plain(mode) and mode.dtype.kind in "iu" and mode.dtype.isnative):
         return False
-    return bool(_values_kernel()(heading_rad, speed, has_speed, modes, has_mode, _MODE_OK, _MAX_SPEED_NM_PER_MIN))
+    # An absent speed or mode is passed as a placeholder of the kernel's type, never read.
+    return bool(_values_kernel()(heading_rad, speed_nm_per_min if has_speed else heading_rad, has_speed,
+                                 mode if has_mode else _NO_MODES, has_mode, _MODE_OK, _MAX_SPEED_NM_PER_MIN))
 
 
 @lru_cache(maxsize=1)
