@@ -81,7 +81,8 @@ def timed(label: str, command: list[str], *, cwd: Path | None = None, env: dict[
 
 
 def _mvff() -> list[str]:
-    return [sys.executable, "-c", "import sys; from harness.cli import main; sys.exit(main())"]
+    # The `mvff` program's entry point (harness.cli.program); trees before it had only main.
+    return [sys.executable, "-c", "import sys, harness.cli as cli; sys.exit(getattr(cli, 'program', cli.main)())"]
 
 
 def campaign_command(count: int, workers: int, navigator: str, out: Path, *extra: str) -> list[str]:

@@ -50,5 +50,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERNAL_ERROR
 
 
+def program(argv: Sequence[str] | None = None) -> int:
+    """The `mvff` program (pyproject's console script): `main` in a process of its own, with its
+    garbage collector tuned as the workers' are (`harness.campaign.pool.tune_gc`, after the
+    imports above). A campaign's or night's own process unpickles and keeps every run's summary
+    (10,000 runs: about 100,000 verdict objects), and each full collection walks all of them:
+    in `mvff campaign --profile ci --count 10000 --seed 11 --workers 2` this process's
+    collections took 0.85 CPU s (8 full ones) untuned and 0.22 s tuned (1 full one), a /tmp
+    script timing `gc.callbacks`. `main` itself, which tests and library callers run in their
+    own processes, leaves the collector as it is."""
+    from harness.campaign.pool import tune_gc
+
+    tune_gc()
+    return main(argv)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

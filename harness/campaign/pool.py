@@ -63,8 +63,9 @@ def tune_gc() -> None:
     peak RSS (912 to 916 MB either way; a /tmp script timing `gc.callbacks`, 2 rounds). The
     youngest generations keep CPython's thresholds, so short-lived cycles are still collected
     as soon as before. Nothing a worker computes depends on when garbage is collected. Only
-    processes mvff starts for itself take this: a caller's own process (`mvff` called as a
-    library, the test suite) keeps its collector as it is."""
+    processes mvff starts for itself take this, and the `mvff` program's own process
+    (`harness.cli.program`): a caller's own process (`mvff` called as a library, the test
+    suite) keeps its collector as it is."""
     import gc
 
     gc.freeze()

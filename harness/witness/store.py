@@ -95,7 +95,7 @@ _LABEL_COLUMNS = ("campaign", "run_id", "passed", "scenario_json", "rule_base", 
 class _Eligible:
     campaign: str
     navigator: str
-    row: dict
+    row: int            # its row in the query's table
 
 
 def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, sample: int | None = None
@@ -122,14 +122,14 @@ def stored_runs_to_label(run_dir: Path, mode: str, campaign: str | None = None, 
         rows = stored_runs_table(run_dir, columns=[c for c in (*_LABEL_COLUMNS, NAVIGATOR_COLUMN) if c in available],
                                  where=" AND ".join(clauses) or None, params=() if campaign is None else (campaign,),
                                  con=con)
-    eligible = []
-    for row in rows.to_dict("records"):
-        if is_target_view(row["scenario_json"]):
-            continue
-        eligible.append(_Eligible(str(row["campaign"]), navigator_of(row), row))
+    # The sample needs each run's campaign and navigator alone: only the drawn runs are turned
+    # into dicts (a night's 7,500 failures as dicts took 0.15 s of the 0.8 s this took).
+    columns = {c: rows[c].tolist() for c in ("campaign", NAVIGATOR_COLUMN, "scenario_json")}
+    eligible = [_Eligible(str(columns["campaign"][k]), navigator_of({NAVIGATOR_COLUMN: columns[NAVIGATOR_COLUMN][k]}), k)
+                for k in range(len(rows)) if not is_target_view(columns["scenario_json"][k])]
+    drawn = sample_failures(eligible, sample)
     out = []
-    for e in sample_failures(eligible, sample):
-        row = e.row
+    for e, row in zip(drawn, rows.iloc[[e.row for e in drawn]].to_dict("records")):
         scenario = scenario_of_row(row["scenario_json"], f"{run_dir}: run {row['run_id']}")
         out.append((FailedRun(str(row["run_id"]), e.campaign, e.navigator, scenario, bool(row["passed"])),
                     row.get("rule_base"), str(row["oracles_name"]) + "@" + str(row["oracles_hash"])))

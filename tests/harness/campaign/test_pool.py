@@ -112,3 +112,37 @@ def test_spawned_workers_tune_their_garbage_collector_and_this_process_keeps_its
     assert oldest == WORKER_GC_GEN2_THRESHOLD and (young, middle) == before[0][:2]
     assert frozen > 0                 # gc.freeze() ran: without it the count is 0
     assert (gc.get_threshold(), gc.get_freeze_count()) == before
+
+
+def _gc_after(entry: str) -> tuple[int, tuple[int, int, int], int]:
+    """(exit code, gc thresholds, frozen objects) of a fresh process after `harness.cli.<entry>`
+    ran `mvff navigators` in it."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import gc, json, sys, contextlib, io, harness.cli as cli\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    rc = cli.{entry}(['navigators'])\n"
+            "print(json.dumps([rc, gc.get_threshold(), gc.get_freeze_count()]))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
+    rc, threshold, frozen = json.loads(out.stdout.strip().splitlines()[-1])
+    return rc, tuple(threshold), frozen
+
+
+def test_the_mvff_program_tunes_its_own_collector_and_main_leaves_it():
+    """The console script is `harness.cli:program`, which tunes its process's collector as the
+    workers' (a campaign's own process holds every run's summary); `main`, which library
+    callers and tests run in their processes, does not."""
+    import gc
+    from importlib.metadata import entry_points
+
+    from harness.campaign.pool import WORKER_GC_GEN2_THRESHOLD
+
+    (script,) = [e for e in entry_points(group="console_scripts") if e.name == "mvff"]
+    assert script.value == "harness.cli:program"
+    rc, (young, middle, oldest), frozen = _gc_after("program")
+    assert rc == 0 and oldest == WORKER_GC_GEN2_THRESHOLD and frozen > 0
+    assert (young, middle) == gc.get_threshold()[:2]
+    rc, threshold, frozen = _gc_after("main")
+    assert rc == 0 and threshold == gc.get_threshold() and frozen == 0
