@@ -41,6 +41,11 @@ class NavigatorGroup:
     scenario_ids: tuple[str, ...]             # (R,)
     target_ids: tuple[tuple[str, ...], ...]   # (R,)
     state: Any = None
+    # The rows as a slice when they are one run of consecutive batch rows (a batch of runs under
+    # test and their counterfactuals is two such groups), else None: while all of them are live,
+    # the observation's arrays are views of the batch's instead of copies, as they are for a
+    # group that holds the whole batch.
+    span: slice | None = None
     # The ids of the live rows, rebuilt only when a run ends: rows only ever drop out, so the
     # number of live rows identifies the live set within a run.
     _ids_of: dict[int, tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]] = field(default_factory=dict)
@@ -98,7 +103,22 @@ def _add_groups(groups: list[NavigatorGroup], batch: ScenarioBatch, ctx: SimCont
             n_targets=max((len(s.obstacles) for s in scenarios), default=0),
             scenario_ids=ids,
             target_ids=tuple(tuple(o.id for o in s.obstacles) for s in scenarios),
-            state=state))
+            state=state, span=_span(rows)))
+
+
+def _span(rows: np.ndarray) -> slice | None:
+    """rows (ascending, distinct) as a slice when they are consecutive."""
+    if rows.size and int(rows[-1]) - int(rows[0]) + 1 == rows.size:
+        return slice(int(rows[0]), int(rows[-1]) + 1)
+    return None
+
+
+def _live_index(group: NavigatorGroup, local: np.ndarray) -> np.ndarray | slice:
+    """The batch rows of the group's live rows `local`: its span while all are live, else an
+    index array (a slice picks the same rows as a view)."""
+    if group.span is not None and local.size == group.rows.size:
+        return group.span
+    return group.rows[local]
 
 
 def _where(exc: BaseException) -> str:
@@ -142,7 +162,7 @@ class Commands:
         n = x.shape[1]
         return Commands(x[PSI].copy(), np.full(n, np.nan), np.full(n, GuidanceMode.FINISHED, dtype=np.int8))
 
-    def set(self, rows: np.ndarray, command: Command) -> None:
+    def set(self, rows: np.ndarray | slice, command: Command) -> None:
         self.psi_d[rows] = command.heading_rad
         self.mode[rows] = GuidanceMode.TRACK_KEEPING if command.mode is None else command.mode
         if command.speed_nm_per_min is not None:
@@ -170,13 +190,13 @@ def observe(group: NavigatorGroup, local: np.ndarray, t: float, pos: np.ndarray,
             vel: np.ndarray, geom: LegGeometry, service_speed: np.ndarray, tgt_pos: np.ndarray,
             tgt_vel: np.ndarray, present: np.ndarray) -> Observation:
     """The group's live rows `local` (indices into group.rows) as the navigator sees them."""
-    rows = group.rows[local]
-    whole = rows.size == pos.shape[0]
+    rows = _live_index(group, local)
+    whole = local.size == pos.shape[0]
     pick = (lambda a: a) if whole else (lambda a: a[rows])
     m = group.n_targets
     scenario_ids, target_ids = group.ids(local)
     return Observation(
-        rows=local, t_min=np.full(rows.size, t), scenario_ids=scenario_ids,
+        rows=local, t_min=np.full(local.size, t), scenario_ids=scenario_ids,
         own_pos_nm=pick(pos), own_heading_rad=pick(x[PSI]), own_vel_nm_per_min=pick(vel),
         service_speed_nm_per_min=pick(service_speed), leg=geom if whole else take(geom, rows),
         target_ids=target_ids, target_pos_nm=pick(tgt_pos)[:, :m], target_vel_nm_per_min=pick(tgt_vel)[:, :m],
@@ -215,4 +235,4 @@ def guide(groups: Sequence[NavigatorGroup], commands: Commands, live: np.ndarray
             continue
         obs = observe(group, local, t, pos, x, vel, geom, batch.service_speed_nm_per_min, tgt_pos, tgt_vel,
                       present)
-        commands.set(group.rows[local], step_group(group, obs, t))
+        commands.set(_live_index(group, local), step_group(group, obs, t))

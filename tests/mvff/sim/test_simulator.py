@@ -88,3 +88,43 @@ def test_a_diverging_run_stops_with_an_error_naming_it_and_is_never_judged():
     with pytest.raises(NonFiniteStateError) as info:
         simulate([base, bad], SimContext.default())
     assert info.value.source == "diverges" and "finite simulation state" in str(info.value)
+
+
+def _run_of(kind: str, k: int, duration_min: float):
+    """A short run with one crossing target, steered by `kind`."""
+    return scenario_from_dict({
+        "id": f"{kind}-{k}", "duration_min": duration_min, "dt_min": 0.2,
+        "own_ship": {"north_nm": 0.0, "east_nm": 0.0, "heading_deg": 10.0 * k, "speed_kn": 12.0 + k,
+                     "waypoints": [{"north_nm": 6.0 * np.cos(np.radians(10.0 * k)),
+                                    "east_nm": 6.0 * np.sin(np.radians(10.0 * k))}],
+                     "navigator": {"kind": kind}},
+        "obstacles": [{"id": "t1", "kind": "moving", "north_nm": 3.0, "east_nm": 2.5 + 0.1 * k,
+                       "course_deg": 270.0 + 10.0 * k, "speed_kn": 10.0}],
+    })
+
+
+def test_groups_of_consecutive_rows_see_views_and_give_the_runs_of_interleaved_groups():
+    """A navigator group whose rows are consecutive batch rows observes views of the batch's
+    arrays while all its rows are live (`NavigatorGroup.span`), index copies once some have
+    ended, as an interleaved group always does: the runs are the same to the bit either way."""
+    from mvff.sim.batch import build_batch
+    from mvff.sim.groups import _span, navigator_groups
+
+    assert _span(np.arange(3, 7)) == slice(3, 7) and _span(np.array([0, 2, 3])) is None
+    assert _span(np.array([], dtype=np.intp)) is None
+    # Runs of 12 to 20 min in one batch: the shorter ones end while the others go on.
+    mvff = [_run_of("mvff", k, 12.0 + 2.0 * k) for k in range(5)]
+    baseline = [_run_of("track-keeping", k, 20.0 - 2.0 * k) for k in range(5)]
+    consecutive = mvff + baseline
+    interleaved = [s for pair in zip(mvff, baseline) for s in pair]
+    for batch, spans in ((consecutive, [slice(0, 5), slice(5, 10)]), (interleaved, [None, None])):
+        groups = navigator_groups(build_batch(batch), CTX)
+        assert [g.span for g in groups] == spans
+        for g in groups:
+            g.navigator.close()
+    a, b = simulate(consecutive, CTX), simulate(interleaved, CTX)
+    order = [interleaved.index(s) for s in consecutive]
+    for field in ("own_north_nm", "own_east_nm", "own_heading_deg", "rudder_deg", "psi_d_deg", "psi_tk_deg",
+                  "psi_ca_deg", "mode", "leg_index", "cross_track_nm", "goal_time_min"):
+        assert getattr(a, field).tobytes() == getattr(b, field)[order].tobytes(), field
+    assert not np.all(a.active()), "some runs must end before others for the partial path"
