@@ -27,13 +27,14 @@ def _derivatives(psi, r, u, v, delta, a, b, c, f, w, thrust, g1, g2, damping):
 
 
 @numba.njit(cache=True, nogil=True)
-def inner_loop(x, delta, integral, target, a, b, c, f, w, thrust, g1, g2, damping,
+def inner_loop(cols, x, delta, integral, target, a, b, c, f, w, thrust, g1, g2, damping,
                kp, ki, kd, angle, rate, dt, steps):
-    """`steps` inner steps of every column of x (6, n), in place: the course controller
-    (`CourseController.step`), then one RK4 step of eq. (8) (`lee2004.rk4_step`)."""
+    """`steps` inner steps of the columns `cols` of x (6, n), in place: the course controller
+    (`CourseController.step`), then one RK4 step of eq. (8) (`lee2004.rk4_step`). The per-run
+    arrays are (n,), read at those columns; the other columns are not touched."""
     half = 0.5 * dt
     sixth = dt / 6.0
-    for j in range(x.shape[1]):
+    for j in cols:
         n0, e0, psi0, r0, u0, v0 = x[0, j], x[1, j], x[2, j], x[3, j], x[4, j], x[5, j]
         d, integ = delta[j], integral[j]
         aj, bj, cj, fj, wj, sj = a[j], b[j], c[j], f[j], w[j], thrust[j]

@@ -26,15 +26,17 @@ class NonFiniteStateError(InputError):
             "check the ship model parameters, the controller gains and dt_min)", "NaN or infinity")
 
 
-def check_finite(xs: np.ndarray, delta: np.ndarray, runs: np.ndarray, batch, t: float) -> None:
+def check_finite(x: np.ndarray, delta: np.ndarray, runs: np.ndarray, batch, t: float) -> None:
+    """NonFiniteStateError for the first of the batch columns `runs` of x (6, N) and delta (N,)
+    that holds a NaN or an infinity."""
     # A diverged run must stop here: NaN compares False everywhere, so every oracle downstream
     # would read it as "nothing violated".
-    bad = ~(np.isfinite(xs).all(axis=0) & np.isfinite(delta))
+    bad = ~(np.isfinite(x).all(axis=0) & np.isfinite(delta))[runs]
     if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        rows = [r for r in range(xs.shape[0]) if not np.isfinite(xs[r, k])]
+        k = int(runs[int(np.flatnonzero(bad)[0])])
+        rows = [r for r in range(x.shape[0]) if not np.isfinite(x[r, k])]
         name = _STATE_NAMES.get(rows[0], f"state[{rows[0]}]") if rows else "rudder"
-        raise NonFiniteStateError(batch.scenarios[int(runs[k])].id, name, t)
+        raise NonFiniteStateError(batch.scenarios[k].id, name, t)
 
 
 class NavigatorStepError(InputError):

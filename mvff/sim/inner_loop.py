@@ -42,25 +42,51 @@ def advance(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.n
             dt_inner_min: float, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """`advance_numpy`, compiled: the same results to the last bit, in new arrays."""
     n = x.shape[1]
-
-    def column(v) -> np.ndarray:
-        # A per-run parameter is mostly an (n,) float array already: a read-only view of it is
-        # what broadcast_to would give, without its iterator (17 columns a guidance step).
-        if type(v) is np.ndarray and v.shape == (n,) and v.dtype == np.float64 and v.flags.c_contiguous:
-            view = v.view()
-            view.flags.writeable = False
-            return view
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
-
     x = np.array(x, dtype=float, order="C")
-    delta, integral = np.array(column(delta)), np.array(column(integral))
-    _kernel()(x, delta, integral, column(target),
-              column(ship.a_per_min), column(ship.b_min), column(ship.c_per_min), column(ship.f_per_min),
-              column(ship.w_nm_per_rad2), column(ship.thrust_nm_per_min2), column(ship.g1_nm_per_min),
-              column(ship.g2_min_per_nm2), column(ship.sway_damping_per_min),
-              column(controller.kp), column(controller.ki_per_min), column(controller.kd_min),
-              column(rudder.angle_rad), column(rudder.rate_rad_per_min), float(dt_inner_min), int(steps))
+    delta, integral = np.array(_column(delta, n)), np.array(_column(integral, n))
+    _run_kernel(np.arange(n), x, delta, integral, target, ship, controller, rudder, dt_inner_min, steps)
     return x, delta, integral
+
+
+def advance_in_place(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.ndarray,
+                     ship: Lee2004Params, controller: CourseController, rudder: RudderLimits,
+                     dt_inner_min: float, steps: int, runs: np.ndarray) -> None:
+    """`advance` of the columns `runs` of a batch's own arrays x (6, n), delta and integral (n,),
+    in place; every per-run parameter is the batch's (n,) or a scalar. The same bits as
+    `advance` of those columns, without gathering them and the 17 parameters of the runs still
+    going into new arrays and writing them back at every guidance step."""
+    n = x.shape[1]
+    for name, a, shape in (("x", x, (6, n)), ("delta", delta, (n,)), ("integral", integral, (n,))):
+        if type(a) is not np.ndarray or a.shape != shape or a.dtype != np.float64 or not a.flags.c_contiguous \
+                or not a.flags.writeable:
+            raise TypeError(f"advance_in_place: {name} must be a writeable C-contiguous float64 array of shape "
+                            f"{shape}, got {type(a).__name__} {getattr(a, 'shape', None)} {getattr(a, 'dtype', None)}")
+    runs = np.asarray(runs, dtype=np.intp)
+    if runs.size and (runs.min() < 0 or runs.max() >= n):
+        raise IndexError(f"advance_in_place: runs must index the batch's {n} columns, got {runs.min()}..{runs.max()}")
+    _run_kernel(runs, x, delta, integral, target, ship, controller, rudder, dt_inner_min, steps)
+
+
+def _column(v, n: int) -> np.ndarray:
+    # A per-run parameter is mostly an (n,) float array already: a read-only view of it is
+    # what broadcast_to would give, without its iterator (17 columns a guidance step).
+    if type(v) is np.ndarray and v.shape == (n,) and v.dtype == np.float64 and v.flags.c_contiguous:
+        view = v.view()
+        view.flags.writeable = False
+        return view
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
+
+
+def _run_kernel(cols: np.ndarray, x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target,
+                ship: Lee2004Params, controller: CourseController, rudder: RudderLimits,
+                dt_inner_min: float, steps: int) -> None:
+    n = x.shape[1]
+    _kernel()(cols, x, delta, integral, _column(target, n),
+              _column(ship.a_per_min, n), _column(ship.b_min, n), _column(ship.c_per_min, n),
+              _column(ship.f_per_min, n), _column(ship.w_nm_per_rad2, n), _column(ship.thrust_nm_per_min2, n),
+              _column(ship.g1_nm_per_min, n), _column(ship.g2_min_per_nm2, n), _column(ship.sway_damping_per_min, n),
+              _column(controller.kp, n), _column(controller.ki_per_min, n), _column(controller.kd_min, n),
+              _column(rudder.angle_rad, n), _column(rudder.rate_rad_per_min, n), float(dt_inner_min), int(steps))
 
 
 @lru_cache(maxsize=1)

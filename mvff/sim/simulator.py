@@ -37,7 +37,7 @@ from mvff.sim.batch import ScenarioBatch, build_batch, group_for_batching
 from mvff.sim.context import SimContext
 from mvff.sim.errors import NavigatorStepError, NonFiniteStateError, check_finite
 from mvff.sim.groups import Commands, NavigatorGroup, guide, navigator_groups, velocity_over_ground
-from mvff.sim.inner_loop import advance
+from mvff.sim.inner_loop import advance_in_place
 from mvff.sim.recorder import Recorder
 from mvff.sim.rows import put, take
 from mvff.sim.traffic import TargetMotion
@@ -69,27 +69,21 @@ def integrate(batch: ScenarioBatch, x: np.ndarray, delta: np.ndarray, integral: 
               commands: Commands, finished: np.ndarray, t: float, world) -> None:
     """Advance the runs still going by one guidance step (in place): the course controller, the
     rudder and the ship model `inner_steps` times. Ended runs drop out of the arithmetic instead
-    of being computed and discarded (each element's arithmetic is the same either way)."""
+    of being computed and discarded (each element's arithmetic is the same either way); the
+    compiled loop reads and writes the batch's arrays at the live columns themselves."""
     n = x.shape[1]
     live = np.flatnonzero(~finished)
-    whole = live.size == n
+    cols = slice(None) if live.size == n else live
     commanded = _thrust_for_commands(batch.ship, commands.speed)
-    xs = x if whole else x[:, live]
-    ds, integ, target = ((delta, integral, commands.psi_d) if whole
-                         else (delta[live], integral[live], commands.psi_d[live]))
     ship = batch.ship if commanded is None else commanded
-    ship = ship if whole else take(ship, live)
-    rudder = batch.rudder if whole else take(batch.rudder, live)
-    controller = batch.controller if whole else take(batch.controller, live)
-    xs, ds, integ = advance(xs, ds, integ, target, ship, controller, rudder,
-                            batch.dt_min / batch.inner_steps, batch.inner_steps)
+    advance_in_place(x, delta, integral, commands.psi_d, ship, batch.controller, batch.rudder,
+                     batch.dt_min / batch.inner_steps, batch.inner_steps, live)
     # Current and wind set the ship over ground; the ship model moves it through the water.
-    drift = world.drift_nm(t, batch.dt_min, None if whole else live)
+    drift = world.drift_nm(t, batch.dt_min, None if live.size == n else live)
     if drift is not None:
-        xs[NORTH], xs[EAST] = xs[NORTH] + drift[:, 0], xs[EAST] + drift[:, 1]
-    check_finite(xs, ds, live, batch, t)
-    xs[PSI] = (xs[PSI] + np.pi) % (2.0 * np.pi) - np.pi
-    x[:, live], delta[live], integral[live] = xs, ds, integ
+        x[NORTH, cols], x[EAST, cols] = x[NORTH, cols] + drift[:, 0], x[EAST, cols] + drift[:, 1]
+    check_finite(x, delta, live, batch, t)
+    x[PSI, cols] = (x[PSI, cols] + np.pi) % (2.0 * np.pi) - np.pi
 
 
 # --------------------------------------------------------------------------------- the loop

@@ -7,7 +7,7 @@ import pytest
 
 from mvff.control.course import CourseController, RudderLimits
 from mvff.ships.lee2004 import Lee2004Params
-from mvff.sim.inner_loop import advance, advance_numpy
+from mvff.sim.inner_loop import advance, advance_in_place, advance_numpy
 
 
 def _batch(n: int, seed: int):
@@ -64,3 +64,27 @@ def test_numpy_cos_and_sin_are_the_c_librarys_here():
     x = np.random.default_rng(9).uniform(-8.0, 8.0, 200_000)
     assert np.array_equal(np.cos(x), np.array([math.cos(v) for v in x]))
     assert np.array_equal(np.sin(x), np.array([math.sin(v) for v in x]))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_advancing_some_columns_in_place_gives_their_bits_and_leaves_the_others(seed):
+    """The simulator's form (`advance_in_place`): the live columns of the batch's own arrays get
+    the bits `advance` gives them alone; the ended ones are not touched."""
+    x, delta, integral, target, ship, controller, rudder = _batch(3_000, seed)
+    runs = np.flatnonzero(np.random.default_rng(seed + 10).random(3_000) < 0.6)
+
+    def at(p):   # the columns' parameters alone (scalars stay scalars)
+        return type(p)(**{f: (v[runs] if isinstance(v, np.ndarray) else v) for f, v in vars(p).items()})
+
+    want = advance(x[:, runs], delta[runs], integral[runs], target[runs], at(ship), at(controller), at(rudder), 0.01, 10)
+    got_x, got_delta, got_integral = x.copy(), delta.copy(), integral.copy()
+    advance_in_place(got_x, got_delta, got_integral, target, ship, controller, rudder, 0.01, 10, runs)
+    for name, w, g in zip(("state", "rudder", "integral"), want, (got_x[..., runs], got_delta[runs], got_integral[runs])):
+        assert w.tobytes() == g.tobytes(), name
+    ended = np.setdiff1d(np.arange(3_000), runs)
+    assert got_x[:, ended].tobytes() == x[:, ended].tobytes()
+    assert got_delta[ended].tobytes() == delta[ended].tobytes() and got_integral[ended].tobytes() == integral[ended].tobytes()
+    with pytest.raises(TypeError, match="x must be"):
+        advance_in_place(np.asfortranarray(got_x), got_delta, got_integral, target, ship, controller, rudder, 0.01, 1, runs)
+    with pytest.raises(IndexError, match="runs must index"):
+        advance_in_place(got_x, got_delta, got_integral, target, ship, controller, rudder, 0.01, 1, np.array([3_000]))

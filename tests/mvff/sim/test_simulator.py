@@ -128,3 +128,24 @@ def test_groups_of_consecutive_rows_see_views_and_give_the_runs_of_interleaved_g
                   "psi_ca_deg", "mode", "leg_index", "cross_track_nm", "goal_time_min"):
         assert getattr(a, field).tobytes() == getattr(b, field)[order].tobytes(), field
     assert not np.all(a.active()), "some runs must end before others for the partial path"
+
+
+def test_the_finiteness_check_reads_the_live_columns_of_the_batch_arrays_and_names_the_run():
+    """check_finite takes the batch's own (6, N) state and (N,) rudder and the live columns: a
+    NaN in an ended column is not looked at, one in a live column names that column's run and
+    the variable."""
+    from types import SimpleNamespace
+
+    from mvff.sim.errors import NonFiniteStateError, check_finite
+
+    batch = SimpleNamespace(scenarios=[SimpleNamespace(id=f"run-{k}") for k in range(4)])
+    x, delta = np.zeros((6, 4)), np.zeros(4)
+    x[2, 3] = np.nan           # heading of run 3
+    delta[0] = np.inf          # rudder of run 0
+    check_finite(x, delta, np.array([1, 2]), batch, 1.0)
+    with pytest.raises(NonFiniteStateError) as info:
+        check_finite(x, delta, np.array([1, 3]), batch, 1.0)
+    assert info.value.source == "run-3" and info.value.field == "heading"
+    with pytest.raises(NonFiniteStateError) as info:
+        check_finite(x, delta, np.array([0, 3]), batch, 1.0)
+    assert info.value.source == "run-0" and info.value.field == "rudder"
