@@ -52,17 +52,19 @@ def cpa_from_courses(own_north_nm, own_east_nm, own_course_deg, own_speed_kn,
 
 
 def cpa_from_states(own_north_nm, own_east_nm, own_heading_deg, own_surge_kn, own_sway_kn,
-                    tgt_north_nm, tgt_east_nm, tgt_course_deg, tgt_speed_kn, own_drift_kn=None):
+                    tgt_north_nm, tgt_east_nm, tgt_course_deg, tgt_speed_kn, own_drift_kn=None, *,
+                    tgt_velocity=None):
     """(tcpa_min, dcpa_nm) from a recorded own-ship state (heading, body-fixed surge and sway in
     kn: the velocity through the water, which includes the sway drift) and target course and
     speed. own_drift_kn: (north, east) current + wind drift in kn (mvff.world.environment), added
-    to give the velocity over ground; None in still water."""
+    to give the velocity over ground; None in still water. tgt_velocity: `course_to_velocity`
+    of that course and speed when the caller has it already (the same numbers), else None."""
     own_vn, own_ve = body_to_ne_velocity(own_heading_deg, kn_to_nm_per_min(np.asarray(own_surge_kn, dtype=float)),
                                          kn_to_nm_per_min(np.asarray(own_sway_kn, dtype=float)))
     if own_drift_kn is not None:
         own_vn = own_vn + kn_to_nm_per_min(np.asarray(own_drift_kn[0], dtype=float))
         own_ve = own_ve + kn_to_nm_per_min(np.asarray(own_drift_kn[1], dtype=float))
-    v_tgt = course_to_velocity(tgt_course_deg, tgt_speed_kn)
+    v_tgt = course_to_velocity(tgt_course_deg, tgt_speed_kn) if tgt_velocity is None else tgt_velocity
     return cpa(
         np.subtract(tgt_north_nm, own_north_nm),
         np.subtract(tgt_east_nm, own_east_nm),

@@ -87,9 +87,12 @@ class EncounterAnalysis:
     counterfactual: bool           # alterations measured against a counterfactual run
 
 
-def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
+def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray, tgt_velocity: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(range, TCPA, DCPA) of own's ship to the targets of `targets`, NaN where not valid."""
+    """(range, TCPA, DCPA) of own's ship to the targets of `targets`, NaN where not valid;
+    tgt_velocity: `course_to_velocity` of the targets' recorded course and speed (computed once
+    for both of a batch's geometries: the run's and its counterfactual's against the same
+    targets)."""
     rn = targets.target_north_nm - own.own_north_nm[:, None, :]
     re = targets.target_east_nm - own.own_east_nm[:, None, :]
     dist = np.where(valid, np.hypot(rn, re), np.nan)
@@ -97,7 +100,7 @@ def _geometry(own: Trajectory, targets: Trajectory, valid: np.ndarray
         own.own_north_nm[:, None, :], own.own_east_nm[:, None, :], own.own_heading_deg[:, None, :],
         own.own_surge_kn[:, None, :], own.own_sway_kn[:, None, :],
         targets.target_north_nm, targets.target_east_nm, targets.target_course_deg,
-        targets.target_speed_kn, _per_target(own_drift_kn(own)))
+        targets.target_speed_kn, _per_target(own_drift_kn(own)), tgt_velocity=tgt_velocity)
     return dist, np.where(valid, tcpa, np.nan), np.where(valid, dcpa, np.nan)
 
 
@@ -105,11 +108,11 @@ def _per_target(drift: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray
     return None if drift is None else (drift[0][:, None, :], drift[1][:, None, :])
 
 
-def _dead_reckoned_geometry(traj: Trajectory, valid: np.ndarray, i_open: np.ndarray
+def _dead_reckoned_geometry(traj: Trajectory, valid: np.ndarray, i_open: np.ndarray, tgt_velocity: np.ndarray
                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(range, TCPA, DCPA) to the targets of own ship held from the window's opening at its
     velocity over ground there (the stand-on reference without a counterfactual); NaN where not
-    valid."""
+    valid; tgt_velocity as `_geometry`'s."""
     n, m, t = valid.shape
     vn, ve = (kn_to_nm_per_min(v) for v in own_velocity_kn(traj))
 
@@ -120,9 +123,8 @@ def _dead_reckoned_geometry(traj: Trajectory, valid: np.ndarray, i_open: np.ndar
     vn0, ve0 = at_open(vn), at_open(ve)
     north = at_open(traj.own_north_nm) + vn0 * elapsed
     east = at_open(traj.own_east_nm) + ve0 * elapsed
-    v_tgt = course_to_velocity(traj.target_course_deg, traj.target_speed_kn)
     rn, re = traj.target_north_nm - north, traj.target_east_nm - east
-    tcpa, dcpa = cpa(rn, re, v_tgt[..., 0] - vn0, v_tgt[..., 1] - ve0)
+    tcpa, dcpa = cpa(rn, re, tgt_velocity[..., 0] - vn0, tgt_velocity[..., 1] - ve0)
     return (np.where(valid, np.hypot(rn, re), np.nan), np.where(valid, tcpa, np.nan),
             np.where(valid, dcpa, np.nan))
 
@@ -188,7 +190,8 @@ def analyse(traj: Trajectory, config: OracleConfig,
     active = traj.active()
     present = traj.target_present.astype(bool)
     valid = present[:, :, None] & active[:, None, :]
-    dist, tcpa_min, dcpa = _geometry(traj, traj, valid)
+    tgt_velocity = course_to_velocity(traj.target_course_deg, traj.target_speed_kn)
+    dist, tcpa_min, dcpa = _geometry(traj, traj, valid, tgt_velocity)
 
     dist_or_inf = np.where(valid, dist, np.inf)
     i_cpa = np.argmin(dist_or_inf, axis=-1)
@@ -199,7 +202,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
     if counterfactual is not None:
         _check_counterfactual(traj, counterfactual)
         cf_valid = valid & counterfactual.active()[:, None, :]
-        standing = _geometry(counterfactual, traj, cf_valid)
+        standing = _geometry(counterfactual, traj, cf_valid, tgt_velocity)
         risk = risk | risk_steps(*standing, config)
     steps = np.arange(t)
     _, i_open = first_true(valid & risk)
@@ -208,7 +211,7 @@ def analyse(traj: Trajectory, config: OracleConfig,
     opened = window.any(axis=-1)
     i_open = np.where(opened, i_open, 0)
     if counterfactual is None:
-        standing = _dead_reckoned_geometry(traj, valid, i_open)
+        standing = _dead_reckoned_geometry(traj, valid, i_open, tgt_velocity)
 
     if counterfactual is not None:
         reference = np.unwrap(counterfactual.own_heading_deg, period=360.0, axis=-1)

@@ -183,6 +183,7 @@ RUN_DERIVED_KEYS = ("scenario_id", "scenario_json", "navigator", "navigator_spec
                     "navigator_params_hash", "seed", "n_targets")
 
 
+@functools.lru_cache(maxsize=1024)     # a few dozen names, looked up per result of every stored run
 def oracle_token(name: str) -> str:
     """Oracle name as a column-name token: 'rule14-head-on' -> 'rule14_head_on'."""
     return re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
