@@ -37,7 +37,7 @@ from mvff.navigators.api import Command, Navigator, Observation, StepResult
 from mvff.navigators.modes import GuidanceMode
 from mvff.units import kn_to_nm_per_min, wrap_pi
 
-__all__ = ["MVFF", "SBMPC", "VFF", "SharedParams", "TrackKeeping"]
+__all__ = ["MVFF", "SBMPC", "VFF", "SharedParams", "TrackKeeping", "rows_of"]
 
 
 def _arr(values) -> np.ndarray:
@@ -78,7 +78,17 @@ class SharedParams:
         )
 
     def take(self, rows: np.ndarray) -> "SharedParams":
+        """The params of `rows` (a group's live rows, `Observation.rows`: ascending, distinct):
+        these same arrays while every row is live, the usual case, else copies of the rows."""
+        if rows.size == self.mode_number.size:
+            return self
         return SharedParams(**{k: v[rows] for k, v in self.__dict__.items()})
+
+
+def rows_of(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """values[rows] for a group's live rows (`Observation.rows`: ascending, distinct): `values`
+    itself while every row is live."""
+    return values if rows.size == values.shape[0] else values[rows]
 
 
 class _FuzzyNavigator(Navigator):
@@ -91,7 +101,7 @@ class _FuzzyNavigator(Navigator):
 
     def _track_keeping(self, obs: Observation, p: SharedParams) -> tuple[np.ndarray, np.ndarray]:
         return track_keeping_heading_compiled(obs.own_pos_nm, obs.leg, p.mode_number, p.mode_max, p.safe_width_nm,
-                                              self.rules, self.rule_rows[obs.rows])
+                                              self.rules, rows_of(self.rule_rows, obs.rows))
 
 
 def _diagnostics(psi_tk: np.ndarray, psi_d: np.ndarray, **more: np.ndarray) -> dict[str, np.ndarray]:
@@ -120,7 +130,7 @@ class MVFF(_FuzzyNavigator):
 
     def step(self, obs: Observation, state: None) -> StepResult:
         p = self.shared.take(obs.rows)
-        rows = self.rule_rows[obs.rows]
+        rows = rows_of(self.rule_rows, obs.rows)
         psi_tk, escape = self._track_keeping(obs, p)
         premises = obstacle_premises(obs.own_pos_nm, obs.own_heading_rad, obs.own_vel_nm_per_min, obs.target_pos_nm,
                                      obs.target_vel_nm_per_min, self.rules.phi_from_rows(rows))
@@ -188,7 +198,7 @@ class SBMPC(_FuzzyNavigator):
         """The route following of the observation's rows, as the prediction re-evaluates it."""
         leg = obs.leg
         return RouteFollowing(leg.start, leg.end, leg.direction, leg.length_nm, p.mode_number, p.mode_max,
-                              p.safe_width_nm, self.rules, self.rule_rows[obs.rows])
+                              p.safe_width_nm, self.rules, rows_of(self.rule_rows, obs.rows))
 
     def _nominal_course(self, obs: Observation, p: SharedParams, rows: np.ndarray,
                         north_nm: np.ndarray, east_nm: np.ndarray) -> np.ndarray:
@@ -205,7 +215,7 @@ class SBMPC(_FuzzyNavigator):
         chi, factor = np.zeros(obs.rows.size), np.ones(obs.rows.size)
         active = np.zeros(obs.rows.size, dtype=bool)
         new = SBMPCState(state.chi_last_rad.copy(), state.p_last.copy(), state.t_chosen_min.copy())
-        sets = self.param_set_of_row[obs.rows]
+        sets = rows_of(self.param_set_of_row, obs.rows)
         route = self._route(obs, p)
         for j, (params, _) in enumerate(self.param_sets):
             k = np.arange(obs.rows.size) if len(self.param_sets) == 1 else np.flatnonzero(sets == j)

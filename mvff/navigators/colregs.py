@@ -18,7 +18,7 @@ import numpy as np
 from mvff.guidance.colregs import Action, ColregsParams, ColregsState, Role
 from mvff.guidance.colregs import step as colregs_step
 from mvff.navigators.api import Command, Observation, StepResult
-from mvff.navigators.builtins import _FuzzyNavigator
+from mvff.navigators.builtins import _FuzzyNavigator, rows_of
 from mvff.navigators.modes import GuidanceMode
 from mvff.units import wrap_pi
 
@@ -60,7 +60,7 @@ class Colregs(_FuzzyNavigator):
         roles = np.zeros((k_rows, m), np.int8)
         ranges = np.full((k_rows, m), np.inf)
         new = {f: getattr(state, f).copy() for f in state.__dataclass_fields__}
-        sets = self.param_set_of_row[obs.rows]
+        sets = rows_of(self.param_set_of_row, obs.rows)
         for j, params in enumerate(self.param_sets):
             k = np.arange(k_rows) if len(self.param_sets) == 1 else np.flatnonzero(sets == j)
             if not k.size:

@@ -30,7 +30,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from mvff.navigators.api import Command, NavigatorParams, Observation, StepResult
-from mvff.navigators.builtins import _FuzzyNavigator
+from mvff.navigators.builtins import _FuzzyNavigator, rows_of
 from mvff.navigators.modes import GuidanceMode
 from mvff.units import wrap_pi
 
@@ -105,12 +105,12 @@ class Manoeuvre(_FuzzyNavigator):
         p = self.shared.take(rows)
         psi_tk, escape = self._track_keeping(obs, p)
         t = obs.t_min
-        acting = self.acts[rows] & (t >= self.start_t_min[rows]) & (t < self.end_t_min[rows])
+        acting = rows_of(self.acts, rows) & (t >= rows_of(self.start_t_min, rows)) & (t < rows_of(self.end_t_min, rows))
         leg_course = np.arctan2(obs.leg.direction[:, 1], obs.leg.direction[:, 0])
-        offset = self.offset_rad[rows]
+        offset = rows_of(self.offset_rad, rows)
         turning = acting & (offset != 0.0)
         psi_d = np.where(turning, wrap_pi(leg_course + offset), psi_tk)
-        factor = np.where(acting, self.speed_factor[rows], 1.0)
+        factor = np.where(acting, rows_of(self.speed_factor, rows), 1.0)
         speed = np.where(factor < 1.0, factor * p.service_speed_nm_per_min, np.nan)
         mode = np.where(acting, GuidanceMode.COLLISION_AVOIDANCE,
                         np.where(escape, GuidanceMode.ESCAPE, GuidanceMode.TRACK_KEEPING)).astype(np.int8)
