@@ -29,8 +29,8 @@ from benchmarks.trees import ROOT, print_or_write_block, resolve, then_tree
 
 __all__ = ["END", "START", "THEN", "main", "measure", "render"]
 
-# The code at the end of the stop that measured nightly_time's block before this benchmark.
-THEN = "82b0af7"
+# The code at the end of the last stop (its nightly_time block measured 6ce0dc6, the same results).
+THEN = "5a3f3a0"
 START = "<!-- campaign-then-now:start (python -m benchmarks.campaign_then_now --write docs/lean_nightly.md) -->"
 END = "<!-- campaign-then-now:end -->"
 NAVIGATORS = ("mvff", "sbmpc")
