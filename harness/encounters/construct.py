@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from harness.encounters.classify import ClassificationConfig, relative_bearings
+from harness.encounters.classify import ClassificationConfig
 from harness.encounters.situation import EncounterParams, TargetSpec
 from harness.encounters.types import EncounterType
 from mvff.errors import InputError
@@ -152,6 +152,17 @@ def _in_course_range(rel_course_deg: float, lo: float, hi: float) -> bool:
     return lo - 1e-9 <= x <= hi + 1e-9
 
 
+def _relative_bearing_deg(own_north_nm: float, own_east_nm: float, own_heading_deg: float,
+                          tgt_north_nm: float, tgt_east_nm: float) -> float:
+    """`classify.relative_bearings`' beta for one pair of floats, in the math module: the same
+    operations (the C library's atan2, x * 180 / pi, floor modulo by fmod, a result of 360
+    folded to 0), so the same bits, at a tenth of numpy's cost on scalars (a campaign draws
+    its 10,000 encounters in one process before the units start)."""
+    bearing_deg = math.degrees(math.atan2(tgt_east_nm - own_east_nm, tgt_north_nm - own_north_nm))
+    beta_deg = (bearing_deg - own_heading_deg) % 360.0
+    return 0.0 if beta_deg >= 360.0 else beta_deg
+
+
 def construct_target(encounter_type: EncounterType, *, target_id: str,
                      own_north_nm: float, own_east_nm: float, own_heading_deg: float, own_speed_kn: float,
                      rel_course_deg: float | None, speed_ratio: float | None,
@@ -209,7 +220,7 @@ def construct_target(encounter_type: EncounterType, *, target_id: str,
     north_nm = _round(own_north_nm + dcpa_eff_nm * right_n - v_n * tcpa_eff_min, 2)
     east_nm = _round(own_east_nm + dcpa_eff_nm * right_e - v_e * tcpa_eff_min, 2)
 
-    beta_deg, _ = relative_bearings(own_north_nm, own_east_nm, own_heading_deg, north_nm, east_nm, course_deg or 0.0)
+    beta_deg = _relative_bearing_deg(own_north_nm, own_east_nm, own_heading_deg, north_nm, east_nm)
     params = EncounterParams(
         rel_course_deg=None if static else round(rel_course_deg % 360.0, 1) % 360.0,
         speed_ratio=None if static else round(speed_ratio, 2),
