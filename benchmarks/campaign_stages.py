@@ -47,7 +47,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("vff step", "mvff.navigators.builtins", "VFF.step", 2),
     Stage("fuzzy engine (inside the steps above)", "mvff.fuzzy.sugeno", "SugenoController.evaluate", 2),
     Stage("ship motion (integrate)", "mvff.sim.simulator", "integrate", 1),
-    Stage("course controller and ship model (compiled inner loop)", "mvff.sim.simulator", "advance", 2),
+    Stage("course controller and ship model (compiled inner loop)", "mvff.sim.simulator", "advance_in_place", 2),
     Stage("recorder (sample)", "mvff.sim.simulator", "Recorder.sample", 1),
     Stage("recorder (trajectory)", "mvff.sim.simulator", "Recorder.trajectory", 1),
     Stage("target motion (traffic)", "mvff.sim.traffic", "TargetMotion.at", 1),
