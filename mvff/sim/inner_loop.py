@@ -4,10 +4,11 @@ guidance step, for the runs of a batch still going.
 Two forms compute the same bits:
 - `advance_numpy`: array operations over the batch, the controller's `CourseController.step` and
   the ship model's `lee2004.rk4_step` (the documented, pure dynamics);
-- `advance`: one compiled loop per run (mvff/sim/_inner_loop.py, numba), used by the simulator.
-  Profiles put about half of a simulation's time in the numpy form's RK4 (four derivative
-  evaluations, each a stack of six (N,) arrays, per inner step); the compiled loop keeps a run's
-  state in registers over all inner steps.
+- `advance`: one compiled loop per run (mvff/sim/_inner_loop.py, numba), in new arrays; the
+  simulator calls its in-place form, `advance_in_place`, on the live columns of the batch's own
+  arrays. Profiles put about half of a simulation's time in the numpy form's RK4 (four
+  derivative evaluations, each a stack of six (N,) arrays, per inner step); the compiled loop
+  keeps a run's state in registers over all inner steps.
 The compiled loop does the same floating-point operations in the same order (no fused
 multiply-add, np.clip as max-then-min, Python's float modulo, which numpy's remainder also
 follows), and calls the C library's cos and sin, which numpy's float64 cos and sin agree with
@@ -80,6 +81,7 @@ def _column(v, n: int) -> np.ndarray:
 def _run_kernel(cols: np.ndarray, x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target,
                 ship: Lee2004Params, controller: CourseController, rudder: RudderLimits,
                 dt_inner_min: float, steps: int) -> None:
+    """The compiled loop on the columns `cols` of x, delta and integral, in place."""
     n = x.shape[1]
     _kernel()(cols, x, delta, integral, _column(target, n),
               _column(ship.a_per_min, n), _column(ship.b_min, n), _column(ship.c_per_min, n),
