@@ -5,6 +5,8 @@ per group: `cls(scenarios, params, ctx)`, where `scenarios[i]` is the frozen spe
 row i and `params[i]` its validated `cls.Params`. Each guidance step (every `dt_min`) it calls
 `step(obs, state)` with the rows of the group that are still running (`obs.rows`), and reads back
 a `Command` per row. A run that has ended is never stepped again, so rows drop out of `obs`.
+The observation's arrays are read-only (often views of the simulator's own): a navigator that
+needs to change one works on a copy; writing into one is an error naming the navigator.
 
 Frame, units and signs (the same everywhere in mvff):
 - positions are north, east in nautical miles in the scenario's local frame;

@@ -4,7 +4,7 @@ into the navigators under test (their commands checked, their failures named).""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -192,15 +192,28 @@ def observe(group: NavigatorGroup, local: np.ndarray, t: float, pos: np.ndarray,
     """The group's live rows `local` (indices into group.rows) as the navigator sees them."""
     rows = _live_index(group, local)
     whole = local.size == pos.shape[0]
-    pick = (lambda a: a) if whole else (lambda a: a[rows])
+    # Read-only: the arrays are views of the simulator's own (the ship state's heading among
+    # them) for a group of the whole batch or of consecutive rows, so a navigator that wrote
+    # into its observation would change the run; it gets an error naming it instead, whichever
+    # rows it holds (copies are locked too, so the contract does not depend on the batch).
+    pick = (lambda a: _locked(a)) if whole else (lambda a: _locked(a[rows]))
     m = group.n_targets
     scenario_ids, target_ids = group.ids(local)
+    leg = geom if whole else take(geom, rows)
     return Observation(
         rows=local, t_min=np.full(local.size, t), scenario_ids=scenario_ids,
         own_pos_nm=pick(pos), own_heading_rad=pick(x[PSI]), own_vel_nm_per_min=pick(vel),
-        service_speed_nm_per_min=pick(service_speed), leg=geom if whole else take(geom, rows),
+        service_speed_nm_per_min=pick(service_speed),
+        leg=type(leg)(**{f.name: _locked(getattr(leg, f.name)) for f in fields(leg)}),
         target_ids=target_ids, target_pos_nm=pick(tgt_pos)[:, :m], target_vel_nm_per_min=pick(tgt_vel)[:, :m],
         target_present=pick(present)[:, :m])
+
+
+def _locked(a: np.ndarray) -> np.ndarray:
+    """A read-only view of `a` (the array itself stays writeable)."""
+    view = a.view()
+    view.flags.writeable = False
+    return view
 
 
 def step_group(group: NavigatorGroup, obs: Observation, t: float) -> Command:

@@ -329,3 +329,23 @@ def test_a_generation_profile_naming_a_file_plugin_is_refused_without_importing_
     assert code == EXIT_BAD_INPUT
     assert not marker.exists()
     assert "realism.reactive.navigator.kind" in err and "--allow-plugin" in err
+
+
+@pytest.mark.parametrize("write", ["obs.own_heading_rad[:] = 0.0", "obs.own_pos_nm[0, 0] += 1.0",
+                                   "obs.leg.cross_nm[:] = 0.0", "obs.target_pos_nm[...] = 0.0",
+                                   "obs.service_speed_nm_per_min[:] = 1.0"])
+def test_a_navigator_that_writes_into_its_observation_is_named_and_changes_no_run(tmp_path, capsys, write):
+    """The observation's arrays are read-only: for a group of consecutive batch rows they are
+    views of the simulator's own (the heading is the ship state's), so a write would change the
+    run. Also once one of the group's runs has ended (the live rows' copies, t >= 1.5 min here)."""
+    for late in (False, True):
+        when = "obs.t_min[0] >= 1.5" if late else "True"
+        spec = _plugin(tmp_path, f"if {when}:\n    {write}\nreturn StepResult(Command(heading))",
+                       name=f"plug{int(late)}.py")
+        short = _short_scenario(tmp_path)
+        shorter = tmp_path / "shorter.toml"
+        shorter.write_text(Path(short).read_text().replace("duration_min = 3.0", "duration_min = 1.0")
+                           .replace('id = "paper-c-fig23"', 'id = "paper-c-fig23-short"'))
+        code, err = _run(["run", short, str(shorter), "--navigator", spec, "--json"], capsys)
+        assert code == EXIT_BAD_INPUT, err
+        assert "navigator x" in err and "read-only" in err and "Traceback" not in err
