@@ -186,25 +186,26 @@ def _check_command(group: NavigatorGroup, local: np.ndarray, command: Any, t: fl
     return command
 
 
-def observe(group: NavigatorGroup, local: np.ndarray, t: float, pos: np.ndarray, x: np.ndarray,
-            vel: np.ndarray, geom: LegGeometry, service_speed: np.ndarray, tgt_pos: np.ndarray,
+def observe(group: NavigatorGroup, local: np.ndarray, rows: np.ndarray | slice, t: float, pos: np.ndarray,
+            x: np.ndarray, vel: np.ndarray, geom: LegGeometry, service_speed: np.ndarray, tgt_pos: np.ndarray,
             tgt_vel: np.ndarray, present: np.ndarray) -> Observation:
-    """The group's live rows `local` (indices into group.rows) as the navigator sees them."""
-    rows = _live_index(group, local)
-    whole = local.size == pos.shape[0]
-    # Read-only: the arrays are views of the simulator's own (the ship state's heading among
-    # them) for a group of the whole batch or of consecutive rows, so a navigator that wrote
-    # into its observation would change the run; it gets an error naming it instead, whichever
-    # rows it holds (copies are locked too, so the contract does not depend on the batch).
-    pick = (lambda a: _locked(a)) if whole else (lambda a: _locked(a[rows]))
+    """The group's live rows `local` (indices into group.rows; `rows`: their batch rows,
+    `_live_index`) as the navigator sees them."""
+    # Read-only: for a group of consecutive rows (the whole batch among them) that are all live
+    # the arrays are views of the simulator's own (the ship state's heading among them), so a
+    # navigator that wrote into its observation would change the run; it gets an error naming
+    # it instead, whichever rows it holds (copies are locked too, so the contract does not
+    # depend on the batch).
+    def pick(a: np.ndarray) -> np.ndarray:
+        return _locked(a[rows])
+
     m = group.n_targets
     scenario_ids, target_ids = group.ids(local)
-    leg = geom if whole else take(geom, rows)
     return Observation(
         rows=local, t_min=np.full(local.size, t), scenario_ids=scenario_ids,
         own_pos_nm=pick(pos), own_heading_rad=pick(x[PSI]), own_vel_nm_per_min=pick(vel),
         service_speed_nm_per_min=pick(service_speed),
-        leg=type(leg)(**{f.name: _locked(getattr(leg, f.name)) for f in fields(leg)}),
+        leg=type(geom)(**{f.name: pick(getattr(geom, f.name)) for f in fields(geom)}),
         target_ids=target_ids, target_pos_nm=pick(tgt_pos)[:, :m], target_vel_nm_per_min=pick(tgt_vel)[:, :m],
         target_present=pick(present)[:, :m])
 
@@ -246,6 +247,7 @@ def guide(groups: Sequence[NavigatorGroup], commands: Commands, live: np.ndarray
         local = np.flatnonzero(live[group.rows])
         if not local.size:
             continue
-        obs = observe(group, local, t, pos, x, vel, geom, batch.service_speed_nm_per_min, tgt_pos, tgt_vel,
+        rows = _live_index(group, local)
+        obs = observe(group, local, rows, t, pos, x, vel, geom, batch.service_speed_nm_per_min, tgt_pos, tgt_vel,
                       present)
-        commands.set(_live_index(group, local), step_group(group, obs, t))
+        commands.set(rows, step_group(group, obs, t))
