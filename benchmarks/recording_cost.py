@@ -94,12 +94,10 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
     import foxglove.messages as msg
 
     from harness.storage import mcap_writer as mw
-    from mvff.sim.trajectory import GuidanceMode
 
     o = mw.McapOptions()
     traj = result.trajectory
     cpu: dict[str, float] = defaultdict(float)
-    labels = {g.value: g.label for g in GuidanceMode}
     for i in range(n):
         c0 = time.process_time()
         slots = [m for m in range(traj.max_targets) if traj.target_present[i, m]]
@@ -108,7 +106,7 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         group = mw._group([run], [i])       # the run alone, as `present` encodes it
         s = mw._Scene(msg, o)
         c1 = time.process_time()
-        modes = [labels.get(c, str(c)) for c in run.modes.tolist()]
+        modes = mw._Modes.of(run.modes)
         own_labels, target_labels = mw._labels(group, modes)
         mw._ship_messages(s, group, own_labels, target_labels)
         c2 = time.process_time()

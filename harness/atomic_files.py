@@ -23,15 +23,14 @@ import json
 import os
 import re
 import stat
-import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, BinaryIO
 
 from mvff.errors import InputError, Verbatim
 
-__all__ = ["FILE_MODE", "TEMP_RE", "atomic_write", "atomic_write_via_path", "check_destination",
-           "output_error", "remove_stale_temporaries", "write_bytes_atomic", "write_json_atomic",
+__all__ = ["FILE_MODE", "TEMP_RE", "atomic_write", "atomic_write_via_path", "check_destination", "file_mode",
+           "fsync_dirs", "output_error", "remove_stale_temporaries", "write_bytes_atomic", "write_json_atomic",
            "write_text_atomic"]
 
 FILE_MODE = 0o644
@@ -117,7 +116,7 @@ def _kind(mode: int) -> str:
 
 
 def _temp_name(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:12]}")
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}-{os.urandom(6).hex()}")
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -132,6 +131,19 @@ def _fsync_dir(directory: Path) -> None:
         pass
     finally:
         os.close(fd)
+
+
+def file_mode() -> int:
+    """The mode of a file written here: FILE_MODE under the process's umask, read now (a
+    writer of many files reads it once)."""
+    return FILE_MODE & ~_umask()
+
+
+def fsync_dirs(directories) -> None:
+    """Make the renames into these directories durable (once each), for writers that commit
+    many files with sync_dir=False."""
+    for directory in dict.fromkeys(Path(d) for d in directories):
+        _fsync_dir(directory)
 
 
 def _umask() -> int:
@@ -152,11 +164,12 @@ def replace_durably(src: Path, dst: Path) -> None:
     _fsync_dir(Path(dst).parent)
 
 
-def _commit(tmp: Path, path: Path) -> None:
+def _commit(tmp: Path, path: Path, sync_dir: bool = True) -> None:
     # The destination is checked again just before the rename: it may have appeared meanwhile.
     check_destination(path)
     os.replace(tmp, path)
-    _fsync_dir(path.parent)
+    if sync_dir:
+        _fsync_dir(path.parent)
 
 
 def atomic_write(path: Path | str, write: Callable[[BinaryIO], None], *, make_parents: bool = True) -> Path:
@@ -180,21 +193,25 @@ def atomic_write(path: Path | str, write: Callable[[BinaryIO], None], *, make_pa
 
 
 def atomic_write_via_path(path: Path | str, write_to: Callable[[Path], None],
-                          errors: tuple[type[BaseException], ...] = ()) -> Path:
+                          errors: tuple[type[BaseException], ...] = (), *, mode: int | None = None,
+                          sync_dir: bool = True) -> Path:
     """For writers that open the file themselves: write_to(temporary path), then the same policy
     (normal permissions, fsync, rename). Exceptions of the types in `errors` are the writer's
-    own I/O failures (e.g. the MCAP library's) and become InputErrors naming the file."""
+    own I/O failures (e.g. the MCAP library's) and become InputErrors naming the file.
+
+    A writer of many files may pass the mode (`file_mode()`, read once) and sync_dir=False, and
+    then call `fsync_dirs` on their directories once all are committed."""
     path = check_destination(path)
     tmp = _temp_name(path)
     try:
         write_to(tmp)
-        os.chmod(tmp, FILE_MODE & ~_umask())
+        os.chmod(tmp, file_mode() if mode is None else mode)
         fd = os.open(tmp, os.O_RDONLY)
         try:
             os.fsync(fd)
         finally:
             os.close(fd)
-        _commit(tmp, path)
+        _commit(tmp, path, sync_dir)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
         raise output_error(path, exc) from None

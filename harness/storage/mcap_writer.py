@@ -58,7 +58,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from harness.atomic_files import atomic_write_via_path, check_destination
+from harness.atomic_files import atomic_write_via_path, check_destination, file_mode, fsync_dirs
 from harness.storage.sdk_log import first_sdk_error
 from harness.trajectory_geometry import own_course_deg, own_velocity_kn
 from mvff.errors import InputError
@@ -263,20 +263,29 @@ def write_checked(trajectory: Trajectory, prepared: Sequence[_Prepared], options
                   *, reference: bool = False) -> list[Path]:
     """`write_run_mcaps` of runs `check_runs` has checked already (a caller that checks several
     batches before writing any)."""
-    if reference:
-        return [_write_atomically(p.path, lambda tmp, p=p: _write(tmp, trajectory, p, _steps_of(trajectory, p, options),
-                                                                  options, None))
-                for p in prepared]
-    paths: list[Path | None] = [None] * len(prepared)
-    n_steps = [int(np.count_nonzero(trajectory.active_of(p.k))) for p in prepared]
-    for group in _groups([len(p.slots) for p in prepared], n_steps):
-        steps = [_steps_of(trajectory, prepared[i], options) for i in group]
-        encoded = _encode_group(trajectory, [prepared[i] for i in group], steps, options)
-        for i, run, messages in zip(group, steps, encoded):
-            p = prepared[i]
-            paths[i] = _write_atomically(
-                p.path, lambda tmp, p=p, run=run, messages=messages: _write(tmp, trajectory, p, run, options, messages))
-    return paths
+    # The files' mode is read once and their directories are synced once each, after the last
+    # rename (even when a later file fails): 0.2 of about 13 CPU ms a recording had gone to
+    # reading the umask from /proc and syncing the same directory for every file.
+    mode = file_mode()
+    try:
+        if reference:
+            return [_write_atomically(p.path, lambda tmp, p=p: _write(tmp, trajectory, p,
+                                                                      _steps_of(trajectory, p, options), options, None),
+                                      mode)
+                    for p in prepared]
+        paths: list[Path | None] = [None] * len(prepared)
+        n_steps = [int(np.count_nonzero(trajectory.active_of(p.k))) for p in prepared]
+        for group in _groups([len(p.slots) for p in prepared], n_steps):
+            steps = [_steps_of(trajectory, prepared[i], options) for i in group]
+            encoded = _encode_group(trajectory, [prepared[i] for i in group], steps, options)
+            for i, run, messages in zip(group, steps, encoded):
+                p = prepared[i]
+                paths[i] = _write_atomically(
+                    p.path, lambda tmp, p=p, run=run, messages=messages: _write(tmp, trajectory, p, run, options,
+                                                                                messages), mode)
+        return paths
+    finally:
+        fsync_dirs(p.path.parent for p in prepared)
 
 
 def check_runs(trajectory: Trajectory, runs: Sequence[RunToRecord]) -> list[_Prepared]:
@@ -324,7 +333,7 @@ def _groups(n_slots: Sequence[int], n_steps: Sequence[int]) -> list[list[int]]:
     return groups
 
 
-def _write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
+def _write_atomically(path: Path, write: Callable[[Path], None], mode: int) -> Path:
     def write_to(tmp: Path) -> None:
         with first_sdk_error() as sdk:
             try:
@@ -338,7 +347,7 @@ def _write_atomically(path: Path, write: Callable[[Path], None]) -> Path:
             if sdk.first is not None:
                 raise _sdk_os_error("the recording is incomplete", sdk.first)
 
-    return atomic_write_via_path(path, write_to)
+    return atomic_write_via_path(path, write_to, mode=mode, sync_dir=False)
 
 
 def _event(raw: Any) -> dict[str, Any]:
@@ -559,8 +568,7 @@ def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequenc
     m = _fg()[2]
     s = _Scene(m, o)
     g = _group(runs, [p.k for p in prepared])
-    labels = {mode.value: mode.label for mode in GuidanceMode}
-    modes = [labels.get(c, str(c)) for c in g.modes.tolist()]
+    modes = _Modes.of(g.modes)
     own_labels, target_labels = _labels(g, modes)
     topics = (_tf_messages(m, g), _ship_messages(s, g, own_labels, target_labels), _fix_messages(g),
               _metrics_messages(traj, g, modes))
@@ -690,10 +698,29 @@ def _ship_messages(s: _Scene, g: _Group, own_labels: list[str],
     return pb.group(p.run(), np.full(n, n_ships))
 
 
-def _labels(g: _Group, modes: list[str]) -> tuple[list[str], list[list[str]]]:
+@dataclass(frozen=True)
+class _Modes:
+    """The guidance mode of every step as its label: the distinct labels (`names`) and each
+    step's index into them (`step`), so a step's text is looked up, not formatted, per step."""
+
+    names: list[str]
+    step: np.ndarray
+
+    @classmethod
+    def of(cls, codes: np.ndarray) -> _Modes:
+        labels = {mode.value: mode.label for mode in GuidanceMode}
+        distinct, step = np.unique(np.asarray(codes, dtype=np.int64), return_inverse=True)
+        return cls([labels.get(c, str(c)) for c in distinct.tolist()], step.reshape(-1))
+
+    def per_step(self, texts: list) -> list:
+        """texts[i] for the label names[i], at every step."""
+        return list(map(texts.__getitem__, self.step.tolist()))
+
+
+def _labels(g: _Group, modes: _Modes) -> tuple[list[str], list[list[str]]]:
     """Per step, own ship's label (its mode) and each target's (id, encounter, range): the
     constant part of a target's label once per run, its ranges formatted in one pass."""
-    own = [f"own ship · {mode}" for mode in modes]
+    own = modes.per_step([f"own ship · {mode}" for mode in modes.names])
     targets = []
     for i in range(g.n_slots):
         text = []
@@ -704,7 +731,7 @@ def _labels(g: _Group, modes: list[str]) -> tuple[list[str], list[list[str]]]:
     return own, targets
 
 
-def _metrics_messages(traj: Trajectory, g: _Group, modes: list[str]) -> pb.Rows:
+def _metrics_messages(traj: Trajectory, g: _Group, modes: _Modes) -> pb.Rows:
     """The reference's per-step metrics dict (METRICS_JSON_SCHEMA) as `mvff.RunMetrics`
     protobuf (`metrics_pb`: JSON null is an absent field), every step."""
     at, n = g.at, g.n
@@ -723,8 +750,9 @@ def _metrics_messages(traj: Trajectory, g: _Group, modes: list[str]) -> pb.Rows:
         # One field per name the batch reports, left out at a step where it is not reported (NaN).
         for i, series in enumerate(traj.diagnostics.values()):
             p.finite(i + 1, series[at])
-    labels = sorted(set(modes))
-    p.string_by(num["mode"], [m.encode("utf-8") for m in labels], np.searchsorted(labels, modes))
+    labels = sorted(set(modes.names))
+    rank = np.asarray([labels.index(name) for name in modes.names], dtype=np.int64)
+    p.string_by(num["mode"], [m.encode("utf-8") for m in labels], rank[modes.step])
     p.uint(num["mode_code"], g.modes)
     if g.n_slots:
         ids = [[tid.encode("utf-8") for tid in r.ids] for r in g.runs]
@@ -1001,9 +1029,8 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
     path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
     fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
-    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=foxglove.Schema(
-        name=METRICS_SCHEMA_NAME, encoding="protobuf", data=metrics_pb.schema_bytes(tuple(traj.diagnostics))),
-        message_encoding="protobuf", context=ctx)
+    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=_metrics_schema(foxglove, tuple(traj.diagnostics)),
+                                  message_encoding="protobuf", context=ctx)
     tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
     static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
@@ -1017,34 +1044,43 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     # step (the events due before the step 0, tf 1, ships 2, fix 3, metrics 4, tracks 5, recent
     # tracks 6, path 7, recent path 8; an event due after the last step, 9 n); ties keep their
     # order. Then one loop of native calls, with no Python code per message.
-    n, updates = len(tf), tracks.updates
+    n, updates = len(tf), np.asarray(tracks.updates, dtype=np.int64)
+    every = np.arange(n, dtype=np.int64)
     at_boundary = updates[tracks.boundary]
     kinds = [  # (log, messages, their steps)
         (log_log, [data for data, _, _ in pending], [before for _, _, before in pending]),
-        (tf_log, tf, range(n)), (ships_log, ships, range(n)), (fix_log, fix, range(n)),
-        (metrics_log, metrics, range(n)),
-        (tracks_log, tracks.upto, at_boundary.tolist()), (recent_log, tracks.recent, updates.tolist()),
-        (path_log, tracks.path_upto, at_boundary.tolist()), (path_recent_log, tracks.path_recent, updates.tolist()),
+        (tf_log, tf, every), (ships_log, ships, every), (fix_log, fix, every), (metrics_log, metrics, every),
+        (tracks_log, tracks.upto, at_boundary), (recent_log, tracks.recent, updates),
+        (path_log, tracks.path_upto, at_boundary), (path_recent_log, tracks.path_recent, updates),
     ]
     for _, kind_messages, steps in kinds:
         if len(kind_messages) != len(steps):      # the lists below would pair the wrong times
             raise ValueError(f"{len(kind_messages)} messages for {len(steps)} steps")
     keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place
                            for place, (_, _, steps) in enumerate(kinds)])
-    order = np.argsort(keys, kind="stable")
-    # Reordered as object arrays (numpy's take, no Python code per message).
+    by_key = np.argsort(keys, kind="stable")
+    order = by_key.tolist()
+    # Reordered by list lookups in C (map of __getitem__): an object array built from the list
+    # had numpy inspect every bytes item for its shape, 8 % of this function (py-spy --native).
     counts = [len(kind_messages) for _, kind_messages, _ in kinds]
-    logs = np.repeat(np.array([log for log, _, _ in kinds], dtype=object), counts)[order]
-    messages = np.empty(len(order), dtype=object)
-    messages[:] = list(itertools.chain.from_iterable(kind_messages for _, kind_messages, _ in kinds))
+    logs = list(itertools.chain.from_iterable(itertools.repeat(log, c) for (log, _, _), c in zip(kinds, counts)))
+    messages = list(itertools.chain.from_iterable(kind_messages for _, kind_messages, _ in kinds))
     step_ns = np.asarray(run.ns, dtype=np.int64)
     times = np.concatenate([np.asarray([t for _, t, _ in pending], dtype=np.int64),
                             *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])
-    collections.deque(map(operator.call, logs, messages[order], times[order].tolist(), itertools.repeat(None)),
-                      maxlen=0)
+    collections.deque(map(operator.call, map(logs.__getitem__, order), map(messages.__getitem__, order),
+                          times[by_key].tolist(), itertools.repeat(None)), maxlen=0)
 
 
+@functools.lru_cache(maxsize=64)
+def _metrics_schema(foxglove, diagnostic_names: tuple[str, ...]):
+    return foxglove.Schema(name=METRICS_SCHEMA_NAME, encoding="protobuf",
+                           data=metrics_pb.schema_bytes(diagnostic_names))
+
+
+@functools.lru_cache(maxsize=None)
 def _schema(foxglove, message_type):
+    # Built once per message type: the SDK's get_schema() serialises the descriptor on every call.
     schema = message_type.get_schema()
     return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
 
@@ -1092,8 +1128,10 @@ def _write(tmp: Path, traj: Trajectory, p: _Prepared, run: _RunSteps, o: McapOpt
         writer.close()
 
 
+@functools.lru_cache(maxsize=1)
 def writer_options():
-    """The SDK's MCAP writer options of every recording (see CHUNK_BYTES)."""
+    """The SDK's MCAP writer options of every recording (see CHUNK_BYTES), built once: the SDK
+    reads them at open_mcap and a file written with them again is the same bytes."""
     # zstd level 2: the same 40 recordings' messages logged with each level, alternating three
     # times: 3.4-3.5 CPU ms a recording at level 2, 3.1-3.3 at level 1, 3.6-4.0 at the default
     # (3), all within 0.2 % of 157.6 KiB. Level 1 is not taken: on 2 of the 7 runs of

@@ -184,3 +184,43 @@ def test_a_track_span_past_its_runs_points_is_refused():
     for bad in ([np.array([0, 4]), np.array([4, 11])], [np.array([-1]), np.array([3])], [np.array([5]), np.array([4])]):
         with pytest.raises(ValueError, match="outside its run"):
             mcap_writer._within(bad, 10)
+
+
+def test_a_batch_reads_the_umask_once_and_syncs_each_directory_once(batch, tmp_path, monkeypatch):
+    """The files of one call get the normal mode under the umask as it is at the call, and each
+    directory is synced once after its renames, also when a later file of the call fails (the
+    files committed before it stay, complete)."""
+    import os
+    import stat
+
+    from harness import atomic_files
+
+    synced = []
+    real_sync = atomic_files._fsync_dir
+    monkeypatch.setattr(atomic_files, "_fsync_dir", lambda d: (synced.append(d), real_sync(d)))
+    runs = [_run(batch, i, tmp_path / ("a" if i % 2 else "b") / f"{i}.mcap") for i in range(4)]
+    old = os.umask(0o027)
+    try:
+        paths = write_run_mcaps(batch.trajectory, runs)
+    finally:
+        os.umask(old)
+    assert [stat.S_IMODE(p.stat().st_mode) for p in paths] == [0o640] * 4
+    assert sorted(synced) == [tmp_path / "a", tmp_path / "b"]
+
+    synced.clear()
+    real_write = mcap_writer._write
+    calls = []
+
+    def second_fails(tmp, *args):
+        calls.append(tmp)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        return real_write(tmp, *args)
+
+    monkeypatch.setattr(mcap_writer, "_write", second_fails)
+    again = [_run(batch, i, tmp_path / "c" / f"{i}.mcap") for i in range(3)]
+    with pytest.raises(InputError, match="no space left"):
+        write_run_mcaps(batch.trajectory, again)
+    written = sorted(p.name for p in (tmp_path / "c").iterdir())
+    assert len(written) == 1 and written[0].endswith(".mcap") and not written[0].startswith(".")
+    assert synced == [tmp_path / "c"]
