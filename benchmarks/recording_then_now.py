@@ -58,7 +58,23 @@ def _stages(tree: Path, out: Path, count: int, seed: int) -> dict[str, Any]:
                          f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
     files = sorted(out.rglob("*.mcap"))
     return {"cpu_s": float(match.group(1).replace(",", "")), "calls": len(files),
-            "bytes": sum(f.stat().st_size for f in files), "scenarios": {f.name.split("~")[0] for f in files}}
+            "bytes": sum(f.stat().st_size for f in files), "scenarios": {f.name.split("~")[0] for f in files},
+            "steps": sum(map(_steps, files))}
+
+
+def _steps(path: Path) -> int:
+    """The steps a recording shows: its metrics messages (one a step in every format), from the
+    summary's statistics."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as fh:
+        summary = make_reader(fh).get_summary()
+    if summary is None or summary.statistics is None:
+        raise SystemExit(f"{path}: no summary statistics to count its steps")
+    metrics = [cid for cid, ch in summary.channels.items() if ch.topic == "/mvff/metrics"]
+    if len(metrics) != 1:
+        raise SystemExit(f"{path}: {len(metrics)} /mvff/metrics channels, one expected")
+    return summary.statistics.channel_message_counts.get(metrics[0], 0)
 
 
 def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2) -> dict[str, Any]:
@@ -78,10 +94,12 @@ def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2)
             "shared": len(shared), "recorded": {k: len(v[0]["scenarios"]) for k, v in runs.items()}}
 
 
-def _per_recording(rows: list[dict[str, Any]]) -> tuple[float, float]:
+def _per_recording(rows: list[dict[str, Any]]) -> tuple[float, float, float]:
+    """CPU ms and KiB per recording, and CPU ms per 1,000 recorded steps, over rows."""
     cpu = sum(r["cpu_s"] for r in rows) / sum(r["calls"] for r in rows) * 1e3
     kib = sum(r["bytes"] for r in rows) / sum(r["calls"] for r in rows) / 1024
-    return cpu, kib
+    per_k_steps = sum(r["cpu_s"] for r in rows) / sum(r["steps"] for r in rows) * 1e6
+    return cpu, kib, per_k_steps
 
 
 def render(m: dict[str, Any]) -> list[str]:
@@ -89,16 +107,20 @@ def render(m: dict[str, Any]) -> list[str]:
              f"--mcap all` under `benchmarks.campaign_stages`, in each tree {m['rounds']} time(s), alternating. "
              f"Recorded encounters: {m['recorded']['then']} then, {m['recorded']['now']} now, "
              f"{m['shared']} of them the same scenario ids.", "",
-             "| code | commit | round | CPU s in the writer's calls | recordings | CPU ms per recording | "
-             "KiB per recording |", "|---|---|---:|---:|---:|---:|---:|"]
+             "| code | commit | round | CPU s in the writer's calls | recordings | steps recorded | "
+             "CPU ms per recording | CPU ms per 1,000 steps | KiB per recording |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for name in ("then", "now"):
         for r, row in enumerate(m["runs"][name]):
-            lines.append(f"| {name} | {m[name]} | {r + 1} | {row['cpu_s']:.2f} | {row['calls']} | "
-                         f"{row['cpu_s'] / row['calls'] * 1e3:.1f} | {row['bytes'] / row['calls'] / 1024:.0f} |")
-    then_ms, then_kib = _per_recording(m["runs"]["then"])
-    now_ms, now_kib = _per_recording(m["runs"]["now"])
+            lines.append(f"| {name} | {m[name]} | {r + 1} | {row['cpu_s']:.2f} | {row['calls']} | {row['steps']:,} | "
+                         f"{row['cpu_s'] / row['calls'] * 1e3:.1f} | {row['cpu_s'] / row['steps'] * 1e6:.1f} | "
+                         f"{row['bytes'] / row['calls'] / 1024:.0f} |")
+    then_ms, then_kib, then_k = _per_recording(m["runs"]["then"])
+    now_ms, now_kib, now_k = _per_recording(m["runs"]["now"])
     lines += ["", f"Per recording, all rounds: then {then_ms:.1f} CPU ms and {then_kib:.0f} KiB, now {now_ms:.1f} "
-              f"CPU ms and {now_kib:.0f} KiB: then / now = **{then_ms / now_ms:.2f}x** (the target is 10x)."]
+              f"CPU ms and {now_kib:.0f} KiB: then / now = **{then_ms / now_ms:.2f}x** (the target is 10x). "
+              f"Per 1,000 recorded steps (the two trees' generators differ in a few encounters, so their runs' "
+              f"lengths may too): then {then_k:.1f}, now {now_k:.1f} CPU ms, {then_k / now_k:.2f}x."]
     return lines
 
 

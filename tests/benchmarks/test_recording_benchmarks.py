@@ -32,3 +32,30 @@ def test_recording_budget_counts_collisions_and_records_a_sample(tmp_path):
                                   "--write", str(page)]) == 0
     text = page.read_text()
     assert STAMP_PATTERN.search(text) and "| track-keeping | 14 |" in text
+
+
+def test_recording_then_now_counts_the_steps_a_recording_shows(tmp_path):
+    """The per-step figure of benchmarks.recording_then_now divides by the steps each recording
+    shows, counted from its summary: the run's active steps, in the present format and the
+    reference's (the format of the code it compares with)."""
+    import numpy as np
+
+    from benchmarks import recording_then_now
+    from harness.campaign import CampaignConfig
+    from harness.campaign.runner import unit_scenarios
+    from harness.pipeline import HarnessContext, evaluate_batch
+    from harness.storage.mcap_writer import write_run_mcap
+
+    config = CampaignConfig(count=2, seed=21, navigators=("mvff",), batch_size=2)
+    res = evaluate_batch(unit_scenarios(config, config.units()[0]), HarnessContext.default())
+    for i in range(2):
+        active = int(np.count_nonzero(res.trajectory.active_of(i)))
+        for reference in (False, True):
+            path = write_run_mcap(tmp_path / f"{i}-{reference}.mcap", res.trajectory, i, tcpa_min=res.cpa.tcpa_min[i],
+                                  dcpa_nm=res.cpa.dcpa_nm[i], reference=reference)
+            assert recording_then_now._steps(path) == active > 0
+    row = {"cpu_s": 2.0, "calls": 4, "bytes": 4096, "steps": 1000}
+    m = {"count": 4, "seed": 21, "rounds": 1, "then": "a", "now": "b", "recorded": {"then": 4, "now": 4}, "shared": 4,
+         "runs": {"then": [row], "now": [{**row, "cpu_s": 0.5, "steps": 2000}]}}
+    text = "\n".join(recording_then_now.render(m))
+    assert "**4.00x**" in text and "then 2000.0, now 250.0 CPU ms, 8.00x" in text
