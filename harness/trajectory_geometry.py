@@ -12,8 +12,8 @@ from mvff.sim.trajectory import Trajectory
 from mvff.units import body_to_ne_velocity
 from mvff.world.environment import drift_kn
 
-__all__ = ["RANGE_EPS_NM", "ca_circle_entry", "first_true", "masked_max", "masked_min", "own_course_deg",
-           "own_drift_kn", "own_start_course_speed", "own_velocity_kn", "scenario_array", "take_t"]
+__all__ = ["RANGE_EPS_NM", "ca_circle_entry", "course_over_ground_deg", "first_true", "masked_max", "masked_min",
+           "own_course_deg", "own_drift_kn", "own_start_course_speed", "own_velocity_kn", "scenario_array", "take_t"]
 
 
 # Positions are float sums: a target exactly on a range threshold counts as inside.
@@ -57,9 +57,14 @@ def own_start_course_speed(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
 
 def own_course_deg(traj: Trajectory) -> np.ndarray:
     """(N, T) course over ground, compass degrees."""
-    vn, ve = own_velocity_kn(traj)
+    return course_over_ground_deg(*own_velocity_kn(traj), traj.own_heading_deg)
+
+
+def course_over_ground_deg(vn: np.ndarray, ve: np.ndarray, heading_deg: np.ndarray) -> np.ndarray:
+    """Compass course of the velocity (north, east), the heading where the ship does not move
+    (for a caller that has `own_velocity_kn` already)."""
     moving = np.hypot(vn, ve) > 0.0
-    return np.where(moving, np.degrees(np.arctan2(ve, vn)) % 360.0, traj.own_heading_deg % 360.0)
+    return np.where(moving, np.degrees(np.arctan2(ve, vn)) % 360.0, heading_deg % 360.0)
 
 
 def scenario_array(traj: Trajectory, getter) -> np.ndarray:

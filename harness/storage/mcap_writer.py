@@ -60,7 +60,7 @@ import numpy as np
 
 from harness.atomic_files import atomic_write_via_path, check_destination, file_mode, fsync_dirs
 from harness.storage.sdk_log import first_sdk_error
-from harness.trajectory_geometry import own_course_deg, own_velocity_kn
+from harness.trajectory_geometry import course_over_ground_deg, own_velocity_kn
 from mvff.errors import InputError
 from mvff.scenario import ObstacleKind
 from mvff.scenario_io import scenario_to_toml
@@ -480,7 +480,7 @@ def _run_steps(traj: Trajectory, k: int, cpa: Mapping[str, np.ndarray], slots: l
     # winds is built padded to the most breakpoints among them, which can move a value by an ulp.
     own = traj.select([k])
     (vn,), (ve,) = own_velocity_kn(own)
-    (cog,) = own_course_deg(own)
+    cog = course_over_ground_deg(vn, ve, own.own_heading_deg[0])
     lat, lon = ne_nm_to_latlon(traj.own_north_nm[k, steps], traj.own_east_nm[k, steps],
                                sc.origin.lat_deg, sc.origin.lon_deg)
     slots = np.asarray(slots, dtype=np.intp)  # an empty list would index as float
@@ -1017,7 +1017,7 @@ def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, sta
 
 
 def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, encoded: _Encoded,
-                 events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
+                 events: list[dict[str, Any]], o: McapOptions, static_scene: bytes) -> None:
     """Every message of a run, encoded for all steps at once (`encoded`), logged in the
     reference's order: the static scene, then per step the events due, the frame transform,
     ships, fix, metrics and, at an update step, the tracks and path."""
@@ -1033,7 +1033,7 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
                                   message_encoding="protobuf", context=ctx)
     tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
-    static_ch.log(static_scene.encode(), log_time=int(run.ns[0]))
+    static_ch.log(static_scene, log_time=int(run.ns[0]))
     # The channels' native log (the Python wrapper's type dispatch cost about 1 us a message;
     # they are bytes already). Same arguments: message, log time, no sink filter.
     tf_log, ships_log, fix_log, log_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log, log_ch.base.log
@@ -1115,13 +1115,14 @@ def _write(tmp: Path, traj: Trajectory, p: _Prepared, run: _RunSteps, o: McapOpt
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
         t0 = int(run.ns[0])
-        static_scene = _static_scene(s, sc, t0, run.own_x[0], run.own_y[0])
         if encoded is None:
             from harness.storage.mcap_reference import log_run
 
-            log_run(foxglove, ch, ctx, s, traj, p.k, run, p.events, o, static_scene)
+            log_run(foxglove, ch, ctx, s, traj, p.k, run, p.events, o,
+                    _static_scene(s, sc, t0, run.own_x[0], run.own_y[0]))
         else:
-            _log_encoded(foxglove, ctx, s, traj, run, encoded, p.events, o, static_scene)
+            _log_encoded(foxglove, ctx, s, traj, run, encoded, p.events, o,
+                         _static_scene_bytes(s, sc, t0, run.own_x[0], run.own_y[0]))
         _write_records(writer, sc, t0, p.toml_text, p.run_meta,
                        REFERENCE_FORMAT_VERSION if encoded is None else MCAP_FORMAT_VERSION)
     finally:
@@ -1156,10 +1157,29 @@ def _dist_version(dist: str) -> str:
 
 
 def _static_scene(s: _Scene, sc, t_ns: int, own_x0: float, own_y0: float):
+    """The static scene as a message (the reference writer's): the route, then the CA circle."""
+    return s.m.SceneUpdate(entities=[_route(s, sc, t_ns, own_x0, own_y0),
+                                     _ca_circle(s, t_ns, sc.own_ship.navigator.ca_radius_nm)])
+
+
+def _static_scene_bytes(s: _Scene, sc, t_ns: int, own_x0: float, own_y0: float) -> bytes:
+    """`_static_scene` encoded: a SceneUpdate of two entities is their two field-2 entries, and
+    the circle's (72 points) is the same for every run of one radius and start time, so it is
+    encoded once (tests/harness/storage/test_mcap_fast.py: the same bytes as the reference's)."""
+    return (_pb_field(2, _route(s, sc, t_ns, own_x0, own_y0))
+            + _ca_circle_field(s.o, t_ns, sc.own_ship.navigator.ca_radius_nm))
+
+
+@functools.lru_cache(maxsize=256)
+def _ca_circle_field(o: McapOptions, t_ns: int, radius_nm: float) -> bytes:
+    return _pb_field(2, _ca_circle(_Scene(_fg()[2], o), t_ns, radius_nm))
+
+
+def _route(s: _Scene, sc, t_ns: int, own_x0: float, own_y0: float):
     m = s.m
     wp_x = [own_x0] + [p.east_nm * METRES_PER_NM for p in sc.own_ship.waypoints]
     wp_y = [own_y0] + [p.north_nm * METRES_PER_NM for p in sc.own_ship.waypoints]
-    route = m.SceneEntity(
+    return m.SceneEntity(
         timestamp=s.ts(t_ns), frame_id=WORLD_FRAME, id="route",
         lines=[s.line(s.points(wp_x, wp_y), ROUTE_RGBA, thickness=1.5)],
         spheres=[m.SpherePrimitive(pose=s.pose(x, y), size=m.Vector3(x=150.0, y=150.0, z=150.0),
@@ -1168,12 +1188,15 @@ def _static_scene(s: _Scene, sc, t_ns: int, own_x0: float, own_y0: float):
                                scale_invariant=True, color=s.color(ROUTE_RGBA), text=f"WP{i + 1}")
                for i, (x, y) in enumerate(zip(wp_x[1:], wp_y[1:]))],
     )
-    r_m = sc.own_ship.navigator.ca_radius_nm * METRES_PER_NM
+
+
+def _ca_circle(s: _Scene, t_ns: int, radius_nm: float):
+    m = s.m
+    r_m = radius_nm * METRES_PER_NM
     a = np.linspace(0.0, 2.0 * np.pi, s.o.circle_segments, endpoint=False)
-    circle = m.SceneEntity(
+    return m.SceneEntity(
         timestamp=s.ts(t_ns), frame_id=OWN_SHIP_FRAME, id="ca_circle", frame_locked=True,
         lines=[s.line(s.points(r_m * np.cos(a), r_m * np.sin(a)), CIRCLE_RGBA, loop=True)],
         texts=[m.TextPrimitive(pose=s.pose(0.0, r_m, 90.0, 40.0), billboard=True, font_size=12.0, scale_invariant=True,
-                               color=s.color(CIRCLE_RGBA), text=f"CA circle {sc.own_ship.navigator.ca_radius_nm:g} nm")],
+                               color=s.color(CIRCLE_RGBA), text=f"CA circle {radius_nm:g} nm")],
     )
-    return m.SceneUpdate(entities=[route, circle])
