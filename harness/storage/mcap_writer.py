@@ -264,8 +264,8 @@ def write_checked(trajectory: Trajectory, prepared: Sequence[_Prepared], options
     """`write_run_mcaps` of runs `check_runs` has checked already (a caller that checks several
     batches before writing any)."""
     # The files' mode is read once and their directories are synced once each, after the last
-    # rename (even when a later file fails): 0.2 of about 13 CPU ms a recording had gone to
-    # reading the umask from /proc and syncing the same directory for every file.
+    # rename (even when a later file fails): reading the umask from /proc and syncing the same
+    # directory for every file had taken about 2.6 % of a recording's CPU (py-spy, 10 a call).
     mode = file_mode()
     try:
         if reference:
