@@ -18,8 +18,9 @@ The same runs (one generated batch of mvff runs, the campaigns' kinds) are recor
   checked byte-identical to `present`'s, file by file.
 
 Each writer first records one run untimed (a fresh checkout compiles numba's caches then).
-The writers alternate run by run (the 10-a-call writer, round by round, before or after the
-others) so the machine's load falls on all of them alike. Before any
+The writers alternate run by run, and the 10-a-call writer chunk by chunk (a chunk's runs in
+one call before or after the same runs one by one) so the machine's load falls on all of them
+alike. Before any
 timing counts, every `present` recording is checked to show what its `reference` twin shows at
 every message time (`harness.storage.recording_state.first_difference`: per-step topics byte
 for byte, tracks and path point for point); runs longer than `track_points_max` steps, where
@@ -163,16 +164,49 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
         finally:
             mcap_writer.writer_options = options
 
-    def write_batch(rnd: int) -> list[Path]:
-        """The runs PER_CALL a call, as a campaign writes its most severe set."""
+    def write_chunk(rnd: int, runs: range) -> list[Path]:
+        """Runs `runs` in one call, as a campaign writes its most severe set."""
         items = [(tmp / f"batched-{rnd}-{i}.mcap", RecordingInputs.of_batch(result, i),
-                  {**rows[i], "passed": result.passed[i]}) for i in range(n)]
+                  {**rows[i], "passed": result.passed[i]}) for i in runs]
         w0, c0 = time.perf_counter(), time.process_time()
-        paths = [p for c in range(0, n, PER_CALL) for p in write_recordings(items[c:c + PER_CALL])]
+        paths = write_recordings(items)
         cpu[BATCHED] += time.process_time() - c0
         wall[BATCHED] += time.perf_counter() - w0
         size[BATCHED] += sum(p.stat().st_size for p in paths)
         return paths
+
+    def write_alone(rnd: int, i: int) -> dict[str, Path]:
+        paths = {}
+        for writer in (WRITERS if (i + rnd) % 2 == 0 else WRITERS[::-1]):
+            path = paths[writer] = tmp / f"{writer}-{rnd}-{i}.mcap"
+            w0, c0 = time.perf_counter(), time.process_time()
+            write(path, i, writer)
+            cpu[writer] += time.process_time() - c0
+            wall[writer] += time.perf_counter() - w0
+            size[writer] += path.stat().st_size
+        return paths
+
+    def check(i: int, paths: dict[str, Path]) -> None:
+        """The present recording shows its reference twin's content; the topic table's counts."""
+        nonlocal same, long_runs
+        if active[i] <= max_points:
+            diff = first_difference(paths["present"], paths["reference"])
+            if diff is not None:
+                raise SystemExit(f"run {i}: the present recording shows other content: {diff}")
+            same += 1
+        else:
+            if states(paths["present"])[-1][1] != states(paths["reference"])[-1][1]:
+                raise SystemExit(f"run {i}: the present recording ends with other content")
+            long_runs += 1
+        for writer in ("reference", "present"):
+            by_topic: dict[str, list[bytes]] = defaultdict(list)
+            for topic, _, _, data in _messages(paths[writer]):
+                by_topic[topic].append(data)
+            for topic, items in by_topic.items():
+                row = topics[writer][topic]
+                row[0] += len(items)
+                row[1] += sum(map(len, items))
+                row[2] += len(zstd.compress(b"".join(items)))
 
     import zstandard
 
@@ -185,48 +219,28 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
         for writer in WRITERS:
             write(tmp / f"warm-{writer}.mcap", 0, writer)
         for rnd in range(rounds):
-            batched = write_batch(rnd) if rnd % 2 else []
-            for i in range(n):
-                paths = {}
-                for writer in (WRITERS if (i + rnd) % 2 == 0 else WRITERS[::-1]):
-                    path = paths[writer] = tmp / f"{writer}-{rnd}-{i}.mcap"
-                    w0, c0 = time.perf_counter(), time.process_time()
-                    write(path, i, writer)
-                    cpu[writer] += time.process_time() - c0
-                    wall[writer] += time.perf_counter() - w0
-                    size[writer] += path.stat().st_size
-                if rnd == 0:
-                    if active[i] <= max_points:
-                        diff = first_difference(paths["present"], paths["reference"])
-                        if diff is not None:
-                            raise SystemExit(f"run {i}: the present recording shows other content: {diff}")
-                        same += 1
-                    else:
-                        if states(paths["present"])[-1][1] != states(paths["reference"])[-1][1]:
-                            raise SystemExit(f"run {i}: the present recording ends with other content")
-                        long_runs += 1
-                    for writer in ("reference", "present"):
-                        by_topic: dict[str, list[bytes]] = defaultdict(list)
-                        for topic, _, _, data in _messages(paths[writer]):
-                            by_topic[topic].append(data)
-                        for topic, items in by_topic.items():
-                            row = topics[writer][topic]
-                            row[0] += len(items)
-                            row[1] += sum(map(len, items))
-                            row[2] += len(zstd.compress(b"".join(items)))
-                for writer, path in paths.items():
-                    if rnd == 0 and writer == "present":
-                        kept.append(path)
-                    else:
-                        path.unlink()
-            if not rnd % 2:
-                batched = write_batch(rnd)
-            if rnd == 0:
-                for i, path in enumerate(batched):
-                    if path.read_bytes() != kept[i].read_bytes():
-                        raise SystemExit(f"run {i}: the recording written {PER_CALL} a call differs from the one alone")
-            for path in batched:
-                path.unlink()
+            # Chunk by chunk (the runs of one 10-a-call call): the chunk's runs one by one with
+            # each writer, and the chunk in one call, before or after them in turn, so that all
+            # four writers meet the machine's load of the same few seconds.
+            for c, start in enumerate(range(0, n, PER_CALL)):
+                chunk = range(start, min(start + PER_CALL, n))
+                batched_first = (c + rnd) % 2 == 1
+                batched = write_chunk(rnd, chunk) if batched_first else []
+                alone = [write_alone(rnd, i) for i in chunk]
+                if not batched_first:
+                    batched = write_chunk(rnd, chunk)
+                for i, paths in zip(chunk, alone):
+                    if rnd == 0:
+                        check(i, paths)
+                        if batched[i - start].read_bytes() != paths["present"].read_bytes():
+                            raise SystemExit(f"run {i}: the recording written {PER_CALL} a call differs from the "
+                                             "one alone")
+                        kept.append(paths["present"])
+                    for writer, path in paths.items():
+                        if not (rnd == 0 and writer == "present"):
+                            path.unlink()
+                for path in batched:
+                    path.unlink()
         stages = _stages(result, n, tmp, kept)
     k = n * rounds
     return {
