@@ -19,7 +19,7 @@ from mvff.ships.lee2004 import EAST, NORTH, PSI, SURGE, SWAY
 from mvff.sim.batch import ScenarioBatch
 from mvff.sim.context import SimContext
 from mvff.sim.errors import NavigatorStepError
-from mvff.sim.rows import put, take
+from mvff.sim.rows import put, read_only, take
 from mvff.navigators.modes import GuidanceMode
 
 __all__ = ["Commands", "NavigatorGroup", "guide", "navigator_groups", "observe", "step_group", "velocity_over_ground"]
@@ -197,7 +197,7 @@ def observe(group: NavigatorGroup, local: np.ndarray, rows: np.ndarray | slice, 
     # it instead, whichever rows it holds (copies are locked too, so the contract does not
     # depend on the batch).
     def pick(a: np.ndarray) -> np.ndarray:
-        return _locked(a[rows])
+        return read_only(a[rows])
 
     m = group.n_targets
     scenario_ids, target_ids = group.ids(local)
@@ -208,13 +208,6 @@ def observe(group: NavigatorGroup, local: np.ndarray, rows: np.ndarray | slice, 
         leg=type(geom)(**{f.name: pick(getattr(geom, f.name)) for f in fields(geom)}),
         target_ids=target_ids, target_pos_nm=pick(tgt_pos)[:, :m], target_vel_nm_per_min=pick(tgt_vel)[:, :m],
         target_present=pick(present)[:, :m])
-
-
-def _locked(a: np.ndarray) -> np.ndarray:
-    """A read-only view of `a` (the array itself stays writeable)."""
-    view = a.view()
-    view.flags.writeable = False
-    return view
 
 
 def step_group(group: NavigatorGroup, obs: Observation, t: float) -> Command:

@@ -25,6 +25,7 @@ import numpy as np
 
 from mvff.control.course import CourseController, RudderLimits
 from mvff.ships.lee2004 import PSI, YAW_RATE, Lee2004Params, rk4_step
+from mvff.sim.rows import read_only
 
 
 def advance_numpy(x: np.ndarray, delta: np.ndarray, integral: np.ndarray, target: np.ndarray,
@@ -72,9 +73,7 @@ def _column(v, n: int) -> np.ndarray:
     # A per-run parameter is mostly an (n,) float array already: a read-only view of it is
     # what broadcast_to would give, without its iterator (17 columns a guidance step).
     if type(v) is np.ndarray and v.shape == (n,) and v.dtype == np.float64 and v.flags.c_contiguous:
-        view = v.view()
-        view.flags.writeable = False
-        return view
+        return read_only(v)
     return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
 
 

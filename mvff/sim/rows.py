@@ -1,4 +1,5 @@
-"""Rows of a batch: take and put the rows of every array in a (nested) frozen dataclass."""
+"""Rows of a batch: take and put the rows of every array in a (nested) frozen dataclass, and
+read-only views of the batch's arrays for code that must not write into them."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["put", "take"]
+__all__ = ["put", "read_only", "take"]
 
 
 def take(obj, index: np.ndarray):
@@ -29,3 +30,10 @@ def put(whole, index: np.ndarray, part) -> None:
         value = getattr(whole, f.name)
         if value is not None:
             put(value, index, getattr(part, f.name))
+
+
+def read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of `a` (the array itself stays writeable)."""
+    view = a.view()
+    view.flags.writeable = False
+    return view
