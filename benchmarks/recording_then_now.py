@@ -1,21 +1,27 @@
-"""The cost of a recording in a campaign, then and now: the code issue 23 measured beside this one.
+"""The cost of a recording in a campaign, then and now: the code issue 23 measured beside this one,
+recording the same runs.
 
 Issue 23 measured "about 0.22 CPU s per recording" with `benchmarks.campaign_stages`: the CPU
 inside the campaign's calls of the MCAP writer, per call, then one call a recording (now one
 call a batch, so recordings are counted as the files written). `benchmarks.recording_cost` compares
 writers in one process on one batch, with a reconstruction of that writer as "today"; this
 benchmark runs the code itself. It checks out THEN (default: 032dcf7, main when the issue was
-filed, the last commit before its work) in a temporary git worktree and runs the same
-`campaign_stages` command in both trees, in turn, on the same Python and packages:
+filed, the last commit before its work) in a temporary git worktree and runs, on the same
+Python and packages, in both trees in turn:
 
     mvff campaign --profile ci --count N --seed S --workers 1 --navigator mvff --mcap all --out DIR
 
-Each tree first runs a 20-encounter campaign, untimed, so that numba's caches are filled.
-`--mcap all` records every run in both, so both record the same encounters as far as the
-generator has not changed since (the overlap of scenario ids is printed), each in its own
-format (THEN: 2, whole tracks re-sent; now: 4, the same content, `recording_state`). Printed:
-per tree and round, the CPU seconds inside the writer's calls, the recordings, CPU ms per
-recording and KiB per recording, and THEN / now. Run:
+now under `campaign_stages`, then under `benchmarks.then_same_steps`. The earlier generator made
+other scenarios under the same ids (longer routes), so there the earlier campaign simulates,
+judges and records the present campaign's scenarios (read from its first round's recordings),
+and each call of its writer is timed. `--mcap all` records every run, each tree in its own format
+(THEN: 2, whole tracks re-sent; now: 4). Before the figures, every earlier recording of a present
+scenario is checked to show what the present recording of it shows (`recording_state`, as
+`recording_cost` checks its writers). Printed: per tree and round, the CPU seconds inside the
+writer's calls, the recordings, the steps they show, CPU ms per recording and per 1,000 steps,
+KiB per recording, and THEN / now. The earlier tree's recordings of scenarios the present
+generator does not make are left out; the present side counts all of its recordings (its
+writer takes a batch a call, so they cannot be told apart). Run:
 
     python -m benchmarks.recording_then_now [--then COMMIT] [--count 500] [--seed 21] [--rounds 2]
                                             [--write docs/recordings.md]
@@ -26,6 +32,7 @@ It needs this checkout's git history (a shallow clone lacks THEN: exit 2, saying
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import subprocess
@@ -47,19 +54,69 @@ END = "<!-- recording-then-now:end -->"
 _ROW = re.compile(r"^\|\s*·\s*MCAP recordings[^|]*\|\s*([\d.,]+)\s*\|\s*([\d,]+)\s*\|", re.M)
 
 
-def _stages(tree: Path, out: Path, count: int, seed: int) -> dict[str, Any]:
-    cmd = [sys.executable, "-m", "benchmarks.campaign_stages", "--profile", "ci", "--count", str(count), "--seed",
-           str(seed), "--workers", "1", "--navigator", "mvff", "--mcap", "all", "--out", str(out)]
+def _stages(tree: Path, out: Path, count: int, seed: int, same_steps: Path | None = None) -> dict[str, Any]:
+    """One campaign under `campaign_stages` in `tree`; with `same_steps` (the earlier tree), under
+    `then_same_steps`, each run recorded up to the present run's last step (that file's map)."""
+    options = ["--profile", "ci", "--count", str(count), "--seed", str(seed), "--workers", "1", "--navigator", "mvff",
+               "--mcap", "all", "--out", str(out)]
+    calls_file = out.with_name(out.name + "-calls.json")
+    if same_steps is None:
+        cmd = [sys.executable, "-m", "benchmarks.campaign_stages", *options]
+    else:
+        cmd = [sys.executable, str(ROOT / "benchmarks" / "then_same_steps.py"), str(same_steps), str(calls_file), "--",
+               *options]
     env = {**os.environ, "PYTHONPATH": str(tree)}
     done = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
     match = _ROW.search(done.stdout)
-    if match is None:
+    if match is None or done.returncode not in (0, 1):
         raise SystemExit(f"{tree}: campaign_stages printed no MCAP row (exit {done.returncode}):\n"
                          f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
     files = sorted(out.rglob("*.mcap"))
-    return {"cpu_s": float(match.group(1).replace(",", "")), "calls": len(files),
-            "bytes": sum(f.stat().st_size for f in files), "scenarios": {f.name.split("~")[0] for f in files},
-            "steps": sum(map(_steps, files))}
+    row: dict[str, Any] = {"cpu_s": float(match.group(1).replace(",", "")), "calls": len(files),
+                           "bytes": sum(f.stat().st_size for f in files), "steps": sum(map(_steps, files)),
+                           "files": {_scenario_id(f): f for f in files}}
+    if same_steps is not None:
+        calls = json.loads(calls_file.read_text())
+        same = [c for c in calls if c["present"]]
+        row["same"] = {"cpu_s": sum(c["cpu_s"] for c in same), "calls": len(same),
+                       "steps": sum(c["steps"] for c in same), "bytes": sum(c["bytes"] for c in same),
+                       "scenarios": {c["scenario_id"] for c in same}, "cut": sum(c["cut"] for c in same)}
+        row["other"] = len(calls) - len(same)
+    return row
+
+
+def _present_runs(files: dict[str, Path]) -> dict[str, dict[str, Any]]:
+    """Scenario id -> the steps its recording shows and the scenario it ran (the recording's
+    `scenario.json` attachment), for `then_same_steps`."""
+    from mcap.reader import make_reader
+
+    out = {}
+    for sid, path in files.items():
+        with open(path, "rb") as fh:
+            attached = {a.name: a.data for a in make_reader(fh).iter_attachments()}
+        if "scenario.json" not in attached:
+            raise SystemExit(f"{path}: no scenario.json attachment to run the earlier code on")
+        out[sid] = {"steps": _steps(path), "scenario": bytes(attached["scenario.json"]).decode()}
+    return out
+
+
+def _scenario_id(path: Path) -> str:
+    return path.name.split("~")[0]
+
+
+def _same_content(then_file: Path, now_file: Path, steps: int, max_points: int) -> str | None:
+    """None when the two recordings show the same content (`recording_state`) at every message
+    time; for runs longer than `max_points` steps, where format 2 widened the tracks' stride as
+    the run went on and format 3 onwards keeps one stride, at their end. Else what differs."""
+    from harness.storage.recording_state import first_difference, states
+
+    if steps <= max_points:
+        return first_difference(then_file, now_file)
+    end_then, end_now = states(then_file)[-1], states(now_file)[-1]
+    if end_then != end_now:
+        fields = [f for f in ("latest", "oracle_log", "tracks", "path") if getattr(end_then[1], f) != getattr(end_now[1], f)]
+        return f"at the end: {', '.join(fields) or 'the time'} differs"
+    return None
 
 
 def _steps(path: Path) -> int:
@@ -78,6 +135,8 @@ def _steps(path: Path) -> int:
 
 
 def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2) -> dict[str, Any]:
+    from harness.storage.mcap_writer import McapOptions
+
     commit, now = resolve(then, "recording_then_now")
     runs: dict[str, list[dict[str, Any]]] = {"then": [], "now": []}
     with then_tree(commit) as (old, tmp):
@@ -85,16 +144,37 @@ def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2)
         # first campaign (the present writer's `_pbprog_loop` among them), a one-off per checkout.
         for name, tree in (("then", old), ("now", ROOT)):
             _stages(tree, tmp / f"warm-{name}", WARM_COUNT, seed)
+        steps_file = tmp / "steps.json"
         for r in range(rounds):
-            order = (("then", old), ("now", ROOT)) if r % 2 == 0 else (("now", ROOT), ("then", old))
+            # The present campaign comes first in round 1: its recordings give the steps the
+            # earlier code's writer is to record (the same in every round: runs are deterministic).
+            order = (("now", ROOT), ("then", old)) if r % 2 == 0 else (("then", old), ("now", ROOT))
             for name, tree in order:
-                runs[name].append(_stages(tree, tmp / f"{name}-{r}", count, seed))
-    shared = runs["then"][0]["scenarios"] & runs["now"][0]["scenarios"]
+                row = _stages(tree, tmp / f"{name}-{r}", count, seed, steps_file if name == "then" else None)
+                if name == "now" and r == 0:
+                    steps_file.write_text(json.dumps(_present_runs(row["files"])))
+                runs[name].append(row)
+        # The content check, on the first round's files: every recording of the earlier code of
+        # a present scenario against the present recording of that scenario.
+        max_points = McapOptions().track_points_max
+        first_then, first_now = runs["then"][0], runs["now"][0]
+        differ: list[str] = []
+        long_runs = 0
+        for sid in sorted(first_then["same"]["scenarios"]):
+            steps = _steps(first_now["files"][sid])
+            long_runs += steps > max_points
+            diff = _same_content(first_then["files"][sid], first_now["files"][sid], steps, max_points)
+            if diff is not None:
+                differ.append(f"{sid}: {diff}")
+    for row in runs["then"] + runs["now"]:
+        row.pop("files")
+        row.get("same", {}).pop("scenarios", None)
     return {"then": commit[:12], "now": now[:12], "count": count, "seed": seed, "rounds": rounds, "runs": runs,
-            "shared": len(shared), "recorded": {k: len(v[0]["scenarios"]) for k, v in runs.items()}}
+            "checked": runs["then"][0]["same"]["calls"], "long_runs": long_runs, "differ": differ,
+            "max_points": max_points}
 
 
-def _per_recording(rows: list[dict[str, Any]]) -> tuple[float, float, float]:
+def _per(rows: list[dict[str, Any]]) -> tuple[float, float, float]:
     """CPU ms and KiB per recording, and CPU ms per 1,000 recorded steps, over rows."""
     cpu = sum(r["cpu_s"] for r in rows) / sum(r["calls"] for r in rows) * 1e3
     kib = sum(r["bytes"] for r in rows) / sum(r["calls"] for r in rows) / 1024
@@ -103,24 +183,36 @@ def _per_recording(rows: list[dict[str, Any]]) -> tuple[float, float, float]:
 
 
 def render(m: dict[str, Any]) -> list[str]:
+    then_rows = [row["same"] for row in m["runs"]["then"]]
+    now_rows = m["runs"]["now"]
+    first = m["runs"]["then"][0]
     lines = [f"`mvff campaign --profile ci --count {m['count']} --seed {m['seed']} --workers 1 --navigator mvff "
-             f"--mcap all` under `benchmarks.campaign_stages`, in each tree {m['rounds']} time(s), alternating. "
-             f"Recorded encounters: {m['recorded']['then']} then, {m['recorded']['now']} now, "
-             f"{m['shared']} of them the same scenario ids.", "",
+             f"--mcap all` in each tree, {m['rounds']} time(s), alternating: now under `benchmarks.campaign_stages` "
+             f"(the CPU inside the writer's calls), then under `benchmarks.then_same_steps`: the earlier code "
+             f"simulates, judges and records the present campaign's scenarios, and the CPU of each of its writer's "
+             f"calls counts. {first['same']['calls']} of its {m['count']} encounters are scenarios the present "
+             f"campaign made ({first['other']} are not, and are left out); {first['same']['cut']} of those runs went "
+             f"on longer than the present one and were recorded up to its last step.", "",
              "| code | commit | round | CPU s in the writer's calls | recordings | steps recorded | "
              "CPU ms per recording | CPU ms per 1,000 steps | KiB per recording |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for name in ("then", "now"):
-        for r, row in enumerate(m["runs"][name]):
+    for name, rows in (("then", then_rows), ("now", now_rows)):
+        for r, row in enumerate(rows):
             lines.append(f"| {name} | {m[name]} | {r + 1} | {row['cpu_s']:.2f} | {row['calls']} | {row['steps']:,} | "
                          f"{row['cpu_s'] / row['calls'] * 1e3:.1f} | {row['cpu_s'] / row['steps'] * 1e6:.1f} | "
                          f"{row['bytes'] / row['calls'] / 1024:.0f} |")
-    then_ms, then_kib, then_k = _per_recording(m["runs"]["then"])
-    now_ms, now_kib, now_k = _per_recording(m["runs"]["now"])
+    then_ms, then_kib, then_k = _per(then_rows)
+    now_ms, now_kib, now_k = _per(now_rows)
+    same = m["checked"] - len(m["differ"])
+    lines += ["", f"Same content (`recording_state`, round 1's files, then's recording against now's of the same "
+              f"scenario): {same} of {m['checked']}; {m['long_runs']} of them longer than {m['max_points']} steps, "
+              f"checked equal at their end."]
+    if m["differ"]:
+        lines += ["", "Not the same content: " + "; ".join(m["differ"][:5]) +
+                  (f"; and {len(m['differ']) - 5} more" if len(m["differ"]) > 5 else "") + "."]
     lines += ["", f"Per recording, all rounds: then {then_ms:.1f} CPU ms and {then_kib:.0f} KiB, now {now_ms:.1f} "
               f"CPU ms and {now_kib:.0f} KiB: then / now = **{then_ms / now_ms:.2f}x** (the target is 10x). "
-              f"Per 1,000 recorded steps (the two trees' generators differ in a few encounters, so their runs' "
-              f"lengths may too): then {then_k:.1f}, now {now_k:.1f} CPU ms, {then_k / now_k:.2f}x."]
+              f"Per 1,000 recorded steps: then {then_k:.1f}, now {now_k:.1f} CPU ms, {then_k / now_k:.2f}x."]
     return lines
 
 

@@ -54,8 +54,13 @@ def test_recording_then_now_counts_the_steps_a_recording_shows(tmp_path):
             path = write_run_mcap(tmp_path / f"{i}-{reference}.mcap", res.trajectory, i, tcpa_min=res.cpa.tcpa_min[i],
                                   dcpa_nm=res.cpa.dcpa_nm[i], reference=reference)
             assert recording_then_now._steps(path) == active > 0
-    row = {"cpu_s": 2.0, "calls": 4, "bytes": 4096, "steps": 1000}
-    m = {"count": 4, "seed": 21, "rounds": 1, "then": "a", "now": "b", "recorded": {"then": 4, "now": 4}, "shared": 4,
-         "runs": {"then": [row], "now": [{**row, "cpu_s": 0.5, "steps": 2000}]}}
+    same = {"cpu_s": 2.0, "calls": 4, "bytes": 4096, "steps": 1000, "cut": 1}
+    then_row = {"cpu_s": 2.5, "calls": 5, "bytes": 5000, "steps": 1300, "same": same, "other": 1}
+    m = {"count": 5, "seed": 21, "rounds": 1, "then": "a", "now": "b", "checked": 4, "long_runs": 0, "max_points": 500,
+         "differ": ["s3: t=0 ns: latest differs"],
+         "runs": {"then": [then_row], "now": [{"cpu_s": 0.5, "calls": 4, "bytes": 4096, "steps": 2000}]}}
     text = "\n".join(recording_then_now.render(m))
+    # Then counts its recordings of the present scenarios only (not the one of its own).
     assert "**4.00x**" in text and "then 2000.0, now 250.0 CPU ms, 8.00x" in text
+    assert "4 of its 5 encounters are scenarios the present campaign made (1 are not" in text
+    assert "Same content (`recording_state`" in text and ": 3 of 4;" in text and "s3: t=0 ns: latest differs" in text
