@@ -28,8 +28,9 @@ the present format keeps one stride for the whole run, are checked equal at thei
 
 Also printed: per topic, messages, raw KiB and zstd KiB (the topic's messages of each recording
 compressed alone, level 3) per recording, for both formats; and the CPU of the present writer's
-stages on the same runs (the private encoders called alone, and the SDK logging the finished
-messages into a file). Run:
+stages on the same runs (the private encoders called alone, and the container,
+`mcap_container`, writing the finished messages into a file), with the foxglove SDK's writer
+logging the same messages beside it (the container before it). Run:
 
     python -m benchmarks.recording_cost [--count 40] [--rounds 2] [--seed 21] [--write docs/recordings.md]
 
@@ -90,8 +91,28 @@ def _relog(path: Path, messages) -> None:
     writer.close()
 
 
-def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
-    """CPU seconds, summed over the runs, of the present writer's stages called alone."""
+def _rewrite(path: Path, messages) -> None:
+    """The present container alone (`mcap_container`): the finished messages written into a new file."""
+    import numpy as np
+
+    from harness.storage.mcap_container import Topic, write_mcap
+
+    topics: dict[str, int] = {}
+    listed: list[Topic] = []
+    for topic, schema, _, _ in messages:
+        if topic not in topics:
+            topics[topic] = len(listed)
+            listed.append(Topic(topic, "protobuf" if schema.encoding == "protobuf" else "json", schema.name,
+                                schema.encoding, schema.data))
+    path.unlink(missing_ok=True)
+    write_mcap(path, listed, np.array([topics[t] for t, _, _, _ in messages]), np.array([t for _, _, t, _ in messages]),
+               [d for _, _, _, d in messages], library="recording_cost")
+
+
+def _stages(result, n: int, tmp: Path, paths: list[Path]) -> tuple[dict[str, float], float]:
+    """CPU seconds, summed over the runs, of the present writer's stages called alone; and of the
+    SDK's writer logging the same finished messages, for comparison (the container before
+    `mcap_container`)."""
     import foxglove.messages as msg
 
     from harness.storage import mcap_writer as mw
@@ -99,6 +120,7 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
     o = mw.McapOptions()
     traj = result.trajectory
     cpu: dict[str, float] = defaultdict(float)
+    sdk_s = 0.0
     for i in range(n):
         c0 = time.process_time()
         slots = [m for m in range(traj.max_targets) if traj.target_present[i, m]]
@@ -119,14 +141,20 @@ def _stages(result, n: int, tmp: Path, paths: list[Path]) -> dict[str, float]:
         mw._group_tracks(s, group, o)
         c5 = time.process_time()
         messages = _messages(paths[i])
+        # The container and the SDK in turn, run by run, so the two meet the same load.
+        first, second = (_rewrite, _relog) if i % 2 == 0 else (_relog, _rewrite)
         c6 = time.process_time()
-        _relog(tmp / "relog.mcap", messages)
+        first(tmp / "relog.mcap", messages)
         c7 = time.process_time()
+        second(tmp / "relog.mcap", messages)
+        c8 = time.process_time()
+        container, sdk = (c7 - c6, c8 - c7) if first is _rewrite else (c8 - c7, c7 - c6)
         for name, dt in (("run arrays", c1 - c0), ("ships scene (with labels)", c2 - c1),
                          ("frame transform + fix", c3 - c2), ("metrics (protobuf)", c4 - c3), ("tracks + path", c5 - c4),
-                         ("SDK: log the finished messages, compress, close", c7 - c6)):
+                         ("container: lay out the finished messages, compress, write", container)):
             cpu[name] += dt
-    return dict(cpu)
+        sdk_s += sdk
+    return dict(cpu), sdk_s
 
 
 def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
@@ -241,7 +269,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
                             path.unlink()
                 for path in batched:
                     path.unlink()
-        stages = _stages(result, n, tmp, kept)
+        stages, sdk_s = _stages(result, n, tmp, kept)
     k = n * rounds
     return {
         "count": count, "rounds": rounds, "seed": seed, "runs": n, "steps_per_run": float(active.mean()),
@@ -250,6 +278,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
         "kib": {w: v / k / 1024 for w, v in size.items()},
         "topics": {w: {t: [v / n for v in row] for t, row in by.items()} for w, by in topics.items()},
         "stages_ms": {name: v / n * 1e3 for name, v in stages.items()},
+        "sdk_container_ms": sdk_s / n * 1e3,
     }
 
 
@@ -285,11 +314,13 @@ def render(m: dict[str, Any]) -> list[str]:
               "| stage | CPU ms per recording |", "|---|---:|"]
     lines += [f"| {name} | {v:.2f} |" for name, v in m["stages_ms"].items()]
     lines.append(f"| sum of the stages | {sum(m['stages_ms'].values()):.2f} |")
-    sdk = next((v for name, v in m["stages_ms"].items() if name.startswith("SDK")), None)
-    if sdk is not None:
-        lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording; the SDK logging the present "
-                  f"writer's finished messages alone (no encoding) takes {sdk:.2f} ms of it "
-                  f"({sdk / (base / 10) * 100:.0f} %)."]
+    container = next(v for name, v in m["stages_ms"].items() if name.startswith("container"))
+    sdk = m["sdk_container_ms"]
+    lines += ["", f"A tenth of today's CPU is {base / 10:.2f} ms per recording; the container writing the present "
+              f"writer's finished messages alone (no encoding) takes {container:.2f} ms of it "
+              f"({container / (base / 10) * 100:.0f} %). The foxglove SDK's writer, which wrote them before "
+              f"`mcap_container`, took {sdk:.2f} ms for the same messages in the same loop "
+              f"({sdk / container:.2f}x the container's)."]
     return lines
 
 

@@ -172,7 +172,7 @@ def _log_steps(chs: _Channels, s: _Scene, traj: Trajectory, k: int, run: _RunSte
 
 def log_run(foxglove, ch, ctx, s: _Scene, traj: Trajectory, k: int, run: _RunSteps,
             events: list[dict[str, Any]], o: McapOptions, static_scene) -> None:
-    """Every message of run k on typed channels (the order `mcap_writer._log_encoded` keeps)."""
+    """Every message of run k on typed channels (the order `mcap_writer._ordered_messages` keeps)."""
     chs = _Channels(foxglove, ch, ctx)
     event_log = _EventLog(events, s, lambda m, t: chs.log.log(m, log_time=t), run, o.start_time_ns)
     chs.static.log(static_scene, log_time=int(run.ns[0]))

@@ -44,13 +44,11 @@ message time from either format; tests/harness/storage/test_recording_state.py c
 
 from __future__ import annotations
 
-import collections
 import errno
 import functools
 import itertools
 import json
 import math
-import operator
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
@@ -68,6 +66,7 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import metrics_pb, pbwire as pb
+from harness.storage.mcap_container import Attached, Topic, write_mcap
 from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
@@ -271,7 +270,7 @@ def write_checked(trajectory: Trajectory, prepared: Sequence[_Prepared], options
         if reference:
             return [_write_atomically(p.path, lambda tmp, p=p: _write(tmp, trajectory, p,
                                                                       _steps_of(trajectory, p, options), options, None),
-                                      mode)
+                                      mode, sdk=True)
                     for p in prepared]
         paths: list[Path | None] = [None] * len(prepared)
         n_steps = [int(np.count_nonzero(trajectory.active_of(p.k))) for p in prepared]
@@ -282,7 +281,7 @@ def write_checked(trajectory: Trajectory, prepared: Sequence[_Prepared], options
                 p = prepared[i]
                 paths[i] = _write_atomically(
                     p.path, lambda tmp, p=p, run=run, messages=messages: _write(tmp, trajectory, p, run, options,
-                                                                                messages), mode)
+                                                                                messages), mode, sdk=False)
         return paths
     finally:
         fsync_dirs(p.path.parent for p in prepared)
@@ -333,7 +332,12 @@ def _groups(n_slots: Sequence[int], n_steps: Sequence[int]) -> list[list[int]]:
     return groups
 
 
-def _write_atomically(path: Path, write: Callable[[Path], None], mode: int) -> Path:
+def _write_atomically(path: Path, write: Callable[[Path], None], mode: int, *, sdk: bool) -> Path:
+    """`write(tmp)` committed to `path`; sdk: the SDK writes the file (the reference writer), so
+    its failures are turned into the OSError that says why."""
+    if not sdk:
+        return atomic_write_via_path(path, write, mode=mode, sync_dir=False)
+
     def write_to(tmp: Path) -> None:
         with first_sdk_error() as sdk:
             try:
@@ -1016,42 +1020,47 @@ def _event_messages(events: list[dict[str, Any]], s: _Scene, run: _RunSteps, sta
     return [(log.encode(), t_ns, b) for (log, t_ns), b in zip(logs, before)]
 
 
-def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, encoded: _Encoded,
-                 events: list[dict[str, Any]], o: McapOptions, static_scene: bytes) -> None:
-    """Every message of a run, encoded for all steps at once (`encoded`), logged in the
-    reference's order: the static scene, then per step the events due, the frame transform,
-    ships, fix, metrics and, at an update step, the tracks and path."""
-    m = s.m
-    raw = lambda topic, kind: foxglove.Channel(  # noqa: E731
-        topic, schema=_schema(foxglove, kind), message_encoding="protobuf", context=ctx)
-    tf_ch, static_ch = raw(TOPIC_TF, m.FrameTransform), raw(TOPIC_SCENE_STATIC, m.SceneUpdate)
-    ships_ch, tracks_ch = raw(TOPIC_SCENE_SHIPS, m.SceneUpdate), raw(TOPIC_SCENE_TRACKS, m.SceneUpdate)
-    recent_ch = raw(TOPIC_SCENE_TRACKS_RECENT, m.SceneUpdate)
-    path_ch, path_recent_ch = raw(TOPIC_PATH, m.PosesInFrame), raw(TOPIC_PATH_RECENT, m.PosesInFrame)
-    fix_ch, log_ch = raw(TOPIC_FIX, m.LocationFix), raw(TOPIC_ORACLE_LOG, m.Log)
-    metrics_ch = foxglove.Channel(TOPIC_METRICS, schema=_metrics_schema(foxglove, tuple(traj.diagnostics)),
-                                  message_encoding="protobuf", context=ctx)
+# The encoded recording's topics, by index (`_ordered_messages` gives each message's), with
+# their message types' schemas (the SDK's) and the metrics' own (`metrics_pb`).
+_STATIC, _TF, _SHIPS, _FIX, _METRICS, _TRACKS, _TRACKS_RECENT, _PATH, _PATH_RECENT, _ORACLE = range(10)
+
+
+@functools.lru_cache(maxsize=64)
+def _container_topics(diagnostic_names: tuple[str, ...]) -> tuple[Topic, ...]:
+    foxglove, _, m, _ = _fg()
+
+    def topic(name: str, schema) -> Topic:
+        return Topic(name, "protobuf", schema.name, schema.encoding, schema.data)
+
+    scene, poses = _schema(foxglove, m.SceneUpdate), _schema(foxglove, m.PosesInFrame)
+    return (topic(TOPIC_SCENE_STATIC, scene), topic(TOPIC_TF, _schema(foxglove, m.FrameTransform)),
+            topic(TOPIC_SCENE_SHIPS, scene), topic(TOPIC_FIX, _schema(foxglove, m.LocationFix)),
+            topic(TOPIC_METRICS, _metrics_schema(foxglove, diagnostic_names)), topic(TOPIC_SCENE_TRACKS, scene),
+            topic(TOPIC_SCENE_TRACKS_RECENT, scene), topic(TOPIC_PATH, poses), topic(TOPIC_PATH_RECENT, poses),
+            topic(TOPIC_ORACLE_LOG, _schema(foxglove, m.Log)))
+
+
+def _ordered_messages(s: _Scene, run: _RunSteps, encoded: _Encoded, events: list[dict[str, Any]], o: McapOptions,
+                      static_scene: bytes) -> tuple[np.ndarray, np.ndarray, list[bytes]]:
+    """Every message of a run, encoded for all steps at once (`encoded`), in the reference's
+    order: the static scene, then per step the events due, the frame transform, ships, fix,
+    metrics and, at an update step, the tracks and path. Returns each message's topic (an index
+    of `_container_topics`), its log time and its bytes."""
     tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
-    static_ch.log(static_scene, log_time=int(run.ns[0]))
-    # The channels' native log (the Python wrapper's type dispatch cost about 1 us a message;
-    # they are bytes already). Same arguments: message, log time, no sink filter.
-    tf_log, ships_log, fix_log, log_log = tf_ch.base.log, ships_ch.base.log, fix_ch.base.log, log_ch.base.log
-    metrics_log, tracks_log, path_log = metrics_ch.base.log, tracks_ch.base.log, path_ch.base.log
-    recent_log, path_recent_log = recent_ch.base.log, path_recent_ch.base.log
     # Format 3's order (the reference's, the recent parts after the boundary parts of their
     # kind) as one sort: a message of step j has the key 9 j + its place in the
     # step (the events due before the step 0, tf 1, ships 2, fix 3, metrics 4, tracks 5, recent
     # tracks 6, path 7, recent path 8; an event due after the last step, 9 n); ties keep their
-    # order. Then one loop of native calls, with no Python code per message.
+    # order.
     n, updates = len(tf), np.asarray(tracks.updates, dtype=np.int64)
     every = np.arange(n, dtype=np.int64)
     at_boundary = updates[tracks.boundary]
-    kinds = [  # (log, messages, their steps)
-        (log_log, [data for data, _, _ in pending], [before for _, _, before in pending]),
-        (tf_log, tf, every), (ships_log, ships, every), (fix_log, fix, every), (metrics_log, metrics, every),
-        (tracks_log, tracks.upto, at_boundary), (recent_log, tracks.recent, updates),
-        (path_log, tracks.path_upto, at_boundary), (path_recent_log, tracks.path_recent, updates),
+    kinds = [  # (topic, messages, their steps)
+        (_ORACLE, [data for data, _, _ in pending], [before for _, _, before in pending]),
+        (_TF, tf, every), (_SHIPS, ships, every), (_FIX, fix, every), (_METRICS, metrics, every),
+        (_TRACKS, tracks.upto, at_boundary), (_TRACKS_RECENT, tracks.recent, updates),
+        (_PATH, tracks.path_upto, at_boundary), (_PATH_RECENT, tracks.path_recent, updates),
     ]
     for _, kind_messages, steps in kinds:
         if len(kind_messages) != len(steps):      # the lists below would pair the wrong times
@@ -1059,17 +1068,16 @@ def _log_encoded(foxglove, ctx, s: _Scene, traj: Trajectory, run: _RunSteps, enc
     keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place
                            for place, (_, _, steps) in enumerate(kinds)])
     by_key = np.argsort(keys, kind="stable")
-    order = by_key.tolist()
-    # Reordered by list lookups in C (map of __getitem__): an object array built from the list
-    # had numpy inspect every bytes item for its shape, 8 % of this function (py-spy --native).
     counts = [len(kind_messages) for _, kind_messages, _ in kinds]
-    logs = list(itertools.chain.from_iterable(itertools.repeat(log, c) for (log, _, _), c in zip(kinds, counts)))
+    topic_of = np.repeat(np.array([t for t, _, _ in kinds], dtype=np.int64), counts)[by_key]
+    # Reordered by list lookups in C (map of __getitem__): an object array built from the list
+    # had numpy inspect every bytes item for its shape, 8 % of the logging function (py-spy --native).
     messages = list(itertools.chain.from_iterable(kind_messages for _, kind_messages, _ in kinds))
     step_ns = np.asarray(run.ns, dtype=np.int64)
     times = np.concatenate([np.asarray([t for _, t, _ in pending], dtype=np.int64),
-                            *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])
-    collections.deque(map(operator.call, map(logs.__getitem__, order), map(messages.__getitem__, order),
-                          times[by_key].tolist(), itertools.repeat(None)), maxlen=0)
+                            *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])[by_key]
+    return (np.r_[np.int64(_STATIC), topic_of], np.r_[step_ns[0], times],
+            [static_scene, *map(messages.__getitem__, by_key.tolist())])
 
 
 @functools.lru_cache(maxsize=64)
@@ -1085,48 +1093,61 @@ def _schema(foxglove, message_type):
     return foxglove.Schema(name=schema.name, encoding=schema.encoding, data=schema.data)
 
 
-def _write_records(writer, sc, t0: int, toml_text: str, run_meta: dict[str, Any],
-                   mcap_format: int = MCAP_FORMAT_VERSION) -> None:
+def _records(sc, t0: int, toml_text: str, run_meta: dict[str, Any],
+             mcap_format: int = MCAP_FORMAT_VERSION) -> tuple[list[Attached], list[tuple[str, dict[str, str]]]]:
     """The scenario attachments and the metadata records (run, versions)."""
-    writer.attach(log_time=t0, create_time=t0, name="scenario.toml", media_type="application/toml",
-                  data=toml_text.encode("utf-8"))
-    writer.attach(log_time=t0, create_time=t0, name="scenario.json", media_type="application/json",
-                  data=sc.canonical_json().encode("utf-8"))
+    attachments = [Attached("scenario.toml", "application/toml", t0, t0, toml_text.encode("utf-8")),
+                   Attached("scenario.json", "application/json", t0, t0, sc.canonical_json().encode("utf-8"))]
     run_meta = {"scenario_id": sc.id, "seed": str(sc.seed), **run_meta}
-    writer.write_metadata("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str)
-                                       for key, v in run_meta.items()})
-    writer.write_metadata("mvff.versions", {
-        **{key: str(v) for key, v in versions().items()},
-        "mcap_format": str(mcap_format),
-        "foxglove_sdk": _dist_version("foxglove-sdk"),
-        "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
-        "time": "log_time = start_time_ns + t_min * 60 s",
-    })
+    metadata = [
+        ("mvff.run", {str(key): v if isinstance(v, str) else json.dumps(v, default=str) for key, v in run_meta.items()}),
+        ("mvff.versions", {
+            **{key: str(v) for key, v in versions().items()},
+            "mcap_format": str(mcap_format),
+            "foxglove_sdk": _dist_version("foxglove-sdk"),
+            "frames": f"{WORLD_FRAME}: x=east y=north z=up [m]; {OWN_SHIP_FRAME}: x=bow z=up [m]",
+            "time": "log_time = start_time_ns + t_min * 60 s",
+        }),
+    ]
+    return attachments, metadata
 
 
 def _write(tmp: Path, traj: Trajectory, p: _Prepared, run: _RunSteps, o: McapOptions,
            encoded: _Encoded | None) -> None:
-    """One recording into `tmp`: the encoded messages (format 4), or with the reference writer
-    (format 2) when `encoded` is None."""
+    """One recording into `tmp`: the encoded messages (format 4) in one pass
+    (`mcap_container`), or with the reference writer (format 2, the SDK's typed channels) when
+    `encoded` is None."""
     foxglove, ch, msg, _ = _fg()
     sc = traj.scenarios[p.k]
     s = _Scene(msg, o)
+    t0 = int(run.ns[0])
+    attachments, metadata = _records(sc, t0, p.toml_text, p.run_meta,
+                                     REFERENCE_FORMAT_VERSION if encoded is None else MCAP_FORMAT_VERSION)
+    if encoded is not None:
+        topic_of, times, messages = _ordered_messages(s, run, encoded, p.events, o,
+                                                      _static_scene_bytes(s, sc, t0, run.own_x[0], run.own_y[0]))
+        write_mcap(tmp, _container_topics(tuple(traj.diagnostics)), topic_of, times, messages, attachments, metadata,
+                   library=_library())
+        return
+    from harness.storage.mcap_reference import log_run
+
     ctx = foxglove.Context()
     writer = foxglove.open_mcap(str(tmp), allow_overwrite=False, context=ctx, writer_options=writer_options())
     try:
-        t0 = int(run.ns[0])
-        if encoded is None:
-            from harness.storage.mcap_reference import log_run
-
-            log_run(foxglove, ch, ctx, s, traj, p.k, run, p.events, o,
-                    _static_scene(s, sc, t0, run.own_x[0], run.own_y[0]))
-        else:
-            _log_encoded(foxglove, ctx, s, traj, run, encoded, p.events, o,
-                         _static_scene_bytes(s, sc, t0, run.own_x[0], run.own_y[0]))
-        _write_records(writer, sc, t0, p.toml_text, p.run_meta,
-                       REFERENCE_FORMAT_VERSION if encoded is None else MCAP_FORMAT_VERSION)
+        log_run(foxglove, ch, ctx, s, traj, p.k, run, p.events, o, _static_scene(s, sc, t0, run.own_x[0], run.own_y[0]))
+        for a in attachments:
+            writer.attach(log_time=a.log_time_ns, create_time=a.create_time_ns, name=a.name, media_type=a.media_type,
+                          data=a.data)
+        for name, values in metadata:
+            writer.write_metadata(name, values)
     finally:
         writer.close()
+
+
+@functools.lru_cache(maxsize=1)
+def _library() -> str:
+    """The Header record's writer name: this writer and the mcap library that serialises its records."""
+    return f"mvff-harness/{versions()['mvff']} mcap-python/{_dist_version('mcap')}"
 
 
 @functools.lru_cache(maxsize=1)

@@ -1,0 +1,77 @@
+"""harness.storage.mcap_container: a file the mcap library reads back whole, CRCs checked, with
+the SDK's layout (ids in the order of first use, no channel for a topic without messages)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+
+from harness.storage.mcap_container import Attached, Topic, mcap_bytes, write_mcap
+from harness.storage.mcap_reader import check_data_section
+
+TOPICS = (Topic("/a", "protobuf", "pkg.A", "protobuf", b"schema-a"),
+          Topic("/b", "json", "B", "jsonschema", b"{}"),
+          Topic("/unused", "protobuf", "pkg.A", "protobuf", b"schema-a"),
+          Topic("/c", "protobuf", "pkg.A", "protobuf", b"schema-a"))
+LIB = "test-writer/1"
+
+
+def _args():
+    topic_of = np.array([1, 0, 3, 1, 0, 1])
+    times = np.array([0, 0, 5, 10, 10, 20]) * 1_000_000_000
+    messages = [b"b0", b"a0", b"c0", b"b1" * 50, b"", b"b2"]
+    atts = [Attached("x.toml", "application/toml", 0, 0, b"k = 1\n")]
+    meta = [("run", {"id": "r1"}), ("versions", {"mvff": "0"})]
+    return topic_of, times, messages, atts, meta
+
+
+def test_the_file_reads_back_with_every_crc_checked(tmp_path):
+    topic_of, times, messages, atts, meta = _args()
+    path = tmp_path / "f.mcap"
+    write_mcap(path, TOPICS, topic_of, times, messages, atts, meta, library=LIB)
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        got = [(c.topic, s.name, m.log_time, m.publish_time, m.sequence, bytes(m.data))
+               for s, c, m in reader.iter_messages(log_time_order=False)]
+        summary = reader.get_summary()
+        assert [(a.name, bytes(a.data)) for a in reader.iter_attachments()] == [("x.toml", b"k = 1\n")]
+        assert [(m.name, m.metadata) for m in reader.iter_metadata()] == [(n, dict(v)) for n, v in meta]
+        check_data_section(fh)
+    assert got == [("/b", "B", 0, 0, 1, b"b0"), ("/a", "pkg.A", 0, 0, 1, b"a0"), ("/c", "pkg.A", 5e9, 5e9, 1, b"c0"),
+                   ("/b", "B", 10e9, 10e9, 2, b"b1" * 50), ("/a", "pkg.A", 10e9, 10e9, 2, b""),
+                   ("/b", "B", 20e9, 20e9, 3, b"b2")]
+    # Ids by first use (/b first), one schema for the three channels of pkg.A, none for /unused.
+    assert {c.id: c.topic for c in summary.channels.values()} == {1: "/b", 2: "/a", 3: "/c"}
+    assert {s.id: s.name for s in summary.schemas.values()} == {1: "B", 2: "pkg.A"}
+    st = summary.statistics
+    assert (st.message_count, st.channel_message_counts, st.chunk_count) == (6, {1: 3, 2: 2, 3: 1}, 1)
+    assert (st.message_start_time, st.message_end_time) == (0, 20_000_000_000)
+    # Seeking by the message indexes finds every message of a topic.
+    with open(path, "rb") as fh:
+        assert [bytes(m.data) for _, _, m in make_reader(fh).iter_messages(topics=["/b"])] == [b"b0", b"b1" * 50, b"b2"]
+
+
+def test_the_same_arguments_give_the_same_bytes_and_a_flipped_byte_is_found(tmp_path):
+    data = mcap_bytes(TOPICS, *_args(), library=LIB)
+    assert mcap_bytes(TOPICS, *_args(), library=LIB) == data
+    # A byte of the compressed chunk flipped: the data section's CRC no longer holds.
+    at = data.index(b"zstd") + 20
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(data[:at] + bytes([data[at] ^ 1]) + data[at + 1:])
+    with open(bad, "rb") as fh, pytest.raises(Exception):
+        for _ in StreamReader(fh, validate_crcs=True, emit_chunks=True).records:
+            pass
+
+
+def test_messages_out_of_log_order_or_of_other_lengths_are_refused(tmp_path):
+    topic_of, times, messages, atts, meta = _args()
+    with pytest.raises(ValueError, match="log order"):
+        mcap_bytes(TOPICS, topic_of, times[::-1], messages, library=LIB)
+    with pytest.raises(ValueError, match="6 messages"):
+        mcap_bytes(TOPICS, topic_of[:5], times, messages, library=LIB)
+    path = tmp_path / "f.mcap"
+    path.write_bytes(b"x")
+    with pytest.raises(FileExistsError):          # the caller's temporary name is new
+        write_mcap(path, TOPICS, topic_of, times, messages, library=LIB)
