@@ -95,7 +95,7 @@ def _rewrite(path: Path, messages) -> None:
     """The present container alone (`mcap_container`): the finished messages written into a new file."""
     import numpy as np
 
-    from harness.storage.mcap_container import Topic, write_mcap
+    from harness.storage.mcap_container import Messages, Topic, write_mcap
 
     topics: dict[str, int] = {}
     listed: list[Topic] = []
@@ -106,7 +106,7 @@ def _rewrite(path: Path, messages) -> None:
                                 schema.encoding, schema.data))
     path.unlink(missing_ok=True)
     write_mcap(path, listed, np.array([topics[t] for t, _, _, _ in messages]), np.array([t for _, _, t, _ in messages]),
-               [d for _, _, _, d in messages], library="recording_cost")
+               Messages.of([d for _, _, _, d in messages]), library="recording_cost")
 
 
 def _stages(result, n: int, tmp: Path, paths: list[Path]) -> tuple[dict[str, float], float]:

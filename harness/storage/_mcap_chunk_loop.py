@@ -23,16 +23,16 @@ def _le(out, pos, value, size):
 
 
 @numba.njit(cache=True, nogil=True)
-def lay_messages(blob, offsets, channel_id, sequence, log_time, out, start, record_offset):
-    """Message i (blob[offsets[i]:offsets[i + 1]]) as a record at out[record_offset[i]:], records
-    one after another from `start`; returns the end. record_offset is filled here."""
+def lay_messages(blob, first, end, channel_id, sequence, log_time, out, start, record_offset):
+    """Message i (blob[first[i]:end[i]]) as a record at out[record_offset[i]:], records one
+    after another from `start`; returns the end. record_offset is filled here."""
     # Unsigned positions: with signed ones every index is checked for wrap-around, and the byte
     # copy below ran 19 times slower (0.93 against 0.05 ms for 2,000 messages of 0.9 MB).
     pos = np.uint64(start)
     header = np.uint64(MESSAGE_HEADER_BYTES)
     for i in range(channel_id.size):
-        a = np.uint64(offsets[i])
-        n = np.uint64(offsets[i + 1]) - a
+        a = np.uint64(first[i])
+        n = np.uint64(end[i]) - a
         record_offset[i] = pos
         out[pos] = MESSAGE_OPCODE
         _le(out, pos + np.uint64(1), header - np.uint64(9) + n, 8)

@@ -25,7 +25,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["Attached", "Topic", "mcap_bytes", "write_mcap"]
+__all__ = ["Attached", "Messages", "Topic", "mcap_bytes", "write_mcap"]
 
 MAGIC = b"\x89MCAP0\r\n"
 COMPRESSION = "zstd"
@@ -46,6 +46,26 @@ class Topic:
 
 
 @dataclass(frozen=True)
+class Messages:
+    """n encoded messages: message i is blob[start[i]:end[i]], anywhere in the blob (the
+    encoders' rows, in log order, without a bytes object each)."""
+
+    blob: np.ndarray      # uint8, writable (numba compiles read-only arrays on a slower path)
+    start: np.ndarray     # int64, n
+    end: np.ndarray       # int64, n
+
+    @classmethod
+    def of(cls, items: Sequence[bytes]) -> "Messages":
+        lengths = np.fromiter(map(len, items), dtype=np.int64, count=len(items))
+        end = np.cumsum(lengths)
+        return cls(np.frombuffer(bytearray().join(items), dtype=np.uint8), end - lengths, end)
+
+    @property
+    def n(self) -> int:
+        return self.start.size
+
+
+@dataclass(frozen=True)
 class Attached:
     """An attachment record."""
 
@@ -57,7 +77,7 @@ class Attached:
 
 
 def write_mcap(path: str | Path, topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.ndarray,
-               messages: Sequence[bytes], attachments: Sequence[Attached] = (),
+               messages: Messages, attachments: Sequence[Attached] = (),
                metadata: Sequence[tuple[str, Mapping[str, str]]] = (), *, library: str) -> None:
     """Write the file at `path`, which must not exist (the caller writes to a temporary name and
     renames it: harness.atomic_files)."""
@@ -66,10 +86,10 @@ def write_mcap(path: str | Path, topics: Sequence[Topic], topic_of: np.ndarray, 
         fh.write(data)
 
 
-def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.ndarray, messages: Sequence[bytes],
+def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.ndarray, messages: Messages,
                attachments: Sequence[Attached] = (), metadata: Sequence[tuple[str, Mapping[str, str]]] = (), *,
                library: str) -> bytes:
-    """The file's bytes. Message i is messages[i] on topics[topic_of[i]] at log_time_ns[i]
+    """The file's bytes. Message i of `messages` is on topics[topic_of[i]] at log_time_ns[i]
     (also its publish time); the messages are in log order, as they are written."""
     import zstandard
     from mcap.data_stream import RecordBuilder
@@ -78,7 +98,7 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
 
     from harness.storage._mcap_chunk_loop import MESSAGE_HEADER_BYTES, lay_messages
 
-    n = len(messages)
+    n = messages.n
     topic_of = np.asarray(topic_of, dtype=np.int64)
     times = np.asarray(log_time_ns, dtype=np.int64)
     if n == 0 or topic_of.shape != (n,) or times.shape != (n,):
@@ -99,15 +119,15 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
     sequence = np.empty(n, dtype=np.int64)
     sequence[order] = np.arange(n) - np.repeat(starts, counts) + 1
 
-    # A bytearray, so the array is writable: numba compiles read-only arrays on a slower path.
-    blob = np.frombuffer(bytearray().join(messages), dtype=np.uint8)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.fromiter(map(len, messages), dtype=np.int64, count=n), out=offsets[1:])
+    first, end = np.asarray(messages.start, dtype=np.int64), np.asarray(messages.end, dtype=np.int64)
+    if first.shape != (n,) or end.shape != (n,) or (n and (first.min() < 0 or end.max() > messages.blob.size
+                                                          or (end < first).any())):
+        raise ValueError("a message's span lies outside its blob")
     prefix = records.in_chunk
-    raw = np.empty(len(prefix) + MESSAGE_HEADER_BYTES * n + blob.size, dtype=np.uint8)
+    raw = np.empty(len(prefix) + MESSAGE_HEADER_BYTES * n + int((end - first).sum()), dtype=np.uint8)
     raw[:len(prefix)] = np.frombuffer(prefix, dtype=np.uint8)
     record_offset = np.empty(n, dtype=np.int64)
-    lay_messages(blob, offsets, channel, sequence, times, raw, len(prefix), record_offset)
+    lay_messages(messages.blob, first, end, channel, sequence, times, raw, len(prefix), record_offset)
     t0, t1 = int(times[0]), int(times[-1])
 
     out = RecordBuilder()

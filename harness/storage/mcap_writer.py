@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import errno
 import functools
-import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -66,7 +65,7 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import metrics_pb, pbwire as pb
-from harness.storage.mcap_container import Attached, Topic, write_mcap
+from harness.storage.mcap_container import Attached, Messages, Topic, write_mcap
 from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
@@ -534,10 +533,10 @@ class _Group:
     def n(self) -> int:
         return self.ns.size
 
-    def split(self, rows: list) -> list[list]:
-        """A list with one item per step, cut into the runs' lists."""
+    def split(self, rows: pb.Rows) -> list[pb.Rows]:
+        """Rows of one message per step, cut into the runs' rows (views of them)."""
         b = self.bounds
-        return [rows[b[r]:b[r + 1]] for r in range(len(self.runs))]
+        return [_rows_between(rows, b[r], b[r + 1]) for r in range(len(self.runs))]
 
 
 def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
@@ -556,13 +555,13 @@ def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
 
 @dataclass(frozen=True)
 class _Encoded:
-    """One run's messages, encoded: per-step topics a list of bytes each, one item a step; the
-    tracks and path at its update steps."""
+    """One run's messages, encoded: per-step topics a row each a step; the tracks and path at
+    its update steps."""
 
-    tf: list[bytes]
-    ships: list[bytes]
-    fix: list[bytes]
-    metrics: list[bytes]
+    tf: pb.Rows
+    ships: pb.Rows
+    fix: pb.Rows
+    metrics: pb.Rows
     tracks: _Tracks
 
 
@@ -576,7 +575,7 @@ def _encode_group(traj: Trajectory, prepared: Sequence[_Prepared], runs: Sequenc
     own_labels, target_labels = _labels(g, modes)
     topics = (_tf_messages(m, g), _ship_messages(s, g, own_labels, target_labels), _fix_messages(g),
               _metrics_messages(traj, g, modes))
-    per_run = [g.split(rows.tolist()) for rows in topics]
+    per_run = [g.split(rows) for rows in topics]
     tracks = _group_tracks(s, g, o)
     return [_Encoded(*(topic[r] for topic in per_run), tracks[r]) for r in range(len(runs))]
 
@@ -861,10 +860,10 @@ class _Tracks:
 
     updates: np.ndarray
     boundary: np.ndarray        # bool per update
-    upto: list[bytes]           # one SceneUpdate per boundary update
-    recent: list[bytes]         # one SceneUpdate per update
-    path_upto: list[bytes]
-    path_recent: list[bytes]
+    upto: pb.Rows               # one SceneUpdate per boundary update
+    recent: pb.Rows             # one SceneUpdate per update
+    path_upto: pb.Rows
+    path_recent: pb.Rows
 
 
 def _rows_between(rows: pb.Rows, a: int, b: int) -> pb.Rows:
@@ -929,7 +928,7 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
     def updates(plan: _TrackPlan, upto: bool) -> np.ndarray:
         return np.flatnonzero(plan.boundary) if upto else np.arange(plan.j.size)
 
-    def scenes(upto: bool) -> list[list[bytes]]:
+    def scenes(upto: bool) -> list[pb.Rows]:
         """One SceneUpdate per update (boundary updates only when `upto`) of every run: an
         entity per line, its points the part up to the boundary or the recent part."""
         ts, key, cuts, counts = [], [], [], []
@@ -952,9 +951,9 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
                 p.const(line_head)
                 _p_spans(p, line_blob, cuts)
                 p.const_by(colors, key_all)
-        return _split_rows(pb.group(p.run(), np.concatenate(counts)).tolist(), [c.size for c in counts])
+        return _split_rows(pb.group(p.run(), np.concatenate(counts)), [c.size for c in counts])
 
-    def paths(upto: bool) -> list[list[bytes]]:
+    def paths(upto: bool) -> list[pb.Rows]:
         """Own ship's path as PosesInFrame per update (boundary updates only when `upto`)."""
         ts, cuts = [], []
         for r, plan in enumerate(plans):
@@ -967,7 +966,7 @@ def _group_tracks(s: _Scene, g: _Group, o: McapOptions) -> list[_Tracks]:
             _p_ts(p, np.concatenate(ts))
         p.const(_ld(2, WORLD_FRAME.encode()))
         _p_spans(p, pose_blob, cuts)
-        return _split_rows(p.run().tolist(), [t.size for t in ts])
+        return _split_rows(p.run(), [t.size for t in ts])
 
     upto, recent, path_upto, path_recent = scenes(True), scenes(False), paths(True), paths(False)
     return [_Tracks(plan.j, plan.boundary, upto[r], recent[r], path_upto[r], path_recent[r])
@@ -992,10 +991,10 @@ def _within(cut: list[np.ndarray], size: int) -> list[np.ndarray]:
     return cut
 
 
-def _split_rows(rows: list, sizes: Sequence[int]) -> list[list]:
-    """A list cut into consecutive parts of the given sizes."""
+def _split_rows(rows: pb.Rows, sizes: Sequence[int]) -> list[pb.Rows]:
+    """Rows cut into consecutive parts of the given sizes (views of them)."""
     ends = np.cumsum([0, *sizes]).tolist()
-    return [rows[ends[i]:ends[i + 1]] for i in range(len(sizes))]
+    return [_rows_between(rows, ends[i], ends[i + 1]) for i in range(len(sizes))]
 
 
 def _event_log(ev: Mapping[str, Any], s: _Scene, run: _RunSteps, start_time_ns: int) -> tuple[Any, int]:
@@ -1041,11 +1040,12 @@ def _container_topics(diagnostic_names: tuple[str, ...]) -> tuple[Topic, ...]:
 
 
 def _ordered_messages(s: _Scene, run: _RunSteps, encoded: _Encoded, events: list[dict[str, Any]], o: McapOptions,
-                      static_scene: bytes) -> tuple[np.ndarray, np.ndarray, list[bytes]]:
+                      static_scene: bytes) -> tuple[np.ndarray, np.ndarray, Messages]:
     """Every message of a run, encoded for all steps at once (`encoded`), in the reference's
     order: the static scene, then per step the events due, the frame transform, ships, fix,
     metrics and, at an update step, the tracks and path. Returns each message's topic (an index
-    of `_container_topics`), its log time and its bytes."""
+    of `_container_topics`), its log time and the messages, as spans of one blob (the encoders'
+    rows end to end: no bytes object a message)."""
     tf, ships, fix, metrics, tracks = encoded.tf, encoded.ships, encoded.fix, encoded.metrics, encoded.tracks
     pending = _event_messages(events, s, run, o.start_time_ns)
     # Format 3's order (the reference's, the recent parts after the boundary parts of their
@@ -1053,31 +1053,42 @@ def _ordered_messages(s: _Scene, run: _RunSteps, encoded: _Encoded, events: list
     # step (the events due before the step 0, tf 1, ships 2, fix 3, metrics 4, tracks 5, recent
     # tracks 6, path 7, recent path 8; an event due after the last step, 9 n); ties keep their
     # order.
-    n, updates = len(tf), np.asarray(tracks.updates, dtype=np.int64)
+    n, updates = tf.n, np.asarray(tracks.updates, dtype=np.int64)
     every = np.arange(n, dtype=np.int64)
     at_boundary = updates[tracks.boundary]
     kinds = [  # (topic, messages, their steps)
-        (_ORACLE, [data for data, _, _ in pending], [before for _, _, before in pending]),
+        (_ORACLE, _rows_of([data for data, _, _ in pending]), [before for _, _, before in pending]),
         (_TF, tf, every), (_SHIPS, ships, every), (_FIX, fix, every), (_METRICS, metrics, every),
         (_TRACKS, tracks.upto, at_boundary), (_TRACKS_RECENT, tracks.recent, updates),
         (_PATH, tracks.path_upto, at_boundary), (_PATH_RECENT, tracks.path_recent, updates),
     ]
-    for _, kind_messages, steps in kinds:
-        if len(kind_messages) != len(steps):      # the lists below would pair the wrong times
-            raise ValueError(f"{len(kind_messages)} messages for {len(steps)} steps")
+    for _, rows, steps in kinds:
+        if rows.n != len(steps):      # the arrays below would pair the wrong times
+            raise ValueError(f"{rows.n} messages for {len(steps)} steps")
     keys = np.concatenate([9 * np.asarray(steps, dtype=np.int64) + place
                            for place, (_, _, steps) in enumerate(kinds)])
     by_key = np.argsort(keys, kind="stable")
-    counts = [len(kind_messages) for _, kind_messages, _ in kinds]
-    topic_of = np.repeat(np.array([t for t, _, _ in kinds], dtype=np.int64), counts)[by_key]
-    # Reordered by list lookups in C (map of __getitem__): an object array built from the list
-    # had numpy inspect every bytes item for its shape, 8 % of the logging function (py-spy --native).
-    messages = list(itertools.chain.from_iterable(kind_messages for _, kind_messages, _ in kinds))
+    topic_of = np.repeat(np.array([t for t, _, _ in kinds], dtype=np.int64), [rows.n for _, rows, _ in kinds])[by_key]
     step_ns = np.asarray(run.ns, dtype=np.int64)
     times = np.concatenate([np.asarray([t for _, t, _ in pending], dtype=np.int64),
                             *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])[by_key]
+    # One blob: the static scene, then each kind's rows; message k of the kinds' order starts
+    # at offsets[k + 1].
+    all_rows = [_rows_of([static_scene])] + [rows for _, rows, _ in kinds]
+    blob = np.concatenate([rows.data[:rows.offsets[-1]] for rows in all_rows])
+    offsets = np.zeros(1 + sum(rows.n for rows in all_rows), dtype=np.int64)
+    np.cumsum(np.concatenate([rows.lengths for rows in all_rows]), out=offsets[1:])
+    order = np.r_[0, 1 + by_key]
     return (np.r_[np.int64(_STATIC), topic_of], np.r_[step_ns[0], times],
-            [static_scene, *map(messages.__getitem__, by_key.tolist())])
+            Messages(blob, offsets[order], offsets[order + 1]))
+
+
+def _rows_of(items: list[bytes]) -> pb.Rows:
+    """Rows of a few messages encoded one by one (the static scene, the oracle events)."""
+    lengths = np.fromiter(map(len, items), dtype=np.int64, count=len(items))
+    offsets = np.zeros(len(items) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=offsets[1:])
+    return pb.Rows(np.frombuffer(b"".join(items), dtype=np.uint8), offsets)
 
 
 @functools.lru_cache(maxsize=64)

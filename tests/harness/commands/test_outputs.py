@@ -115,13 +115,3 @@ def test_query_errors_print_as_text_not_a_repr(stored, capsys):
     assert main(["query", str(stored / "star*"), "SELECT nope FROM runs"]) == EXIT_BAD_INPUT
     err = _err(capsys)
     assert "Binder Error" in err and "\\n" not in err
-
-
-def test_sdk_write_failure_is_a_clear_error(tmp_path, capsys, monkeypatch):
-    import harness.storage.mcap_writer as writer
-
-    def sdk_failure(tmp, *a, **k):
-        raise RuntimeError("FoxgloveError: MCAP error: No space left on device")
-    monkeypatch.setattr(writer, "_write", sdk_failure)
-    assert main(["run", FIG23, "--navigator", "track-keeping", "--out", str(tmp_path)]) == EXIT_BAD_INPUT
-    assert "FoxgloveError: MCAP error" in _err(capsys)

@@ -224,3 +224,16 @@ def test_a_batch_reads_the_umask_once_and_syncs_each_directory_once(batch, tmp_p
     written = sorted(p.name for p in (tmp_path / "c").iterdir())
     assert len(written) == 1 and written[0].endswith(".mcap") and not written[0].startswith(".")
     assert synced == [tmp_path / "c"]
+
+
+def test_an_sdk_write_failure_of_the_reference_writer_is_an_os_error(batch, tmp_path, monkeypatch):
+    """The reference writer (format 2) still writes with the foxglove SDK, which reports a
+    failed write as RuntimeError("FoxgloveError: ..."): it comes out as the error that says so
+    (the recordings themselves are written by mcap_container, whose failures are OSErrors)."""
+    def sdk_failure(tmp, *a, **k):
+        raise RuntimeError("FoxgloveError: MCAP error: No space left on device")
+
+    monkeypatch.setattr(mcap_writer, "_write", sdk_failure)
+    with pytest.raises(InputError, match="FoxgloveError: MCAP error"):
+        write_run_mcaps(batch.trajectory, [_run(batch, 0, tmp_path / "0.mcap")], reference=True)
+    assert not list(tmp_path.iterdir())

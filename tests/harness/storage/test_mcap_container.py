@@ -8,7 +8,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 
-from harness.storage.mcap_container import Attached, Topic, mcap_bytes, write_mcap
+from harness.storage.mcap_container import Attached, Messages, Topic, mcap_bytes, write_mcap
 from harness.storage.mcap_reader import check_data_section
 
 TOPICS = (Topic("/a", "protobuf", "pkg.A", "protobuf", b"schema-a"),
@@ -21,7 +21,7 @@ LIB = "test-writer/1"
 def _args():
     topic_of = np.array([1, 0, 3, 1, 0, 1])
     times = np.array([0, 0, 5, 10, 10, 20]) * 1_000_000_000
-    messages = [b"b0", b"a0", b"c0", b"b1" * 50, b"", b"b2"]
+    messages = Messages.of([b"b0", b"a0", b"c0", b"b1" * 50, b"", b"b2"])
     atts = [Attached("x.toml", "application/toml", 0, 0, b"k = 1\n")]
     meta = [("run", {"id": "r1"}), ("versions", {"mvff": "0"})]
     return topic_of, times, messages, atts, meta
@@ -56,6 +56,12 @@ def test_the_file_reads_back_with_every_crc_checked(tmp_path):
 def test_the_same_arguments_give_the_same_bytes_and_a_flipped_byte_is_found(tmp_path):
     data = mcap_bytes(TOPICS, *_args(), library=LIB)
     assert mcap_bytes(TOPICS, *_args(), library=LIB) == data
+    # The same messages as spans anywhere in a blob (here backwards in it) give the same file.
+    topic_of, times, messages, atts, meta = _args()
+    items = [bytes(messages.blob[a:b]) for a, b in zip(messages.start, messages.end)]
+    back = Messages.of(items[::-1])
+    moved = Messages(back.blob, back.start[::-1].copy(), back.end[::-1].copy())
+    assert mcap_bytes(TOPICS, topic_of, times, moved, atts, meta, library=LIB) == data
     # A byte of the compressed chunk flipped: the data section's CRC no longer holds.
     at = data.index(b"zstd") + 20
     bad = tmp_path / "bad.mcap"
@@ -71,6 +77,8 @@ def test_messages_out_of_log_order_or_of_other_lengths_are_refused(tmp_path):
         mcap_bytes(TOPICS, topic_of, times[::-1], messages, library=LIB)
     with pytest.raises(ValueError, match="6 messages"):
         mcap_bytes(TOPICS, topic_of[:5], times, messages, library=LIB)
+    with pytest.raises(ValueError, match="outside its blob"):
+        mcap_bytes(TOPICS, topic_of, times, Messages(messages.blob, messages.start, messages.end + 1), library=LIB)
     path = tmp_path / "f.mcap"
     path.write_bytes(b"x")
     with pytest.raises(FileExistsError):          # the caller's temporary name is new
