@@ -80,20 +80,48 @@ def test_out_on_a_regular_file_says_so(tmp_path, capsys):
     assert "an existing regular file" in capsys.readouterr().err
 
 
-def test_a_full_disk_under_the_mcap_sdk_is_one_clear_line(tmp_path, capsys, monkeypatch):
-    """Before: 1,568 lines of `error logging message: McapError(...)`, then `attempted another
-    write after a write method failed`, instead of "no space left on device"."""
+def test_a_full_disk_under_the_recording_writer_is_one_clear_line(tmp_path, capsys, monkeypatch):
+    """The recordings' container (harness.storage.mcap_container) writing onto /dev/full: the
+    kernel's ENOSPC is one line naming the file. (Under the SDK's writer this was 1,568 lines of
+    `error logging message: McapError(...)`, then `attempted another write after a write method
+    failed`.)"""
+    if not Path("/dev/full").exists():
+        pytest.skip("no /dev/full")
+    import builtins
+
+    from harness.storage import mcap_container
+
+    def onto_a_full_disk(path, mode="r", *args, **kw):
+        return builtins.open("/dev/full", "wb") if mode == "xb" else builtins.open(path, mode, *args, **kw)
+    monkeypatch.setattr(mcap_container, "open", onto_a_full_disk, raising=False)
+    code = main(["run", FIG23, "--navigator", "track-keeping", "--out", str(tmp_path), "--mcap", "all"])
+    err = capsys.readouterr().err
+    assert code == EXIT_BAD_INPUT
+    assert "no space left on device" in err and ".mcap" in err and len(err.splitlines()) < 5
+    assert not list(tmp_path.rglob("*.mcap"))
+
+
+def test_a_full_disk_under_the_mcap_sdk_is_one_clear_error(tmp_path, monkeypatch):
+    """The reference writer (format 2) still writes with the SDK: onto /dev/full its first
+    logged error gives the cause ("no space left on device"), not 1,568 lines of
+    `error logging message: McapError(...)`."""
     if not Path("/dev/full").exists():
         pytest.skip("no /dev/full")
     import foxglove
 
+    from harness.campaign import CampaignConfig
+    from harness.campaign.runner import unit_scenarios
+    from harness.pipeline import HarnessContext, evaluate_batch
+    from harness.storage.mcap_writer import write_run_mcap
+    from mvff.errors import InputError
+
+    config = CampaignConfig(count=1, seed=21, navigators=("track-keeping",), batch_size=1)
+    res = evaluate_batch(unit_scenarios(config, config.units()[0]), HarnessContext.default())
     real = foxglove.open_mcap
 
     def onto_a_full_disk(path, **kw):
         return real("/dev/full", **{**kw, "allow_overwrite": True})
     monkeypatch.setattr(foxglove, "open_mcap", onto_a_full_disk)
-    code = main(["run", FIG23, "--navigator", "track-keeping", "--out", str(tmp_path), "--mcap", "all"])
-    err = capsys.readouterr().err
-    assert code == EXIT_BAD_INPUT
-    assert "no space left on device" in err and ".mcap" in err
-    assert "error logging message" not in err and len(err.splitlines()) < 5
+    with pytest.raises(InputError, match="no space left on device"):
+        write_run_mcap(tmp_path / "r.mcap", res.trajectory, 0, tcpa_min=res.cpa.tcpa_min[0],
+                       dcpa_nm=res.cpa.dcpa_nm[0], reference=True)
