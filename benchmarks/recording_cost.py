@@ -347,7 +347,8 @@ def block(m: dict[str, Any], command: str) -> str:
     ratio = cpu["today"] / cpu[BATCHED]
     verdict = "met" if ratio >= 10 else "**not met**"
     return "\n".join([START, "", stamp(command), "",
-                      f"The target, a tenth of the original writer's CPU per recording for the same content: "
+                      f"A tenth of the CPU per recording of \"today\", the original writer rebuilt on present "
+                      f"helpers (a cheaper yardstick than that code itself, which `recording_then_now` runs): "
                       f"{verdict} for recordings written {PER_CALL} a call (as a campaign writes its most "
                       f"severe runs), today / present, {PER_CALL} a call = **{ratio:.2f}x**; one recording a call, "
                       f"{cpu['today'] / cpu['present']:.2f}x.", "", *render(m), "", END])
