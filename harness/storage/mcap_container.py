@@ -120,8 +120,10 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
     sequence[order] = np.arange(n) - np.repeat(starts, counts) + 1
 
     first, end = np.asarray(messages.start, dtype=np.int64), np.asarray(messages.end, dtype=np.int64)
-    if first.shape != (n,) or end.shape != (n,) or (n and (first.min() < 0 or end.max() > messages.blob.size
-                                                          or (end < first).any())):
+    if messages.blob.dtype != np.uint8 or messages.blob.ndim != 1:
+        raise ValueError(f"the messages' blob is {messages.blob.dtype} of {messages.blob.ndim} dimensions, not bytes")
+    if first.shape != (n,) or end.shape != (n,) or first.min() < 0 or end.max() > messages.blob.size \
+            or (end < first).any():
         raise ValueError("a message's span lies outside its blob")
     prefix = records.in_chunk
     raw = np.empty(len(prefix) + MESSAGE_HEADER_BYTES * n + int((end - first).sum()), dtype=np.uint8)
@@ -141,6 +143,8 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
     chunk_length = out.count - chunk_start
     index_start = out.count
     index_offsets: dict[int, int] = {}
+    # Each channel's index written from one array of (log time, offset) pairs: the mcap
+    # library's MessageIndex takes a list of tuples, a Python object a message.
     for c, a, k in zip(channel[order[starts]].tolist(), starts.tolist(), counts.tolist()):
         rows = order[a:a + k]
         pairs = np.empty((k, 2), dtype="<u8")
@@ -167,9 +171,9 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
         Metadata(name=name, metadata=dict(values)).write(out)
         metadata_index.append(MetadataIndex(offset=at, length=out.count - at, name=name))
     data_section = out.end()
-    end = RecordBuilder()
-    DataEnd(data_section_crc=zlib.crc32(data_section)).write(end)
-    data_end = end.end()
+    data_end_record = RecordBuilder()
+    DataEnd(data_section_crc=zlib.crc32(data_section)).write(data_end_record)
+    data_end = data_end_record.end()
     summary_start = len(data_section) + len(data_end)
 
     summary = RecordBuilder()
