@@ -555,8 +555,8 @@ def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
 
 @dataclass(frozen=True)
 class _Encoded:
-    """One run's messages, encoded: per-step topics a row each a step; the tracks and path at
-    its update steps."""
+    """One run's messages, encoded: the per-step topics one row a step, the tracks and path one
+    an update step."""
 
     tf: pb.Rows
     ships: pb.Rows
