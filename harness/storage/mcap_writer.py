@@ -555,8 +555,8 @@ def _group(runs: Sequence[_RunSteps], ks: Sequence[int]) -> _Group:
 
 @dataclass(frozen=True)
 class _Encoded:
-    """One run's messages, encoded: the per-step topics one row a step, the tracks and path one
-    an update step."""
+    """One run's messages, encoded: a row per step for each per-step topic, and the tracks and
+    path at the run's update steps."""
 
     tf: pb.Rows
     ships: pb.Rows
