@@ -25,10 +25,18 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["Attached", "Messages", "Topic", "mcap_bytes", "write_mcap"]
+__all__ = ["CHUNK_BYTES", "Attached", "Messages", "Topic", "mcap_bytes", "write_mcap"]
 
 MAGIC = b"\x89MCAP0\r\n"
 COMPRESSION = "zstd"
+# One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
+# and path re-sent at every update are mostly the previous update's points, which zstd finds
+# again only within a chunk. Measured with the SDK on 10 recordings of a 2,000-encounter
+# campaign, the same messages: 255 KiB per file with the defaults, 199 KiB with one chunk; and
+# compression on the writing thread (compression_threads=0) cost 7 against 10 CPU ms per file,
+# without the SDK's thread pool per recording. 16 MiB bounds the chunk a reader holds for the
+# longest runs: a chunk ends after the record that crosses a multiple of it.
+CHUNK_BYTES = 16 << 20
 # zstd level 2: the level the SDK writer was given (harness.storage.mcap_writer.writer_options):
 # level 1 made format 3 larger than format 2 on 2 of 7 test runs; the default, 3, costs more.
 ZSTD_LEVEL = 2
@@ -78,19 +86,23 @@ class Attached:
 
 def write_mcap(path: str | Path, topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.ndarray,
                messages: Messages, attachments: Sequence[Attached] = (),
-               metadata: Sequence[tuple[str, Mapping[str, str]]] = (), *, library: str) -> None:
+               metadata: Sequence[tuple[str, Mapping[str, str]]] = (), *, library: str,
+               chunk_bytes: int = CHUNK_BYTES) -> None:
     """Write the file at `path`, which must not exist (the caller writes to a temporary name and
     renames it: harness.atomic_files)."""
-    data = mcap_bytes(topics, topic_of, log_time_ns, messages, attachments, metadata, library=library)
+    data = mcap_bytes(topics, topic_of, log_time_ns, messages, attachments, metadata, library=library,
+                      chunk_bytes=chunk_bytes)
     with open(path, "xb") as fh:
         fh.write(data)
 
 
 def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.ndarray, messages: Messages,
                attachments: Sequence[Attached] = (), metadata: Sequence[tuple[str, Mapping[str, str]]] = (), *,
-               library: str) -> bytes:
+               library: str, chunk_bytes: int = CHUNK_BYTES) -> bytes:
     """The file's bytes. Message i of `messages` is on topics[topic_of[i]] at log_time_ns[i]
-    (also its publish time); the messages are in log order, as they are written."""
+    (also its publish time); the messages are in log order, as they are written. A chunk takes
+    the records that start below the next multiple of `chunk_bytes` (the first chunk begins
+    with the schema and channel records)."""
     import zstandard
     from mcap.data_stream import RecordBuilder
     from mcap.records import (Attachment, AttachmentIndex, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata,
@@ -126,37 +138,51 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
             or (end < first).any():
         raise ValueError("a message's span lies outside its blob")
     prefix = records.in_chunk
-    raw = np.empty(len(prefix) + MESSAGE_HEADER_BYTES * n + int((end - first).sum()), dtype=np.uint8)
-    raw[:len(prefix)] = np.frombuffer(prefix, dtype=np.uint8)
-    record_offset = np.empty(n, dtype=np.int64)
-    lay_messages(messages.blob, first, end, channel, sequence, times, raw, len(prefix), record_offset)
-    t0, t1 = int(times[0]), int(times[-1])
+    sizes = MESSAGE_HEADER_BYTES + (end - first)
+    starts_at = len(prefix) + np.cumsum(sizes) - sizes
+    cuts = np.flatnonzero(np.diff(starts_at // chunk_bytes)) + 1
+    bounds = list(zip(np.r_[0, cuts].tolist(), np.r_[cuts, n].tolist()))
 
     out = RecordBuilder()
     out.write(MAGIC)
     Header(profile="", library=library).write(out)
-    chunk_start = out.count
-    # A compressor a file: making one costs about 25 us, and one is not safe to share between threads.
-    compressed = zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(raw)
-    Chunk(compression=COMPRESSION, data=compressed, message_start_time=t0, message_end_time=t1,
-          uncompressed_crc=zlib.crc32(raw), uncompressed_size=raw.size).write(out)
-    chunk_length = out.count - chunk_start
-    index_start = out.count
-    index_offsets: dict[int, int] = {}
-    # Each channel's index written from one array of (log time, offset) pairs: the mcap
-    # library's MessageIndex takes a list of tuples, a Python object a message.
-    for c, a, k in zip(channel[order[starts]].tolist(), starts.tolist(), counts.tolist()):
-        rows = order[a:a + k]
-        pairs = np.empty((k, 2), dtype="<u8")
-        pairs[:, 0] = times[rows]
-        pairs[:, 1] = record_offset[rows]
-        index_offsets[c] = out.count
-        out.start_record(Opcode.MESSAGE_INDEX)
-        out.write2(c)
-        out.write4(pairs.nbytes)
-        out.write(pairs.tobytes())
-        out.finish_record()
-    index_length = out.count - index_start
+    chunk_indexes = []
+    for a, b in bounds:
+        head = prefix if a == 0 else b""
+        raw = np.empty(len(head) + int(sizes[a:b].sum()), dtype=np.uint8)
+        raw[:len(head)] = np.frombuffer(head, dtype=np.uint8)
+        record_offset = np.empty(b - a, dtype=np.int64)
+        lay_messages(messages.blob, first[a:b], end[a:b], channel[a:b], sequence[a:b], times[a:b], raw, len(head),
+                     record_offset)
+        t0, t1 = int(times[a]), int(times[b - 1])
+        chunk_start = out.count
+        # A compressor a chunk: making one costs about 25 us, and one is not safe to share between threads.
+        compressed = zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(raw)
+        Chunk(compression=COMPRESSION, data=compressed, message_start_time=t0, message_end_time=t1,
+              uncompressed_crc=zlib.crc32(raw), uncompressed_size=raw.size).write(out)
+        chunk_length = out.count - chunk_start
+        index_start = out.count
+        index_offsets: dict[int, int] = {}
+        # Each channel's index written from one array of (log time, offset) pairs: the mcap
+        # library's MessageIndex takes a list of tuples, a Python object a message.
+        in_chunk = channel[a:b]
+        by_channel = np.argsort(in_chunk, kind="stable")
+        runs = np.r_[0, np.flatnonzero(np.diff(in_chunk[by_channel])) + 1]
+        for c, at, k in zip(in_chunk[by_channel[runs]].tolist(), runs.tolist(), np.diff(np.r_[runs, b - a]).tolist()):
+            rows = by_channel[at:at + k]
+            pairs = np.empty((k, 2), dtype="<u8")
+            pairs[:, 0] = times[a:b][rows]
+            pairs[:, 1] = record_offset[rows]
+            index_offsets[c] = out.count
+            out.start_record(Opcode.MESSAGE_INDEX)
+            out.write2(c)
+            out.write4(pairs.nbytes)
+            out.write(pairs.tobytes())
+            out.finish_record()
+        chunk_indexes.append(ChunkIndex(
+            message_start_time=t0, message_end_time=t1, chunk_start_offset=chunk_start, chunk_length=chunk_length,
+            message_index_offsets=index_offsets, message_index_length=out.count - index_start,
+            compression=COMPRESSION, compressed_size=len(compressed), uncompressed_size=raw.size))
     attachment_index = []
     for a in attachments:
         at = out.count
@@ -192,13 +218,10 @@ def mcap_bytes(topics: Sequence[Topic], topic_of: np.ndarray, log_time_ns: np.nd
     group(Opcode.CHANNEL, lambda: summary.write(records.channels))
     group(Opcode.STATISTICS, each([Statistics(
         message_count=n, schema_count=records.n_schemas, channel_count=by_first.size,
-        attachment_count=len(attachment_index), metadata_count=len(metadata_index), chunk_count=1,
-        message_start_time=t0, message_end_time=t1,
+        attachment_count=len(attachment_index), metadata_count=len(metadata_index), chunk_count=len(chunk_indexes),
+        message_start_time=int(times[0]), message_end_time=int(times[-1]),
         channel_message_counts=dict(zip(channel[order[starts]].tolist(), counts.tolist())))]))
-    group(Opcode.CHUNK_INDEX, each([ChunkIndex(
-        message_start_time=t0, message_end_time=t1, chunk_start_offset=chunk_start, chunk_length=chunk_length,
-        message_index_offsets=index_offsets, message_index_length=index_length, compression=COMPRESSION,
-        compressed_size=len(compressed), uncompressed_size=raw.size)]))
+    group(Opcode.CHUNK_INDEX, each(chunk_indexes))
     if attachment_index:
         group(Opcode.ATTACHMENT_INDEX, each(attachment_index))
     if metadata_index:

@@ -5,9 +5,9 @@ schemas. The foxglove-sdk provides their protobuf schemas and encodes each messa
 parts; every per-step message is encoded for all steps at once to the bytes the SDK's typed
 channels write (`pbprog`, checked against the reference writer `mcap_reference`, which logs SDK
 message objects step by step). The metrics (Plot panel) are `mvff.RunMetrics` protobuf
-(`metrics_pb`). The encoded messages are logged through the SDK's MCAP writer, one zstd chunk of
-at most `CHUNK_BYTES` (one for a typical run). Files read back with `mcap`'s reader (see
-`mcap_reader.read_run_mcap`).
+(`metrics_pb`). The encoded messages are written in one pass by `mcap_container`, in zstd
+chunks of at most about `CHUNK_BYTES` (one for a typical run). Files read back with `mcap`'s
+reader (see `mcap_reader.read_run_mcap`).
 
 Frames and units (the 3D panel works in metres, right-handed): the `world` frame has
 x = east, y = north, z = up, in metres from the scenario origin, so a top-down view reads like a
@@ -65,7 +65,7 @@ from mvff.sim.trajectory import GuidanceMode, Trajectory
 from mvff.units import METRES_PER_NM, ne_nm_to_latlon
 
 from harness.storage import metrics_pb, pbwire as pb
-from harness.storage.mcap_container import Attached, Messages, Topic, write_mcap
+from harness.storage.mcap_container import CHUNK_BYTES, Attached, Messages, Topic, write_mcap
 from harness.storage.pbprog import Program
 from harness.storage.schema import oracle_as_dict, versions
 from harness.storage.topics import (
@@ -92,14 +92,6 @@ from harness.storage.topics import (
 MCAP_FORMAT_VERSION = 4
 REFERENCE_FORMAT_VERSION = 2     # what `mcap_reference` writes
 NS_PER_MIN = 60_000_000_000
-# One zstd chunk per recording (the SDK's default is 1 MiB, so 4 for a typical run): the tracks
-# and path re-sent at every update are mostly the previous update's points, which zstd finds
-# again only within a chunk. Measured with the SDK on 10 recordings of a 2,000-encounter
-# campaign, the same messages: 255 KiB per file with the defaults, 199 KiB with one chunk; and
-# compression on the writing thread (compression_threads=0) cost 7 against 10 CPU ms per file,
-# without the SDK's thread pool per recording. 16 MiB bounds the chunk a reader holds for the
-# longest runs.
-CHUNK_BYTES = 16 << 20
 
 
 @dataclass(frozen=True)
