@@ -1,6 +1,7 @@
 """The code of issue 23's day recording the present runs: run by `recording_then_now` in the
 earlier tree, as a script (`python <this file> PRESENT OUT -- <campaign_stages options>` with
-`PYTHONPATH=<that tree>`), so that it imports that tree's harness and mvff and nothing of this one.
+`PYTHONPATH=<that tree>`), so that it imports that tree's harness and mvff. (A module that tree
+lacks would still be found in this checkout's editable install; the script imports none.)
 
 Why: the earlier generator made other scenarios under the same ids (longer routes: for the 461
 encounters both trees generated from seed 21, 99 steps more each), so its recordings showed
