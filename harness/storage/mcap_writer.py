@@ -1049,7 +1049,7 @@ def _ordered_messages(s: _Scene, run: _RunSteps, encoded: _Encoded, events: list
     every = np.arange(n, dtype=np.int64)
     at_boundary = updates[tracks.boundary]
     kinds = [  # (topic, messages, their steps)
-        (_ORACLE, _rows_of([data for data, _, _ in pending]), [before for _, _, before in pending]),
+        (_ORACLE, pb.from_bytes([data for data, _, _ in pending]), [before for _, _, before in pending]),
         (_TF, tf, every), (_SHIPS, ships, every), (_FIX, fix, every), (_METRICS, metrics, every),
         (_TRACKS, tracks.upto, at_boundary), (_TRACKS_RECENT, tracks.recent, updates),
         (_PATH, tracks.path_upto, at_boundary), (_PATH_RECENT, tracks.path_recent, updates),
@@ -1066,21 +1066,13 @@ def _ordered_messages(s: _Scene, run: _RunSteps, encoded: _Encoded, events: list
                             *(step_ns[np.asarray(steps, dtype=np.int64)] for _, _, steps in kinds[1:])])[by_key]
     # One blob: the static scene, then each kind's rows; message k of the kinds' order starts
     # at offsets[k + 1].
-    all_rows = [_rows_of([static_scene])] + [rows for _, rows, _ in kinds]
+    all_rows = [pb.from_bytes([static_scene])] + [rows for _, rows, _ in kinds]
     blob = np.concatenate([rows.data[:rows.offsets[-1]] for rows in all_rows])
     offsets = np.zeros(1 + sum(rows.n for rows in all_rows), dtype=np.int64)
     np.cumsum(np.concatenate([rows.lengths for rows in all_rows]), out=offsets[1:])
     order = np.r_[0, 1 + by_key]
     return (np.r_[np.int64(_STATIC), topic_of], np.r_[step_ns[0], times],
             Messages(blob, offsets[order], offsets[order + 1]))
-
-
-def _rows_of(items: list[bytes]) -> pb.Rows:
-    """Rows of a few messages encoded one by one (the static scene, the oracle events)."""
-    lengths = np.fromiter(map(len, items), dtype=np.int64, count=len(items))
-    offsets = np.zeros(len(items) + 1, dtype=np.int64)
-    np.cumsum(lengths, out=offsets[1:])
-    return pb.Rows(np.frombuffer(b"".join(items), dtype=np.uint8), offsets)
 
 
 @functools.lru_cache(maxsize=64)
