@@ -180,7 +180,7 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     from harness.pipeline import HarnessContext, evaluate_batch
     from harness.storage import mcap_writer, schema
     from harness.storage.record import RecordingInputs, write_recordings
-    from harness.storage.recording_state import first_difference, states
+    from harness.storage.recording_state import difference_across_formats
 
     config = CampaignConfig(count=count, seed=seed, navigators=("mvff",), batch_size=count)
     result = evaluate_batch(unit_scenarios(config, config.units()[0]), HarnessContext.default())
@@ -232,14 +232,12 @@ def measure(count: int = 40, rounds: int = 2, seed: int = 21) -> dict[str, Any]:
     def check(i: int, paths: dict[str, Path]) -> None:
         """The present recording shows its reference twin's content; the topic table's counts."""
         nonlocal same, long_runs
+        diff = difference_across_formats(paths["present"], paths["reference"], active[i], max_points)
+        if diff is not None:
+            raise SystemExit(f"run {i}: the present recording shows other content: {diff}")
         if active[i] <= max_points:
-            diff = first_difference(paths["present"], paths["reference"])
-            if diff is not None:
-                raise SystemExit(f"run {i}: the present recording shows other content: {diff}")
             same += 1
         else:
-            if states(paths["present"])[-1][1] != states(paths["reference"])[-1][1]:
-                raise SystemExit(f"run {i}: the present recording ends with other content")
             long_runs += 1
         for writer in ("reference", "present"):
             by_topic: dict[str, list[bytes]] = defaultdict(list)

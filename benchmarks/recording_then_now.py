@@ -54,16 +54,16 @@ END = "<!-- recording-then-now:end -->"
 _ROW = re.compile(r"^\|\s*·\s*MCAP recordings[^|]*\|\s*([\d.,]+)\s*\|\s*([\d,]+)\s*\|", re.M)
 
 
-def _stages(tree: Path, out: Path, count: int, seed: int, same_steps: Path | None = None) -> dict[str, Any]:
-    """One campaign under `campaign_stages` in `tree`; with `same_steps` (the earlier tree), under
-    `then_same_steps`, each run recorded up to the present run's last step (that file's map)."""
+def _stages(tree: Path, out: Path, count: int, seed: int, present: Path | None = None) -> dict[str, Any]:
+    """One campaign under `campaign_stages` in `tree`; with `present` (the earlier tree: the
+    present campaign's runs, `_present_runs`), under `then_same_steps`, on those scenarios."""
     options = ["--profile", "ci", "--count", str(count), "--seed", str(seed), "--workers", "1", "--navigator", "mvff",
                "--mcap", "all", "--out", str(out)]
     calls_file = out.with_name(out.name + "-calls.json")
-    if same_steps is None:
+    if present is None:
         cmd = [sys.executable, "-m", "benchmarks.campaign_stages", *options]
     else:
-        cmd = [sys.executable, str(ROOT / "benchmarks" / "then_same_steps.py"), str(same_steps), str(calls_file), "--",
+        cmd = [sys.executable, str(ROOT / "benchmarks" / "then_same_steps.py"), str(present), str(calls_file), "--",
                *options]
     env = {**os.environ, "PYTHONPATH": str(tree)}
     done = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
@@ -72,10 +72,11 @@ def _stages(tree: Path, out: Path, count: int, seed: int, same_steps: Path | Non
         raise SystemExit(f"{tree}: campaign_stages printed no MCAP row (exit {done.returncode}):\n"
                          f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
     files = sorted(out.rglob("*.mcap"))
+    steps_of = {f: _steps(f) for f in files}
     row: dict[str, Any] = {"cpu_s": float(match.group(1).replace(",", "")), "calls": len(files),
-                           "bytes": sum(f.stat().st_size for f in files), "steps": sum(map(_steps, files)),
-                           "files": {_scenario_id(f): f for f in files}}
-    if same_steps is not None:
+                           "bytes": sum(f.stat().st_size for f in files), "steps": sum(steps_of.values()),
+                           "files": {_scenario_id(f): f for f in files}, "steps_of": steps_of}
+    if present is not None:
         calls = json.loads(calls_file.read_text())
         same = [c for c in calls if c["present"]]
         row["same"] = {"cpu_s": sum(c["cpu_s"] for c in same), "calls": len(same),
@@ -85,38 +86,23 @@ def _stages(tree: Path, out: Path, count: int, seed: int, same_steps: Path | Non
     return row
 
 
-def _present_runs(files: dict[str, Path]) -> dict[str, dict[str, Any]]:
+def _present_runs(row: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """Scenario id -> the steps its recording shows and the scenario it ran (the recording's
-    `scenario.json` attachment), for `then_same_steps`."""
+    `scenario.json` attachment), of a present campaign's `_stages` row, for `then_same_steps`."""
     from mcap.reader import make_reader
 
     out = {}
-    for sid, path in files.items():
+    for sid, path in row["files"].items():
         with open(path, "rb") as fh:
             attached = {a.name: a.data for a in make_reader(fh).iter_attachments()}
         if "scenario.json" not in attached:
             raise SystemExit(f"{path}: no scenario.json attachment to run the earlier code on")
-        out[sid] = {"steps": _steps(path), "scenario": bytes(attached["scenario.json"]).decode()}
+        out[sid] = {"steps": row["steps_of"][path], "scenario": bytes(attached["scenario.json"]).decode()}
     return out
 
 
 def _scenario_id(path: Path) -> str:
     return path.name.split("~")[0]
-
-
-def _same_content(then_file: Path, now_file: Path, steps: int, max_points: int) -> str | None:
-    """None when the two recordings show the same content (`recording_state`) at every message
-    time; for runs longer than `max_points` steps, where format 2 widened the tracks' stride as
-    the run went on and format 3 onwards keeps one stride, at their end. Else what differs."""
-    from harness.storage.recording_state import first_difference, states
-
-    if steps <= max_points:
-        return first_difference(then_file, now_file)
-    end_then, end_now = states(then_file)[-1], states(now_file)[-1]
-    if end_then != end_now:
-        fields = [f for f in ("latest", "oracle_log", "tracks", "path") if getattr(end_then[1], f) != getattr(end_now[1], f)]
-        return f"at the end: {', '.join(fields) or 'the time'} differs"
-    return None
 
 
 def _steps(path: Path) -> int:
@@ -136,6 +122,7 @@ def _steps(path: Path) -> int:
 
 def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2) -> dict[str, Any]:
     from harness.storage.mcap_writer import McapOptions
+    from harness.storage.recording_state import difference_across_formats
 
     commit, now = resolve(then, "recording_then_now")
     runs: dict[str, list[dict[str, Any]]] = {"then": [], "now": []}
@@ -144,15 +131,15 @@ def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2)
         # first campaign (the present writer's `_pbprog_loop` among them), a one-off per checkout.
         for name, tree in (("then", old), ("now", ROOT)):
             _stages(tree, tmp / f"warm-{name}", WARM_COUNT, seed)
-        steps_file = tmp / "steps.json"
+        present_file = tmp / "present.json"
         for r in range(rounds):
             # The present campaign comes first in round 1: its recordings give the steps the
             # earlier code's writer is to record (the same in every round: runs are deterministic).
             order = (("now", ROOT), ("then", old)) if r % 2 == 0 else (("then", old), ("now", ROOT))
             for name, tree in order:
-                row = _stages(tree, tmp / f"{name}-{r}", count, seed, steps_file if name == "then" else None)
+                row = _stages(tree, tmp / f"{name}-{r}", count, seed, present_file if name == "then" else None)
                 if name == "now" and r == 0:
-                    steps_file.write_text(json.dumps(_present_runs(row["files"])))
+                    present_file.write_text(json.dumps(_present_runs(row)))
                 runs[name].append(row)
         # The content check, on the first round's files: every recording of the earlier code of
         # a present scenario against the present recording of that scenario.
@@ -161,13 +148,14 @@ def measure(then: str = THEN, count: int = 500, seed: int = 21, rounds: int = 2)
         differ: list[str] = []
         long_runs = 0
         for sid in sorted(first_then["same"]["scenarios"]):
-            steps = _steps(first_now["files"][sid])
+            steps = first_now["steps_of"][first_now["files"][sid]]
             long_runs += steps > max_points
-            diff = _same_content(first_then["files"][sid], first_now["files"][sid], steps, max_points)
+            diff = difference_across_formats(first_then["files"][sid], first_now["files"][sid], steps, max_points)
             if diff is not None:
                 differ.append(f"{sid}: {diff}")
     for row in runs["then"] + runs["now"]:
         row.pop("files")
+        row.pop("steps_of")
         row.get("same", {}).pop("scenarios", None)
     return {"then": commit[:12], "now": now[:12], "count": count, "seed": seed, "rounds": rounds, "runs": runs,
             "checked": runs["then"][0]["same"]["calls"], "long_runs": long_runs, "differ": differ,

@@ -37,7 +37,7 @@ from harness.storage.topics import (
 )
 from mvff.errors import InputError
 
-__all__ = ["State", "first_difference", "states"]
+__all__ = ["State", "difference_across_formats", "first_difference", "states"]
 
 PLAIN_TOPICS = (TOPIC_TF, TOPIC_SCENE_STATIC, TOPIC_SCENE_SHIPS, TOPIC_FIX, TOPIC_METRICS)
 _DECODED = (TOPIC_SCENE_TRACKS, TOPIC_SCENE_TRACKS_RECENT, TOPIC_PATH, TOPIC_PATH_RECENT)
@@ -197,4 +197,18 @@ def first_difference(a: str | Path, b: str | Path) -> str | None:
             for field in ("latest", "oracle_log", "tracks", "path"):
                 if getattr(cur_a, field) != getattr(cur_b, field):
                     return f"t={t} ns: {field} differs"
+    return None
+
+
+def difference_across_formats(a: str | Path, b: str | Path, steps: int, max_points: int) -> str | None:
+    """`first_difference` of two recordings of one run in different formats, except for a run of
+    more than `max_points` steps: format 2 widened the tracks' stride as the run went on, where
+    format 3 onwards keeps one stride for the whole run, so only their last states (and times)
+    are compared."""
+    if steps <= max_points:
+        return first_difference(a, b)
+    (t_a, end_a), (t_b, end_b) = states(a)[-1], states(b)[-1]
+    fields = [f for f in ("latest", "oracle_log", "tracks", "path") if getattr(end_a, f) != getattr(end_b, f)]
+    if fields or t_a != t_b:
+        return f"at the end: {', '.join(fields) or 'the time'} differs"
     return None

@@ -8,7 +8,7 @@ import pytest
 
 from harness.storage import McapOptions, write_run_mcap
 from harness.storage.mcap_writer import track_stride
-from harness.storage.recording_state import first_difference, states
+from harness.storage.recording_state import difference_across_formats, first_difference, states
 from mvff.errors import InputError
 
 from recording_runs import generated_batch, write_recording
@@ -58,9 +58,16 @@ def test_synthetic_runs_and_long_runs(tmp_path, max_points, updates):
                                    reference=r, oracle_events=[{"name": "goal-reached", "t_min": None}])
                     for r in (False, True))
         n = int(traj.active()[i].sum())
+        assert difference_across_formats(new, ref, n, max_points) is None
         if n <= max_points:
             assert first_difference(new, ref) is None
             continue
+        # Before its end a longer run's tracks differ, which only the end-state comparison allows.
+        assert first_difference(new, ref) is not None
+        other = tmp_path / f"{i}-other.mcap"
+        write_run_mcap(other, traj, (i + 1) % traj.n_scenarios, tcpa_min=cpa["tcpa_min"][i], dcpa_nm=cpa["dcpa_nm"][i],
+                       target_encounters=list(per_target[i]), options=options, reference=True)
+        assert difference_across_formats(new, other, n, max_points) is not None
         stride = track_stride(n, max_points)
         assert stride > 1
         sn, sr = states(new), states(ref)
